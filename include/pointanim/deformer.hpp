@@ -1,0 +1,111 @@
+// The point-animation layer: topology, bind data, key track, interpolation, relax settings and
+// undo history. Evaluates `displayed = skinned + M(frame) * interpolate(keys, frame)` and turns
+// world-space edits at a frame into keys. Knows nothing of Embree, cameras, hosts or files.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include <pointanim/mesh.hpp>
+#include <pointanim/spline.hpp>
+#include <pointanim/tangent_space.hpp>
+
+namespace pa::deformer {
+
+using Vec3 = glm::vec3;
+
+// Thrown for input the layer refuses (wrong sizes, non-finite numbers, unknown key, wrong
+// topology, malformed layer file). The C ABI turns it into a status code and message.
+class LayerError : public std::runtime_error {
+ public:
+  enum class Kind { invalid_argument, not_bound, not_found, topology_mismatch, parse };
+  LayerError(Kind kind, const std::string& message) : std::runtime_error(message), kind_(kind) {}
+  Kind kind() const { return kind_; }
+
+ private:
+  Kind kind_;
+};
+
+// New displayed positions for some vertices at one frame: what a brush stroke produced.
+struct WorldEdit {
+  int32_t frame = 0;
+  std::vector<uint32_t> vertices;  // strictly ascending or not, each at most once
+  std::vector<Vec3> displayed;     // same length as vertices
+};
+
+class Layer {
+ public:
+  // A layer on this topology, not yet bound.
+  explicit Layer(mesh::Topology topology);
+
+  const mesh::Topology& topology() const { return topology_; }
+  uint32_t vertex_count() const { return topology_.vertex_count; }
+  uint64_t fingerprint() const { return fingerprint_; }
+
+  // Binds to the rest positions (vertex_count of them): adjacency and anchors. Keys are kept.
+  void bind(std::span<const Vec3> rest_positions);
+  bool is_bound() const { return bound_; }
+  const tangent_space::BindData& bind_data() const { return bind_data_; }
+
+  void set_relax(tangent_space::RelaxSettings relax);
+  const tangent_space::RelaxSettings& relax() const { return relax_; }
+  void set_interpolation(spline::Interpolation mode) { interpolation_ = mode; }
+  spline::Interpolation interpolation() const { return interpolation_; }
+
+  // displayed = skinned + M(frame) * interpolated offset, for every vertex. Const and safe to
+  // call from several threads at once (each call uses its own scratch).
+  void evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3> displayed) const;
+
+  // The world-space tangent frames at this skinned pose (what evaluate uses).
+  tangent_space::FrameStats frames(std::span<const Vec3> skinned,
+                                   std::span<tangent_space::Frame> out) const;
+
+  // Commits an edit as one undo step: creates the key at edit.frame if missing (holding the
+  // interpolated value there), then stores M(frame)^T * (displayed - skinned) for the edited
+  // vertices, so that evaluate(edit.frame) reproduces the edit exactly.
+  void apply_edit(const WorldEdit& edit, std::span<const Vec3> skinned);
+
+  // Removes the key at `frame` as one undo step; throws LayerError(not_found) when none.
+  void delete_key(int32_t frame);
+
+  // Undo / redo the last committed edit or deletion; false when there is nothing to undo/redo.
+  bool undo();
+  bool redo();
+  bool can_undo() const { return !undo_stack_.empty(); }
+  bool can_redo() const { return !redo_stack_.empty(); }
+
+  const spline::KeyTrack& track() const { return track_; }
+
+  // The layer file (docs/layer-file.md): versioned JSON with keys, settings and a topology
+  // fingerprint. `from_json` refuses another topology with LayerError(topology_mismatch) and a
+  // malformed document with LayerError(parse); on error the layer is unchanged.
+  std::string to_json() const;
+  void load_json(std::string_view text, const std::string& source_name);
+
+ private:
+  struct HistoryStep {
+    int32_t frame;
+    std::optional<spline::SparseOffsets> before;  // nullopt: no key at that frame
+    std::optional<spline::SparseOffsets> after;
+  };
+  void apply_state(int32_t frame, const std::optional<spline::SparseOffsets>& state);
+  void commit(HistoryStep step);
+
+  mesh::Topology topology_;
+  uint64_t fingerprint_ = 0;
+  bool bound_ = false;
+  tangent_space::BindData bind_data_;
+  tangent_space::RelaxSettings relax_;
+  spline::Interpolation interpolation_ = spline::Interpolation::catmull_rom;
+  spline::KeyTrack track_;
+  std::vector<HistoryStep> undo_stack_;
+  std::vector<HistoryStep> redo_stack_;
+};
+
+}  // namespace pa::deformer

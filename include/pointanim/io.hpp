@@ -1,0 +1,170 @@
+// Files: glTF/OBJ scenes with skinning and animation, PC2/MDD/OBJ caches, click sessions, and
+// atomic writes. Used by hosts and tests; never by the per-frame core.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include <glm/mat4x4.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/vec3.hpp>
+
+namespace pa::io {
+
+using Vec3 = glm::vec3;
+
+// Bad input: the message names the file and the place (accessor, event index, byte offset).
+// Hosts turn it into exit status 2.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// ---------------------------------------------------------------- atomic files
+
+// Writes `bytes` to `path` whole or not at all: a temporary file in the same folder, flushed,
+// then renamed over the target. Throws std::runtime_error naming the path on failure (the
+// temporary is removed; an existing file at `path` is untouched).
+void write_file_atomic(const std::filesystem::path& path, std::span<const char> bytes);
+// Reads a whole file; throws InputError naming the path when it cannot.
+std::string read_file(const std::filesystem::path& path);
+
+// ---------------------------------------------------------------- scenes
+
+enum class Interpolation : uint8_t { linear, step, cubic_spline };
+enum class Path : uint8_t { translation, rotation, scale };
+
+struct Channel {
+  uint32_t node = 0;
+  Path path = Path::translation;
+  Interpolation interpolation = Interpolation::linear;
+  std::vector<float> times;    // ascending
+  std::vector<float> values;   // 3 or 4 floats per key (x3 for cubic: in-tangent, value, out-tangent)
+};
+
+struct Animation {
+  std::string name;
+  std::vector<Channel> channels;
+  float start_time = 0.0f;  // min input time over channels
+  float end_time = 0.0f;    // max input time over channels (the duration)
+};
+
+struct Node {
+  std::string name;
+  int32_t parent = -1;
+  std::vector<uint32_t> children;
+  Vec3 translation{0.0f};
+  glm::quat rotation{1.0f, 0.0f, 0.0f, 0.0f};  // w, x, y, z
+  Vec3 scale{1.0f};
+  std::optional<glm::mat4> matrix;  // when the node gives a matrix instead of TRS
+};
+
+struct Skin {
+  std::vector<uint32_t> joints;             // node indices
+  std::vector<glm::mat4> inverse_bind;      // one per joint
+};
+
+// One skinned (or static) mesh, primitives merged in primitive order, with its rig.
+struct Scene {
+  std::string source;  // the file it came from, for messages
+  uint32_t vertex_count = 0;
+  std::vector<Vec3> rest_positions;      // mesh space, as stored in POSITION
+  std::vector<uint32_t> polygon_sizes;   // all 3 for glTF; OBJ keeps its polygons
+  std::vector<uint32_t> polygon_indices;
+  uint32_t triangle_count = 0;
+  // Skinning: up to 8 influences per vertex (JOINTS_0/1, WEIGHTS_0/1), weights renormalised.
+  uint32_t influences = 0;                 // per vertex, 0 for a static mesh
+  std::vector<uint16_t> joint_indices;     // vertex_count * influences, index into skin.joints
+  std::vector<float> joint_weights;        // vertex_count * influences
+  std::optional<Skin> skin;
+  std::vector<Node> nodes;
+  std::vector<Animation> animations;
+  int32_t mesh_node = -1;  // the node that instantiates the mesh
+  bool is_static() const { return !skin.has_value(); }
+};
+
+// Loads a .gltf/.glb (skinned or static) or .obj. Throws InputError naming the file and what is
+// wrong (accessor index, buffer range, index past the vertex count, ...). Never crashes.
+Scene load_scene(const std::filesystem::path& path);
+
+// Selects an animation by index ("0") or name; throws InputError listing the choices.
+uint32_t find_animation(const Scene& scene, const std::string& index_or_name);
+
+// Default frame range of the spec: 0 .. floor(duration * fps + 1e-6) (0..0 for no animation).
+int32_t last_frame(const Scene& scene, std::optional<uint32_t> animation, double fps);
+
+// World transforms of every node at `time` of `animation` (nullopt: rest pose).
+std::vector<glm::mat4> node_world_transforms(const Scene& scene, std::optional<uint32_t> animation,
+                                             double time);
+
+// World-space positions at `time` (glTF skinning; a static mesh gets its node's world transform
+// of the rest pose). Deterministic: one pass per vertex, no cross-vertex sums.
+void skin(const Scene& scene, std::optional<uint32_t> animation, double time, std::span<Vec3> out);
+
+// ---------------------------------------------------------------- caches
+
+// Point caches built in memory and written atomically.
+// PC2: "POINTCACHE2\0", int32 version 1, int32 points, float32 start frame, float32 sample rate
+// 1.0, int32 samples, then float32 xyz per point per sample, little-endian.
+class CacheWriter {
+ public:
+  CacheWriter(uint32_t point_count, int32_t start_frame, double fps);
+  void add_frame(std::span<const Vec3> positions);
+  std::vector<char> pc2_bytes() const;
+  // MDD: big-endian int32 frames, int32 points, float32 time per frame, then xyz per point per frame.
+  std::vector<char> mdd_bytes() const;
+  uint32_t frame_count() const { return frames_; }
+
+ private:
+  uint32_t points_;
+  int32_t start_frame_;
+  double fps_;
+  uint32_t frames_ = 0;
+  std::vector<float> data_;
+};
+
+// Reads a PC2 back (for tests and tools): points, start frame, samples and data.
+struct PointCache {
+  uint32_t points = 0;
+  float start_frame = 0;
+  float sample_rate = 1;
+  uint32_t samples = 0;
+  std::vector<float> xyz;  // samples * points * 3
+};
+PointCache read_pc2(const std::filesystem::path& path);
+PointCache read_mdd(const std::filesystem::path& path);
+
+// A Wavefront OBJ of one frame (v and f lines), written atomically.
+void write_obj(const std::filesystem::path& path, std::span<const Vec3> positions,
+               std::span<const uint32_t> polygon_sizes, std::span<const uint32_t> polygon_indices);
+
+// ---------------------------------------------------------------- click sessions (v1)
+
+struct CameraEvent { Vec3 eye, target, up; double fov_y_deg; };
+struct FrameEvent { int32_t frame; };
+struct ToolEvent { std::string name; double radius; double strength; std::string falloff; };
+struct InterpolationEvent { std::string mode; };
+struct PointerEvent { enum Kind { press, drag, release } kind; double x, y; };
+struct DeleteKeyEvent { int32_t frame; };
+struct UndoEvent {};
+struct RedoEvent {};
+using Event = std::variant<CameraEvent, FrameEvent, ToolEvent, InterpolationEvent, PointerEvent,
+                           DeleteKeyEvent, UndoEvent, RedoEvent>;
+
+struct Session {
+  uint32_t width = 0, height = 0;
+  std::vector<Event> events;
+};
+
+// Parses and validates a click session (format, version, viewport, every event's fields and
+// numbers, stroke structure). Throws InputError naming the file and the event index.
+Session parse_session(std::string_view text, const std::string& source_name);
+Session load_session(const std::filesystem::path& path);
+
+}  // namespace pa::io

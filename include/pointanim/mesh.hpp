@@ -1,0 +1,92 @@
+// Basic mesh types shared by every module: topology, CSR adjacency, the surface point
+// (a ray hit or a tangent-frame anchor), and area-weighted vertex normals.
+// Pure data and pure functions: no I/O, no globals.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+namespace pa::mesh {
+
+using Vec3 = glm::vec3;
+
+// A polygon mesh's connectivity, as the host gives it, plus its fan triangulation.
+// Triangles are the unit every other module speaks in: surface points and the picker's
+// BVH both index `triangles`.
+struct Topology {
+  uint32_t vertex_count = 0;
+  std::vector<uint32_t> polygon_offsets;  // polygon p has corners [offsets[p], offsets[p+1])
+  std::vector<uint32_t> polygon_indices;  // corner -> vertex
+  std::vector<glm::uvec3> triangles;      // fan triangulation of every polygon, polygon order
+  std::vector<uint32_t> triangle_polygon; // triangle -> polygon it came from
+
+  uint32_t polygon_count() const {
+    return polygon_offsets.empty() ? 0u : static_cast<uint32_t>(polygon_offsets.size() - 1);
+  }
+};
+
+// Builds a Topology from polygon sizes and corner indices; throws std::invalid_argument
+// naming the polygon when a size is < 3 or an index is >= vertex_count.
+Topology make_topology(uint32_t vertex_count, std::span<const uint32_t> polygon_sizes,
+                       std::span<const uint32_t> polygon_indices);
+
+// Convenience: a Topology from a triangle list (three indices per triangle).
+Topology make_triangle_topology(uint32_t vertex_count, std::span<const uint32_t> triangle_indices);
+
+// 64-bit FNV-1a fingerprint of vertex count, polygon sizes and indices: equal topologies
+// have equal fingerprints; used to refuse a layer saved on another mesh.
+uint64_t topology_fingerprint(const Topology& topology);
+
+// Compressed-sparse-row adjacency, built once at bind (with OpenMesh) and read per frame.
+struct Adjacency {
+  // 1-ring vertex neighbours of v: neighbours[neighbour_offsets[v] .. neighbour_offsets[v+1]),
+  // each neighbour once, in ascending index order (deterministic sums).
+  std::vector<uint32_t> neighbour_offsets;
+  std::vector<uint32_t> neighbours;
+  // Triangles incident to v, ascending: vertex_triangles[triangle_offsets[v] .. [v+1]).
+  std::vector<uint32_t> triangle_offsets;
+  std::vector<uint32_t> vertex_triangles;
+  // Per vertex: 1 when it lies on a boundary or a non-manifold edge/fan (OpenMesh's view).
+  std::vector<uint8_t> irregular;
+  uint32_t boundary_vertex_count = 0;
+  uint32_t non_manifold_count = 0;  // faces OpenMesh refused (complex edges), kept in CSR anyway
+
+  std::span<const uint32_t> ring(uint32_t v) const {
+    return {neighbours.data() + neighbour_offsets[v],
+            neighbours.data() + neighbour_offsets[v + 1]};
+  }
+  std::span<const uint32_t> incident_triangles(uint32_t v) const {
+    return {vertex_triangles.data() + triangle_offsets[v],
+            vertex_triangles.data() + triangle_offsets[v + 1]};
+  }
+};
+
+// Builds the CSR adjacency of `topology` (OpenMesh for the half-edge view; faces it cannot
+// insert, such as non-manifold fans, still contribute their edges to the CSR arrays).
+Adjacency build_adjacency(const Topology& topology);
+
+// A point on the surface: triangle index and barycentric coordinates (u, v) in Embree's
+// convention: p = (1-u-v) * A + u * B + v * C for triangle (A, B, C).
+struct SurfacePoint {
+  uint32_t triangle = 0;
+  float u = 0.0f;
+  float v = 0.0f;
+};
+
+// Interpolates per-vertex positions at a surface point.
+Vec3 interpolate(const Topology& topology, const SurfacePoint& point, std::span<const Vec3> positions);
+
+// The triangle corner of `point` nearest to it in `positions`.
+uint32_t nearest_vertex(const Topology& topology, const SurfacePoint& point,
+                        std::span<const Vec3> positions);
+
+// Area-weighted vertex normals (sum of incident triangle cross products, normalised); a vertex
+// whose sum vanishes gets (0,0,0). Returns the number of such vertices.
+uint32_t vertex_normals(const Topology& topology, const Adjacency& adjacency,
+                        std::span<const Vec3> positions, std::span<Vec3> normals);
+
+}  // namespace pa::mesh

@@ -1,0 +1,193 @@
+/* Point Animation plugin: the C ABI, the only thing hosts see.
+ *
+ * Conventions (after Embree's rtc API):
+ * - Opaque handles: pa_layer (keys, bind data, evaluation) and pa_picker (rays, brushes).
+ * - Every call returns a pa_status; PA_OK is 0. On failure the handle's last error message
+ *   (pa_layer_last_error / pa_picker_last_error) says what went wrong; calls that have no
+ *   handle yet (create) leave it in pa_last_error(), which is per thread.
+ * - No C++ exception ever crosses this boundary.
+ * - Positions are float32 x,y,z triples, vertex-major (3 * vertex_count floats).
+ * - Thread safety: calls on distinct handles may run concurrently. On one pa_layer,
+ *   pa_layer_evaluate (and other const queries) may run concurrently with each other; every
+ *   call that changes a layer must not overlap any other call on it. A pa_picker is driven from
+ *   one thread at a time.
+ * - Strings returned by the library stay valid until the next call on the same handle.
+ */
+#ifndef POINTANIM_H
+#define POINTANIM_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#if defined(PA_BUILDING_PLUGIN)
+#define PA_API __attribute__((visibility("default")))
+#else
+#define PA_API
+#endif
+
+/* The ABI version this header describes; compare with pa_abi_version() after dlopen. */
+#define PA_ABI_VERSION 1
+
+typedef enum pa_status {
+  PA_OK = 0,
+  PA_ERROR_INVALID_ARGUMENT = 1, /* null pointer, wrong size, non-finite number, bad enum */
+  PA_ERROR_NOT_BOUND = 2,        /* the layer needs pa_layer_bind first */
+  PA_ERROR_NOT_FOUND = 3,        /* no key at that frame, nothing to undo/redo */
+  PA_ERROR_TOPOLOGY_MISMATCH = 4, /* a layer file saved on another mesh */
+  PA_ERROR_PARSE = 5,            /* a malformed layer file */
+  PA_ERROR_IO = 6,               /* a file could not be read or written */
+  PA_ERROR_STATE = 7,            /* e.g. drag without press */
+  PA_ERROR_OUT_OF_MEMORY = 8,
+  PA_ERROR_INTERNAL = 9
+} pa_status;
+
+typedef enum pa_interpolation {
+  PA_INTERPOLATION_STEP = 0,
+  PA_INTERPOLATION_LINEAR = 1,
+  PA_INTERPOLATION_CATMULL_ROM = 2
+} pa_interpolation;
+
+typedef enum pa_tool { PA_TOOL_MOVE = 0, PA_TOOL_SMOOTH = 1, PA_TOOL_INFLATE = 2, PA_TOOL_ERASE = 3 } pa_tool;
+
+typedef enum pa_falloff {
+  PA_FALLOFF_SMOOTH = 0,
+  PA_FALLOFF_LINEAR = 1,
+  PA_FALLOFF_CONSTANT = 2,
+  PA_FALLOFF_SPHERE = 3
+} pa_falloff;
+
+typedef struct pa_layer pa_layer;
+typedef struct pa_picker pa_picker;
+
+/* A point on the displayed surface: triangle of the fan triangulation (polygon order), Embree
+ * barycentrics (p = (1-u-v) A + u B + v C), world position, nearest corner, ray distance. */
+typedef struct pa_surface_point {
+  uint32_t triangle;
+  float u, v;
+  float position[3];
+  uint32_t nearest_vertex;
+  float distance;
+} pa_surface_point;
+
+/* ---- library ---- */
+
+/* The ABI version the library implements (PA_ABI_VERSION of its build). */
+PA_API uint32_t pa_abi_version(void);
+/* The library's version as "major.minor.patch"; static storage. */
+PA_API const char* pa_version_string(void);
+/* The message of the last failed call on this thread that had no handle to report to. */
+PA_API const char* pa_last_error(void);
+/* Frees memory the library returned (pa_layer_save_memory). Null is allowed. */
+PA_API void pa_free(void* memory);
+
+/* ---- layer ---- */
+
+/* Creates an unbound layer on a polygon mesh: polygon_count sizes (each >= 3) and
+ * sum(sizes) corner indices (each < vertex_count). */
+PA_API pa_status pa_layer_create(uint32_t vertex_count, const uint32_t* polygon_sizes,
+                                 uint32_t polygon_count, const uint32_t* polygon_indices,
+                                 pa_layer** out_layer);
+/* Destroys a layer; null is allowed. */
+PA_API void pa_layer_destroy(pa_layer* layer);
+/* The message of the last failed call on this layer ("" when none). */
+PA_API const char* pa_layer_last_error(const pa_layer* layer);
+/* Vertex count the layer was created with. */
+PA_API pa_status pa_layer_vertex_count(const pa_layer* layer, uint32_t* out_count);
+
+/* Binds to the rest positions (3 * vertex_count floats): adjacency and tangent anchors.
+ * Separates set-up from per-frame calls, like a commit. Keys are kept. */
+PA_API pa_status pa_layer_bind(pa_layer* layer, const float* rest_xyz);
+/* Number of vertices whose tangent frame uses a fallback (isolated, degenerate ring). */
+PA_API pa_status pa_layer_fallback_count(const pa_layer* layer, uint32_t* out_count);
+
+/* Relax settings of the frames' private copy: iterations >= 0, strength in [0, 1]. */
+PA_API pa_status pa_layer_set_relax(pa_layer* layer, uint32_t iterations, float strength);
+PA_API pa_status pa_layer_get_relax(const pa_layer* layer, uint32_t* out_iterations, float* out_strength);
+/* Layer-wide interpolation between keys. */
+PA_API pa_status pa_layer_set_interpolation(pa_layer* layer, pa_interpolation mode);
+PA_API pa_status pa_layer_get_interpolation(const pa_layer* layer, pa_interpolation* out_mode);
+
+/* displayed = skinned + M(frame) * interpolated offset (3 * vertex_count floats each; the two
+ * buffers may be the same). `frame` may be fractional. */
+PA_API pa_status pa_layer_evaluate(const pa_layer* layer, double frame, const float* skinned_xyz,
+                                   float* displayed_xyz);
+/* The tangent frames at this skinned pose: 9 floats per vertex, x then y then z axis. */
+PA_API pa_status pa_layer_frames(const pa_layer* layer, const float* skinned_xyz, float* frames_xyz9);
+
+/* Commits one undo step: at integer `frame`, sets the displayed positions of `count` vertices
+ * (`vertices[i]` gets displayed_xyz[3i..3i+2]), given the skinned pose of that frame. Creates
+ * the key if missing (holding the interpolated value). */
+PA_API pa_status pa_layer_set_displayed(pa_layer* layer, int32_t frame, const float* skinned_xyz,
+                                        uint32_t count, const uint32_t* vertices,
+                                        const float* displayed_xyz);
+
+/* Number of keys. */
+PA_API pa_status pa_layer_key_count(const pa_layer* layer, uint32_t* out_count);
+/* Key `index` (ascending by frame): its frame and number of stored vertex offsets. */
+PA_API pa_status pa_layer_key_info(const pa_layer* layer, uint32_t index, int32_t* out_frame,
+                                   uint32_t* out_vertex_count);
+/* Deletes the key at `frame` as one undo step; PA_ERROR_NOT_FOUND when there is none. */
+PA_API pa_status pa_layer_delete_key(pa_layer* layer, int32_t frame);
+/* Undo / redo the last committed edit or deletion; PA_ERROR_NOT_FOUND when nothing to do. */
+PA_API pa_status pa_layer_undo(pa_layer* layer);
+PA_API pa_status pa_layer_redo(pa_layer* layer);
+
+/* Writes the layer file (docs/layer-file.md) atomically: temporary file, then rename. */
+PA_API pa_status pa_layer_save_file(const pa_layer* layer, const char* path);
+/* Replaces keys and settings from a layer file; the layer is unchanged on any error. */
+PA_API pa_status pa_layer_load_file(pa_layer* layer, const char* path);
+/* The layer file in memory (not NUL-terminated); free *out_data with pa_free. */
+PA_API pa_status pa_layer_save_memory(const pa_layer* layer, char** out_data, size_t* out_size);
+PA_API pa_status pa_layer_load_memory(pa_layer* layer, const char* data, size_t size);
+
+/* ---- picker ---- */
+
+/* Creates a picker on the same polygon mesh description as pa_layer_create. */
+PA_API pa_status pa_picker_create(uint32_t vertex_count, const uint32_t* polygon_sizes,
+                                  uint32_t polygon_count, const uint32_t* polygon_indices,
+                                  pa_picker** out_picker);
+PA_API void pa_picker_destroy(pa_picker* picker);
+PA_API const char* pa_picker_last_error(const pa_picker* picker);
+
+/* Sets the displayed positions of the current frame and the skinned ones (the layer's input,
+ * used by erase); refits the BVH. */
+PA_API pa_status pa_picker_set_mesh(pa_picker* picker, const float* displayed_xyz,
+                                    const float* skinned_xyz);
+/* Perspective camera of click-session-v1: eye, target, up (3 floats each as doubles). */
+PA_API pa_status pa_picker_set_camera(pa_picker* picker, const double eye[3], const double target[3],
+                                      const double up[3], double fov_y_deg, uint32_t width,
+                                      uint32_t height);
+/* The unit ray direction through pixel (x, y); origin is the eye. */
+PA_API pa_status pa_picker_ray(const pa_picker* picker, double x, double y, double out_direction[3]);
+/* Casts the pixel's ray: *out_hit = 1 and *out_point filled when it hits, else *out_hit = 0. */
+PA_API pa_status pa_picker_pick(const pa_picker* picker, double x, double y, int* out_hit,
+                                pa_surface_point* out_point);
+/* Sets the brush for later strokes: radius > 0 world units. */
+PA_API pa_status pa_picker_set_brush(pa_picker* picker, pa_tool tool, double radius, double strength,
+                                     pa_falloff falloff);
+
+/* Starts a stroke at pixel (x, y); *out_hit = 0 when the ray misses (no stroke starts). */
+PA_API pa_status pa_picker_press(pa_picker* picker, double x, double y, int* out_hit,
+                                 pa_surface_point* out_point);
+/* Updates the stroke's preview; then pa_picker_result_* describe the previewed positions. */
+PA_API pa_status pa_picker_drag(pa_picker* picker, double x, double y);
+/* Ends the stroke; pa_picker_result_* then hold its final result. */
+PA_API pa_status pa_picker_release(pa_picker* picker, double x, double y);
+/* The last drag/release result: number of touched vertices, then their indices (ascending)
+ * and new displayed positions (3 floats each). Buffers are the caller's. */
+PA_API pa_status pa_picker_result_count(const pa_picker* picker, uint32_t* out_count);
+PA_API pa_status pa_picker_result_get(const pa_picker* picker, uint32_t* out_vertices,
+                                      float* out_displayed_xyz);
+/* Commits the last release's result into `layer` at `frame` (pa_layer_set_displayed with it). */
+PA_API pa_status pa_layer_apply_stroke(pa_layer* layer, const pa_picker* picker, int32_t frame,
+                                       const float* skinned_xyz);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* POINTANIM_H */

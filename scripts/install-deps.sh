@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package the build and the tests need (apt names only,
+# nothing downloaded from elsewhere). Safe to run again: apt skips what is there.
+# Usage: scripts/install-deps.sh [--blender]   (--blender adds Blender for the add-on tests)
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config python3
+  libembree-dev libopenmesh-dev libglm-dev libtbb-dev nlohmann-json3-dev
+  libtinygltf-dev libcli11-dev libstb-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+)
+if [[ "${1:-}" == "--blender" ]]; then
+  packages+=(blender python3-numpy)
+fi
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]} == 0)); then
+  exit 0
+fi
+
+sudo_cmd=()
+if [[ $(id -u) -ne 0 ]]; then sudo_cmd=(sudo); fi
+echo "install-deps: installing ${missing[*]}" >&2
+"${sudo_cmd[@]}" apt-get update -qq
+DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

@@ -1,0 +1,89 @@
+// Private to the plugin: the handle structs behind the C ABI and the one place where C++
+// exceptions become status codes. The ABI is a thin layer: no logic lives here.
+#pragma once
+
+#include <cmath>
+#include <exception>
+#include <mutex>
+#include <new>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include <pointanim/deformer.hpp>
+#include <pointanim/io.hpp>
+#include <pointanim/picker.hpp>
+#include <pointanim/pointanim.h>
+
+// Thrown inside the plugin to return a specific status with a message.
+struct pa_abi_error : std::runtime_error {
+  pa_status status;
+  pa_abi_error(pa_status s, const std::string& message) : std::runtime_error(message), status(s) {}
+};
+
+// Per-handle last error; a mutex because const calls (evaluate) may run concurrently.
+class pa_error_slot {
+ public:
+  void set(std::string message) const {
+    std::lock_guard lock(mutex_);
+    message_ = std::move(message);
+  }
+  const char* get() const {
+    std::lock_guard lock(mutex_);
+    return message_.c_str();
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  mutable std::string message_;
+};
+
+struct pa_layer {
+  explicit pa_layer(pa::mesh::Topology topology) : layer(std::move(topology)) {}
+  pa::deformer::Layer layer;
+  pa_error_slot error;
+};
+
+struct pa_picker {
+  explicit pa_picker(pa::mesh::Topology topology) : picker(std::move(topology)) {}
+  pa::picker::Picker picker;
+  pa::picker::StrokeResult result;  // last drag/release result
+  bool result_is_final = false;     // set by release, cleared by press
+  pa_error_slot error;
+};
+
+namespace pa::plugin {
+
+// Stores `message` where pa_last_error() finds it (per thread).
+void set_thread_error(std::string message);
+const char* thread_error_c_str();
+
+// Maps the current exception to a status code and its message.
+pa_status status_of_current_exception(std::string& message) noexcept;
+
+// Runs `body` and turns any exception into a status code, recording the message on `slot`
+// (or on the thread when slot is null). The only try/catch of the ABI.
+template <class Body>
+pa_status guarded(const pa_error_slot* slot, Body&& body) noexcept {
+  try {
+    body();
+    return PA_OK;
+  } catch (...) {
+    std::string message;
+    const pa_status status = status_of_current_exception(message);
+    if (slot != nullptr) {
+      slot->set(message);
+    } else {
+      set_thread_error(message);
+    }
+    return status;
+  }
+}
+
+// Throws pa_abi_error(PA_ERROR_INVALID_ARGUMENT) naming `what` when `pointer` is null.
+inline void require(const void* pointer, const char* what) {
+  if (pointer == nullptr) throw pa_abi_error(PA_ERROR_INVALID_ARGUMENT, std::string(what) + " is null");
+}
+
+}  // namespace pa::plugin

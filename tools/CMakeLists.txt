@@ -1,0 +1,1 @@
+# Small programs: the README's example and the sample-scene generator.
