@@ -1,0 +1,162 @@
+// Interpolation between keys (click-session-v1 "Keys and interpolation"): per-frame weights of
+// at most four keys, and the sparse merge that applies them to the keys' entries only.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <glm/vec3.hpp>
+
+#include <pointanim/spline.hpp>
+
+namespace pa::spline {
+
+std::optional<Interpolation> parse_interpolation(std::string_view name) {
+  if (name == "step")
+    return Interpolation::step;
+  if (name == "linear")
+    return Interpolation::linear;
+  if (name == "catmull-rom")
+    return Interpolation::catmull_rom;
+  return std::nullopt;
+}
+
+std::string_view interpolation_name(Interpolation mode) {
+  switch (mode) {
+    case Interpolation::step:
+      return "step";
+    case Interpolation::linear:
+      return "linear";
+    case Interpolation::catmull_rom:
+      return "catmull-rom";
+  }
+  return "unknown";
+}
+
+KeyTrack::Weights KeyTrack::weights(double frame, Interpolation mode) const {
+  if (!std::isfinite(frame)) {
+    throw std::invalid_argument("key track: frame is not a finite number");
+  }
+  Weights result;
+  if (keys_.empty())
+    return result;
+  const auto single = [&result](uint32_t key_index) {
+    result.terms[0] = Term{key_index, 1.0};
+    result.count = 1;
+    return result;
+  };
+  const auto last = static_cast<uint32_t>(keys_.size() - 1);
+  // Hold before the first and from the last key on (this also covers a single key).
+  if (frame <= static_cast<double>(keys_.front().frame))
+    return single(0);
+  if (frame >= static_cast<double>(keys_.back().frame))
+    return single(last);
+
+  // k_i <= frame < k_(i+1), with 0 <= i < last.
+  const auto after = std::upper_bound(keys_.begin(), keys_.end(), frame,
+                                      [](double f, const Key& key) { return f < key.frame; });
+  const auto i = static_cast<uint32_t>(after - keys_.begin()) - 1;
+  const auto k = [this](uint32_t index) { return static_cast<double>(keys_[index].frame); };
+  const double h = k(i + 1) - k(i);
+  const double s = (frame - k(i)) / h;
+  if (s == 0.0 || mode == Interpolation::step)
+    return single(i);
+
+  // Coefficients of keys i-1, i, i+1, i+2 (slot 0..3).
+  std::array<double, 4> w{0.0, 0.0, 0.0, 0.0};
+  if (mode == Interpolation::linear) {
+    w[1] = 1.0 - s;
+    w[2] = s;
+  } else {
+    const double s2 = s * s;
+    const double s3 = s2 * s;
+    const double h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
+    const double h10 = s3 - 2.0 * s2 + s;
+    const double h01 = -2.0 * s3 + 3.0 * s2;
+    const double h11 = s3 - s2;
+    w[1] = h00;
+    w[2] = h01;
+    // h * m_i with m_i = (p_(i+1) - p_(i-1)) / (k_(i+1) - k_(i-1)); m = 0 at the first key.
+    if (i > 0) {
+      const double a = h10 * h / (k(i + 1) - k(i - 1));
+      w[2] += a;
+      w[0] -= a;
+    }
+    // h * m_(i+1) with m_(i+1) = (p_(i+2) - p_i) / (k_(i+2) - k_i); m = 0 at the last key.
+    if (i + 1 < last) {
+      const double b = h11 * h / (k(i + 2) - k(i));
+      w[3] += b;
+      w[1] -= b;
+    }
+  }
+  for (uint32_t slot = 0; slot < 4; ++slot) {
+    if (w[slot] == 0.0)
+      continue;
+    result.terms[result.count++] = Term{i + slot - 1, w[slot]};
+  }
+  return result;
+}
+
+SparseOffsets KeyTrack::evaluate(double frame, Interpolation mode) const {
+  const Weights w = weights(frame, mode);
+  if (w.count == 0)
+    return {};
+  if (w.count == 1 && w.terms[0].weight == 1.0)
+    return keys_[w.terms[0].key_index].offsets;
+
+  // k-way merge of the influencing keys' sorted entries; sums in double, in term order, so the
+  // result does not depend on anything but the keys and the frame.
+  struct Cursor {
+    const SparseOffsets* offsets;
+    double weight;
+    size_t next;
+  };
+  std::array<Cursor, 4> cursors{};
+  size_t upper_size = 0;
+  for (uint32_t t = 0; t < w.count; ++t) {
+    cursors[t] = Cursor{&keys_[w.terms[t].key_index].offsets, w.terms[t].weight, 0};
+    upper_size += cursors[t].offsets->size();
+  }
+  SparseOffsets result;
+  result.vertices.reserve(upper_size);
+  result.values.reserve(upper_size);
+  for (;;) {
+    uint32_t vertex = UINT32_MAX;
+    bool any = false;
+    for (uint32_t t = 0; t < w.count; ++t) {
+      const Cursor& c = cursors[t];
+      if (c.next < c.offsets->size()) {
+        vertex = std::min(vertex, c.offsets->vertices[c.next]);
+        any = true;
+      }
+    }
+    if (!any)
+      break;
+    glm::dvec3 sum(0.0);
+    for (uint32_t t = 0; t < w.count; ++t) {
+      Cursor& c = cursors[t];
+      if (c.next < c.offsets->size() && c.offsets->vertices[c.next] == vertex) {
+        sum += c.weight * glm::dvec3(c.offsets->values[c.next]);
+        ++c.next;
+      }
+    }
+    result.vertices.push_back(vertex);
+    result.values.push_back(Vec3(sum));
+  }
+  return result;
+}
+
+void KeyTrack::evaluate_dense(double frame, Interpolation mode, std::span<Vec3> out) const {
+  const SparseOffsets sparse = evaluate(frame, mode);
+  if (!sparse.empty() && sparse.vertices.back() >= out.size()) {
+    throw std::invalid_argument("key track: vertex " + std::to_string(sparse.vertices.back()) +
+                                " does not fit a dense array of " + std::to_string(out.size()) +
+                                " vertices");
+  }
+  std::fill(out.begin(), out.end(), Vec3(0.0f));
+  for (size_t e = 0; e < sparse.size(); ++e)
+    out[sparse.vertices[e]] = sparse.values[e];
+}
+
+}  // namespace pa::spline
