@@ -1,6 +1,7 @@
 // The armature picker: an Embree scene of the displayed mesh, the session camera, ray picks
 // with barycentric coordinates, and brush strokes that produce new displayed positions.
 // Knows nothing of keys: a stroke's result is handed to the deformer as a WorldEdit-like list.
+// Conventions and the choices the spec leaves open are in docs/picking.md.
 #pragma once
 
 #include <cstdint>
@@ -17,97 +18,148 @@
 namespace pa::picker {
 
 using Vec3 = glm::vec3;
+using DVec3 = glm::dvec3;
 
-// The session camera (click-session-v1 "Camera and rays").
+// The session camera (click-session-v1 "Camera and rays"), in double like the spec's rays.
 struct Camera {
-  Vec3 eye{0, 0, 5};
-  Vec3 target{0, 0, 0};
-  Vec3 up{0, 1, 0};
+  DVec3 eye{0, 0, 5};
+  DVec3 target{0, 0, 0};
+  DVec3 up{0, 1, 0};
   double fov_y_deg = 50.0;
   uint32_t width = 1280;
   uint32_t height = 720;
 };
 
 struct Ray {
-  Vec3 origin;
-  Vec3 direction;  // unit length
+  DVec3 origin{0.0};
+  DVec3 direction{0, 0, -1};  // unit length
 };
 
-// The ray through pixel (x, y), exactly as the spec defines it (computed in double).
+// The ray through pixel (x, y), exactly as the spec defines it (computed in double, no
+// half-pixel shift). Throws std::invalid_argument for a non-finite pixel or an unusable camera.
 Ray camera_ray(const Camera& camera, double x, double y);
-// Throws std::invalid_argument when the camera is unusable (fov out of (0,180), eye == target,
-// up parallel to the view direction, zero viewport).
+// Throws std::invalid_argument when the camera is unusable (non-finite vectors, fov out of
+// (0,180), eye == target, up parallel to the view direction, zero viewport).
 void validate_camera(const Camera& camera);
+// The unit view direction f = normalize(target - eye) of a valid camera.
+DVec3 camera_forward(const Camera& camera);
 
 // A pick: where the ray first meets the displayed surface.
 struct Hit {
   mesh::SurfacePoint point;
-  Vec3 position{0.0f};
+  Vec3 position{0.0f};  // interpolated from the displayed positions at `point`
   uint32_t nearest_vertex = 0;
   float distance = 0.0f;  // along the ray
 };
 
 enum class Tool : uint8_t { move, smooth, inflate, erase };
 enum class Falloff : uint8_t { smooth, linear, constant, sphere };
+// "move" / "smooth" / "inflate" / "erase"; nullopt for anything else.
 std::optional<Tool> parse_tool(std::string_view name);
+// "smooth" / "linear" / "constant" / "sphere"; nullopt for anything else.
 std::optional<Falloff> parse_falloff(std::string_view name);
-// falloff(t) for 0 <= t < 1 as the spec's table defines; 0 for t >= 1.
+// falloff(t) for 0 <= t < 1 as the spec's table defines; 0 for t >= 1 (and for t < 0, NaN).
 double falloff_value(Falloff falloff, double t);
 
 struct Brush {
   Tool tool = Tool::move;
-  double radius = 0.1;   // world units, > 0
-  double strength = 1.0;
+  double radius = 0.1;    // world units, > 0
+  double strength = 1.0;  // any finite value; the weight is strength * falloff(t)
   Falloff falloff = Falloff::smooth;
 };
+// Throws std::invalid_argument for a radius that is not finite and > 0, a non-finite strength,
+// or an enum value outside the declared ones.
+void validate_brush(const Brush& brush);
 
 // What a stroke produced: new displayed positions of the touched vertices (ascending).
 struct StrokeResult {
   std::vector<uint32_t> vertices;
   std::vector<Vec3> displayed;
+  // Touched vertices whose tool had no defined direction and so stayed where they were:
+  // smooth without 1-ring neighbours, inflate with a vanishing normal, move whose current ray
+  // does not meet the drag plane in front of the eye (then every touched vertex counts).
+  uint32_t fallback_count = 0;
+};
+
+// How often the BVH was built from scratch and how often it was refitted.
+struct SceneStats {
+  uint64_t builds = 0;
+  uint64_t refits = 0;
 };
 
 // One picker per mesh. Not thread safe: a host drives it from one thread.
 class Picker {
  public:
+  // Throws std::invalid_argument when a triangle index is >= topology.vertex_count.
   explicit Picker(mesh::Topology topology);
   ~Picker();
   Picker(const Picker&) = delete;
   Picker& operator=(const Picker&) = delete;
 
+  const mesh::Topology& topology() const { return topology_; }
+  uint64_t fingerprint() const { return fingerprint_; }
+  // Replaces the topology (the next set_mesh rebuilds the BVH). Throws std::logic_error inside
+  // a stroke.
+  void set_topology(mesh::Topology topology);
+
   // Sets the positions shown at the current frame (`displayed`) and the layer's input
-  // (`skinned`, used by erase). Refits the BVH; rebuilds it only the first time.
+  // (`skinned`, used by erase), vertex_count each, finite. Builds the BVH the first time and
+  // after set_topology, refits it otherwise. Throws std::invalid_argument naming the vertex.
   void set_mesh(std::span<const Vec3> displayed, std::span<const Vec3> skinned);
-  void set_camera(const Camera& camera);
+  bool has_mesh() const { return has_mesh_; }
+  std::span<const Vec3> displayed() const { return displayed_; }
+  SceneStats scene_stats() const;
+
+  void set_camera(const Camera& camera);  // validates (std::invalid_argument)
   const Camera& camera() const { return camera_; }
-  void set_brush(const Brush& brush);
+  void set_brush(const Brush& brush);  // validates (std::invalid_argument)
   const Brush& brush() const { return brush_; }
 
-  // Nearest hit of `ray` with the displayed mesh, or nullopt.
+  // Nearest hit of `ray` with the displayed mesh, or nullopt. Throws std::logic_error before
+  // the first set_mesh.
   std::optional<Hit> pick(const Ray& ray) const;
   std::optional<Hit> pick_pixel(double x, double y) const;
 
   // Stroke: press casts the ray and grabs the displayed positions (nullopt and no stroke when
   // it misses); drag updates the preview; release ends the stroke and returns its result.
+  // press inside a stroke, and drag/release outside one, throw std::logic_error.
   std::optional<Hit> press(double x, double y);
   StrokeResult drag(double x, double y);
   StrokeResult release(double x, double y);
   bool in_stroke() const { return in_stroke_; }
 
  private:
+  // Everything a stroke needs, fixed at press: the touched vertices (ascending), their weights
+  // and grabbed positions, and for smooth/inflate/erase the per-vertex direction D_i such that
+  // the result is X_i + w_i * D_i.
+  struct Stroke {
+    Brush brush;
+    Hit hit;
+    DVec3 plane_normal{0.0};  // camera forward at press
+    std::vector<uint32_t> vertices;
+    std::vector<double> weights;
+    std::vector<Vec3> grabbed;
+    std::vector<DVec3> directions;  // empty for move
+    uint32_t fallback_count = 0;
+  };
+  void require_mesh(const char* what) const;
+  std::vector<uint32_t> vertices_near(const Vec3& centre, double radius) const;
+  void plan_stroke(const Hit& hit);
   StrokeResult stroke_result(double x, double y) const;
 
   struct EmbreeScene;
   mesh::Topology topology_;
+  uint64_t fingerprint_ = 0;
   mesh::Adjacency adjacency_;
+  std::vector<uint32_t> unreferenced_vertices_;  // in no triangle: the BVH cannot find them
   std::unique_ptr<EmbreeScene> embree_;
+  bool has_mesh_ = false;
   std::vector<Vec3> displayed_;
   std::vector<Vec3> skinned_;
   Camera camera_;
   Brush brush_;
   bool in_stroke_ = false;
-  Hit press_hit_;
-  std::vector<Vec3> grabbed_;  // displayed positions at press
+  Stroke stroke_;
 };
 
 }  // namespace pa::picker

@@ -1,0 +1,203 @@
+// The Embree side of the picker. Robust traversal (no ray slips between triangles sharing an
+// edge); a two-level scene (build quality LOW) so that the geometry's REFIT quality is honoured
+// and a frame change only refits the BVH.
+#include "triangle_bvh.hpp"
+
+#include <cstring>
+#include <limits>
+#include <new>
+#include <stdexcept>
+
+namespace pa::picker::detail {
+namespace {
+
+const char* error_name(RTCError code) {
+  switch (code) {
+    case RTC_ERROR_NONE:
+      return "no error";
+    case RTC_ERROR_UNKNOWN:
+      return "unknown error";
+    case RTC_ERROR_INVALID_ARGUMENT:
+      return "invalid argument";
+    case RTC_ERROR_INVALID_OPERATION:
+      return "invalid operation";
+    case RTC_ERROR_OUT_OF_MEMORY:
+      return "out of memory";
+    case RTC_ERROR_UNSUPPORTED_CPU:
+      return "unsupported CPU";
+    case RTC_ERROR_CANCELLED:
+      return "cancelled";
+  }
+  return "unrecognised error code";
+}
+
+void on_embree_error(void* user, RTCError /*code*/, const char* message) {
+  *static_cast<std::string*>(user) = message != nullptr ? message : "";
+}
+
+// Collects the primitive ids Embree reports; never lets an exception unwind through Embree.
+struct NearCollector {
+  std::vector<uint32_t>* out = nullptr;
+  bool out_of_memory = false;
+};
+
+bool collect_near(RTCPointQueryFunctionArguments* args) {
+  auto* collector = static_cast<NearCollector*>(args->userPtr);
+  try {
+    collector->out->push_back(args->primID);
+  } catch (const std::bad_alloc&) {
+    collector->out_of_memory = true;
+  }
+  return false;  // the query radius is unchanged
+}
+
+}  // namespace
+
+TriangleBvh::TriangleBvh() {
+  device_ = rtcNewDevice(nullptr);
+  if (device_ == nullptr) {
+    const RTCError code = rtcGetDeviceError(nullptr);
+    throw std::runtime_error(std::string("Embree: cannot create a device: ") + error_name(code));
+  }
+  rtcSetDeviceErrorFunction(device_, on_embree_error, &last_message_);
+}
+
+TriangleBvh::~TriangleBvh() {
+  release_scene();
+  rtcReleaseDevice(device_);
+}
+
+void TriangleBvh::check(const char* what) const {
+  const RTCError code = rtcGetDeviceError(device_);
+  if (code == RTC_ERROR_NONE)
+    return;
+  if (code == RTC_ERROR_OUT_OF_MEMORY)
+    throw std::bad_alloc();
+  std::string message = std::string("Embree: ") + error_name(code) + " while " + what;
+  if (!last_message_.empty())
+    message += ": " + last_message_;
+  throw std::runtime_error(message);
+}
+
+void TriangleBvh::release_scene() {
+  if (geometry_ != nullptr)
+    rtcReleaseGeometry(geometry_);
+  if (scene_ != nullptr)
+    rtcReleaseScene(scene_);
+  geometry_ = nullptr;
+  scene_ = nullptr;
+  vertex_buffer_ = nullptr;
+}
+
+void TriangleBvh::set_triangles(std::span<const glm::uvec3> triangles, uint32_t vertex_count) {
+  release_scene();
+  triangles_.assign(triangles.begin(), triangles.end());
+  vertex_count_ = vertex_count;
+}
+
+void TriangleBvh::build(std::span<const glm::vec3> positions) {
+  scene_ = rtcNewScene(device_);
+  check("creating the scene");
+  rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_LOW);
+  check("setting the scene flags");
+  if (!triangles_.empty()) {
+    geometry_ = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
+    check("creating the triangle geometry");
+    rtcSetGeometryBuildQuality(geometry_, RTC_BUILD_QUALITY_REFIT);
+    auto* indices = static_cast<uint32_t*>(
+        rtcSetNewGeometryBuffer(geometry_, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                3 * sizeof(uint32_t), triangles_.size()));
+    check("allocating the index buffer");
+    for (size_t t = 0; t < triangles_.size(); ++t) {
+      indices[3 * t + 0] = triangles_[t].x;
+      indices[3 * t + 1] = triangles_[t].y;
+      indices[3 * t + 2] = triangles_[t].z;
+    }
+    // Embree pads a buffer it allocates itself, as its 16-byte vertex loads need.
+    vertex_buffer_ = static_cast<float*>(rtcSetNewGeometryBuffer(
+        geometry_, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), vertex_count_));
+    check("allocating the vertex buffer");
+    std::memcpy(vertex_buffer_, positions.data(), positions.size() * 3 * sizeof(float));
+    rtcCommitGeometry(geometry_);
+    check("committing the triangle geometry");
+    rtcAttachGeometryByID(scene_, geometry_, 0);
+    check("attaching the triangle geometry");
+  }
+  rtcCommitScene(scene_);
+  check("building the BVH");
+  ++builds_;
+}
+
+void TriangleBvh::set_positions(std::span<const glm::vec3> positions) {
+  static_assert(sizeof(glm::vec3) == 3 * sizeof(float));
+  if (positions.size() != vertex_count_) {
+    throw std::invalid_argument("picker: " + std::to_string(positions.size()) +
+                                " positions for a mesh of " + std::to_string(vertex_count_) +
+                                " vertices");
+  }
+  if (scene_ == nullptr) {
+    try {
+      build(positions);
+    } catch (...) {
+      release_scene();
+      throw;
+    }
+    return;
+  }
+  if (geometry_ != nullptr) {
+    std::memcpy(vertex_buffer_, positions.data(), positions.size() * 3 * sizeof(float));
+    rtcUpdateGeometryBuffer(geometry_, RTC_BUFFER_TYPE_VERTEX, 0);
+    rtcCommitGeometry(geometry_);
+    check("committing the moved vertices");
+  }
+  rtcCommitScene(scene_);
+  check("refitting the BVH");
+  ++refits_;
+}
+
+std::optional<BvhHit> TriangleBvh::intersect(const glm::vec3& origin,
+                                             const glm::vec3& direction) const {
+  if (scene_ == nullptr)
+    throw std::logic_error("picker: the BVH has not been built");
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRayHit query{};
+  query.ray.org_x = origin.x;
+  query.ray.org_y = origin.y;
+  query.ray.org_z = origin.z;
+  query.ray.dir_x = direction.x;
+  query.ray.dir_y = direction.y;
+  query.ray.dir_z = direction.z;
+  query.ray.tnear = 0.0f;
+  query.ray.tfar = std::numeric_limits<float>::infinity();
+  query.ray.mask = ~0u;
+  query.ray.flags = 0;
+  query.ray.time = 0.0f;
+  query.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  query.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(scene_, &context, &query);
+  if (query.hit.geomID == RTC_INVALID_GEOMETRY_ID)
+    return std::nullopt;
+  return BvhHit{query.hit.primID, query.hit.u, query.hit.v, query.ray.tfar};
+}
+
+void TriangleBvh::triangles_near(const glm::vec3& centre, float radius,
+                                 std::vector<uint32_t>& out) const {
+  if (scene_ == nullptr)
+    throw std::logic_error("picker: the BVH has not been built");
+  RTCPointQuery query{};
+  query.x = centre.x;
+  query.y = centre.y;
+  query.z = centre.z;
+  query.radius = radius;
+  query.time = 0.0f;
+  RTCPointQueryContext context;
+  rtcInitPointQueryContext(&context);
+  NearCollector collector{&out, false};
+  rtcPointQuery(scene_, &query, &context, collect_near, &collector);
+  if (collector.out_of_memory)
+    throw std::bad_alloc();
+}
+
+}  // namespace pa::picker::detail

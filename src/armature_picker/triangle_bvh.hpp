@@ -1,0 +1,63 @@
+// Private to the picker: one Embree device and a triangle scene over float positions, built
+// once per topology and refitted when only the positions change.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <embree3/rtcore.h>
+#include <glm/vec3.hpp>
+
+namespace pa::picker::detail {
+
+struct BvhHit {
+  uint32_t triangle = 0;
+  float u = 0.0f;
+  float v = 0.0f;
+  float distance = 0.0f;
+};
+
+class TriangleBvh {
+ public:
+  // Creates the Embree device; throws std::runtime_error with Embree's message on failure.
+  TriangleBvh();
+  ~TriangleBvh();
+  TriangleBvh(const TriangleBvh&) = delete;
+  TriangleBvh& operator=(const TriangleBvh&) = delete;
+
+  // New connectivity: the next set_positions builds the BVH from scratch.
+  void set_triangles(std::span<const glm::uvec3> triangles, uint32_t vertex_count);
+  // Uploads the positions (vertex_count of them): builds the first time after set_triangles,
+  // refits otherwise.
+  void set_positions(std::span<const glm::vec3> positions);
+  bool ready() const { return scene_ != nullptr; }
+
+  // Nearest hit along origin + t * direction, t in [0, inf).
+  std::optional<BvhHit> intersect(const glm::vec3& origin, const glm::vec3& direction) const;
+  // Appends every triangle whose leaf may overlap the ball (a superset: Embree reports whole
+  // leaves); never misses a triangle with a corner inside the ball.
+  void triangles_near(const glm::vec3& centre, float radius, std::vector<uint32_t>& out) const;
+
+  uint64_t builds() const { return builds_; }
+  uint64_t refits() const { return refits_; }
+
+ private:
+  void check(const char* what) const;
+  void release_scene();
+  void build(std::span<const glm::vec3> positions);
+
+  RTCDevice device_ = nullptr;
+  RTCScene scene_ = nullptr;
+  RTCGeometry geometry_ = nullptr;
+  float* vertex_buffer_ = nullptr;  // owned by geometry_
+  std::vector<glm::uvec3> triangles_;
+  uint32_t vertex_count_ = 0;
+  uint64_t builds_ = 0;
+  uint64_t refits_ = 0;
+  std::string last_message_;  // filled by Embree's error callback
+};
+
+}  // namespace pa::picker::detail
