@@ -1,1 +1,270 @@
-// placeholder
+// Session events to ABI calls.
+#include "replay.hpp"
+
+#include <optional>
+#include <type_traits>
+#include <vector>
+
+#include "host_error.hpp"
+
+namespace pa::host {
+
+namespace {
+
+template <class... F>
+struct Overloaded : F... {
+  using F::operator()...;
+};
+template <class... F>
+Overloaded(F...) -> Overloaded<F...>;
+
+std::optional<pa_tool> tool_of(const std::string& name) {
+  if (name == "move")
+    return PA_TOOL_MOVE;
+  if (name == "smooth")
+    return PA_TOOL_SMOOTH;
+  if (name == "inflate")
+    return PA_TOOL_INFLATE;
+  if (name == "erase")
+    return PA_TOOL_ERASE;
+  return std::nullopt;
+}
+
+std::optional<pa_falloff> falloff_of(const std::string& name) {
+  if (name == "smooth")
+    return PA_FALLOFF_SMOOTH;
+  if (name == "linear")
+    return PA_FALLOFF_LINEAR;
+  if (name == "constant")
+    return PA_FALLOFF_CONSTANT;
+  if (name == "sphere")
+    return PA_FALLOFF_SPHERE;
+  return std::nullopt;
+}
+
+std::optional<pa_interpolation> interpolation_of(const std::string& mode) {
+  if (mode == "catmull-rom")
+    return PA_INTERPOLATION_CATMULL_ROM;
+  if (mode == "linear")
+    return PA_INTERPOLATION_LINEAR;
+  if (mode == "step")
+    return PA_INTERPOLATION_STEP;
+  return std::nullopt;
+}
+
+// The replay's state between events.
+class Replayer {
+ public:
+  Replayer(const io::Session& session, const std::string& name, AnimatedScene& scene,
+           const PluginApi& api, LayerHandle& layer, PickerHandle& picker, const WarningSink& warn)
+      : session_(session),
+        name_(name),
+        scene_(scene),
+        api_(api),
+        layer_(layer),
+        picker_(picker),
+        warn_(warn),
+        displayed_(scene.vertex_count()) {}
+
+  ReplayCounts run() {
+    for (size_t i = 0; i < session_.events.size(); ++i) {
+      index_ = i;
+      context_ =
+          name_ + ": event " + std::to_string(i) + " (" + event_type_name(session_.events[i]) + ")";
+      std::visit([this](const auto& event) { handle(event); }, session_.events[i]);
+      ++counts_.events;
+    }
+    if (stroke_ != Stroke::none) {
+      throw HostError(exit_bad_input, name_ +
+                                          ": the session ends inside a stroke (pressed at event " +
+                                          std::to_string(stroke_press_index_) + ")");
+    }
+    return counts_;
+  }
+
+ private:
+  enum class Stroke { none, active, ignored };
+
+  [[noreturn]] void refuse(const std::string& why) const {
+    throw HostError(exit_bad_input, context_ + ": " + why);
+  }
+  void warning(const std::string& what) {
+    ++counts_.warnings;
+    warn_(context_ + ": " + what);
+  }
+
+  void handle(const io::CameraEvent& e) {
+    const double eye[3] = {e.eye.x, e.eye.y, e.eye.z};
+    const double target[3] = {e.target.x, e.target.y, e.target.z};
+    const double up[3] = {e.up.x, e.up.y, e.up.z};
+    picker_.check(api_.pa_picker_set_camera(picker_.get(), eye, target, up, e.fov_y_deg,
+                                            session_.width, session_.height),
+                  context_);
+    has_camera_ = true;
+  }
+
+  void handle(const io::FrameEvent& e) { frame_ = e.frame; }
+
+  void handle(const io::ToolEvent& e) {
+    const auto tool = tool_of(e.name);
+    if (!tool)
+      refuse("unknown tool '" + e.name + "' (move, smooth, inflate or erase)");
+    const auto falloff = falloff_of(e.falloff);
+    if (!falloff)
+      refuse("unknown falloff '" + e.falloff + "' (smooth, linear, constant or sphere)");
+    picker_.check(api_.pa_picker_set_brush(picker_.get(), *tool, e.radius, e.strength, *falloff),
+                  context_);
+    has_tool_ = true;
+  }
+
+  void handle(const io::InterpolationEvent& e) {
+    const auto mode = interpolation_of(e.mode);
+    if (!mode)
+      refuse("unknown interpolation mode '" + e.mode + "' (catmull-rom, linear or step)");
+    layer_.check(api_.pa_layer_set_interpolation(layer_.get(), *mode), context_);
+  }
+
+  void handle(const io::PointerEvent& e) {
+    switch (e.kind) {
+      case io::PointerEvent::press:
+        press(e.x, e.y);
+        break;
+      case io::PointerEvent::drag:
+        drag(e.x, e.y);
+        break;
+      case io::PointerEvent::release:
+        release(e.x, e.y);
+        break;
+    }
+  }
+
+  void press(double x, double y) {
+    if (stroke_ != Stroke::none) {
+      refuse("press inside a stroke (pressed at event " + std::to_string(stroke_press_index_) +
+             ")");
+    }
+    if (!has_camera_)
+      refuse("press before any camera event");
+    if (!has_tool_)
+      refuse("press before any tool event");
+    // The pick sees what the animator sees: the skinned mesh with the layer applied, at F.
+    const std::span<const Vec3> skinned = scene_.skinned_cached(frame_);
+    layer_.evaluate(frame_, skinned, displayed_, context_);
+    picker_.check(api_.pa_picker_set_mesh(picker_.get(), const_floats(displayed_), floats(skinned)),
+                  context_);
+    int hit = 0;
+    pa_surface_point point{};
+    picker_.check(api_.pa_picker_press(picker_.get(), x, y, &hit, &point), context_);
+    stroke_press_index_ = index_;
+    stroke_frame_ = frame_;
+    if (hit != 0) {
+      stroke_ = Stroke::active;
+    } else {
+      stroke_ = Stroke::ignored;
+      ++counts_.ignored_strokes;
+      warning("ray hits nothing; stroke ignored");
+    }
+  }
+
+  void drag(double x, double y) {
+    if (stroke_ == Stroke::none)
+      refuse("drag without a press");
+    if (stroke_ == Stroke::ignored)
+      return;
+    picker_.check(api_.pa_picker_drag(picker_.get(), x, y), context_);
+  }
+
+  void release(double x, double y) {
+    if (stroke_ == Stroke::none)
+      refuse("release without a press");
+    const Stroke stroke = stroke_;
+    stroke_ = Stroke::none;
+    if (stroke == Stroke::ignored)
+      return;
+    picker_.check(api_.pa_picker_release(picker_.get(), x, y), context_);
+    // The stroke edits the key of the frame it was pressed at, with that frame's skinned pose.
+    const std::span<const Vec3> skinned = scene_.skinned_cached(stroke_frame_);
+    layer_.check(
+        api_.pa_layer_apply_stroke(layer_.get(), picker_.get(), stroke_frame_, floats(skinned)),
+        context_);
+    ++counts_.strokes;
+  }
+
+  void handle(const io::DeleteKeyEvent& e) {
+    const pa_status status = api_.pa_layer_delete_key(layer_.get(), e.frame);
+    if (status == PA_ERROR_NOT_FOUND)
+      refuse("no key at frame " + std::to_string(e.frame));
+    layer_.check(status, context_);
+  }
+
+  void handle(const io::UndoEvent&) {
+    const pa_status status = api_.pa_layer_undo(layer_.get());
+    if (status == PA_ERROR_NOT_FOUND) {
+      warning("nothing to undo; ignored");
+      return;
+    }
+    layer_.check(status, context_);
+  }
+
+  void handle(const io::RedoEvent&) {
+    const pa_status status = api_.pa_layer_redo(layer_.get());
+    if (status == PA_ERROR_NOT_FOUND) {
+      warning("nothing to redo; ignored");
+      return;
+    }
+    layer_.check(status, context_);
+  }
+
+  const io::Session& session_;
+  const std::string& name_;
+  AnimatedScene& scene_;
+  const PluginApi& api_;
+  LayerHandle& layer_;
+  PickerHandle& picker_;
+  const WarningSink& warn_;
+
+  std::vector<Vec3> displayed_;
+  ReplayCounts counts_;
+  size_t index_ = 0;
+  std::string context_;
+  int32_t frame_ = 0;
+  bool has_camera_ = false;
+  bool has_tool_ = false;
+  Stroke stroke_ = Stroke::none;
+  size_t stroke_press_index_ = 0;
+  int32_t stroke_frame_ = 0;
+};
+
+}  // namespace
+
+const char* event_type_name(const io::Event& event) {
+  return std::visit(Overloaded{
+                        [](const io::CameraEvent&) { return "camera"; },
+                        [](const io::FrameEvent&) { return "frame"; },
+                        [](const io::ToolEvent&) { return "tool"; },
+                        [](const io::InterpolationEvent&) { return "interpolation"; },
+                        [](const io::PointerEvent& e) {
+                          switch (e.kind) {
+                            case io::PointerEvent::press:
+                              return "press";
+                            case io::PointerEvent::drag:
+                              return "drag";
+                            case io::PointerEvent::release:
+                              return "release";
+                          }
+                          return "pointer";
+                        },
+                        [](const io::DeleteKeyEvent&) { return "delete_key"; },
+                        [](const io::UndoEvent&) { return "undo"; },
+                        [](const io::RedoEvent&) { return "redo"; },
+                    },
+                    event);
+}
+
+ReplayCounts replay_session(const io::Session& session, const std::string& session_name,
+                            AnimatedScene& scene, const PluginApi& api, LayerHandle& layer,
+                            PickerHandle& picker, const WarningSink& warn) {
+  return Replayer(session, session_name, scene, api, layer, picker, warn).run();
+}
+
+}  // namespace pa::host

@@ -1,0 +1,229 @@
+// info, replay, bake and --version.
+#include "commands.hpp"
+
+#include <cstdio>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+#include <pointanim/io.hpp>
+
+#include "animated_scene.hpp"
+#include "host_error.hpp"
+#include "plugin_handles.hpp"
+#include "plugin_loader.hpp"
+#include "progress.hpp"
+#include "replay.hpp"
+
+#ifndef PA_HOST_VERSION
+#define PA_HOST_VERSION "unknown"
+#endif
+
+namespace pa::host {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+Plugin open_plugin(const GlobalOptions& global) {
+  try {
+    return Plugin::open(global.plugin.value_or(default_plugin_path()));
+  } catch (const PluginError& e) {
+    throw HostError(exit_bad_input, e.what());
+  }
+}
+
+uint32_t joint_count(const io::Scene& scene) {
+  return scene.skin ? static_cast<uint32_t>(scene.skin->joints.size()) : 0u;
+}
+
+// The frames to write: --frames, or the spec's default range of the chosen animation.
+FrameRange frame_range(const AnimatedScene& scene, const RunOptions& run) {
+  if (run.frames)
+    return parse_frame_range(*run.frames);
+  const FrameRange range = scene.default_range();
+  if (int64_t{range.last} - range.first + 1 > max_frame_count) {
+    throw HostError(exit_bad_input, scene.source() + ": the animation is longer than " +
+                                        std::to_string(max_frame_count) +
+                                        " frames; choose a range with --frames A:B");
+  }
+  return range;
+}
+
+// Every run's layer is bound to the scene's rest positions (mesh space, the glTF POSITION
+// data): the anchors are barycentric, so the world-space skinned frames can use them.
+void bind_to_rest(LayerHandle& layer, const AnimatedScene& scene) {
+  layer.bind(scene.scene().rest_positions, scene.source() + ": the plugin cannot bind the mesh");
+}
+
+std::string refused_mesh(const AnimatedScene& scene) {
+  return scene.source() + ": the plugin refuses the mesh";
+}
+
+// What the loader repaired or ignored (never an error): printed as warnings unless --quiet.
+void warn_scene_notes(const GlobalOptions& global, const io::Scene& scene) {
+  if (global.quiet)
+    return;
+  for (const std::string& note : scene.notes) {
+    std::cerr << "pointanim: warning: " << scene.source << ": " << note << '\n';
+  }
+}
+
+void print_summary(const GlobalOptions& global, const std::string& line) {
+  if (!global.quiet)
+    std::cout << line << '\n';
+}
+
+std::string key_summary(const Plugin& plugin, const LayerHandle& layer) {
+  uint32_t keys = 0;
+  layer.check(plugin.api().pa_layer_key_count(layer.get(), &keys), "key count");
+  return std::to_string(keys) + (keys == 1 ? " key" : " keys");
+}
+
+std::string frames_summary(uint32_t written, FrameRange range) {
+  if (written == 0)
+    return "no frame output requested";
+  return "wrote " + std::to_string(written) + " frames (" + std::to_string(range.first) + ".." +
+         std::to_string(range.last) + ")";
+}
+
+}  // namespace
+
+int run_info(const fs::path& scene_path, double fps, bool json) {
+  const io::Scene scene = io::load_scene(scene_path);
+  struct AnimationRow {
+    uint32_t index;
+    std::string name;
+    double start, duration;
+    int32_t last_frame;
+  };
+  std::vector<AnimationRow> rows;
+  for (uint32_t i = 0; i < scene.animations.size(); ++i) {
+    const io::Animation& a = scene.animations[i];
+    rows.push_back({i, a.name, a.start_time, a.end_time, io::last_frame(scene, i, fps)});
+  }
+
+  if (json) {
+    nlohmann::ordered_json doc;
+    doc["scene"] = scene_path.string();
+    doc["vertices"] = scene.vertex_count;
+    doc["triangles"] = scene.triangle_count;
+    doc["polygons"] = scene.polygon_sizes.size();
+    doc["joints"] = joint_count(scene);
+    doc["influences"] = scene.influences;
+    doc["skinned"] = !scene.is_static();
+    doc["unweighted_vertices"] = scene.unweighted_vertices;
+    doc["notes"] = scene.notes;
+    doc["fps"] = fps;
+    doc["animations"] = nlohmann::ordered_json::array();
+    for (const AnimationRow& row : rows) {
+      doc["animations"].push_back({{"index", row.index},
+                                   {"name", row.name},
+                                   {"start", row.start},
+                                   {"duration", row.duration},
+                                   {"frames", row.last_frame + 1},
+                                   {"last_frame", row.last_frame}});
+    }
+    std::cout << doc.dump(2) << '\n';
+    return exit_ok;
+  }
+
+  std::printf("scene       %s\n", scene_path.string().c_str());
+  std::printf("vertices    %u\n", scene.vertex_count);
+  std::printf("triangles   %u", scene.triangle_count);
+  if (scene.polygon_sizes.size() != scene.triangle_count) {
+    std::printf(" (%zu polygons)", scene.polygon_sizes.size());
+  }
+  std::printf("\njoints      %u%s\n", joint_count(scene),
+              scene.is_static() ? " (static mesh)" : "");
+  std::printf("animations  %zu", rows.size());
+  if (rows.empty()) {
+    std::printf(" (every frame is the rest pose)\n");
+  } else {
+    std::printf(" (frames at %g fps)\n", fps);
+  }
+  for (const AnimationRow& row : rows) {
+    std::printf("  %2u  %-24s %8.3f s  %6d frames (0..%d)", row.index,
+                row.name.empty() ? "(unnamed)" : row.name.c_str(), row.duration, row.last_frame + 1,
+                row.last_frame);
+    if (row.start != 0.0)
+      std::printf("  first key at %.4f s", row.start);
+    std::printf("\n");
+  }
+  if (scene.unweighted_vertices != 0) {
+    std::printf("unweighted  %u vertices (bound to the first joint)\n", scene.unweighted_vertices);
+  }
+  for (const std::string& note : scene.notes)
+    std::printf("note        %s\n", note.c_str());
+  return exit_ok;
+}
+
+int run_replay(const GlobalOptions& global, const RunOptions& run, const fs::path& session_path,
+               const std::optional<fs::path>& keys_out) {
+  check_output_paths(run.outputs, keys_out);
+  const Plugin plugin = open_plugin(global);
+  AnimatedScene scene(io::load_scene(run.scene), run.animation, run.fps);
+  warn_scene_notes(global, scene.scene());
+  const FrameRange range = frame_range(scene, run);
+  const io::Session session = io::load_session(session_path);
+
+  LayerHandle layer(plugin.api(), scene.mesh(), refused_mesh(scene));
+  bind_to_rest(layer, scene);
+  PickerHandle picker(plugin.api(), scene.mesh(), refused_mesh(scene));
+  const WarningSink warn = [&](const std::string& message) {
+    if (!global.quiet)
+      std::cerr << "pointanim: warning: " << message << '\n';
+  };
+  const ReplayCounts counts =
+      replay_session(session, session_path.string(), scene, plugin.api(), layer, picker, warn);
+
+  const uint32_t written = write_frames(scene, layer, range, run.outputs, !global.quiet);
+  if (keys_out) {
+    const pa_status status = plugin.api().pa_layer_save_file(layer.get(), keys_out->c_str());
+    if (status != PA_OK) {
+      throw HostError(exit_failure, keys_out->string() + ": cannot save the layer: " +
+                                        plugin.api().pa_layer_last_error(layer.get()));
+    }
+  }
+  print_summary(global, "replayed " + std::to_string(counts.events) + " events (" +
+                            std::to_string(counts.strokes) + " strokes, " +
+                            std::to_string(counts.ignored_strokes) + " ignored), " +
+                            key_summary(plugin, layer) + "; " + frames_summary(written, range));
+  return exit_ok;
+}
+
+int run_bake(const GlobalOptions& global, const RunOptions& run, const fs::path& keys) {
+  check_output_paths(run.outputs, std::nullopt);
+  const Plugin plugin = open_plugin(global);
+  const AnimatedScene scene(io::load_scene(run.scene), run.animation, run.fps);
+  warn_scene_notes(global, scene.scene());
+  const FrameRange range = frame_range(scene, run);
+
+  LayerHandle layer(plugin.api(), scene.mesh(), refused_mesh(scene));
+  bind_to_rest(layer, scene);
+  const pa_status status = plugin.api().pa_layer_load_file(layer.get(), keys.c_str());
+  if (status != PA_OK) {
+    std::string message = keys.string() + ": ";
+    if (status == PA_ERROR_TOPOLOGY_MISMATCH) {
+      message += "the layer was saved on another mesh than " + scene.source() + ": ";
+    }
+    message += plugin.api().pa_layer_last_error(layer.get());
+    throw HostError(exit_status_of(status), message);
+  }
+  const uint32_t written = write_frames(scene, layer, range, run.outputs, !global.quiet);
+  print_summary(global,
+                "baked " + key_summary(plugin, layer) + "; " + frames_summary(written, range));
+  return exit_ok;
+}
+
+int run_version(const GlobalOptions& global) {
+  std::cout << "pointanim " << PA_HOST_VERSION << " (plugin ABI " << PA_ABI_VERSION << ")\n";
+  try {
+    const Plugin plugin = Plugin::open(global.plugin.value_or(default_plugin_path()));
+    std::cout << "plugin " << plugin.path().string() << " " << plugin.version() << '\n';
+  } catch (const PluginError& e) {
+    std::cout << "plugin unavailable: " << e.what() << '\n';
+  }
+  return exit_ok;
+}
+
+}  // namespace pa::host

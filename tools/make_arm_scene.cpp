@@ -1,0 +1,410 @@
+// pa_make_arm_scene OUT_DIR: generates the two-bone arm test scene (OUT_DIR/arm.gltf) and its
+// recorded sculpting session (OUT_DIR/sessions/elbow_fix.json). Deterministic: the same program
+// writes the same bytes, so the committed files can be checked against a fresh run.
+//
+// The arm: a capped cylinder along +X (length 2, radius 0.25, a ring every 0.05), bones "upper"
+// (origin) and "forearm" (x = 1); the forearm's weight ramps linearly from 0 at x = 0.8 to 1 at
+// x = 1.2. Animations (2 s, a key every 1/12 s, eased with smoothstep): "bend90" and "bend180"
+// bend the elbow about +Z, "turn" turns the whole arm 180 degrees about +Y while the elbow bends
+// 30 degrees.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <limits>
+#include <numbers>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <nlohmann/json.hpp>
+#include <pointanim/io.hpp>
+
+namespace {
+
+using nlohmann::ordered_json;
+
+constexpr double arm_length = 2.0;
+constexpr double arm_radius = 0.25;
+constexpr int ring_count = 41;  // x = 0, 0.05, ..., 2
+constexpr int segment_count = 24;
+constexpr double elbow_x = 1.0;
+constexpr double blend_start = 0.8;  // forearm weight 0 here ...
+constexpr double blend_end = 1.2;    // ... and 1 here
+constexpr double duration = 2.0;
+constexpr int keys_per_animation = 25;  // every 1/12 s
+
+// glTF componentType and target constants.
+constexpr int gl_unsigned_short = 5123;
+constexpr int gl_float = 5126;
+constexpr int gl_array_buffer = 34962;
+constexpr int gl_element_array_buffer = 34963;
+
+struct ArmMesh {
+  std::vector<glm::dvec3> positions;
+  std::vector<double> forearm_weight;
+  std::vector<uint16_t> triangles;
+};
+
+uint16_t ring_vertex(int ring, int segment) {
+  return static_cast<uint16_t>(ring * segment_count + (segment % segment_count));
+}
+
+double ring_x(int ring) {
+  return arm_length * ring / (ring_count - 1);
+}
+
+double forearm_weight_at(double x) {
+  return std::clamp((x - blend_start) / (blend_end - blend_start), 0.0, 1.0);
+}
+
+// Ring vertices first (ring-major, angle 2*pi*j/24 from +Y towards +Z), then the two cap centres.
+ArmMesh make_arm_mesh() {
+  ArmMesh mesh;
+  for (int i = 0; i < ring_count; ++i) {
+    for (int j = 0; j < segment_count; ++j) {
+      const double angle = 2.0 * std::numbers::pi * j / segment_count;
+      mesh.positions.push_back(
+          {ring_x(i), arm_radius * std::cos(angle), arm_radius * std::sin(angle)});
+      mesh.forearm_weight.push_back(forearm_weight_at(ring_x(i)));
+    }
+  }
+  const auto start_cap = static_cast<uint16_t>(mesh.positions.size());
+  mesh.positions.push_back({0.0, 0.0, 0.0});
+  mesh.forearm_weight.push_back(0.0);
+  const auto end_cap = static_cast<uint16_t>(mesh.positions.size());
+  mesh.positions.push_back({arm_length, 0.0, 0.0});
+  mesh.forearm_weight.push_back(1.0);
+
+  // Counter-clockwise seen from outside (outward normals).
+  auto triangle = [&](uint16_t a, uint16_t b, uint16_t c) {
+    mesh.triangles.insert(mesh.triangles.end(), {a, b, c});
+  };
+  for (int i = 0; i + 1 < ring_count; ++i) {
+    for (int j = 0; j < segment_count; ++j) {
+      const uint16_t a = ring_vertex(i, j), b = ring_vertex(i + 1, j);
+      const uint16_t c = ring_vertex(i + 1, j + 1), d = ring_vertex(i, j + 1);
+      triangle(a, c, b);
+      triangle(a, d, c);
+    }
+  }
+  for (int j = 0; j < segment_count; ++j) {
+    triangle(start_cap, ring_vertex(0, j + 1), ring_vertex(0, j));
+    triangle(end_cap, ring_vertex(ring_count - 1, j), ring_vertex(ring_count - 1, j + 1));
+  }
+  return mesh;
+}
+
+double smoothstep(double s) {
+  return s * s * (3.0 - 2.0 * s);
+}
+
+double key_time(int k) {
+  return duration * k / (keys_per_animation - 1);
+}
+
+// The eased angle (radians) of an animation reaching `degrees` at the end.
+double eased_angle(double degrees, double time) {
+  return degrees * std::numbers::pi / 180.0 * smoothstep(time / duration);
+}
+
+// Quaternion (x, y, z, w) of a rotation by `angle` about a unit axis.
+std::array<float, 4> quaternion(glm::dvec3 axis, double angle) {
+  const double s = std::sin(angle / 2.0);
+  return {static_cast<float>(axis.x * s), static_cast<float>(axis.y * s),
+          static_cast<float>(axis.z * s), static_cast<float>(std::cos(angle / 2.0))};
+}
+
+// The packed buffer with one bufferView and one accessor per array.
+class BufferBuilder {
+ public:
+  int add(const void* data, size_t bytes, int component_type, size_t count, const char* type,
+          std::optional<int> target, const std::vector<float>* values_for_bounds = nullptr,
+          int components = 0) {
+    while (buffer_.size() % 4 != 0)
+      buffer_.push_back(0);
+    ordered_json view = {{"buffer", 0}, {"byteOffset", buffer_.size()}, {"byteLength", bytes}};
+    if (target)
+      view["target"] = *target;
+    const auto* begin = static_cast<const uint8_t*>(data);
+    buffer_.insert(buffer_.end(), begin, begin + bytes);
+    views_.push_back(view);
+
+    ordered_json accessor = {{"bufferView", views_.size() - 1},
+                             {"componentType", component_type},
+                             {"count", count},
+                             {"type", type}};
+    if (values_for_bounds != nullptr) {
+      std::vector<float> low(static_cast<size_t>(components), std::numeric_limits<float>::max());
+      std::vector<float> high(static_cast<size_t>(components),
+                              std::numeric_limits<float>::lowest());
+      for (size_t i = 0; i < values_for_bounds->size(); ++i) {
+        const size_t c = i % static_cast<size_t>(components);
+        low[c] = std::min(low[c], (*values_for_bounds)[i]);
+        high[c] = std::max(high[c], (*values_for_bounds)[i]);
+      }
+      accessor["min"] = low;
+      accessor["max"] = high;
+    }
+    accessors_.push_back(accessor);
+    return static_cast<int>(accessors_.size() - 1);
+  }
+  const std::vector<uint8_t>& bytes() const { return buffer_; }
+  const ordered_json& views() const { return views_; }
+  const ordered_json& accessors() const { return accessors_; }
+
+ private:
+  std::vector<uint8_t> buffer_;
+  ordered_json views_ = ordered_json::array();
+  ordered_json accessors_ = ordered_json::array();
+};
+
+std::string base64(const std::vector<uint8_t>& bytes) {
+  static constexpr char alphabet[] =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  for (size_t i = 0; i < bytes.size(); i += 3) {
+    const size_t left = std::min<size_t>(3, bytes.size() - i);
+    uint32_t group = uint32_t{bytes[i]} << 16;
+    if (left > 1)
+      group |= uint32_t{bytes[i + 1]} << 8;
+    if (left > 2)
+      group |= uint32_t{bytes[i + 2]};
+    out += alphabet[(group >> 18) & 63];
+    out += alphabet[(group >> 12) & 63];
+    out += left > 1 ? alphabet[(group >> 6) & 63] : '=';
+    out += left > 2 ? alphabet[group & 63] : '=';
+  }
+  return out;
+}
+
+// One animation: per animated node, its rotation axis and final angle in degrees.
+struct RotationTrack {
+  int node;
+  glm::dvec3 axis;
+  double degrees;
+};
+struct AnimationSpec {
+  const char* name;
+  std::vector<RotationTrack> tracks;
+};
+
+const std::vector<AnimationSpec>& animation_specs() {
+  static const std::vector<AnimationSpec> specs = {
+      {"bend90", {{2, {0, 0, 1}, 90.0}}},
+      {"bend180", {{2, {0, 0, 1}, 180.0}}},
+      {"turn", {{1, {0, 1, 0}, 180.0}, {2, {0, 0, 1}, 30.0}}},
+  };
+  return specs;
+}
+
+std::string make_gltf(const ArmMesh& mesh) {
+  BufferBuilder buffer;
+  std::vector<float> positions;
+  std::vector<uint16_t> joints;
+  std::vector<float> weights;
+  for (size_t v = 0; v < mesh.positions.size(); ++v) {
+    positions.insert(positions.end(), {static_cast<float>(mesh.positions[v].x),
+                                       static_cast<float>(mesh.positions[v].y),
+                                       static_cast<float>(mesh.positions[v].z)});
+    joints.insert(joints.end(), {0, 1, 0, 0});
+    const auto forearm = static_cast<float>(mesh.forearm_weight[v]);
+    weights.insert(weights.end(), {1.0f - forearm, forearm, 0.0f, 0.0f});
+  }
+  const size_t n = mesh.positions.size();
+  const int position_accessor = buffer.add(positions.data(), positions.size() * 4, gl_float, n,
+                                           "VEC3", gl_array_buffer, &positions, 3);
+  const int joints_accessor =
+      buffer.add(joints.data(), joints.size() * 2, gl_unsigned_short, n, "VEC4", gl_array_buffer);
+  const int weights_accessor =
+      buffer.add(weights.data(), weights.size() * 4, gl_float, n, "VEC4", gl_array_buffer);
+  const int index_accessor =
+      buffer.add(mesh.triangles.data(), mesh.triangles.size() * 2, gl_unsigned_short,
+                 mesh.triangles.size(), "SCALAR", gl_element_array_buffer);
+
+  // Column-major inverse bind matrices: the upper arm binds at the origin, the forearm at x = 1.
+  std::vector<float> inverse_bind(32, 0.0f);
+  for (int m = 0; m < 2; ++m) {
+    for (int d = 0; d < 4; ++d)
+      inverse_bind[static_cast<size_t>(m * 16 + d * 5)] = 1.0f;
+  }
+  inverse_bind[16 + 12] = -static_cast<float>(elbow_x);
+  const int inverse_bind_accessor =
+      buffer.add(inverse_bind.data(), inverse_bind.size() * 4, gl_float, 2, "MAT4", std::nullopt);
+
+  std::vector<float> times;
+  for (int k = 0; k < keys_per_animation; ++k)
+    times.push_back(static_cast<float>(key_time(k)));
+  const int time_accessor = buffer.add(times.data(), times.size() * 4, gl_float, times.size(),
+                                       "SCALAR", std::nullopt, &times, 1);
+
+  ordered_json animations = ordered_json::array();
+  for (const AnimationSpec& spec : animation_specs()) {
+    ordered_json channels = ordered_json::array();
+    ordered_json samplers = ordered_json::array();
+    for (const RotationTrack& track : spec.tracks) {
+      std::vector<float> rotations;
+      for (int k = 0; k < keys_per_animation; ++k) {
+        const auto q = quaternion(track.axis, eased_angle(track.degrees, key_time(k)));
+        rotations.insert(rotations.end(), q.begin(), q.end());
+      }
+      const int output = buffer.add(rotations.data(), rotations.size() * 4, gl_float,
+                                    keys_per_animation, "VEC4", std::nullopt);
+      channels.push_back(
+          {{"sampler", samplers.size()}, {"target", {{"node", track.node}, {"path", "rotation"}}}});
+      samplers.push_back(
+          {{"input", time_accessor}, {"output", output}, {"interpolation", "LINEAR"}});
+    }
+    animations.push_back({{"name", spec.name}, {"channels", channels}, {"samplers", samplers}});
+  }
+
+  ordered_json doc;
+  doc["asset"] = {{"version", "2.0"}, {"generator", "Point Animation pa_make_arm_scene"}};
+  doc["scene"] = 0;
+  doc["scenes"] = {{{"name", "arm"}, {"nodes", {0, 1}}}};
+  doc["nodes"] = {{{"name", "arm"}, {"mesh", 0}, {"skin", 0}},
+                  {{"name", "upper"}, {"children", {2}}},
+                  {{"name", "forearm"}, {"translation", {elbow_x, 0.0, 0.0}}}};
+  doc["meshes"] = {{{"name", "arm"},
+                    {"primitives",
+                     {{{"attributes",
+                        {{"POSITION", position_accessor},
+                         {"JOINTS_0", joints_accessor},
+                         {"WEIGHTS_0", weights_accessor}}},
+                       {"indices", index_accessor},
+                       {"mode", 4}}}}}};
+  doc["skins"] = {{{"name", "arm"},
+                   {"joints", {1, 2}},
+                   {"inverseBindMatrices", inverse_bind_accessor},
+                   {"skeleton", 1}}};
+  doc["animations"] = animations;
+  doc["accessors"] = buffer.accessors();
+  doc["bufferViews"] = buffer.views();
+  doc["buffers"] = {{{"byteLength", buffer.bytes().size()},
+                     {"uri", "data:application/octet-stream;base64," + base64(buffer.bytes())}}};
+  return doc.dump(1) + "\n";
+}
+
+// ---------------------------------------------------------------- the sample session
+
+// Linear blend skinning of `rest` at the end of animation "bend90" (elbow at 90 degrees), the
+// pose the session sculpts; computed here only to aim the clicks.
+glm::dvec3 bend90_skinned(const glm::dvec3& rest, double forearm_weight, double time) {
+  const double angle = eased_angle(90.0, time);
+  const glm::dvec3 from_elbow = rest - glm::dvec3(elbow_x, 0, 0);
+  const glm::dvec3 turned(from_elbow.x * std::cos(angle) - from_elbow.y * std::sin(angle),
+                          from_elbow.x * std::sin(angle) + from_elbow.y * std::cos(angle),
+                          from_elbow.z);
+  return (1.0 - forearm_weight) * rest + forearm_weight * (glm::dvec3(elbow_x, 0, 0) + turned);
+}
+
+struct SessionCamera {
+  glm::dvec3 eye{1.0, 0.35, 4.0};
+  glm::dvec3 target{1.0, 0.35, 0.0};
+  glm::dvec3 up{0.0, 1.0, 0.0};
+  double fov_y_deg = 40.0;
+  int width = 960;
+  int height = 540;
+
+  // The pixel whose ray (click-session-v1 "Camera and rays") passes through `world`.
+  std::array<double, 2> pixel_of(const glm::dvec3& world) const {
+    const glm::dvec3 f = glm::normalize(target - eye);
+    const glm::dvec3 r = glm::normalize(glm::cross(f, up));
+    const glm::dvec3 u = glm::cross(r, f);
+    const glm::dvec3 d = world - eye;
+    const double depth = glm::dot(d, f);
+    const double t = std::tan(fov_y_deg * std::numbers::pi / 360.0);
+    const double aspect = static_cast<double>(width) / height;
+    const double sx = glm::dot(d, r) / depth, sy = glm::dot(d, u) / depth;
+    return {(sx / (t * aspect) + 1.0) * width / 2.0, (1.0 - sy / t) * height / 2.0};
+  }
+};
+
+ordered_json pointer(const char* type, const std::array<double, 2>& pixel) {
+  return {{"type", type}, {"x", pixel[0]}, {"y", pixel[1]}};
+}
+
+// At frame 48 (elbow at 90 degrees) the blended outer elbow has lost volume: a move stroke pulls
+// it back out along the elbow's diagonal. At frame 12 an erase stroke clears the fix, so that it
+// fades in between frames 12 and 48 (catmull-rom) and the straight arm is untouched.
+std::string make_session(const ArmMesh& mesh) {
+  const SessionCamera camera;
+  const int fix_frame = 48;  // t = 2 s at 24 fps
+  const int clear_frame = 12;
+
+  // The outer-front vertex of the elbow ring (x = 1, angle 135 degrees: -Y, +Z).
+  const size_t elbow_vertex = ring_vertex(20, 9);
+  const glm::dvec3 grab = bend90_skinned(mesh.positions[elbow_vertex],
+                                         mesh.forearm_weight[elbow_vertex], fix_frame / 24.0);
+  const glm::dvec3 pull = 0.1 * glm::normalize(glm::dvec3(1.0, -1.0, 0.0));
+  // The front of the upper arm (x = 0.6, angle 90 degrees: +Z), which never moves in bend90.
+  const glm::dvec3 clear_point = mesh.positions[ring_vertex(12, 6)];
+
+  ordered_json events = ordered_json::array();
+  events.push_back({{"type", "camera"},
+                    {"eye", {camera.eye.x, camera.eye.y, camera.eye.z}},
+                    {"target", {camera.target.x, camera.target.y, camera.target.z}},
+                    {"up", {camera.up.x, camera.up.y, camera.up.z}},
+                    {"fov_y_deg", camera.fov_y_deg}});
+  events.push_back({{"type", "interpolation"}, {"mode", "catmull-rom"}});
+  events.push_back({{"type", "frame"}, {"frame", fix_frame}});
+  events.push_back({{"type", "tool"},
+                    {"name", "move"},
+                    {"radius", 0.25},
+                    {"strength", 1.0},
+                    {"falloff", "smooth"}});
+  events.push_back(pointer("press", camera.pixel_of(grab)));
+  events.push_back(pointer("drag", camera.pixel_of(grab + 0.5 * pull)));
+  events.push_back(pointer("release", camera.pixel_of(grab + pull)));
+  events.push_back({{"type", "frame"}, {"frame", clear_frame}});
+  events.push_back({{"type", "tool"},
+                    {"name", "erase"},
+                    {"radius", 1.0},
+                    {"strength", 1.0},
+                    {"falloff", "constant"}});
+  events.push_back(pointer("press", camera.pixel_of(clear_point)));
+  events.push_back(pointer("release", camera.pixel_of(clear_point)));
+
+  ordered_json doc = {{"format", "pointanim-session"},
+                      {"version", 1},
+                      {"viewport", {{"width", camera.width}, {"height", camera.height}}},
+                      {"description",
+                       "arm.gltf, animation bend90: restore the outer elbow at frame 48 and keep "
+                       "frames up to 12 unchanged (generated by pa_make_arm_scene)"},
+                      {"events", events}};
+  return doc.dump(1) + "\n";
+}
+
+void write_text(const std::filesystem::path& path, const std::string& text) {
+  std::filesystem::create_directories(path.parent_path());
+  pa::io::write_file_atomic(path, std::span<const char>(text.data(), text.size()));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(
+        stderr,
+        "usage: %s OUT_DIR  (writes OUT_DIR/arm.gltf and OUT_DIR/sessions/elbow_fix.json)\n",
+        argv[0]);
+    return 2;
+  }
+  try {
+    const std::filesystem::path out = argv[1];
+    const ArmMesh mesh = make_arm_mesh();
+    write_text(out / "arm.gltf", make_gltf(mesh));
+    write_text(out / "sessions" / "elbow_fix.json", make_session(mesh));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "pa_make_arm_scene: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
