@@ -10,6 +10,7 @@ function(pa_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+add_subdirectory(support)
 add_subdirectory(mesh)
 add_subdirectory(spline)
 add_subdirectory(tangent_space)

@@ -3,11 +3,15 @@
 // Pure data and pure functions: no I/O, no globals.
 #pragma once
 
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
 #include <cstdint>
 #include <span>
 #include <string>
 #include <vector>
 
+#include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
 namespace pa::mesh {
@@ -19,10 +23,10 @@ using Vec3 = glm::vec3;
 // BVH both index `triangles`.
 struct Topology {
   uint32_t vertex_count = 0;
-  std::vector<uint32_t> polygon_offsets;  // polygon p has corners [offsets[p], offsets[p+1])
-  std::vector<uint32_t> polygon_indices;  // corner -> vertex
-  std::vector<glm::uvec3> triangles;      // fan triangulation of every polygon, polygon order
-  std::vector<uint32_t> triangle_polygon; // triangle -> polygon it came from
+  std::vector<uint32_t> polygon_offsets;   // polygon p has corners [offsets[p], offsets[p+1])
+  std::vector<uint32_t> polygon_indices;   // corner -> vertex
+  std::vector<glm::uvec3> triangles;       // fan triangulation of every polygon, polygon order
+  std::vector<uint32_t> triangle_polygon;  // triangle -> polygon it came from
 
   uint32_t polygon_count() const {
     return polygon_offsets.empty() ? 0u : static_cast<uint32_t>(polygon_offsets.size() - 1);
@@ -30,15 +34,18 @@ struct Topology {
 };
 
 // Builds a Topology from polygon sizes and corner indices; throws std::invalid_argument
-// naming the polygon when a size is < 3 or an index is >= vertex_count.
+// naming the polygon when a size is < 3 or an index is >= vertex_count (or when the sizes do
+// not add up to the number of indices). A polygon may repeat a vertex: it is kept (its zero-area
+// fan triangles are handled as degenerate geometry downstream).
 Topology make_topology(uint32_t vertex_count, std::span<const uint32_t> polygon_sizes,
                        std::span<const uint32_t> polygon_indices);
 
 // Convenience: a Topology from a triangle list (three indices per triangle).
 Topology make_triangle_topology(uint32_t vertex_count, std::span<const uint32_t> triangle_indices);
 
-// 64-bit FNV-1a fingerprint of vertex count, polygon sizes and indices: equal topologies
-// have equal fingerprints; used to refuse a layer saved on another mesh.
+// 64-bit FNV-1a fingerprint of vertex count, polygon sizes and indices (in that order, each as
+// 4 little-endian bytes): equal topologies have equal fingerprints; used to refuse a layer saved
+// on another mesh.
 uint64_t topology_fingerprint(const Topology& topology);
 
 // Compressed-sparse-row adjacency, built once at bind (with OpenMesh) and read per frame.
@@ -50,14 +57,14 @@ struct Adjacency {
   // Triangles incident to v, ascending: vertex_triangles[triangle_offsets[v] .. [v+1]).
   std::vector<uint32_t> triangle_offsets;
   std::vector<uint32_t> vertex_triangles;
-  // Per vertex: 1 when it lies on a boundary or a non-manifold edge/fan (OpenMesh's view).
+  // Per vertex: 1 when it lies on a boundary or is non-manifold (OpenMesh's view), is a corner
+  // of a refused face, or has no polygon at all.
   std::vector<uint8_t> irregular;
-  uint32_t boundary_vertex_count = 0;
-  uint32_t non_manifold_count = 0;  // faces OpenMesh refused (complex edges), kept in CSR anyway
+  uint32_t boundary_vertex_count = 0;  // vertices on a boundary of the faces OpenMesh accepted
+  uint32_t non_manifold_count = 0;     // faces OpenMesh refused (complex edges), kept in CSR anyway
 
   std::span<const uint32_t> ring(uint32_t v) const {
-    return {neighbours.data() + neighbour_offsets[v],
-            neighbours.data() + neighbour_offsets[v + 1]};
+    return {neighbours.data() + neighbour_offsets[v], neighbours.data() + neighbour_offsets[v + 1]};
   }
   std::span<const uint32_t> incident_triangles(uint32_t v) const {
     return {vertex_triangles.data() + triangle_offsets[v],
@@ -77,16 +84,54 @@ struct SurfacePoint {
   float v = 0.0f;
 };
 
-// Interpolates per-vertex positions at a surface point.
-Vec3 interpolate(const Topology& topology, const SurfacePoint& point, std::span<const Vec3> positions);
+// SurfacePoint::triangle of "no point" (e.g. the anchor of a vertex without triangles).
+inline constexpr uint32_t no_triangle = 0xFFFFFFFFu;
+
+// Interpolates per-vertex positions at a surface point; throws std::out_of_range when the
+// triangle or one of its vertices is out of range.
+Vec3 interpolate(const Topology& topology, const SurfacePoint& point,
+                 std::span<const Vec3> positions);
 
 // The triangle corner of `point` nearest to it in `positions`.
 uint32_t nearest_vertex(const Topology& topology, const SurfacePoint& point,
                         std::span<const Vec3> positions);
 
 // Area-weighted vertex normals (sum of incident triangle cross products, normalised); a vertex
-// whose sum vanishes gets (0,0,0). Returns the number of such vertices.
+// whose sum vanishes gets (0,0,0). Returns the number of such vertices. Throws
+// std::invalid_argument on mismatched sizes. Bit-identical with any thread count.
 uint32_t vertex_normals(const Topology& topology, const Adjacency& adjacency,
                         std::span<const Vec3> positions, std::span<Vec3> normals);
+
+// cross(B - A, C - A) of every triangle (A, B, C): its normal scaled by twice its area.
+// crosses.size() must be triangles.size(); parallel, each triangle writes only its own entry.
+void triangle_crosses(const Topology& topology, std::span<const Vec3> positions,
+                      std::span<Vec3> crosses);
+
+// v / |v|, or (0,0,0) when v is zero, not finite, or too small to normalise (largest
+// component below FLT_MIN). Scales by the largest component first, so tiny but normal-range
+// vectors do not underflow. Inline: it sits in every per-vertex loop.
+inline Vec3 normalize_or_zero(Vec3 v) {
+  if (!(std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z))) {
+    return Vec3(0.0f);
+  }
+  const float largest = std::max(std::fabs(v.x), std::max(std::fabs(v.y), std::fabs(v.z)));
+  if (!(largest >= FLT_MIN)) {
+    return Vec3(0.0f);
+  }
+  const Vec3 scaled = v / largest;
+  return scaled / std::sqrt(glm::dot(scaled, scaled));
+}
+
+// The normal of vertex v from precomputed triangle crosses: the sum over its incident
+// triangles in ascending order, normalised with normalize_or_zero (the same arithmetic as
+// vertex_normals, so both give the same bits).
+inline Vec3 vertex_normal_from_crosses(const Adjacency& adjacency, std::span<const Vec3> crosses,
+                                       uint32_t v) {
+  Vec3 sum(0.0f);
+  for (uint32_t k = adjacency.triangle_offsets[v]; k < adjacency.triangle_offsets[v + 1]; ++k) {
+    sum += crosses[adjacency.vertex_triangles[k]];
+  }
+  return normalize_or_zero(sum);
+}
 
 }  // namespace pa::mesh

@@ -1,1 +1,223 @@
-// placeholder: to be implemented
+// CSR adjacency of a Topology; OpenMesh (bind time only) classifies boundary and non-manifold
+// vertices, the CSR arrays come straight from the polygons so that refused faces still count.
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
+
+#include <pointanim/mesh.hpp>
+
+namespace pa::mesh {
+
+namespace {
+
+using HalfEdgeMesh = OpenMesh::PolyMesh_ArrayKernelT<>;
+
+// The same tests PolyConnectivity::add_face makes before it inserts (complex vertex, complex
+// edge), asked first so that OpenMesh does not print an error for every refused face.
+bool can_add_face(const HalfEdgeMesh& half_edges,
+                  const std::vector<HalfEdgeMesh::VertexHandle>& corners) {
+  const size_t size = corners.size();
+  for (size_t i = 0; i < size; ++i) {
+    if (!half_edges.is_boundary(corners[i])) {
+      return false;
+    }
+    for (size_t j = i + 1; j < size; ++j) {
+      if (corners[i] == corners[j]) {
+        return false;  // a repeated corner is no face OpenMesh can represent
+      }
+    }
+  }
+  for (size_t i = 0; i < size; ++i) {
+    const auto half_edge = half_edges.find_halfedge(corners[i], corners[(i + 1) % size]);
+    if (half_edge.is_valid() && !half_edges.is_boundary(half_edge)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// Builds the half-edge view and sets `irregular`, boundary_vertex_count and non_manifold_count.
+void classify_vertices(const Topology& topology, Adjacency& adjacency) {
+  HalfEdgeMesh half_edges;
+  half_edges.reserve(topology.vertex_count, topology.polygon_indices.size(),
+                     topology.polygon_count());
+  for (uint32_t v = 0; v < topology.vertex_count; ++v) {
+    half_edges.add_vertex(HalfEdgeMesh::Point(0.0f, 0.0f, 0.0f));
+  }
+  adjacency.irregular.assign(topology.vertex_count, 0);
+  adjacency.non_manifold_count = 0;
+  std::vector<HalfEdgeMesh::VertexHandle> corners;
+  for (uint32_t p = 0; p < topology.polygon_count(); ++p) {
+    corners.clear();
+    for (uint32_t c = topology.polygon_offsets[p]; c < topology.polygon_offsets[p + 1]; ++c) {
+      corners.emplace_back(static_cast<int>(topology.polygon_indices[c]));
+    }
+    const bool added = can_add_face(half_edges, corners) && half_edges.add_face(corners).is_valid();
+    if (!added) {
+      ++adjacency.non_manifold_count;
+      for (const auto corner : corners) {
+        adjacency.irregular[static_cast<uint32_t>(corner.idx())] = 1;
+      }
+    }
+  }
+  adjacency.boundary_vertex_count = 0;
+  for (uint32_t v = 0; v < topology.vertex_count; ++v) {
+    const HalfEdgeMesh::VertexHandle handle(static_cast<int>(v));
+    if (half_edges.is_isolated(handle)) {
+      // No accepted face: irregular whether it has no polygon or only refused ones.
+      adjacency.irregular[v] = 1;
+      continue;
+    }
+    if (half_edges.is_boundary(handle)) {
+      ++adjacency.boundary_vertex_count;
+      adjacency.irregular[v] = 1;
+    }
+    if (!half_edges.is_manifold(handle)) {
+      adjacency.irregular[v] = 1;
+    }
+  }
+}
+
+// Exclusive prefix sum of counts[0..n) into offsets[0..n] (offsets[n] = total).
+void prefix_sum(const std::vector<uint32_t>& counts, std::vector<uint32_t>& offsets) {
+  offsets.resize(counts.size() + 1);
+  uint64_t total = 0;
+  for (size_t i = 0; i < counts.size(); ++i) {
+    offsets[i] = static_cast<uint32_t>(total);
+    total += counts[i];
+  }
+  if (total > 0xFFFFFFFFull) {
+    throw std::invalid_argument("adjacency too large for 32-bit offsets: " + std::to_string(total) +
+                                " entries");
+  }
+  offsets[counts.size()] = static_cast<uint32_t>(total);
+}
+
+// 1-ring = both ends of every polygon edge (consecutive corners, wrapping), never the fan
+// diagonals; sorted and made unique per vertex.
+void build_neighbours(const Topology& topology, Adjacency& adjacency) {
+  const uint32_t n = topology.vertex_count;
+  std::vector<uint32_t> counts(n, 0);
+  auto for_each_edge = [&topology](auto&& visit) {
+    for (uint32_t p = 0; p < topology.polygon_count(); ++p) {
+      const uint32_t begin = topology.polygon_offsets[p];
+      const uint32_t end = topology.polygon_offsets[p + 1];
+      for (uint32_t c = begin; c < end; ++c) {
+        const uint32_t a = topology.polygon_indices[c];
+        const uint32_t b = topology.polygon_indices[c + 1 < end ? c + 1 : begin];
+        if (a != b) {
+          visit(a, b);
+        }
+      }
+    }
+  };
+  for_each_edge([&counts](uint32_t a, uint32_t b) {
+    ++counts[a];
+    ++counts[b];
+  });
+  std::vector<uint32_t> raw_offsets;
+  prefix_sum(counts, raw_offsets);
+  std::vector<uint32_t> raw(raw_offsets[n]);
+  std::vector<uint32_t> cursor(raw_offsets.begin(), raw_offsets.end() - 1);
+  for_each_edge([&raw, &cursor](uint32_t a, uint32_t b) {
+    raw[cursor[a]++] = b;
+    raw[cursor[b]++] = a;
+  });
+  // Sort + unique each vertex's segment in place; counts[v] becomes its unique count.
+  tbb::parallel_for(tbb::blocked_range<uint32_t>(0, n, 4096),
+                    [&](const tbb::blocked_range<uint32_t>& range) {
+                      for (uint32_t v = range.begin(); v != range.end(); ++v) {
+                        const auto first = raw.begin() + raw_offsets[v];
+                        const auto last = raw.begin() + raw_offsets[v + 1];
+                        std::sort(first, last);
+                        counts[v] = static_cast<uint32_t>(std::unique(first, last) - first);
+                      }
+                    });
+  prefix_sum(counts, adjacency.neighbour_offsets);
+  adjacency.neighbours.resize(adjacency.neighbour_offsets[n]);
+  tbb::parallel_for(tbb::blocked_range<uint32_t>(0, n, 4096),
+                    [&](const tbb::blocked_range<uint32_t>& range) {
+                      for (uint32_t v = range.begin(); v != range.end(); ++v) {
+                        std::copy_n(raw.begin() + raw_offsets[v], counts[v],
+                                    adjacency.neighbours.begin() + adjacency.neighbour_offsets[v]);
+                      }
+                    });
+}
+
+// Incident triangles by a counting sort in triangle order, hence ascending per vertex; a
+// triangle that repeats a vertex is listed once for it.
+void build_incident_triangles(const Topology& topology, Adjacency& adjacency) {
+  const uint32_t n = topology.vertex_count;
+  const auto triangle_count = static_cast<uint32_t>(topology.triangles.size());
+  std::vector<uint32_t> counts(n, 0);
+  auto for_each_corner = [&topology, triangle_count](auto&& visit) {
+    for (uint32_t t = 0; t < triangle_count; ++t) {
+      const glm::uvec3 tri = topology.triangles[t];
+      visit(tri.x, t);
+      if (tri.y != tri.x) {
+        visit(tri.y, t);
+      }
+      if (tri.z != tri.x && tri.z != tri.y) {
+        visit(tri.z, t);
+      }
+    }
+  };
+  for_each_corner([&counts](uint32_t v, uint32_t) { ++counts[v]; });
+  prefix_sum(counts, adjacency.triangle_offsets);
+  adjacency.vertex_triangles.resize(adjacency.triangle_offsets[n]);
+  std::vector<uint32_t> cursor(adjacency.triangle_offsets.begin(),
+                               adjacency.triangle_offsets.end() - 1);
+  for_each_corner([&](uint32_t v, uint32_t t) { adjacency.vertex_triangles[cursor[v]++] = t; });
+}
+
+void check_topology(const Topology& topology) {
+  const uint32_t polygons = topology.polygon_count();
+  if (topology.polygon_offsets.empty()
+          ? !topology.polygon_indices.empty()
+          : topology.polygon_offsets.back() != topology.polygon_indices.size()) {
+    throw std::invalid_argument("topology: polygon offsets do not end at the corner count " +
+                                std::to_string(topology.polygon_indices.size()));
+  }
+  for (uint32_t p = 0; p < polygons; ++p) {
+    if (topology.polygon_offsets[p + 1] < topology.polygon_offsets[p] + 3) {
+      throw std::invalid_argument("topology: polygon " + std::to_string(p) +
+                                  " has fewer than 3 corners");
+    }
+  }
+  for (size_t c = 0; c < topology.polygon_indices.size(); ++c) {
+    if (topology.polygon_indices[c] >= topology.vertex_count) {
+      throw std::invalid_argument("topology: corner " + std::to_string(c) + " vertex index " +
+                                  std::to_string(topology.polygon_indices[c]) +
+                                  " is out of range (vertex count " +
+                                  std::to_string(topology.vertex_count) + ")");
+    }
+  }
+  for (size_t t = 0; t < topology.triangles.size(); ++t) {
+    const glm::uvec3 tri = topology.triangles[t];
+    if (tri.x >= topology.vertex_count || tri.y >= topology.vertex_count ||
+        tri.z >= topology.vertex_count) {
+      throw std::invalid_argument("topology: triangle " + std::to_string(t) +
+                                  " has a vertex index out of range (vertex count " +
+                                  std::to_string(topology.vertex_count) + ")");
+    }
+  }
+}
+
+}  // namespace
+
+Adjacency build_adjacency(const Topology& topology) {
+  // A Topology is a plain struct: one built by hand must still be safe to index.
+  check_topology(topology);
+  Adjacency adjacency;
+  build_neighbours(topology, adjacency);
+  build_incident_triangles(topology, adjacency);
+  classify_vertices(topology, adjacency);
+  return adjacency;
+}
+
+}  // namespace pa::mesh
