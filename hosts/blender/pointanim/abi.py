@@ -1,0 +1,505 @@
+# SPDX-License-Identifier: MIT
+"""ctypes binding of the plugin's C ABI (include/pointanim/pointanim.h).
+
+This module is the add-on's only way into libpointanim.so: the same entry points the
+reference host calls after dlopen. It knows nothing of Blender, so the test suite can check
+it against the header. Every call that returns a pa_status is checked; a failure raises
+PluginError with the message of the handle (pa_layer_last_error / pa_picker_last_error) or of
+the thread (pa_last_error).
+"""
+
+import ctypes
+import os
+
+import numpy as np
+
+ABI_VERSION = 1
+
+# pa_status
+OK = 0
+STATUS_NAMES = {
+    0: "PA_OK",
+    1: "PA_ERROR_INVALID_ARGUMENT",
+    2: "PA_ERROR_NOT_BOUND",
+    3: "PA_ERROR_NOT_FOUND",
+    4: "PA_ERROR_TOPOLOGY_MISMATCH",
+    5: "PA_ERROR_PARSE",
+    6: "PA_ERROR_IO",
+    7: "PA_ERROR_STATE",
+    8: "PA_ERROR_OUT_OF_MEMORY",
+    9: "PA_ERROR_INTERNAL",
+}
+ERROR_NOT_FOUND = 3
+
+# pa_interpolation; the names are those of click-session-v1.
+INTERPOLATIONS = {"step": 0, "linear": 1, "catmull-rom": 2}
+# pa_tool
+TOOLS = {"move": 0, "smooth": 1, "inflate": 2, "erase": 3}
+# pa_falloff
+FALLOFFS = {"smooth": 0, "linear": 1, "constant": 2, "sphere": 3}
+
+
+class PluginError(RuntimeError):
+    """A failed plugin call, or a plugin that cannot be loaded."""
+
+    def __init__(self, message, status=None):
+        super().__init__(message)
+        self.status = status
+
+
+class SurfacePoint(ctypes.Structure):
+    """pa_surface_point."""
+
+    _fields_ = [
+        ("triangle", ctypes.c_uint32),
+        ("u", ctypes.c_float),
+        ("v", ctypes.c_float),
+        ("position", ctypes.c_float * 3),
+        ("nearest_vertex", ctypes.c_uint32),
+        ("distance", ctypes.c_float),
+    ]
+
+
+_status = ctypes.c_int
+_u32 = ctypes.c_uint32
+_i32 = ctypes.c_int32
+_f32 = ctypes.c_float
+_f64 = ctypes.c_double
+_vp = ctypes.c_void_p
+_pf32 = ctypes.POINTER(ctypes.c_float)
+_pf64 = ctypes.POINTER(ctypes.c_double)
+_pu32 = ctypes.POINTER(ctypes.c_uint32)
+_pi32 = ctypes.POINTER(ctypes.c_int32)
+_pint = ctypes.POINTER(ctypes.c_int)
+_pvp = ctypes.POINTER(ctypes.c_void_p)
+_ppoint = ctypes.POINTER(SurfacePoint)
+
+# name: (restype, argtypes), in the order of pointanim.h. tests/blender/test_abi_binding.py
+# compares this table with the header's prototypes, so it cannot drift silently.
+PROTOTYPES = {
+    "pa_abi_version": (_u32, []),
+    "pa_version_string": (ctypes.c_char_p, []),
+    "pa_last_error": (ctypes.c_char_p, []),
+    "pa_free": (None, [_vp]),
+    "pa_layer_create": (_status, [_u32, _pu32, _u32, _pu32, _pvp]),
+    "pa_layer_destroy": (None, [_vp]),
+    "pa_layer_last_error": (ctypes.c_char_p, [_vp]),
+    "pa_layer_vertex_count": (_status, [_vp, _pu32]),
+    "pa_layer_bind": (_status, [_vp, _pf32]),
+    "pa_layer_fallback_count": (_status, [_vp, _pu32]),
+    "pa_layer_set_relax": (_status, [_vp, _u32, _f32]),
+    "pa_layer_get_relax": (_status, [_vp, _pu32, _pf32]),
+    "pa_layer_set_interpolation": (_status, [_vp, ctypes.c_int]),
+    "pa_layer_get_interpolation": (_status, [_vp, _pint]),
+    "pa_layer_evaluate": (_status, [_vp, _f64, _pf32, _pf32]),
+    "pa_layer_frames": (_status, [_vp, _pf32, _pf32]),
+    "pa_layer_set_displayed": (_status, [_vp, _i32, _pf32, _u32, _pu32, _pf32]),
+    "pa_layer_key_count": (_status, [_vp, _pu32]),
+    "pa_layer_key_info": (_status, [_vp, _u32, _pi32, _pu32]),
+    "pa_layer_delete_key": (_status, [_vp, _i32]),
+    "pa_layer_undo": (_status, [_vp]),
+    "pa_layer_redo": (_status, [_vp]),
+    "pa_layer_save_file": (_status, [_vp, ctypes.c_char_p]),
+    "pa_layer_load_file": (_status, [_vp, ctypes.c_char_p]),
+    "pa_layer_save_memory": (
+        _status,
+        [_vp, ctypes.POINTER(ctypes.c_void_p), ctypes.POINTER(ctypes.c_size_t)],
+    ),
+    "pa_layer_load_memory": (_status, [_vp, ctypes.c_char_p, ctypes.c_size_t]),
+    "pa_picker_create": (_status, [_u32, _pu32, _u32, _pu32, _pvp]),
+    "pa_picker_destroy": (None, [_vp]),
+    "pa_picker_last_error": (ctypes.c_char_p, [_vp]),
+    "pa_picker_set_mesh": (_status, [_vp, _pf32, _pf32]),
+    "pa_picker_set_camera": (_status, [_vp, _pf64, _pf64, _pf64, _f64, _u32, _u32]),
+    "pa_picker_ray": (_status, [_vp, _f64, _f64, _pf64]),
+    "pa_picker_pick": (_status, [_vp, _f64, _f64, _pint, _ppoint]),
+    "pa_picker_set_brush": (_status, [_vp, ctypes.c_int, _f64, _f64, ctypes.c_int]),
+    "pa_picker_press": (_status, [_vp, _f64, _f64, _pint, _ppoint]),
+    "pa_picker_drag": (_status, [_vp, _f64, _f64]),
+    "pa_picker_release": (_status, [_vp, _f64, _f64]),
+    "pa_picker_result_count": (_status, [_vp, _pu32]),
+    "pa_picker_result_get": (_status, [_vp, _pu32, _pf32]),
+    "pa_layer_apply_stroke": (_status, [_vp, _vp, _i32, _pf32]),
+}
+
+
+def _text(raw):
+    return raw.decode("utf-8", "replace") if raw else ""
+
+
+def _f32_ptr(array):
+    return array.ctypes.data_as(_pf32)
+
+
+def _u32_ptr(array):
+    return array.ctypes.data_as(_pu32)
+
+
+def positions(array, vertex_count, what):
+    """A C-contiguous float32 (vertex_count, 3) array, or PluginError naming `what`."""
+    result = np.ascontiguousarray(array, dtype=np.float32)
+    if result.size != 3 * vertex_count:
+        raise PluginError(
+            f"{what}: {result.size // 3} positions given, the mesh has {vertex_count} vertices"
+        )
+    return result.reshape(vertex_count, 3)
+
+
+class Library:
+    """A loaded libpointanim.so with its prototypes set."""
+
+    def __init__(self, path):
+        self.path = os.path.abspath(path)
+        if not os.path.isfile(self.path):
+            raise PluginError(f"the plugin library '{self.path}' does not exist")
+        try:
+            self._dll = ctypes.CDLL(self.path)
+        except OSError as error:
+            raise PluginError(f"the plugin library '{self.path}' cannot be loaded: {error}")
+        missing = [name for name in PROTOTYPES if not hasattr(self._dll, name)]
+        if missing:
+            raise PluginError(
+                f"'{self.path}' is not a Point Animation plugin: it lacks {', '.join(missing)}"
+            )
+        for name, (restype, argtypes) in PROTOTYPES.items():
+            function = getattr(self._dll, name)
+            function.restype = restype
+            function.argtypes = argtypes
+            setattr(self, name, function)
+        version = self.pa_abi_version()
+        if version != ABI_VERSION:
+            raise PluginError(
+                f"'{self.path}' implements ABI version {version}; this add-on needs {ABI_VERSION}"
+            )
+
+    def version(self):
+        return _text(self.pa_version_string())
+
+    def check(self, status, what, message_source=None):
+        """Raises PluginError for a failed call; message_source gives the handle's message."""
+        if status == OK:
+            return
+        message = message_source() if message_source is not None else _text(self.pa_last_error())
+        name = STATUS_NAMES.get(status, f"status {status}")
+        raise PluginError(f"{what} failed ({name}): {message or 'no message'}", status)
+
+
+class _Handle:
+    """Shared parts of Layer and Picker: the pointer, destruction and error messages."""
+
+    _destroy_name = ""
+    _error_name = ""
+
+    def __init__(self, library, handle, vertex_count):
+        self.lib = library
+        self.handle = handle
+        self.vertex_count = vertex_count
+
+    def close(self):
+        if self.handle:
+            getattr(self.lib, self._destroy_name)(self.handle)
+            self.handle = None
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:  # interpreter shutdown: the library may be gone already
+            pass
+
+    def last_error(self):
+        return _text(getattr(self.lib, self._error_name)(self.handle))
+
+    def _check(self, status, what):
+        self.lib.check(status, what, self.last_error)
+
+
+def _topology_arrays(polygon_sizes, polygon_indices):
+    sizes = np.ascontiguousarray(polygon_sizes, dtype=np.uint32)
+    indices = np.ascontiguousarray(polygon_indices, dtype=np.uint32)
+    return sizes, indices
+
+
+class Layer(_Handle):
+    """A pa_layer: keys, bind data, evaluation and history."""
+
+    _destroy_name = "pa_layer_destroy"
+    _error_name = "pa_layer_last_error"
+
+    def __init__(self, library, vertex_count, polygon_sizes, polygon_indices):
+        sizes, indices = _topology_arrays(polygon_sizes, polygon_indices)
+        out = ctypes.c_void_p()
+        status = library.pa_layer_create(
+            vertex_count, _u32_ptr(sizes), len(sizes), _u32_ptr(indices), ctypes.byref(out)
+        )
+        library.check(status, "pa_layer_create")
+        super().__init__(library, out.value, vertex_count)
+
+    def bind(self, rest_xyz):
+        rest = positions(rest_xyz, self.vertex_count, "pa_layer_bind")
+        self._check(self.lib.pa_layer_bind(self.handle, _f32_ptr(rest)), "pa_layer_bind")
+
+    def fallback_count(self):
+        count = ctypes.c_uint32()
+        self._check(
+            self.lib.pa_layer_fallback_count(self.handle, ctypes.byref(count)),
+            "pa_layer_fallback_count",
+        )
+        return count.value
+
+    def set_relax(self, iterations, strength):
+        self._check(
+            self.lib.pa_layer_set_relax(self.handle, int(iterations), float(strength)),
+            "pa_layer_set_relax",
+        )
+
+    def relax(self):
+        iterations, strength = ctypes.c_uint32(), ctypes.c_float()
+        self._check(
+            self.lib.pa_layer_get_relax(
+                self.handle, ctypes.byref(iterations), ctypes.byref(strength)
+            ),
+            "pa_layer_get_relax",
+        )
+        return iterations.value, strength.value
+
+    def set_interpolation(self, name):
+        if name not in INTERPOLATIONS:
+            raise PluginError(f"unknown interpolation '{name}'")
+        self._check(
+            self.lib.pa_layer_set_interpolation(self.handle, INTERPOLATIONS[name]),
+            "pa_layer_set_interpolation",
+        )
+
+    def interpolation(self):
+        mode = ctypes.c_int()
+        self._check(
+            self.lib.pa_layer_get_interpolation(self.handle, ctypes.byref(mode)),
+            "pa_layer_get_interpolation",
+        )
+        for name, value in INTERPOLATIONS.items():
+            if value == mode.value:
+                return name
+        raise PluginError(f"pa_layer_get_interpolation returned unknown mode {mode.value}")
+
+    def evaluate(self, frame, skinned_xyz, out=None):
+        skinned = positions(skinned_xyz, self.vertex_count, "pa_layer_evaluate")
+        if out is None:
+            out = np.empty_like(skinned)
+        self._check(
+            self.lib.pa_layer_evaluate(
+                self.handle, float(frame), _f32_ptr(skinned), _f32_ptr(out)
+            ),
+            "pa_layer_evaluate",
+        )
+        return out
+
+    def frames(self, skinned_xyz):
+        skinned = positions(skinned_xyz, self.vertex_count, "pa_layer_frames")
+        out = np.empty((self.vertex_count, 9), dtype=np.float32)
+        self._check(
+            self.lib.pa_layer_frames(self.handle, _f32_ptr(skinned), _f32_ptr(out)),
+            "pa_layer_frames",
+        )
+        return out
+
+    def set_displayed(self, frame, skinned_xyz, vertices, displayed_xyz):
+        skinned = positions(skinned_xyz, self.vertex_count, "pa_layer_set_displayed")
+        vertices = np.ascontiguousarray(vertices, dtype=np.uint32)
+        displayed = positions(displayed_xyz, len(vertices), "pa_layer_set_displayed")
+        self._check(
+            self.lib.pa_layer_set_displayed(
+                self.handle,
+                int(frame),
+                _f32_ptr(skinned),
+                len(vertices),
+                _u32_ptr(vertices),
+                _f32_ptr(displayed),
+            ),
+            "pa_layer_set_displayed",
+        )
+
+    def keys(self):
+        """[(frame, stored vertex count)] ascending by frame."""
+        count = ctypes.c_uint32()
+        self._check(
+            self.lib.pa_layer_key_count(self.handle, ctypes.byref(count)), "pa_layer_key_count"
+        )
+        result = []
+        for index in range(count.value):
+            frame, vertices = ctypes.c_int32(), ctypes.c_uint32()
+            self._check(
+                self.lib.pa_layer_key_info(
+                    self.handle, index, ctypes.byref(frame), ctypes.byref(vertices)
+                ),
+                "pa_layer_key_info",
+            )
+            result.append((frame.value, vertices.value))
+        return result
+
+    def delete_key(self, frame):
+        self._check(self.lib.pa_layer_delete_key(self.handle, int(frame)), "pa_layer_delete_key")
+
+    def undo(self):
+        self._check(self.lib.pa_layer_undo(self.handle), "pa_layer_undo")
+
+    def redo(self):
+        self._check(self.lib.pa_layer_redo(self.handle), "pa_layer_redo")
+
+    def save_file(self, path):
+        self._check(
+            self.lib.pa_layer_save_file(self.handle, os.fsencode(path)), "pa_layer_save_file"
+        )
+
+    def load_file(self, path):
+        self._check(
+            self.lib.pa_layer_load_file(self.handle, os.fsencode(path)), "pa_layer_load_file"
+        )
+
+    def save_memory(self):
+        """The layer file as bytes."""
+        data, size = ctypes.c_void_p(), ctypes.c_size_t()
+        self._check(
+            self.lib.pa_layer_save_memory(self.handle, ctypes.byref(data), ctypes.byref(size)),
+            "pa_layer_save_memory",
+        )
+        try:
+            return ctypes.string_at(data.value, size.value) if size.value else b""
+        finally:
+            self.lib.pa_free(data)
+
+    def load_memory(self, data):
+        self._check(
+            self.lib.pa_layer_load_memory(self.handle, data, len(data)), "pa_layer_load_memory"
+        )
+
+    def apply_stroke(self, picker, frame, skinned_xyz):
+        skinned = positions(skinned_xyz, self.vertex_count, "pa_layer_apply_stroke")
+        self._check(
+            self.lib.pa_layer_apply_stroke(
+                self.handle, picker.handle, int(frame), _f32_ptr(skinned)
+            ),
+            "pa_layer_apply_stroke",
+        )
+
+
+class Picker(_Handle):
+    """A pa_picker: the displayed mesh's BVH, the camera and the brush."""
+
+    _destroy_name = "pa_picker_destroy"
+    _error_name = "pa_picker_last_error"
+
+    def __init__(self, library, vertex_count, polygon_sizes, polygon_indices):
+        sizes, indices = _topology_arrays(polygon_sizes, polygon_indices)
+        out = ctypes.c_void_p()
+        status = library.pa_picker_create(
+            vertex_count, _u32_ptr(sizes), len(sizes), _u32_ptr(indices), ctypes.byref(out)
+        )
+        library.check(status, "pa_picker_create")
+        super().__init__(library, out.value, vertex_count)
+
+    def set_mesh(self, displayed_xyz, skinned_xyz):
+        displayed = positions(displayed_xyz, self.vertex_count, "pa_picker_set_mesh")
+        skinned = positions(skinned_xyz, self.vertex_count, "pa_picker_set_mesh")
+        self._check(
+            self.lib.pa_picker_set_mesh(self.handle, _f32_ptr(displayed), _f32_ptr(skinned)),
+            "pa_picker_set_mesh",
+        )
+
+    def set_camera(self, eye, target, up, fov_y_deg, width, height):
+        def vector(values):
+            return (ctypes.c_double * 3)(*[float(v) for v in values])
+
+        self._check(
+            self.lib.pa_picker_set_camera(
+                self.handle,
+                vector(eye),
+                vector(target),
+                vector(up),
+                float(fov_y_deg),
+                int(width),
+                int(height),
+            ),
+            "pa_picker_set_camera",
+        )
+
+    def ray(self, x, y):
+        direction = (ctypes.c_double * 3)()
+        self._check(
+            self.lib.pa_picker_ray(self.handle, float(x), float(y), direction), "pa_picker_ray"
+        )
+        return tuple(direction)
+
+    def pick(self, x, y):
+        """The SurfacePoint under pixel (x, y), or None."""
+        hit, point = ctypes.c_int(), SurfacePoint()
+        self._check(
+            self.lib.pa_picker_pick(
+                self.handle, float(x), float(y), ctypes.byref(hit), ctypes.byref(point)
+            ),
+            "pa_picker_pick",
+        )
+        return point if hit.value else None
+
+    def set_brush(self, tool, radius, strength, falloff):
+        if tool not in TOOLS:
+            raise PluginError(f"unknown tool '{tool}'")
+        if falloff not in FALLOFFS:
+            raise PluginError(f"unknown falloff '{falloff}'")
+        self._check(
+            self.lib.pa_picker_set_brush(
+                self.handle, TOOLS[tool], float(radius), float(strength), FALLOFFS[falloff]
+            ),
+            "pa_picker_set_brush",
+        )
+
+    def press(self, x, y):
+        """Starts a stroke; the SurfacePoint hit, or None when the ray misses."""
+        hit, point = ctypes.c_int(), SurfacePoint()
+        self._check(
+            self.lib.pa_picker_press(
+                self.handle, float(x), float(y), ctypes.byref(hit), ctypes.byref(point)
+            ),
+            "pa_picker_press",
+        )
+        return point if hit.value else None
+
+    def drag(self, x, y):
+        self._check(self.lib.pa_picker_drag(self.handle, float(x), float(y)), "pa_picker_drag")
+
+    def release(self, x, y):
+        self._check(
+            self.lib.pa_picker_release(self.handle, float(x), float(y)), "pa_picker_release"
+        )
+
+    def result(self):
+        """(vertex indices uint32 (n,), displayed positions float32 (n, 3)) of the last drag
+        or release."""
+        count = ctypes.c_uint32()
+        self._check(
+            self.lib.pa_picker_result_count(self.handle, ctypes.byref(count)),
+            "pa_picker_result_count",
+        )
+        vertices = np.empty(count.value, dtype=np.uint32)
+        displayed = np.empty((count.value, 3), dtype=np.float32)
+        if count.value:
+            self._check(
+                self.lib.pa_picker_result_get(
+                    self.handle, _u32_ptr(vertices), _f32_ptr(displayed)
+                ),
+                "pa_picker_result_get",
+            )
+        return vertices, displayed
+
+
+_loaded = {}
+
+
+def load(path):
+    """The Library at `path`, loaded once per path for the life of the process (a shared
+    library cannot be safely unloaded while handles may exist)."""
+    key = os.path.abspath(path)
+    library = _loaded.get(key)
+    if library is None:
+        library = Library(key)
+        _loaded[key] = library
+    return library

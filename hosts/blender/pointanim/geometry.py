@@ -1,0 +1,93 @@
+# SPDX-License-Identifier: MIT
+"""Moving mesh data between Blender and the plugin, and the two coordinate systems.
+
+The plugin, the reference host and click sessions use glTF axes (Y up); Blender is Z up.
+The conversion is the one Blender's glTF importer uses:
+    glTF (x, y, z) = Blender (x, z, -y)        Blender (x, y, z) = glTF (x, -z, y)
+It is a rotation (no scaling), so lengths such as the brush radius are the same in both.
+
+All per-vertex data moves with foreach_get/foreach_set on flat float32 buffers and is
+transformed with numpy: there is no per-vertex Python loop here.
+"""
+
+import numpy as np
+
+# Rows map Blender coordinates to glTF coordinates: g = BLENDER_TO_GLTF @ b.
+BLENDER_TO_GLTF = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
+GLTF_TO_BLENDER = BLENDER_TO_GLTF.T
+
+
+def to_gltf(blender_xyz):
+    """(n, 3) Blender coordinates to glTF ones; a pure axis permutation with one sign, so it
+    is exact in float32."""
+    b = np.asarray(blender_xyz, dtype=np.float32).reshape(-1, 3)
+    return np.ascontiguousarray(np.stack([b[:, 0], b[:, 2], -b[:, 1]], axis=1))
+
+
+def to_blender(gltf_xyz):
+    g = np.asarray(gltf_xyz, dtype=np.float32).reshape(-1, 3)
+    return np.ascontiguousarray(np.stack([g[:, 0], -g[:, 2], g[:, 1]], axis=1))
+
+
+def vector_to_gltf(v):
+    """One Blender vector (3 numbers) to a glTF tuple of Python floats."""
+    return (float(v[0]), float(v[2]), -float(v[1]))
+
+
+def vector_to_blender(v):
+    return (float(v[0]), -float(v[2]), float(v[1]))
+
+
+def matrix_array(matrix):
+    """A mathutils 4x4 Matrix as a float64 numpy array."""
+    return np.array([list(row) for row in matrix], dtype=np.float64)
+
+
+def transform_points(matrix4, xyz):
+    """(n, 3) float32 points through a 4x4 affine matrix (float64 arithmetic)."""
+    m = np.asarray(matrix4, dtype=np.float64)
+    p = np.asarray(xyz, dtype=np.float64).reshape(-1, 3)
+    return np.ascontiguousarray((p @ m[:3, :3].T + m[:3, 3]).astype(np.float32))
+
+
+def vertex_positions(mesh):
+    """The mesh's vertex coordinates as float32 (n, 3)."""
+    buffer = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
+    mesh.vertices.foreach_get("co", buffer)
+    return buffer.reshape(-1, 3)
+
+
+def set_vertex_positions(mesh, xyz):
+    buffer = np.ascontiguousarray(xyz, dtype=np.float32).reshape(-1)
+    mesh.vertices.foreach_set("co", buffer)
+    mesh.update()
+
+
+def polygon_topology(mesh):
+    """(polygon sizes, corner vertex indices in polygon order), uint32, as pa_layer_create
+    takes them. Blender stores a polygon's corners as consecutive loops from loop_start."""
+    count = len(mesh.polygons)
+    sizes = np.empty(count, dtype=np.int64)
+    starts = np.empty(count, dtype=np.int64)
+    mesh.polygons.foreach_get("loop_total", sizes)
+    mesh.polygons.foreach_get("loop_start", starts)
+    loop_vertices = np.empty(len(mesh.loops), dtype=np.int64)
+    mesh.loops.foreach_get("vertex_index", loop_vertices)
+    expected_starts = np.concatenate(([0], np.cumsum(sizes)[:-1])) if count else sizes
+    if np.array_equal(starts, expected_starts):
+        corners = loop_vertices[: int(sizes.sum())]
+    else:  # loops not in polygon order: gather each polygon's run
+        offsets = np.repeat(starts - expected_starts, sizes)
+        corners = loop_vertices[np.arange(int(sizes.sum())) + offsets]
+    return sizes.astype(np.uint32), corners.astype(np.uint32)
+
+
+def topology_signature(vertex_count, sizes, corners):
+    """A cheap fingerprint to notice that a mesh's topology changed under a layer."""
+    return (
+        int(vertex_count),
+        len(sizes),
+        len(corners),
+        int(np.sum(corners, dtype=np.uint64)),
+        int(np.sum(corners[::7].astype(np.uint64) * np.arange(1, len(corners[::7]) + 1))),
+    )

@@ -1,0 +1,381 @@
+# SPDX-License-Identifier: MIT
+"""Layers on Blender objects: where they are stored, their runtime handles, and the output.
+
+Storage (what survives save, reopen and undo): the layer file that pa_layer_save_memory
+writes (docs/layer-file.md), kept in a Text datablock that the source object points to
+(`object.pointanim.layer_text`). That text is the single source of truth: Blender's undo
+restores it together with everything else, and the runtime layer is reloaded from it whenever
+it differs (after undo, redo, file load).
+
+Runtime (never saved): one pa_layer (and a pa_picker for strokes) per source object, created
+from the source mesh's topology and bound to its rest coordinates, in a module dictionary
+keyed by a uid stored on the object (bpy references cannot be kept: undo invalidates them).
+
+Output: the plugin's result is shown on an output object, a copy of the source mesh that the
+add-on rewrites after every frame change and every change of the source's deformation:
+    output positions = Blender world of pa_layer_evaluate(frame, skinned world in glTF axes)
+The source object (with its Armature or other modifiers) is hidden but still evaluated, so
+the layer always comes after every other deformer.
+
+Coordinates given to the plugin (docs/blender.md explains why):
+- rest: the source mesh's own vertex coordinates (object space, as glTF POSITION is), glTF axes;
+- skinned, displayed, camera: Blender world coordinates converted to glTF axes.
+"""
+
+import uuid
+
+import bpy
+import numpy as np
+
+from . import abi, geometry
+
+TEXT_PREFIX = ".pointanim "
+
+_runtimes = {}  # uid -> Runtime
+_suspended = 0  # > 0 while a bake or replay drives frames itself
+
+
+class LayerError(RuntimeError):
+    """A problem with a layered object that the user must fix (reported, not a traceback)."""
+
+
+def addon_preferences():
+    addon = bpy.context.preferences.addons.get(__package__)
+    return addon.preferences if addon is not None else None
+
+
+def plugin_path():
+    """The configured plugin path, or the libpointanim.so installed beside the add-on."""
+    from . import prefs
+
+    preferences = addon_preferences()
+    configured = preferences.plugin_path if preferences is not None else ""
+    return bpy.path.abspath(configured) if configured else prefs.default_plugin_path()
+
+
+def library():
+    """The loaded plugin; PluginError with a message that says where to fix the path."""
+    path = plugin_path()
+    try:
+        return abi.load(path)
+    except abi.PluginError as error:
+        raise abi.PluginError(
+            f"Point Animation: {error}. Set the path of libpointanim.so in "
+            "Edit > Preferences > Add-ons > Point Animation."
+        ) from None
+
+
+class Runtime:
+    """The plugin handles of one layered source object."""
+
+    def __init__(self, lib, mesh):
+        self.lib = lib
+        self.vertex_count = len(mesh.vertices)
+        sizes, corners = geometry.polygon_topology(mesh)
+        if len(sizes) == 0:
+            raise LayerError(f"mesh '{mesh.name}' has no polygons")
+        if int(sizes.min()) < 3:
+            raise LayerError(f"mesh '{mesh.name}' has a polygon with fewer than 3 corners")
+        self.sizes, self.corners = sizes, corners
+        self.signature = geometry.topology_signature(self.vertex_count, sizes, corners)
+        self.layer = abi.Layer(lib, self.vertex_count, sizes, corners)
+        self.layer.bind(geometry.to_gltf(geometry.vertex_positions(mesh)))
+        self.picker = None
+        self.snapshot = None  # the stored text the layer currently holds
+        self.error = ""  # last evaluation problem, shown in the panel
+
+    def ensure_picker(self):
+        if self.picker is None:
+            self.picker = abi.Picker(self.lib, self.vertex_count, self.sizes, self.corners)
+        return self.picker
+
+    def close(self):
+        for handle in (self.picker, self.layer):
+            if handle is not None:
+                handle.close()
+        self.picker = self.layer = None
+
+
+# ------------------------------------------------------------------ objects and settings
+
+
+def has_layer(obj):
+    return obj is not None and obj.type == "MESH" and bool(obj.pointanim.uid)
+
+
+def source_of(obj):
+    """The layered source object for `obj` (itself, or the source of an output object)."""
+    if obj is None or obj.type != "MESH":
+        return None
+    settings = obj.pointanim
+    if settings.source is not None and has_layer(settings.source):
+        return settings.source
+    return obj if has_layer(obj) else None
+
+
+def layered_objects(scene):
+    return [obj for obj in scene.objects if has_layer(obj)]
+
+
+def stored_text(obj):
+    text = obj.pointanim.layer_text
+    return text.as_string() if text is not None else ""
+
+
+def _store(obj, runtime):
+    data = runtime.layer.save_memory()
+    try:
+        content = data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise LayerError("the plugin's layer file is not UTF-8 text; it cannot be kept in a Text")
+    text = obj.pointanim.layer_text
+    if text is None:
+        text = bpy.data.texts.new(TEXT_PREFIX + obj.name)
+        text.use_fake_user = True
+        obj.pointanim.layer_text = text
+    text.from_string(content)
+    runtime.snapshot = content
+
+
+def runtime(obj, verify=True):
+    """The Runtime of a layered source object, created or reloaded from the stored text when
+    needed. verify=False (per frame) skips the topology and text comparisons and only checks
+    the vertex count; undo, redo and file load call sync_all, which verifies."""
+    settings = obj.pointanim
+    current = _runtimes.get(settings.uid)
+    mesh = obj.data
+    if current is not None and not verify and current.vertex_count == len(mesh.vertices):
+        return current
+    lib = library()
+    if current is not None and current.lib is lib and current.vertex_count == len(mesh.vertices):
+        sizes, corners = geometry.polygon_topology(mesh)
+        if geometry.topology_signature(len(mesh.vertices), sizes, corners) != current.signature:
+            current = _drop(settings.uid)
+    elif current is not None:
+        current = _drop(settings.uid)
+    if current is None:
+        current = Runtime(lib, mesh)
+        _runtimes[settings.uid] = current
+    content = stored_text(obj)
+    if content != current.snapshot:
+        if content:
+            try:
+                current.layer.load_memory(content.encode("utf-8"))
+            except abi.PluginError as error:
+                raise LayerError(
+                    f"the layer stored in text '{settings.layer_text.name}' of object "
+                    f"'{obj.name}' cannot be loaded: {error}"
+                ) from None
+        current.snapshot = content
+    return current
+
+
+def _drop(uid):
+    old = _runtimes.pop(uid, None)
+    if old is not None:
+        old.close()
+    return None
+
+
+def drop_all():
+    for uid in list(_runtimes):
+        _drop(uid)
+
+
+def commit(obj, state):
+    """Stores the layer after an edit (one undo step holds the new text) and refreshes the
+    output for the current frame."""
+    _store(obj, state)
+    update_output(obj, bpy.context.evaluated_depsgraph_get(), current_frame(bpy.context.scene))
+
+
+# ------------------------------------------------------------------ evaluation
+
+
+def current_frame(scene):
+    return scene.frame_current + scene.frame_subframe
+
+
+def skinned_gltf(obj, depsgraph):
+    """The source's evaluated positions (after all its modifiers) in world space, glTF axes."""
+    evaluated = obj.evaluated_get(depsgraph)
+    mesh = evaluated.data
+    state = _runtimes.get(obj.pointanim.uid)
+    expected = state.vertex_count if state is not None else len(obj.data.vertices)
+    if len(mesh.vertices) != expected:
+        raise LayerError(
+            f"the modifiers of '{obj.name}' change its vertex count ({expected} at rest, "
+            f"{len(mesh.vertices)} evaluated): put topology-changing modifiers (Subdivision, "
+            "...) on the output object instead"
+        )
+    to_gltf = np.eye(4)
+    to_gltf[:3, :3] = geometry.BLENDER_TO_GLTF
+    world = to_gltf @ geometry.matrix_array(evaluated.matrix_world)
+    return geometry.transform_points(world, geometry.vertex_positions(mesh))
+
+
+def write_output(obj, displayed_gltf):
+    """Writes displayed positions (world, glTF axes) into the output object's mesh."""
+    output = obj.pointanim.output
+    if output is None or output.type != "MESH":
+        return
+    blender_world = geometry.to_blender(displayed_gltf)
+    matrix = geometry.matrix_array(output.matrix_world)
+    if not np.array_equal(matrix, np.eye(4)):
+        blender_world = geometry.transform_points(np.linalg.inv(matrix), blender_world)
+    if len(output.data.vertices) != len(blender_world):
+        raise LayerError(
+            f"the output object '{output.name}' no longer has the vertex count of '{obj.name}'"
+        )
+    geometry.set_vertex_positions(output.data, blender_world)
+
+
+def evaluate(obj, depsgraph, frame):
+    """(skinned, displayed) at `frame`, both world glTF axes (float32 (n, 3))."""
+    state = runtime(obj, verify=False)
+    skinned = skinned_gltf(obj, depsgraph)
+    return skinned, state.layer.evaluate(frame, skinned)
+
+
+def update_output(obj, depsgraph, frame):
+    """Re-evaluates one layered object into its output; problems are kept for the panel and
+    printed once, never raised (this runs in handlers)."""
+    state = _runtimes.get(obj.pointanim.uid)
+    try:
+        _, displayed = evaluate(obj, depsgraph, frame)
+        write_output(obj, displayed)
+        if state is None:
+            state = _runtimes.get(obj.pointanim.uid)
+        if state is not None:
+            state.error = ""
+        return True
+    except (abi.PluginError, LayerError) as error:
+        message = str(error)
+        if state is None or state.error != message:
+            print(f"Point Animation: '{obj.name}': {message}")
+        if state is not None:
+            state.error = message
+        else:
+            _load_errors[obj.pointanim.uid] = message
+        return False
+
+
+_load_errors = {}  # uid -> message, for objects whose runtime could not even be created
+
+
+def error_of(obj):
+    state = _runtimes.get(obj.pointanim.uid)
+    if state is not None:
+        return state.error
+    return _load_errors.get(obj.pointanim.uid, "")
+
+
+def update_all(scene, depsgraph, verify=False):
+    if _suspended:
+        return
+    frame = current_frame(scene)
+    for obj in layered_objects(scene):
+        if verify:
+            try:
+                runtime(obj, verify=True)
+            except (abi.PluginError, LayerError) as error:
+                _load_errors[obj.pointanim.uid] = str(error)
+                continue
+        update_output(obj, depsgraph, frame)
+
+
+def is_suspended():
+    return _suspended > 0
+
+
+class suspended:
+    """Context manager: handlers leave the outputs alone while a bake or replay sets frames."""
+
+    def __enter__(self):
+        global _suspended
+        _suspended += 1
+
+    def __exit__(self, *exc):
+        global _suspended
+        _suspended -= 1
+
+
+# ------------------------------------------------------------------ creating and removing
+
+
+def add_layer(context, obj):
+    """Binds a new layer to `obj`'s rest mesh and creates its output object."""
+    if obj is None or obj.type != "MESH":
+        raise LayerError("select a mesh object to add a Point Animation layer to")
+    if obj.pointanim.source is not None:
+        raise LayerError(f"'{obj.name}' is the output of a Point Animation layer")
+    if has_layer(obj):
+        raise LayerError(f"'{obj.name}' already has a Point Animation layer")
+    if obj.mode != "OBJECT":
+        raise LayerError("switch to Object Mode to add a Point Animation layer")
+    lib = library()
+    state = Runtime(lib, obj.data)
+    uid = uuid.uuid4().hex
+    obj.pointanim.uid = uid
+    _runtimes[uid] = state
+
+    mesh = obj.data.copy()
+    mesh.name = obj.data.name + ".pointanim"
+    output = bpy.data.objects.new(obj.name + ".pointanim", mesh)
+    if mesh.shape_keys is not None:  # the output's positions are written, not blended
+        output.shape_key_clear()
+    output.pointanim.source = obj
+    collections = obj.users_collection or (context.scene.collection,)
+    for collection in collections:
+        collection.objects.link(output)
+    obj.pointanim.output = output
+    _store(obj, state)
+
+    obj.pointanim.source_hide_render = obj.hide_render
+    obj.hide_render = True
+    obj.hide_set(True)
+    output.select_set(True)
+    context.view_layer.objects.active = output
+    update_output(obj, context.evaluated_depsgraph_get(), current_frame(context.scene))
+    return output
+
+
+def remove_layer(context, obj):
+    """Deletes the layer, its text and output object, and shows the source again."""
+    settings = obj.pointanim
+    _drop(settings.uid)
+    _load_errors.pop(settings.uid, None)
+    output, text = settings.output, settings.layer_text
+    settings.output = None
+    settings.layer_text = None
+    settings.uid = ""
+    if output is not None:
+        mesh = output.data
+        bpy.data.objects.remove(output)
+        if mesh is not None and mesh.users == 0:
+            bpy.data.meshes.remove(mesh)
+    if text is not None:
+        bpy.data.texts.remove(text)
+    obj.hide_render = settings.source_hide_render
+    obj.hide_set(False)
+    obj.select_set(True)
+    context.view_layer.objects.active = obj
+
+
+def reset_runtime(obj):
+    """Replaces the object's layer by a new empty one (no keys, no history, default
+    interpolation) that keeps the relax settings. The stored text is rewritten by the next
+    commit."""
+    old = runtime(obj)
+    relax = old.layer.relax()
+    fresh = Runtime(old.lib, obj.data)
+    fresh.layer.set_relax(*relax)
+    _drop(obj.pointanim.uid)
+    fresh.snapshot = stored_text(obj)  # the text is replaced when the replay commits
+    _runtimes[obj.pointanim.uid] = fresh
+    return fresh
+
+
+def discard_runtime(obj):
+    """Forgets the runtime layer; the next use reloads it from the stored text."""
+    _drop(obj.pointanim.uid)

@@ -1,0 +1,187 @@
+# SPDX-License-Identifier: MIT
+"""Blender properties: per-object layer settings and the scene's brush (tool settings).
+
+Interpolation and relax settings belong to the layer (they are in its stored file), so their
+properties read and write the runtime layer through the C ABI instead of keeping a second
+copy that could disagree with it after an undo.
+"""
+
+import bpy
+from bpy.props import (
+    BoolProperty,
+    EnumProperty,
+    FloatProperty,
+    IntProperty,
+    PointerProperty,
+    StringProperty,
+)
+
+from . import abi
+
+INTERPOLATION_ITEMS = [
+    ("catmull-rom", "Catmull-Rom", "Smooth spline through the keys (default)"),
+    ("linear", "Linear", "Straight lines between keys"),
+    ("step", "Step", "Hold each key until the next"),
+]
+TOOL_ITEMS = [
+    ("move", "Move", "Grab the surface and move it in the view plane", "BRUSH_GRAB", 0),
+    ("smooth", "Smooth", "Move vertices towards the mean of their neighbours", "BRUSH_SMOOTH", 1),
+    ("inflate", "Inflate", "Push vertices along their normals", "BRUSH_INFLATE", 2),
+    ("erase", "Erase", "Scale the layer's offsets towards none", "BRUSH_DISPLACEMENT_ERASER", 3),
+]
+FALLOFF_ITEMS = [
+    ("smooth", "Smooth", "1 - 3t^2 + 2t^3"),
+    ("linear", "Linear", "1 - t"),
+    ("constant", "Constant", "1"),
+    ("sphere", "Sphere", "sqrt(1 - t^2)"),
+]
+
+
+def _layer_state(settings):
+    from . import layers
+
+    obj = settings.id_data
+    if not layers.has_layer(obj):
+        return None
+    try:
+        return layers.runtime(obj, verify=False)
+    except (abi.PluginError, layers.LayerError):
+        return None
+
+
+def _get_interpolation(self):
+    state = _layer_state(self)
+    if state is None:
+        return 0
+    names = [item[0] for item in INTERPOLATION_ITEMS]
+    return names.index(state.layer.interpolation())
+
+
+def _set_interpolation(self, value):
+    from . import layers, session
+
+    state = _layer_state(self)
+    if state is None:
+        return
+    mode = INTERPOLATION_ITEMS[value][0]
+    if state.layer.interpolation() == mode:
+        return
+    state.layer.set_interpolation(mode)
+    layers.commit(self.id_data, state)
+    session.recorder_note_interpolation(self.id_data, mode)
+
+
+def _get_relax_iterations(self):
+    state = _layer_state(self)
+    return state.layer.relax()[0] if state is not None else 0
+
+
+def _set_relax_iterations(self, value):
+    from . import layers
+
+    state = _layer_state(self)
+    if state is None:
+        return
+    _, strength = state.layer.relax()
+    state.layer.set_relax(value, strength)
+    layers.commit(self.id_data, state)
+
+
+def _get_relax_strength(self):
+    state = _layer_state(self)
+    return state.layer.relax()[1] if state is not None else 0.0
+
+
+def _set_relax_strength(self, value):
+    from . import layers
+
+    state = _layer_state(self)
+    if state is None:
+        return
+    iterations, _ = state.layer.relax()
+    state.layer.set_relax(iterations, value)
+    layers.commit(self.id_data, state)
+
+
+class PointAnimObjectSettings(bpy.types.PropertyGroup):
+    uid: StringProperty(
+        name="Layer id", description="Identifies the layer's runtime data; empty: no layer"
+    )
+    layer_text: PointerProperty(
+        type=bpy.types.Text, name="Layer file", description="The stored layer (its file)"
+    )
+    output: PointerProperty(
+        type=bpy.types.Object, name="Output", description="The object that shows the result"
+    )
+    source: PointerProperty(
+        type=bpy.types.Object,
+        name="Source",
+        description="On an output object: the layered object it shows",
+    )
+    source_hide_render: BoolProperty(
+        name="Source hidden in renders before", description="Restored when the layer is removed"
+    )
+    interpolation: EnumProperty(
+        name="Interpolation",
+        description="How the layer interpolates between keys",
+        items=INTERPOLATION_ITEMS,
+        get=_get_interpolation,
+        set=_set_interpolation,
+    )
+    relax_iterations: IntProperty(
+        name="Relax Iterations",
+        description="Smoothing passes over the private copy the tangent frames are built on",
+        min=0,
+        soft_max=50,
+        get=_get_relax_iterations,
+        set=_set_relax_iterations,
+    )
+    relax_strength: FloatProperty(
+        name="Relax Strength",
+        description="How far each relax pass moves a vertex towards its neighbours",
+        min=0.0,
+        max=1.0,
+        get=_get_relax_strength,
+        set=_set_relax_strength,
+    )
+
+
+class PointAnimBrush(bpy.types.PropertyGroup):
+    tool: EnumProperty(name="Tool", items=TOOL_ITEMS, default="move")
+    radius: FloatProperty(
+        name="Radius",
+        description="Brush radius in world units (the circle shows it at the surface)",
+        default=0.25,
+        min=1e-6,
+        soft_max=10.0,
+        subtype="DISTANCE",
+        unit="LENGTH",
+    )
+    strength: FloatProperty(
+        name="Strength", description="Weight at the brush centre", default=1.0, min=0.0, soft_max=1.0
+    )
+    falloff: EnumProperty(name="Falloff", items=FALLOFF_ITEMS, default="smooth")
+
+
+class PointAnimStrokePoint(bpy.types.PropertyGroup):
+    """A stroke sample in region pixels (origin bottom-left, like event.mouse_region_x/y)."""
+
+    x: FloatProperty(name="X")
+    y: FloatProperty(name="Y")
+
+
+classes = (PointAnimObjectSettings, PointAnimBrush, PointAnimStrokePoint)
+
+
+def register():
+    for cls in classes:
+        bpy.utils.register_class(cls)
+    bpy.types.Object.pointanim = PointerProperty(type=PointAnimObjectSettings)
+    bpy.types.Scene.pointanim_brush = PointerProperty(type=PointAnimBrush)
+
+
+def unregister():
+    del bpy.types.Scene.pointanim_brush
+    del bpy.types.Object.pointanim
+    for cls in reversed(classes):
+        bpy.utils.unregister_class(cls)

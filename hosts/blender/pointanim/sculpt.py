@@ -1,0 +1,314 @@
+# SPDX-License-Identifier: MIT
+"""Sculpting in the 3D viewport: the stroke operator, the tool and its circle cursor.
+
+A stroke is mouse press, drags and release in a 3D view region. ViewportStroke turns each
+event into the picker calls of a click session (camera from the region's view and projection
+matrices, region pixels mapped to session pixels, see camera.py) through the same Sculptor a
+replay uses, and the operator returns FINISHED on release: one Blender undo step per stroke.
+The operator also keeps the stroke's region pixels in its `stroke` property, so a script (or
+Blender's redo) can run the same stroke again with execute().
+"""
+
+import bpy
+from bpy.props import CollectionProperty
+
+from . import abi, camera, layers, props, session
+
+ERRORS = (abi.PluginError, layers.LayerError, session.SessionError, camera.ViewError)
+
+
+def brush_settings(scene):
+    brush = scene.pointanim_brush
+    return (brush.tool, float(brush.radius), float(brush.strength), brush.falloff)
+
+
+class ViewportStroke:
+    """One stroke in a 3D view region; press/drag/release take region pixels (origin bottom
+    left, as event.mouse_region_x/y)."""
+
+    def __init__(self, context, obj, region=None, region_3d=None):
+        self.obj = obj
+        self.view = camera.RegionView(region or context.region, region_3d or context.region_data)
+        self.sculptor = session.Sculptor(context, obj)
+        self.brush = brush_settings(context.scene)
+        self.frame = context.scene.frame_current
+        recorder = session.recorder
+        self.recorder = recorder if recorder is not None and recorder.matches(obj) else None
+        if self.recorder is not None:
+            if self.recorder.viewport is None:
+                self.recorder.viewport = (self.view.width, self.view.height)
+            self.viewport = self.recorder.viewport
+        else:
+            self.viewport = (self.view.width, self.view.height)
+        self.points = []  # (event type, session x, session y), as recorded
+        self.region_points = []  # (region x, region y)
+        self.hit = None
+        self.last = None
+
+    def _add(self, kind, mx, my):
+        x, y = self.view.session_pixel(mx, my, self.viewport)
+        self.points.append((kind, x, y))
+        self.region_points.append((float(mx), float(my)))
+        self.last = (mx, my)
+        return x, y
+
+    def press(self, mx, my):
+        """True when the stroke started (the ray hit the displayed mesh)."""
+        self.sculptor.set_camera(self.view.camera, self.viewport)
+        self.sculptor.set_brush(*self.brush)
+        x, y = self.view.session_pixel(mx, my, self.viewport)
+        self.hit = self.sculptor.press(x, y)
+        if self.hit is None:
+            return False
+        self._add("press", mx, my)
+        return True
+
+    def drag(self, mx, my):
+        x, y = self._add("drag", mx, my)
+        self.sculptor.drag(x, y, preview=True)
+
+    def release(self, mx, my):
+        x, y = self._add("release", mx, my)
+        self.sculptor.release(x, y)
+        self.sculptor.commit()
+        if self.recorder is not None:
+            self.recorder.stroke(self.obj, self.view.camera, self.frame, self.brush, self.points)
+
+    def cancel(self):
+        x, y = self.view.session_pixel(*(self.last or (0.0, 0.0)), self.viewport)
+        self.sculptor.cancel(x, y)
+
+    def handle(self, event):
+        """Modal event handling: the operator's return set for `event`."""
+        if event.type == "MOUSEMOVE":
+            self.drag(event.mouse_region_x, event.mouse_region_y)
+            cursor.update(event.mouse_region_x, event.mouse_region_y)
+            return {"RUNNING_MODAL"}
+        if event.type == "LEFTMOUSE" and event.value == "RELEASE":
+            self.release(event.mouse_region_x, event.mouse_region_y)
+            return {"FINISHED"}
+        if event.type in {"ESC", "RIGHTMOUSE"} and event.value == "PRESS":
+            self.cancel()
+            return {"CANCELLED"}
+        return {"RUNNING_MODAL"}
+
+
+def _stroke_object(context):
+    return layers.source_of(context.active_object)
+
+
+class POINTANIM_OT_stroke(bpy.types.Operator):
+    """Sculpt the Point Animation layer at the current frame (press, drag, release)"""
+
+    bl_idname = "pointanim.stroke"
+    bl_label = "Point Animation Stroke"
+    bl_options = {"REGISTER", "UNDO", "BLOCKING"}
+
+    stroke: CollectionProperty(
+        type=props.PointAnimStrokePoint,
+        name="Stroke",
+        description="Region pixels of the stroke: press, drags, release",
+        options={"SKIP_SAVE"},
+    )
+
+    @classmethod
+    def poll(cls, context):
+        return (
+            context.area is not None
+            and context.area.type == "VIEW_3D"
+            and _stroke_object(context) is not None
+        )
+
+    def invoke(self, context, event):
+        try:
+            self._stroke = ViewportStroke(context, _stroke_object(context))
+            hit = self._stroke.press(event.mouse_region_x, event.mouse_region_y)
+        except ERRORS as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        if not hit:  # off the mesh: no stroke, no undo step
+            return {"CANCELLED"}
+        cursor.begin(self._stroke)
+        context.window_manager.modal_handler_add(self)
+        return {"RUNNING_MODAL"}
+
+    def modal(self, context, event):
+        try:
+            result = self._stroke.handle(event)
+        except ERRORS as error:
+            self.report({"ERROR"}, str(error))
+            self._stroke.cancel()
+            result = {"CANCELLED"}
+        if result & {"FINISHED", "CANCELLED"}:
+            cursor.end()
+            if "FINISHED" in result:
+                self.stroke.clear()
+                for x, y in self._stroke.region_points:
+                    point = self.stroke.add()
+                    point.x, point.y = x, y
+        if context.area is not None:
+            context.area.tag_redraw()
+        return result
+
+    def execute(self, context):
+        """The stroke of the `stroke` property: first point press, last release, drags
+        between (in the region of the context)."""
+        points = [(p.x, p.y) for p in self.stroke]
+        if len(points) < 2:
+            self.report({"ERROR"}, "a stroke needs at least a press and a release point")
+            return {"CANCELLED"}
+        try:
+            stroke = ViewportStroke(context, _stroke_object(context))
+            if not stroke.press(*points[0]):
+                self.report({"WARNING"}, "the stroke starts off the mesh; nothing changed")
+                return {"CANCELLED"}
+            for point in points[1:-1]:
+                stroke.drag(*point)
+            stroke.release(*points[-1])
+        except ERRORS as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        return {"FINISHED"}
+
+
+# ------------------------------------------------------------------ the circle cursor
+
+
+class _Cursor:
+    """Where to draw the brush circle: the last mouse position in a region, and the depth the
+    world radius is measured at (the stroke's hit, else the layered object's centre)."""
+
+    def __init__(self):
+        self.region = None
+        self.position = None
+        self.stroke = None
+        self.handle = None
+
+    def update(self, x, y, region=None):
+        self.position = (x, y)
+        if region is not None:
+            self.region = region.as_pointer()
+
+    def begin(self, stroke):
+        self.stroke = stroke
+
+    def end(self):
+        self.stroke = None
+
+
+cursor = _Cursor()
+
+
+def _tool_active(context):
+    try:
+        tool = context.workspace.tools.from_space_view3d_mode(context.mode, create=False)
+    except (AttributeError, TypeError):
+        return False
+    return tool is not None and tool.idname == POINTANIM_TL_sculpt.bl_idname
+
+
+def _draw_cursor():
+    context = bpy.context
+    region, region_3d = context.region, context.region_data
+    if cursor.position is None or region is None or region_3d is None:
+        return
+    if region.as_pointer() != cursor.region or not _tool_active(context):
+        return
+    obj = _stroke_object(context)
+    if obj is None:
+        return
+    from bpy_extras import view3d_utils
+    from mathutils import Vector
+
+    if cursor.stroke is not None and cursor.stroke.hit is not None:
+        from . import geometry
+
+        centre = Vector(geometry.vector_to_blender(cursor.stroke.hit.position))
+    else:
+        output = obj.pointanim.output or obj
+        corners = [output.matrix_world @ Vector(c) for c in output.bound_box]
+        centre = sum(corners, Vector()) / 8.0
+    right = region_3d.view_matrix.inverted().col[0].xyz.normalized()
+    radius = context.scene.pointanim_brush.radius
+    a = view3d_utils.location_3d_to_region_2d(region, region_3d, centre)
+    b = view3d_utils.location_3d_to_region_2d(region, region_3d, centre + radius * right)
+    if a is None or b is None:
+        return
+    import math
+
+    import gpu
+    from gpu_extras.batch import batch_for_shader
+
+    pixels = (b - a).length
+    x, y = cursor.position
+    segments = 48
+    circle = [
+        (x + pixels * math.cos(2 * math.pi * i / segments),
+         y + pixels * math.sin(2 * math.pi * i / segments))
+        for i in range(segments)
+    ]
+    shader = gpu.shader.from_builtin("2D_UNIFORM_COLOR")
+    batch = batch_for_shader(shader, "LINE_LOOP", {"pos": circle})
+    shader.bind()
+    shader.uniform_float("color", (1.0, 1.0, 1.0, 0.8))
+    batch.draw(shader)
+
+
+class POINTANIM_OT_brush_cursor(bpy.types.Operator):
+    """Moves the Point Animation brush circle with the mouse"""
+
+    bl_idname = "pointanim.brush_cursor"
+    bl_label = "Point Animation Brush Cursor"
+    bl_options = {"INTERNAL"}
+
+    def invoke(self, context, event):
+        cursor.update(event.mouse_region_x, event.mouse_region_y, context.region)
+        if context.area is not None:
+            context.area.tag_redraw()
+        return {"PASS_THROUGH"}
+
+
+class POINTANIM_TL_sculpt(bpy.types.WorkSpaceTool):
+    bl_space_type = "VIEW_3D"
+    bl_context_mode = "OBJECT"
+    bl_idname = "pointanim.sculpt_tool"
+    bl_label = "Point Animation"
+    bl_description = (
+        "Sculpt the Point Animation layer of the selected character at the current frame: "
+        "each stroke edits (or creates) the key of this frame"
+    )
+    bl_icon = "brush.sculpt.grab"
+    bl_widget = None
+    bl_keymap = (
+        ("pointanim.stroke", {"type": "LEFTMOUSE", "value": "PRESS"}, None),
+        ("pointanim.brush_cursor", {"type": "MOUSEMOVE", "value": "ANY"}, None),
+    )
+
+    def draw_settings(context, layout, tool):
+        brush = context.scene.pointanim_brush
+        layout.prop(brush, "tool", text="")
+        layout.prop(brush, "radius")
+        layout.prop(brush, "strength")
+        layout.prop(brush, "falloff", text="")
+
+
+classes = (POINTANIM_OT_stroke, POINTANIM_OT_brush_cursor)
+
+
+def register():
+    for cls in classes:
+        bpy.utils.register_class(cls)
+    bpy.utils.register_tool(POINTANIM_TL_sculpt, separator=True)
+    if not bpy.app.background:
+        cursor.handle = bpy.types.SpaceView3D.draw_handler_add(
+            _draw_cursor, (), "WINDOW", "POST_PIXEL"
+        )
+
+
+def unregister():
+    if cursor.handle is not None:
+        bpy.types.SpaceView3D.draw_handler_remove(cursor.handle, "WINDOW")
+        cursor.handle = None
+    bpy.utils.unregister_tool(POINTANIM_TL_sculpt)
+    for cls in reversed(classes):
+        bpy.utils.unregister_class(cls)

@@ -1,0 +1,524 @@
+# SPDX-License-Identifier: MIT
+"""Click sessions (click-session-v1): parsing, replay, recording, and the Sculptor that both
+the viewport strokes and the replay drive.
+
+Everything a stroke does goes through the same calls in the same order as in the reference
+host: set the picker's mesh to the displayed and skinned positions of the current frame, set
+camera and brush, press / drag / release, pa_layer_apply_stroke. A stroke made in the viewport
+is therefore the stroke its recorded events describe, with the same numbers, and replays to the
+same positions in any host.
+
+Coordinates in a session are glTF's (Y up); frame f of a session is Blender's scene frame f
+(the glTF importer puts time t at frame t * fps), see docs/blender.md.
+"""
+
+import json
+import math
+import os
+
+import bpy
+
+from . import abi, camera, layers
+
+FORMAT = "pointanim-session"
+VERSION = 1
+INTERPOLATION_NAMES = tuple(abi.INTERPOLATIONS)
+INITIAL_FRAME = 0  # the frame strokes use before a session's first frame event
+
+
+class SessionError(RuntimeError):
+    """A malformed session or a failed event; the message names the file and event index."""
+
+
+# ------------------------------------------------------------------ parsing
+
+
+def _reject_constant(name):
+    raise ValueError(f"{name} is not a finite number")
+
+
+def _number(value, where, field):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise SessionError(f"{where}: '{field}' must be a number")
+    if not math.isfinite(value):
+        raise SessionError(f"{where}: '{field}' is not finite")
+    return float(value)
+
+
+def _integer(value, where, field):
+    number = _number(value, where, field)
+    if not number.is_integer():
+        raise SessionError(f"{where}: '{field}' must be an integer")
+    return int(number)
+
+
+def _vector(value, where, field):
+    if not isinstance(value, list) or len(value) != 3:
+        raise SessionError(f"{where}: '{field}' must be an array of 3 numbers")
+    return tuple(_number(v, where, f"{field}[{i}]") for i, v in enumerate(value))
+
+
+def _field(event, name, where):
+    if name not in event:
+        raise SessionError(f"{where}: '{event['type']}' needs '{name}'")
+    return event[name]
+
+
+def _check_finite_everywhere(value, where):
+    """Numbers must be finite anywhere in an event, also in fields this host does not use."""
+    if isinstance(value, float) and not math.isfinite(value):
+        raise SessionError(f"{where}: a number is not finite")
+    if isinstance(value, dict):
+        for item in value.values():
+            _check_finite_everywhere(item, where)
+    elif isinstance(value, list):
+        for item in value:
+            _check_finite_everywhere(item, where)
+
+
+def _parse_event(raw, where):
+    if not isinstance(raw, dict):
+        raise SessionError(f"{where}: an event must be an object")
+    if "type" not in raw or not isinstance(raw["type"], str):
+        raise SessionError(f"{where}: an event needs a 'type' string")
+    _check_finite_everywhere(raw, where)
+    kind = raw["type"]
+    event = {"type": kind}
+    if kind == "camera":
+        event["eye"] = _vector(_field(raw, "eye", where), where, "eye")
+        event["target"] = _vector(_field(raw, "target", where), where, "target")
+        event["up"] = _vector(_field(raw, "up", where), where, "up")
+        fov = _number(_field(raw, "fov_y_deg", where), where, "fov_y_deg")
+        if not 0.0 < fov < 180.0:
+            raise SessionError(f"{where}: 'fov_y_deg' must be between 0 and 180, not {fov}")
+        event["fov_y_deg"] = fov
+    elif kind in ("frame", "delete_key"):
+        event["frame"] = _integer(_field(raw, "frame", where), where, "frame")
+    elif kind == "tool":
+        name = _field(raw, "name", where)
+        if name not in abi.TOOLS:
+            raise SessionError(f"{where}: unknown tool '{name}' (one of {', '.join(abi.TOOLS)})")
+        event["name"] = name
+        event["radius"] = _number(_field(raw, "radius", where), where, "radius")
+        if event["radius"] <= 0.0:
+            raise SessionError(f"{where}: 'radius' must be > 0")
+        event["strength"] = _number(raw.get("strength", 1.0), where, "strength")
+        falloff = raw.get("falloff", "smooth")
+        if falloff not in abi.FALLOFFS:
+            raise SessionError(
+                f"{where}: unknown falloff '{falloff}' (one of {', '.join(abi.FALLOFFS)})"
+            )
+        event["falloff"] = falloff
+    elif kind == "interpolation":
+        mode = raw.get("mode", "catmull-rom")
+        if mode not in abi.INTERPOLATIONS:
+            raise SessionError(
+                f"{where}: unknown interpolation '{mode}' (one of {', '.join(abi.INTERPOLATIONS)})"
+            )
+        event["mode"] = mode
+    elif kind in ("press", "drag", "release"):
+        event["x"] = _number(_field(raw, "x", where), where, "x")
+        event["y"] = _number(_field(raw, "y", where), where, "y")
+    elif kind in ("undo", "redo"):
+        pass
+    else:
+        raise SessionError(f"{where}: unknown event type '{kind}'")
+    return event
+
+
+def parse_session(text, source):
+    """{'width', 'height', 'events'} of a session document; SessionError names `source` and
+    the event index for anything the format does not allow."""
+    try:
+        document = json.loads(text, parse_constant=_reject_constant)
+    except ValueError as error:
+        raise SessionError(f"{source}: not valid JSON: {error}") from None
+    if not isinstance(document, dict):
+        raise SessionError(f"{source}: a session is a JSON object")
+    if document.get("format") != FORMAT:
+        raise SessionError(f"{source}: 'format' must be '{FORMAT}', not {document.get('format')!r}")
+    version = document.get("version")
+    if isinstance(version, bool) or version != VERSION:
+        raise SessionError(f"{source}: unsupported session version {version!r} (this reads 1)")
+    viewport = document.get("viewport")
+    if not isinstance(viewport, dict):
+        raise SessionError(f"{source}: 'viewport' with width and height is required")
+    size = []
+    for name in ("width", "height"):
+        value = viewport.get(name)
+        if isinstance(value, bool) or not isinstance(value, int) or value <= 0:
+            raise SessionError(f"{source}: viewport '{name}' must be a positive integer")
+        size.append(value)
+    raw_events = document.get("events")
+    if not isinstance(raw_events, list):
+        raise SessionError(f"{source}: 'events' must be an array")
+    events = []
+    have_camera = have_tool = in_stroke = False
+    for index, raw in enumerate(raw_events):
+        where = f"{source}: event {index}"
+        event = _parse_event(raw, where)
+        kind = event["type"]
+        if kind == "camera":
+            have_camera = True
+        elif kind == "tool":
+            have_tool = True
+        elif kind == "press":
+            if not have_camera:
+                raise SessionError(f"{where}: 'press' before any 'camera' event")
+            if not have_tool:
+                raise SessionError(f"{where}: 'press' before any 'tool' event")
+            if in_stroke:
+                raise SessionError(f"{where}: 'press' inside a stroke (no 'release' before it)")
+            in_stroke = True
+        elif kind in ("drag", "release"):
+            if not in_stroke:
+                raise SessionError(f"{where}: '{kind}' without a 'press'")
+            in_stroke = kind == "drag"
+        events.append(event)
+    if in_stroke:
+        raise SessionError(f"{source}: the session ends inside a stroke (no 'release')")
+    return {"width": size[0], "height": size[1], "events": events}
+
+
+def load_session(path):
+    try:
+        with open(path, "r", encoding="utf-8") as file:
+            text = file.read()
+    except OSError as error:
+        raise SessionError(f"{path}: cannot be read: {error.strerror}") from None
+    return parse_session(text, path)
+
+
+# ------------------------------------------------------------------ the sculptor
+
+
+class Sculptor:
+    """Session semantics on one layered object at the scene's frames: what a replay does event
+    by event, and what a viewport stroke does in the same order."""
+
+    def __init__(self, context, obj):
+        self.context = context
+        self.scene = context.scene
+        self.obj = obj
+        self.state = layers.runtime(obj)
+        self.picker = self.state.ensure_picker()
+        self.stroke = None  # (frame, skinned, displayed) while a stroke is in progress
+
+    def set_camera(self, session_camera, viewport):
+        c = session_camera
+        self.picker.set_camera(c.eye, c.target, c.up, c.fov_y_deg, viewport[0], viewport[1])
+
+    def set_brush(self, tool, radius, strength, falloff):
+        self.picker.set_brush(tool, radius, strength, falloff)
+
+    def set_frame(self, frame):
+        self.scene.frame_set(int(frame))
+
+    def set_interpolation(self, mode):
+        self.state.layer.set_interpolation(mode)
+
+    def press(self, x, y):
+        """Starts a stroke at session pixel (x, y); the SurfacePoint, or None on a miss."""
+        frame = self.scene.frame_current
+        skinned, displayed = layers.evaluate(self.obj, self.context.evaluated_depsgraph_get(), frame)
+        self.picker.set_mesh(displayed, skinned)
+        point = self.picker.press(x, y)
+        self.stroke = (frame, skinned, displayed) if point is not None else None
+        return point
+
+    def drag(self, x, y, preview=False):
+        self.picker.drag(x, y)
+        if preview:
+            self._show_result()
+
+    def release(self, x, y):
+        """Ends the stroke and commits its result into the key at the stroke's frame."""
+        frame, skinned, _ = self.stroke
+        self.picker.release(x, y)
+        self.state.layer.apply_stroke(self.picker, frame, skinned)
+        self.stroke = None
+
+    def cancel(self, x, y):
+        """Ends the stroke without committing it; the output shows the layer again."""
+        if self.stroke is not None:
+            self.picker.release(x, y)
+            self.stroke = None
+        self.show_layer()
+
+    def _show_result(self):
+        _, _, displayed = self.stroke
+        vertices, positions = self.picker.result()
+        preview = displayed.copy()
+        if len(vertices):
+            preview[vertices] = positions
+        layers.write_output(self.obj, preview)
+
+    def show_layer(self):
+        layers.update_output(
+            self.obj, self.context.evaluated_depsgraph_get(), layers.current_frame(self.scene)
+        )
+
+    def commit(self):
+        """Stores the layer (the undo step's text) and shows it."""
+        layers.commit(self.obj, self.state)
+
+
+def replay(context, obj, path, reset=True):
+    """Replays the session at `path` on `obj`'s layer. With `reset` the layer starts as the
+    reference host's does: no keys, no history, default interpolation; it keeps its relax
+    settings (a session has none: use the defaults for portable sessions). Returns (events replayed, missed presses).
+    The scene's frame is restored afterwards."""
+    if recorder is not None:
+        raise SessionError("stop recording the session before replaying one")
+    session = load_session(path)
+    if reset:
+        layers.reset_runtime(obj)
+    sculptor = Sculptor(context, obj)
+    scene = context.scene
+    start_frame = scene.frame_current
+    viewport = (session["width"], session["height"])
+    missed = 0
+    skipping = False
+    with layers.suspended():
+        sculptor.set_frame(INITIAL_FRAME)
+        try:
+            for index, event in enumerate(session["events"]):
+                try:
+                    kind = event["type"]
+                    if kind == "camera":
+                        sculptor.set_camera(
+                            camera.SessionCamera(
+                                event["eye"], event["target"], event["up"], event["fov_y_deg"]
+                            ),
+                            viewport,
+                        )
+                    elif kind == "frame":
+                        sculptor.set_frame(event["frame"])
+                    elif kind == "tool":
+                        sculptor.set_brush(
+                            event["name"], event["radius"], event["strength"], event["falloff"]
+                        )
+                    elif kind == "interpolation":
+                        sculptor.set_interpolation(event["mode"])
+                    elif kind == "press":
+                        skipping = sculptor.press(event["x"], event["y"]) is None
+                        if skipping:
+                            missed += 1
+                            print(f"Point Animation: {path}: event {index}: the press hits "
+                                  "nothing; the stroke is ignored")
+                    elif kind == "drag":
+                        if not skipping:
+                            sculptor.drag(event["x"], event["y"])
+                    elif kind == "release":
+                        if not skipping:
+                            sculptor.release(event["x"], event["y"])
+                        skipping = False
+                    elif kind == "delete_key":
+                        try:
+                            sculptor.state.layer.delete_key(event["frame"])
+                        except abi.PluginError as error:
+                            if error.status != abi.ERROR_NOT_FOUND:
+                                raise
+                            raise SessionError(
+                                f"{path}: event {index} (delete_key): no key at frame "
+                                f"{event['frame']}"
+                            ) from None
+                    elif kind in ("undo", "redo"):
+                        try:
+                            getattr(sculptor.state.layer, kind)()
+                        except abi.PluginError as error:
+                            if error.status != abi.ERROR_NOT_FOUND:
+                                raise
+                            print(f"Point Animation: {path}: event {index}: nothing to {kind}; "
+                                  "ignored")
+                except abi.PluginError as error:
+                    raise SessionError(f"{path}: event {index} ({event['type']}): {error}") from None
+        except BaseException:
+            layers.discard_runtime(obj)  # back to the stored layer: a failed replay changes nothing
+            raise
+        finally:
+            scene.frame_set(start_frame)
+    sculptor.commit()
+    return len(session["events"]), missed
+
+
+# ------------------------------------------------------------------ recording
+
+recorder = None  # the Recorder while a session is being recorded
+
+
+class Recorder:
+    """Collects the events of the viewport edits on one layered object.
+
+    Blender's undo is the user's undo: when it restores a layer state this recording made, it
+    becomes an `undo` (or `redo`) event if it reverted a stroke or key deletion, or an
+    `interpolation` event if it reverted an interpolation change (sessions cannot undo those).
+    `history` holds the stored layer text after each recorded edit to recognise them.
+    """
+
+    def __init__(self, filepath, obj):
+        self.filepath = filepath
+        self.uid = obj.pointanim.uid
+        self.object_name = obj.name
+        self.events = []
+        self.viewport = None
+        self.last_camera = None
+        self.last_frame = None
+        self.last_brush = None
+        self.history = [layers.stored_text(obj)]
+        self.kinds = [None]
+        self.cursor = 0
+        self.diverged = False
+        state = layers.runtime(obj)
+        self.events.append({"type": "interpolation", "mode": state.layer.interpolation()})
+        self.relax = state.layer.relax()
+        self.key_count = len(state.layer.keys())
+
+    def matches(self, obj):
+        return obj is not None and obj.pointanim.uid == self.uid
+
+    def _edit(self, obj, kind):
+        del self.history[self.cursor + 1 :]
+        del self.kinds[self.cursor + 1 :]
+        self.history.append(layers.stored_text(obj))
+        self.kinds.append(kind)
+        self.cursor += 1
+
+    def stroke(self, obj, session_camera, frame, brush, points):
+        """A committed stroke: points are [(type, x, y)] in session pixels."""
+        key = session_camera.key()
+        if key != self.last_camera:
+            self.events.append(session_camera.event())
+            self.last_camera = key
+        if frame != self.last_frame:
+            self.events.append({"type": "frame", "frame": int(frame)})
+            self.last_frame = frame
+        if brush != self.last_brush:
+            tool, radius, strength, falloff = brush
+            self.events.append(
+                {
+                    "type": "tool",
+                    "name": tool,
+                    "radius": radius,
+                    "strength": strength,
+                    "falloff": falloff,
+                }
+            )
+            self.last_brush = brush
+        for kind, x, y in points:
+            self.events.append({"type": kind, "x": float(x), "y": float(y)})
+        self._edit(obj, "edit")
+
+    def delete_key(self, obj, frame):
+        self.events.append({"type": "delete_key", "frame": int(frame)})
+        self._edit(obj, "edit")
+
+    def interpolation(self, obj, mode):
+        self.events.append({"type": "interpolation", "mode": mode})
+        self._edit(obj, "interpolation")
+
+    def undo_or_redo(self, obj):
+        """Called after Blender's undo or redo changed the stored text of the object."""
+        content = layers.stored_text(obj)
+        if content == self.history[self.cursor]:
+            return
+        if self.cursor > 0 and content == self.history[self.cursor - 1]:
+            kind = self.kinds[self.cursor]
+            self.cursor -= 1
+            self._restored(obj, kind, "undo")
+        elif self.cursor + 1 < len(self.history) and content == self.history[self.cursor + 1]:
+            self.cursor += 1
+            self._restored(obj, self.kinds[self.cursor], "redo")
+        else:
+            self.diverged = True
+            print(
+                "Point Animation: the layer changed in a way the recorded session cannot "
+                "describe (an undo past the start of the recording?)"
+            )
+
+    def _restored(self, obj, kind, direction):
+        if kind == "edit":
+            self.events.append({"type": direction})
+        else:
+            mode = layers.runtime(obj).layer.interpolation()
+            self.events.append({"type": "interpolation", "mode": mode})
+
+    def document(self):
+        width, height = self.viewport if self.viewport is not None else (1920, 1080)
+        scene = bpy.context.scene
+        return {
+            "format": FORMAT,
+            "version": VERSION,
+            "viewport": {"width": int(width), "height": int(height)},
+            "recorded_by": {
+                "host": "blender",
+                "blender": bpy.app.version_string,
+                "object": self.object_name,
+                "fps": scene.render.fps / scene.render.fps_base,
+            },
+            "events": self.events,
+        }
+
+    def write(self):
+        write_text_atomic(self.filepath, json.dumps(self.document(), indent=1) + "\n")
+
+
+def write_text_atomic(path, text):
+    """Writes the file whole or not at all: a temporary file beside it, then a rename."""
+    write_bytes_atomic(path, text.encode("utf-8"))
+
+
+def write_bytes_atomic(path, data):
+    directory = os.path.dirname(os.path.abspath(path))
+    temporary = os.path.join(directory, f".{os.path.basename(path)}.{os.getpid()}.tmp")
+    try:
+        with open(temporary, "wb") as file:
+            file.write(data)
+            file.flush()
+            os.fsync(file.fileno())
+        os.replace(temporary, path)
+    except OSError as error:
+        try:
+            os.remove(temporary)
+        except OSError:
+            pass
+        raise SessionError(f"{path}: cannot be written: {error.strerror}") from None
+
+
+def start_recording(obj, filepath):
+    global recorder
+    if recorder is not None:
+        raise SessionError(f"already recording to {recorder.filepath}")
+    recorder = Recorder(filepath, obj)
+    return recorder
+
+
+def stop_recording(filepath=None):
+    """Writes the recorded session; returns the Recorder."""
+    global recorder
+    if recorder is None:
+        raise SessionError("no session is being recorded")
+    finished = recorder
+    if filepath:
+        finished.filepath = filepath
+    finished.write()
+    recorder = None
+    return finished
+
+
+def recorder_note_interpolation(obj, mode):
+    if recorder is not None and recorder.matches(obj):
+        recorder.interpolation(obj, mode)
+
+
+def recorder_note_delete_key(obj, frame):
+    if recorder is not None and recorder.matches(obj):
+        recorder.delete_key(obj, frame)
+
+
+def recorder_note_undo_redo(scene):
+    if recorder is None:
+        return
+    for obj in layers.layered_objects(scene):
+        if recorder.matches(obj):
+            recorder.undo_or_redo(obj)
