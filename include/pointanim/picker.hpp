@@ -81,10 +81,13 @@ struct StrokeResult {
   uint32_t fallback_count = 0;
 };
 
-// How often the BVH was built from scratch and how often it was refitted.
+// How often the BVH was built from scratch and how often it was refitted; how many picks the
+// exact ray missed through one of the ulp-sized cracks Embree's robust mode leaves at vertices
+// and a neighbouring ray answered (docs/picking.md).
 struct SceneStats {
   uint64_t builds = 0;
   uint64_t refits = 0;
+  uint64_t seam_recoveries = 0;
 };
 
 // One picker per mesh. Not thread safe: a host drives it from one thread.

@@ -110,7 +110,7 @@ void Picker::set_mesh(std::span<const Vec3> displayed, std::span<const Vec3> ski
 }
 
 SceneStats Picker::scene_stats() const {
-  return SceneStats{embree_->bvh.builds(), embree_->bvh.refits()};
+  return SceneStats{embree_->bvh.builds(), embree_->bvh.refits(), embree_->bvh.recoveries()};
 }
 
 void Picker::set_camera(const Camera& camera) {
@@ -133,7 +133,7 @@ std::optional<Hit> Picker::pick(const Ray& ray) const {
   if (!finite(ray.origin) || !finite(ray.direction) || !(glm::length(ray.direction) > 0.0)) {
     throw std::invalid_argument("picker: the ray is not finite or has no direction");
   }
-  const auto found = embree_->bvh.intersect(Vec3(ray.origin), Vec3(ray.direction));
+  const auto found = embree_->bvh.intersect(ray.origin, ray.direction);
   if (!found)
     return std::nullopt;
   Hit hit;

@@ -18,6 +18,7 @@ struct BvhHit {
   float u = 0.0f;
   float v = 0.0f;
   float distance = 0.0f;
+  bool recovered = false;  // found by a neighbouring ray (the exact one slipped through a seam)
 };
 
 class TriangleBvh {
@@ -35,19 +36,27 @@ class TriangleBvh {
   void set_positions(std::span<const glm::vec3> positions);
   bool ready() const { return scene_ != nullptr; }
 
-  // Nearest hit along origin + t * direction, t in [0, inf).
-  std::optional<BvhHit> intersect(const glm::vec3& origin, const glm::vec3& direction) const;
+  // Nearest hit along origin + t * direction, t in [0, inf). Embree's robust mode still has
+  // ulp-sized cracks at vertices, so four parallel rays a few ulps away are cast too; when one
+  // of them finds a surface clearly nearer (or the exact ray finds none), its triangle is
+  // intersected with the exact ray in double and the barycentrics clamped to the triangle.
+  std::optional<BvhHit> intersect(const glm::dvec3& origin, const glm::dvec3& direction) const;
   // Appends every triangle whose leaf may overlap the ball (a superset: Embree reports whole
   // leaves); never misses a triangle with a corner inside the ball.
   void triangles_near(const glm::vec3& centre, float radius, std::vector<uint32_t>& out) const;
 
   uint64_t builds() const { return builds_; }
   uint64_t refits() const { return refits_; }
+  uint64_t recoveries() const { return recoveries_; }
 
  private:
   void check(const char* what) const;
   void release_scene();
   void build(std::span<const glm::vec3> positions);
+  void update_extent();
+  std::optional<BvhHit> cast(const glm::vec3& origin, const glm::vec3& direction) const;
+  BvhHit exact_hit(uint32_t triangle, const glm::dvec3& origin, const glm::dvec3& direction,
+                   const BvhHit& fallback) const;
 
   RTCDevice device_ = nullptr;
   RTCScene scene_ = nullptr;
@@ -55,9 +64,11 @@ class TriangleBvh {
   float* vertex_buffer_ = nullptr;  // owned by geometry_
   std::vector<glm::uvec3> triangles_;
   uint32_t vertex_count_ = 0;
+  double extent_ = 0.0;  // largest |coordinate| of the scene bounds
   uint64_t builds_ = 0;
   uint64_t refits_ = 0;
-  std::string last_message_;  // filled by Embree's error callback
+  mutable uint64_t recoveries_ = 0;  // picks answered by a neighbouring ray (one thread per picker)
+  std::string last_message_;         // filled by Embree's error callback
 };
 
 }  // namespace pa::picker::detail
