@@ -1,1 +1,116 @@
-// placeholder: to be implemented
+// Layer set-up and evaluation: displayed = skinned + M(frame) * interpolate(keys, frame).
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <functional>
+#include <vector>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <pointanim/deformer.hpp>
+
+#include "layer_checks.hpp"
+
+namespace pa::deformer {
+namespace {
+
+using detail::fail;
+using tangent_space::Frame;
+
+// Per-thread buffers, so that evaluate stays const and several threads may evaluate one layer
+// at once; reused from call to call to avoid reallocating mesh-sized arrays every frame.
+struct FrameScratch {
+  std::vector<Frame> frames;
+  tangent_space::Scratch tangent;
+};
+FrameScratch& thread_scratch() {
+  thread_local FrameScratch scratch;
+  return scratch;
+}
+
+bool ranges_overlap(const void* a, const void* b, size_t bytes) {
+  const auto pa = reinterpret_cast<std::uintptr_t>(a);
+  const auto pb = reinterpret_cast<std::uintptr_t>(b);
+  return pa < pb + bytes && pb < pa + bytes;
+}
+
+}  // namespace
+
+Layer::Layer(mesh::Topology topology)
+    : topology_(std::move(topology)), fingerprint_(mesh::topology_fingerprint(topology_)) {}
+
+void Layer::bind(std::span<const Vec3> rest_positions) {
+  detail::require_vertex_count(rest_positions, vertex_count(), "rest positions");
+  detail::require_finite(rest_positions, "rest positions");
+  bind_data_ = tangent_space::bind(topology_, rest_positions);
+  bound_ = true;
+}
+
+void Layer::set_relax(tangent_space::RelaxSettings relax) {
+  if (relax.iterations > tangent_space::max_relax_iterations) {
+    fail(LayerError::Kind::invalid_argument,
+         "relax iterations " + std::to_string(relax.iterations) + " exceed the maximum of " +
+             std::to_string(tangent_space::max_relax_iterations));
+  }
+  if (!(relax.strength >= 0.0f && relax.strength <= 1.0f)) {
+    fail(LayerError::Kind::invalid_argument,
+         "relax strength " + std::to_string(relax.strength) + " is not in [0, 1]");
+  }
+  relax_ = relax;
+}
+
+tangent_space::FrameStats Layer::frames(std::span<const Vec3> skinned,
+                                        std::span<tangent_space::Frame> out) const {
+  if (!bound_)
+    fail(LayerError::Kind::not_bound, "frames need a bound layer (bind first)");
+  detail::require_vertex_count(skinned, vertex_count(), "skinned positions");
+  detail::require_vertex_count(out, vertex_count(), "frames");
+  detail::require_finite(skinned, "skinned positions");
+  return tangent_space::compute_frames(topology_, bind_data_, relax_, skinned, out,
+                                       thread_scratch().tangent);
+}
+
+void Layer::evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3> displayed) const {
+  if (!bound_)
+    fail(LayerError::Kind::not_bound, "evaluate needs a bound layer (bind first)");
+  detail::require_finite_frame(frame);
+  detail::require_vertex_count(skinned, vertex_count(), "skinned positions");
+  detail::require_vertex_count(displayed, vertex_count(), "displayed positions");
+  const bool in_place = static_cast<const void*>(displayed.data()) == skinned.data();
+  if (!in_place && ranges_overlap(displayed.data(), skinned.data(), skinned.size_bytes())) {
+    fail(LayerError::Kind::invalid_argument,
+         "displayed and skinned buffers overlap without being the same buffer");
+  }
+  detail::require_finite(skinned, "skinned positions");
+
+  const spline::SparseOffsets offsets = track_.evaluate(frame, interpolation_);
+  if (offsets.empty()) {
+    if (!in_place)
+      std::memcpy(displayed.data(), skinned.data(), skinned.size_bytes());
+    return;
+  }
+
+  // The frames of the offset vertices. compute_frames builds every vertex's frame today; this
+  // is the one place to restrict it to `offsets.vertices` (and the rings their relax reads).
+  FrameScratch& scratch = thread_scratch();
+  scratch.frames.resize(vertex_count());
+  tangent_space::compute_frames(topology_, bind_data_, relax_, skinned, scratch.frames,
+                                scratch.tangent);
+  const std::span<const Frame> frames = scratch.frames;
+
+  if (!in_place)
+    std::memcpy(displayed.data(), skinned.data(), skinned.size_bytes());
+  // Each entry writes only its own vertex: the result is the same with any partitioning.
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, offsets.size(), 4096),
+                    [&](const tbb::blocked_range<size_t>& range) {
+                      for (size_t e = range.begin(); e != range.end(); ++e) {
+                        const uint32_t v = offsets.vertices[e];
+                        const Vec3 d = offsets.values[e];
+                        const Frame& m = frames[v];
+                        displayed[v] = skinned[v] + (m.x * d.x + m.y * d.y + m.z * d.z);
+                      }
+                    });
+}
+
+}  // namespace pa::deformer

@@ -1,1 +1,297 @@
-// placeholder: to be implemented
+// The layer file (docs/layer-file.md): versioned JSON with settings, keys, the topology it was
+// made on, and a checksum of its content.
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string>
+#include <utility>
+
+#include <nlohmann/json.hpp>
+
+#include <pointanim/deformer.hpp>
+
+namespace pa::deformer {
+namespace {
+
+using nlohmann::json;
+
+constexpr const char* kFormat = "pointanim-layer";
+constexpr int kVersion = 1;
+
+// 64-bit FNV-1a of a byte string.
+uint64_t fnv1a64(std::string_view bytes) {
+  uint64_t hash = 0xcbf29ce484222325ull;
+  for (char c : bytes) {
+    hash ^= static_cast<unsigned char>(c);
+    hash *= 0x100000001b3ull;
+  }
+  return hash;
+}
+
+std::string hex16(uint64_t value) {
+  char text[17];
+  std::snprintf(text, sizeof text, "%016" PRIx64, value);
+  return text;
+}
+
+// The checksum covers the document's canonical form: nlohmann's compact dump (members sorted by
+// name) of everything except "checksum" itself. Layout and member order do not matter; any
+// change of a value does.
+std::string content_checksum(const json& document_without_checksum) {
+  return hex16(fnv1a64(document_without_checksum.dump()));
+}
+
+// Reads a JSON document and reports every problem as LayerError(parse) naming the source and
+// the JSON path of the offending value.
+class Reader {
+ public:
+  explicit Reader(const std::string& source) : source_(source) {}
+
+  [[noreturn]] void fail(const std::string& path, const std::string& what) const {
+    throw LayerError(LayerError::Kind::parse,
+                     source_ + ": " + (path.empty() ? "" : path + ": ") + what);
+  }
+
+  const json& member(const json& object, const std::string& path, const char* name) const {
+    const auto it = object.find(name);
+    if (it == object.end())
+      fail(path, std::string("missing member \"") + name + "\"");
+    return *it;
+  }
+
+  const json& object(const json& value, const std::string& path) const {
+    if (!value.is_object())
+      fail(path, "expected an object");
+    return value;
+  }
+
+  const json& array(const json& value, const std::string& path) const {
+    if (!value.is_array())
+      fail(path, "expected an array");
+    return value;
+  }
+
+  std::string string(const json& value, const std::string& path) const {
+    if (!value.is_string())
+      fail(path, "expected a string");
+    return value.get<std::string>();
+  }
+
+  // An integer in [lo, hi] (JSON numbers written without fraction or exponent).
+  int64_t integer(const json& value, const std::string& path, int64_t lo, int64_t hi) const {
+    if (value.is_number_unsigned()) {
+      const uint64_t u = value.get<uint64_t>();
+      if (hi >= 0 && u <= static_cast<uint64_t>(hi) && static_cast<int64_t>(u) >= lo) {
+        return static_cast<int64_t>(u);
+      }
+    } else if (value.is_number_integer()) {
+      const int64_t i = value.get<int64_t>();
+      if (i >= lo && i <= hi) {
+        return i;
+      }
+    } else {
+      fail(path, "expected an integer");
+    }
+    fail(path, "integer " + value.dump() + " is out of range [" + std::to_string(lo) + ", " +
+                   std::to_string(hi) + "]");
+  }
+
+  // A finite number that is also a finite float.
+  float number(const json& value, const std::string& path) const {
+    if (!value.is_number())
+      fail(path, "expected a number");
+    const double d = value.get<double>();
+    const auto f = static_cast<float>(d);
+    if (!std::isfinite(d) || !std::isfinite(f))
+      fail(path, "number out of float range");
+    return f;
+  }
+
+  uint64_t hex64(const json& value, const std::string& path) const {
+    const std::string text = string(value, path);
+    if (text.size() != 16)
+      fail(path, "expected 16 hexadecimal digits");
+    uint64_t result = 0;
+    for (char c : text) {
+      int digit = -1;
+      if (c >= '0' && c <= '9')
+        digit = c - '0';
+      if (c >= 'a' && c <= 'f')
+        digit = c - 'a' + 10;
+      if (c >= 'A' && c <= 'F')
+        digit = c - 'A' + 10;
+      if (digit < 0)
+        fail(path, "expected 16 hexadecimal digits");
+      result = (result << 4) | static_cast<uint64_t>(digit);
+    }
+    return result;
+  }
+
+ private:
+  const std::string& source_;
+};
+
+std::string index_path(const std::string& base, size_t index) {
+  return base + "[" + std::to_string(index) + "]";
+}
+
+}  // namespace
+
+std::string Layer::to_json() const {
+  json keys = json::array();
+  for (const spline::Key& key : track_.keys()) {
+    json offsets = json::array();
+    for (const Vec3& d : key.offsets.values) {
+      offsets.push_back(json::array(
+          {static_cast<double>(d.x), static_cast<double>(d.y), static_cast<double>(d.z)}));
+    }
+    keys.push_back(
+        json{{"frame", key.frame}, {"vertices", key.offsets.vertices}, {"offsets", offsets}});
+  }
+  json document{
+      {"format", kFormat},
+      {"version", kVersion},
+      {"vertex_count", vertex_count()},
+      {"topology_fingerprint", hex16(fingerprint_)},
+      {"interpolation", std::string(spline::interpolation_name(interpolation_))},
+      {"relax",
+       {{"iterations", relax_.iterations}, {"strength", static_cast<double>(relax_.strength)}}},
+      {"keys", keys}};
+  const std::string checksum = content_checksum(document);
+
+  // Written by hand in a fixed, readable order: header first, one line per key. Numbers are
+  // nlohmann's shortest round-trip form of the float's exact double value, so they read back
+  // bit for bit.
+  std::string text = "{\n";
+  for (const char* name :
+       {"format", "version", "vertex_count", "topology_fingerprint", "interpolation", "relax"}) {
+    text += "  \"" + std::string(name) + "\": " + document[name].dump() + ",\n";
+  }
+  text += "  \"keys\": [";
+  for (size_t k = 0; k < keys.size(); ++k) {
+    text += (k == 0 ? "\n    " : ",\n    ") + keys[k].dump();
+  }
+  text += keys.empty() ? "],\n" : "\n  ],\n";
+  text += "  \"checksum\": \"" + checksum + "\"\n}\n";
+  return text;
+}
+
+void Layer::load_json(std::string_view text, const std::string& source_name) {
+  const Reader read(source_name);
+  json document;
+  try {
+    document = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw LayerError(LayerError::Kind::parse, source_name + ": not valid JSON (byte " +
+                                                  std::to_string(e.byte) + "): " + e.what());
+  }
+  read.object(document, "");
+  if (read.string(read.member(document, "", "format"), "format") != kFormat) {
+    read.fail("format", std::string("expected \"") + kFormat + "\"");
+  }
+  const int64_t version = read.integer(read.member(document, "", "version"), "version", 0,
+                                       std::numeric_limits<int32_t>::max());
+  if (version != kVersion) {
+    read.fail("version", "unsupported version " + std::to_string(version) + " (this build reads " +
+                             std::to_string(kVersion) + ")");
+  }
+
+  const std::string stored_checksum =
+      hex16(read.hex64(read.member(document, "", "checksum"), "checksum"));
+  document.erase("checksum");
+  const std::string actual_checksum = content_checksum(document);
+  if (stored_checksum != actual_checksum) {
+    read.fail("checksum", "mismatch: the file says " + stored_checksum +
+                              " but its content hashes to " + actual_checksum +
+                              " (the file is damaged or was edited)");
+  }
+
+  const auto file_vertex_count = static_cast<uint32_t>(
+      read.integer(read.member(document, "", "vertex_count"), "vertex_count", 0, UINT32_MAX));
+  const uint64_t file_fingerprint =
+      read.hex64(read.member(document, "", "topology_fingerprint"), "topology_fingerprint");
+  if (file_vertex_count != vertex_count() || file_fingerprint != fingerprint_) {
+    throw LayerError(
+        LayerError::Kind::topology_mismatch,
+        source_name + ": the layer was saved on a mesh with " + std::to_string(file_vertex_count) +
+            " vertices and topology fingerprint " + hex16(file_fingerprint) + ", this mesh has " +
+            std::to_string(vertex_count()) + " vertices and fingerprint " + hex16(fingerprint_));
+  }
+
+  const std::string mode_name =
+      read.string(read.member(document, "", "interpolation"), "interpolation");
+  const std::optional<spline::Interpolation> mode = spline::parse_interpolation(mode_name);
+  if (!mode) {
+    read.fail("interpolation", "unknown mode \"" + mode_name +
+                                   "\" (expected \"step\", \"linear\" or \"catmull-rom\")");
+  }
+
+  const json& relax_json = read.object(read.member(document, "", "relax"), "relax");
+  tangent_space::RelaxSettings relax;
+  relax.iterations = static_cast<uint32_t>(
+      read.integer(read.member(relax_json, "relax", "iterations"), "relax.iterations", 0,
+                   tangent_space::max_relax_iterations));
+  relax.strength = read.number(read.member(relax_json, "relax", "strength"), "relax.strength");
+  if (!(relax.strength >= 0.0f && relax.strength <= 1.0f)) {
+    read.fail("relax.strength", "must be in [0, 1]");
+  }
+
+  spline::KeyTrack track;
+  const json& keys = read.array(read.member(document, "", "keys"), "keys");
+  int64_t previous_frame = std::numeric_limits<int64_t>::min();
+  for (size_t k = 0; k < keys.size(); ++k) {
+    const std::string key_path = index_path("keys", k);
+    const json& key = read.object(keys[k], key_path);
+    const int64_t frame =
+        read.integer(read.member(key, key_path, "frame"), key_path + ".frame",
+                     std::numeric_limits<int32_t>::min(), std::numeric_limits<int32_t>::max());
+    if (frame <= previous_frame) {
+      read.fail(key_path + ".frame", "frames must be strictly ascending (" +
+                                         std::to_string(previous_frame) + " then " +
+                                         std::to_string(frame) + ")");
+    }
+    previous_frame = frame;
+
+    const std::string vertices_path = key_path + ".vertices";
+    const std::string offsets_path = key_path + ".offsets";
+    const json& vertices = read.array(read.member(key, key_path, "vertices"), vertices_path);
+    const json& offsets = read.array(read.member(key, key_path, "offsets"), offsets_path);
+    if (offsets.size() != vertices.size()) {
+      read.fail(offsets_path, std::to_string(offsets.size()) + " offsets for " +
+                                  std::to_string(vertices.size()) + " vertices");
+    }
+    spline::SparseOffsets sparse;
+    sparse.vertices.reserve(vertices.size());
+    sparse.values.reserve(vertices.size());
+    for (size_t i = 0; i < vertices.size(); ++i) {
+      const std::string vertex_path = index_path(vertices_path, i);
+      const auto v = static_cast<uint32_t>(
+          read.integer(vertices[i], vertex_path, 0, static_cast<int64_t>(vertex_count()) - 1));
+      if (!sparse.vertices.empty() && v <= sparse.vertices.back()) {
+        read.fail(vertex_path, "vertex indices must be strictly ascending (" +
+                                   std::to_string(sparse.vertices.back()) + " then " +
+                                   std::to_string(v) + ")");
+      }
+      const std::string offset_path = index_path(offsets_path, i);
+      const json& xyz = read.array(offsets[i], offset_path);
+      if (xyz.size() != 3)
+        read.fail(offset_path, "expected 3 numbers [x, y, z]");
+      sparse.vertices.push_back(v);
+      sparse.values.push_back(Vec3(read.number(xyz[0], offset_path + "[0]"),
+                                   read.number(xyz[1], offset_path + "[1]"),
+                                   read.number(xyz[2], offset_path + "[2]")));
+    }
+    track.set_key(static_cast<int32_t>(frame), std::move(sparse));
+  }
+
+  // Everything read: replace the layer's content in one go (nothing below can throw). The undo
+  // history described the keys that are now gone, so it goes with them.
+  track_ = std::move(track);
+  interpolation_ = *mode;
+  relax_ = relax;
+  undo_stack_.clear();
+  redo_stack_.clear();
+}
+
+}  // namespace pa::deformer

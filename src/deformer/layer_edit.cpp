@@ -1,0 +1,154 @@
+// Edits and history: world-space edits at a frame become the key there (through M(frame)^T);
+// every commit is one undo step (frame, state before, state after).
+#include <algorithm>
+#include <numeric>
+#include <utility>
+#include <vector>
+
+#include <glm/geometric.hpp>
+
+#include <pointanim/deformer.hpp>
+
+#include "layer_checks.hpp"
+
+namespace pa::deformer {
+namespace {
+
+using detail::fail;
+using spline::SparseOffsets;
+
+// `base` with the entries of `edited` (sorted, unique) inserted or replaced.
+SparseOffsets overlay(const SparseOffsets& base, const SparseOffsets& edited) {
+  SparseOffsets out;
+  out.vertices.reserve(base.size() + edited.size());
+  out.values.reserve(base.size() + edited.size());
+  size_t b = 0;
+  size_t e = 0;
+  while (b < base.size() || e < edited.size()) {
+    if (e == edited.size() || (b < base.size() && base.vertices[b] < edited.vertices[e])) {
+      out.vertices.push_back(base.vertices[b]);
+      out.values.push_back(base.values[b]);
+      ++b;
+    } else {
+      if (b < base.size() && base.vertices[b] == edited.vertices[e])
+        ++b;
+      out.vertices.push_back(edited.vertices[e]);
+      out.values.push_back(edited.values[e]);
+      ++e;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+void Layer::apply_edit(const WorldEdit& edit, std::span<const Vec3> skinned) {
+  if (!bound_)
+    fail(LayerError::Kind::not_bound, "an edit needs a bound layer (bind first)");
+  detail::require_vertex_count(skinned, vertex_count(), "skinned positions");
+  if (edit.vertices.size() != edit.displayed.size()) {
+    fail(LayerError::Kind::invalid_argument,
+         "edit at frame " + std::to_string(edit.frame) + ": " +
+             std::to_string(edit.vertices.size()) + " vertices but " +
+             std::to_string(edit.displayed.size()) + " displayed positions");
+  }
+  for (size_t i = 0; i < edit.vertices.size(); ++i) {
+    if (edit.vertices[i] >= vertex_count()) {
+      fail(LayerError::Kind::invalid_argument,
+           "edit at frame " + std::to_string(edit.frame) + ": entry " + std::to_string(i) +
+               " names vertex " + std::to_string(edit.vertices[i]) + ", the mesh has " +
+               std::to_string(vertex_count()));
+    }
+    if (!detail::is_finite(edit.displayed[i])) {
+      fail(LayerError::Kind::invalid_argument,
+           "edit at frame " + std::to_string(edit.frame) + ": entry " + std::to_string(i) +
+               " (vertex " + std::to_string(edit.vertices[i]) + ") is not a finite position");
+    }
+  }
+  detail::require_finite(skinned, "skinned positions");
+
+  // Entries in vertex order; a vertex given twice is refused rather than silently resolved.
+  std::vector<uint32_t> order(edit.vertices.size());
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(),
+            [&](uint32_t a, uint32_t b) { return edit.vertices[a] < edit.vertices[b]; });
+  for (size_t i = 1; i < order.size(); ++i) {
+    if (edit.vertices[order[i]] == edit.vertices[order[i - 1]]) {
+      fail(LayerError::Kind::invalid_argument,
+           "edit at frame " + std::to_string(edit.frame) + ": vertex " +
+               std::to_string(edit.vertices[order[i]]) + " is given more than once");
+    }
+  }
+
+  // Frames of the edit's frame, from the skinned pose (never the displayed one).
+  std::vector<tangent_space::Frame> frames(vertex_count());
+  this->frames(skinned, frames);
+
+  SparseOffsets edited;
+  edited.vertices.reserve(order.size());
+  edited.values.reserve(order.size());
+  for (uint32_t i : order) {
+    const uint32_t v = edit.vertices[i];
+    const Vec3 delta = edit.displayed[i] - skinned[v];
+    const tangent_space::Frame& m = frames[v];
+    edited.vertices.push_back(v);
+    edited.values.push_back(Vec3(glm::dot(m.x, delta), glm::dot(m.y, delta), glm::dot(m.z, delta)));
+  }
+
+  HistoryStep step{edit.frame, std::nullopt, std::nullopt};
+  if (const spline::Key* key = track_.find_key(edit.frame))
+    step.before = key->offsets;
+  // A missing key is created holding the interpolated value, so untouched vertices keep
+  // exactly what they showed at this frame.
+  const SparseOffsets base =
+      step.before ? *step.before : track_.evaluate(edit.frame, interpolation_);
+  step.after = overlay(base, edited);
+  commit(std::move(step));
+}
+
+void Layer::delete_key(int32_t frame) {
+  const spline::Key* key = track_.find_key(frame);
+  if (key == nullptr) {
+    fail(LayerError::Kind::not_found, "no key at frame " + std::to_string(frame) + " to delete");
+  }
+  commit(HistoryStep{frame, key->offsets, std::nullopt});
+}
+
+bool Layer::undo() {
+  if (undo_stack_.empty())
+    return false;
+  redo_stack_.reserve(redo_stack_.size() + 1);
+  HistoryStep& step = undo_stack_.back();
+  apply_state(step.frame, step.before);
+  redo_stack_.push_back(std::move(step));
+  undo_stack_.pop_back();
+  return true;
+}
+
+bool Layer::redo() {
+  if (redo_stack_.empty())
+    return false;
+  undo_stack_.reserve(undo_stack_.size() + 1);
+  HistoryStep& step = redo_stack_.back();
+  apply_state(step.frame, step.after);
+  undo_stack_.push_back(std::move(step));
+  redo_stack_.pop_back();
+  return true;
+}
+
+void Layer::apply_state(int32_t frame, const std::optional<spline::SparseOffsets>& state) {
+  if (state) {
+    track_.set_key(frame, *state);
+  } else {
+    track_.remove_key(frame);
+  }
+}
+
+void Layer::commit(HistoryStep step) {
+  undo_stack_.reserve(undo_stack_.size() + 1);  // so that nothing can fail after the change
+  apply_state(step.frame, step.after);
+  undo_stack_.push_back(std::move(step));
+  redo_stack_.clear();
+}
+
+}  // namespace pa::deformer

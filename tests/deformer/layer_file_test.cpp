@@ -1,0 +1,287 @@
+// The layer file: bit-exact round trips, refusal of other topologies and of damaged or
+// malformed documents, with the layer unchanged on every error.
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <pointanim/deformer.hpp>
+
+#include "test_meshes.hpp"
+
+namespace {
+
+using nlohmann::json;
+using pa::deformer::Layer;
+using pa::deformer::LayerError;
+using pa::deformer::Vec3;
+using pa::deformer::WorldEdit;
+using pa::spline::Interpolation;
+using pa::spline::SparseOffsets;
+namespace fx = pa::test;
+
+bool same_bits(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
+}
+
+// The checksum as docs/layer-file.md defines it, computed independently here: FNV-1a 64 of the
+// compact dump (members sorted) of the document without "checksum", as 16 lowercase hex digits.
+std::string checksum_of(json document) {
+  document.erase("checksum");
+  const std::string canonical = document.dump();
+  uint64_t hash = 0xcbf29ce484222325ull;
+  for (char c : canonical) {
+    hash ^= static_cast<unsigned char>(c);
+    hash *= 0x100000001b3ull;
+  }
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(hash));
+  return text;
+}
+
+std::string resealed(json document) {
+  document["checksum"] = checksum_of(document);
+  return document.dump();
+}
+
+struct Saved {
+  fx::TestMesh mesh = fx::make_tube(8, 8, 1.0f, 7.0f);
+  Layer layer{mesh.topology};
+  std::vector<Vec3> skinned = fx::bend_positions(mesh.positions, fx::Bend{3.5f, 0.9f, 2.0f});
+  Saved() {
+    layer.bind(mesh.positions);
+    layer.set_relax({4, 0.35f});
+    layer.set_interpolation(Interpolation::linear);
+    // Edits through the frames give offsets with every bit of their mantissas in use.
+    std::vector<Vec3> shown = skinned;
+    WorldEdit a{-5, {0, 10, 11, 40}, {}};
+    for (uint32_t v : a.vertices)
+      a.displayed.push_back(shown[v] + Vec3(0.1f, 1.0f / 3.0f, -0.7f));
+    layer.apply_edit(a, skinned);
+    WorldEdit b{12, {11, 62}, {}};
+    for (uint32_t v : b.vertices)
+      b.displayed.push_back(shown[v] + Vec3(1e-7f, -2.5f, 1e-30f));
+    layer.apply_edit(b, skinned);
+  }
+};
+
+LayerError refusal(Layer& layer, const std::string& text) {
+  const std::string before = layer.to_json();
+  try {
+    layer.load_json(text, "broken.json");
+  } catch (const LayerError& e) {
+    EXPECT_EQ(layer.to_json(), before) << "the layer changed on error";
+    return e;
+  }
+  ADD_FAILURE() << "accepted:\n" << text;
+  return LayerError(LayerError::Kind::invalid_argument, "");
+}
+
+TEST(DeformerLayerFile, DocumentHasTheDocumentedShape) {
+  Saved s;
+  const json document = json::parse(s.layer.to_json());
+  EXPECT_EQ(document["format"], "pointanim-layer");
+  EXPECT_EQ(document["version"], 1);
+  EXPECT_EQ(document["vertex_count"], 64);
+  char fingerprint[17];
+  std::snprintf(fingerprint, sizeof fingerprint, "%016llx",
+                static_cast<unsigned long long>(s.layer.fingerprint()));
+  EXPECT_EQ(document["topology_fingerprint"], fingerprint);
+  EXPECT_EQ(document["interpolation"], "linear");
+  EXPECT_EQ(document["relax"]["iterations"], 4);
+  EXPECT_EQ(document["relax"]["strength"].get<double>(), static_cast<double>(0.35f));
+  ASSERT_EQ(document["keys"].size(), 2u);
+  EXPECT_EQ(document["keys"][0]["frame"], -5);
+  EXPECT_EQ(document["keys"][0]["vertices"], json::parse("[0, 10, 11, 40]"));
+  EXPECT_EQ(document["keys"][1]["frame"], 12);
+  ASSERT_EQ(document["keys"][1]["offsets"].size(), document["keys"][1]["vertices"].size());
+  EXPECT_EQ(document["keys"][1]["offsets"][0].size(), 3u);
+  EXPECT_EQ(document["checksum"], checksum_of(document));
+}
+
+TEST(DeformerLayerFile, SaveLoadRoundTripIsBitExact) {
+  Saved s;
+  const std::string text = s.layer.to_json();
+
+  Layer loaded(s.mesh.topology);
+  loaded.bind(s.mesh.positions);
+  loaded.load_json(text, "saved.json");
+  EXPECT_EQ(loaded.interpolation(), Interpolation::linear);
+  EXPECT_EQ(loaded.relax().iterations, 4u);
+  EXPECT_EQ(loaded.relax().strength, 0.35f);
+  ASSERT_EQ(loaded.track().keys().size(), s.layer.track().keys().size());
+  for (size_t k = 0; k < loaded.track().keys().size(); ++k) {
+    const auto& a = s.layer.track().keys()[k];
+    const auto& b = loaded.track().keys()[k];
+    EXPECT_EQ(a.frame, b.frame);
+    EXPECT_EQ(a.offsets.vertices, b.offsets.vertices);
+    ASSERT_EQ(a.offsets.values.size(), b.offsets.values.size());
+    EXPECT_EQ(std::memcmp(a.offsets.values.data(), b.offsets.values.data(),
+                          a.offsets.values.size() * sizeof(Vec3)),
+              0);
+  }
+  for (double frame : {-6.0, -5.0, 0.3, 12.0, 20.0}) {
+    std::vector<Vec3> x(s.skinned.size()), y(s.skinned.size());
+    s.layer.evaluate(frame, s.skinned, x);
+    loaded.evaluate(frame, s.skinned, y);
+    EXPECT_TRUE(same_bits(x, y)) << frame;
+  }
+  EXPECT_EQ(loaded.to_json(), text);
+  EXPECT_FALSE(loaded.can_undo());
+}
+
+TEST(DeformerLayerFile, SpecialFloatsRoundTripBitExactly) {
+  const fx::TestMesh mesh = fx::make_tube(3, 3, 1.0f, 2.0f);
+  Layer layer(mesh.topology);
+  const float subnormal = std::numeric_limits<float>::denorm_min();
+  const float largest = std::numeric_limits<float>::max();
+  const float third = 1.0f / 3.0f;
+  json document = json::parse(layer.to_json());
+  // A key written by hand: -0.0 must stay negative zero, and the rest exactly themselves.
+  document["keys"] = json::array({json{
+      {"frame", 2},
+      {"vertices", {1, 4, 8}},
+      {"offsets",
+       {{-0.0, static_cast<double>(subnormal), 1.0},
+        {static_cast<double>(largest), static_cast<double>(third), -static_cast<double>(largest)},
+        {static_cast<double>(0.1f), -1e-38, 7.0}}}}});
+  layer.load_json(resealed(document), "special.json");
+  Layer again(mesh.topology);
+  again.load_json(layer.to_json(), "again.json");
+  const SparseOffsets& values = again.track().find_key(2)->offsets;
+  const std::vector<Vec3> expected = {Vec3(-0.0f, subnormal, 1.0f), Vec3(largest, third, -largest),
+                                      Vec3(0.1f, static_cast<float>(-1e-38), 7.0f)};
+  ASSERT_EQ(values.values.size(), 3u);
+  EXPECT_EQ(std::memcmp(values.values.data(), expected.data(), sizeof(Vec3) * 3), 0);
+  EXPECT_TRUE(std::signbit(values.values[0].x));
+}
+
+TEST(DeformerLayerFile, AnotherTopologyIsRefusedNamingBoth) {
+  Saved s;
+  const std::string text = s.layer.to_json();
+  char saved_fingerprint[17];
+  std::snprintf(saved_fingerprint, sizeof saved_fingerprint, "%016llx",
+                static_cast<unsigned long long>(s.layer.fingerprint()));
+
+  const fx::TestMesh bigger = fx::make_tube(9, 8, 1.0f, 8.0f);
+  Layer other(bigger.topology);
+  LayerError e = refusal(other, text);
+  EXPECT_EQ(e.kind(), LayerError::Kind::topology_mismatch);
+  const std::string message = e.what();
+  EXPECT_NE(message.find("broken.json"), std::string::npos) << message;
+  EXPECT_NE(message.find("64 vertices"), std::string::npos) << message;
+  EXPECT_NE(message.find("72 vertices"), std::string::npos) << message;
+  EXPECT_NE(message.find(saved_fingerprint), std::string::npos) << message;
+  char other_fingerprint[17];
+  std::snprintf(other_fingerprint, sizeof other_fingerprint, "%016llx",
+                static_cast<unsigned long long>(other.fingerprint()));
+  EXPECT_NE(message.find(other_fingerprint), std::string::npos) << message;
+
+  // Same vertex count, other connectivity.
+  const fx::TestMesh triangles = fx::make_tube(8, 8, 1.0f, 7.0f, fx::Faces::triangles);
+  Layer rewired(triangles.topology);
+  ASSERT_EQ(rewired.vertex_count(), s.layer.vertex_count());
+  EXPECT_EQ(refusal(rewired, text).kind(), LayerError::Kind::topology_mismatch);
+}
+
+TEST(DeformerLayerFile, ADamagedFileIsRefused) {
+  Saved s;
+  const std::string text = s.layer.to_json();
+  Layer target(s.mesh.topology);
+  target.load_json(text, "good.json");  // something to keep unchanged
+
+  // One digit of one offset changed: still valid JSON, caught by the checksum.
+  std::string damaged = text;
+  const size_t offsets = damaged.find("\"offsets\":[[");
+  ASSERT_NE(offsets, std::string::npos);
+  size_t digit = damaged.find_first_of("123456789", offsets + 12);
+  damaged[digit] = damaged[digit] == '9' ? '8' : static_cast<char>(damaged[digit] + 1);
+  LayerError e = refusal(target, damaged);
+  EXPECT_EQ(e.kind(), LayerError::Kind::parse);
+  EXPECT_NE(std::string(e.what()).find("checksum"), std::string::npos) << e.what();
+  EXPECT_NE(std::string(e.what()).find("broken.json"), std::string::npos) << e.what();
+
+  // Truncated: not JSON any more; the message names the source and the byte offset.
+  e = refusal(target, text.substr(0, text.size() / 2));
+  EXPECT_EQ(e.kind(), LayerError::Kind::parse);
+  EXPECT_NE(std::string(e.what()).find("broken.json: not valid JSON (byte"), std::string::npos)
+      << e.what();
+
+  // A changed frame, a removed key, a changed setting: all caught.
+  json document = json::parse(text);
+  document["keys"][1]["frame"] = 13;
+  EXPECT_EQ(refusal(target, document.dump()).kind(), LayerError::Kind::parse);
+  document = json::parse(text);
+  document["keys"].erase(0);
+  EXPECT_EQ(refusal(target, document.dump()).kind(), LayerError::Kind::parse);
+  document = json::parse(text);
+  document["interpolation"] = "step";
+  EXPECT_EQ(refusal(target, document.dump()).kind(), LayerError::Kind::parse);
+  document = json::parse(text);
+  document.erase("checksum");
+  EXPECT_EQ(refusal(target, document.dump()).kind(), LayerError::Kind::parse);
+
+  // Reformatting alone is not damage.
+  target.load_json(json::parse(text).dump(4), "reformatted.json");
+  EXPECT_EQ(target.to_json(), text);
+}
+
+TEST(DeformerLayerFile, MalformedDocumentsNameTheJsonPath) {
+  Saved s;
+  const json good = json::parse(s.layer.to_json());
+  Layer target(s.mesh.topology);
+  struct Case {
+    const char* what;
+    std::function<void(json&)> change;
+    const char* fragment;
+  };
+  const std::vector<Case> cases = {
+      {"format", [](json& d) { d["format"] = "pointanim-session"; }, "broken.json: format"},
+      {"version", [](json& d) { d["version"] = 2; }, "unsupported version 2"},
+      {"interpolation", [](json& d) { d["interpolation"] = "cubic"; }, "interpolation: unknown"},
+      {"relax strength", [](json& d) { d["relax"]["strength"] = 1.5; }, "relax.strength"},
+      {"relax iterations", [](json& d) { d["relax"]["iterations"] = -1; }, "relax.iterations"},
+      {"keys not array", [](json& d) { d["keys"] = 3; }, "keys: expected an array"},
+      {"vertex range", [](json& d) { d["keys"][0]["vertices"][1] = 64; }, "keys[0].vertices[1]"},
+      {"vertex order", [](json& d) { d["keys"][0]["vertices"][2] = 10; }, "keys[0].vertices[2]"},
+      {"offset size",
+       [](json& d) {
+         d["keys"][1]["offsets"][1] = json::array({1.0, 2.0});
+       },
+       "keys[1].offsets[1]"},
+      {"offset type", [](json& d) { d["keys"][1]["offsets"][0][2] = "x"; },
+       "keys[1].offsets[0][2]"},
+      {"offset range", [](json& d) { d["keys"][1]["offsets"][0][0] = 1e300; },
+       "keys[1].offsets[0][0]"},
+      {"offsets count", [](json& d) { d["keys"][1]["offsets"].erase(0); }, "keys[1].offsets"},
+      {"frame order", [](json& d) { d["keys"][1]["frame"] = -5; }, "keys[1].frame"},
+      {"frame type", [](json& d) { d["keys"][0]["frame"] = 1.5; }, "keys[0].frame"},
+      {"frame range", [](json& d) { d["keys"][1]["frame"] = 3000000000ll; }, "keys[1].frame"},
+      {"missing member", [](json& d) { d["keys"][0].erase("vertices"); },
+       "missing member \"vertices\""},
+      {"fingerprint", [](json& d) { d["topology_fingerprint"] = "12"; }, "topology_fingerprint"},
+      {"not an object",
+       [](json& d) {
+         d = json::array({1, 2});
+       },
+       "expected an object"},
+  };
+  for (const Case& c : cases) {
+    json document = good;
+    c.change(document);
+    const std::string text = document.is_object() ? resealed(document) : document.dump();
+    const LayerError e = refusal(target, text);
+    EXPECT_EQ(e.kind(), LayerError::Kind::parse) << c.what;
+    EXPECT_NE(std::string(e.what()).find(c.fragment), std::string::npos)
+        << c.what << ": " << e.what();
+  }
+  EXPECT_TRUE(target.track().empty());
+}
+
+}  // namespace
