@@ -8,12 +8,14 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <variant>
 #include <vector>
 
-#include <glm/mat4x4.hpp>
 #include <glm/gtc/quaternion.hpp>
+#include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 namespace pa::io {
 
@@ -44,8 +46,9 @@ struct Channel {
   uint32_t node = 0;
   Path path = Path::translation;
   Interpolation interpolation = Interpolation::linear;
-  std::vector<float> times;    // ascending
-  std::vector<float> values;   // 3 or 4 floats per key (x3 for cubic: in-tangent, value, out-tangent)
+  std::vector<float> times;  // ascending
+  // 3 or 4 floats per key (x3 for cubic: in-tangent, value, out-tangent)
+  std::vector<float> values;
 };
 
 struct Animation {
@@ -66,32 +69,42 @@ struct Node {
 };
 
 struct Skin {
-  std::vector<uint32_t> joints;             // node indices
-  std::vector<glm::mat4> inverse_bind;      // one per joint
+  std::vector<uint32_t> joints;         // node indices
+  std::vector<glm::mat4> inverse_bind;  // one per joint
 };
 
 // One skinned (or static) mesh, primitives merged in primitive order, with its rig.
 struct Scene {
   std::string source;  // the file it came from, for messages
   uint32_t vertex_count = 0;
-  std::vector<Vec3> rest_positions;      // mesh space, as stored in POSITION
-  std::vector<uint32_t> polygon_sizes;   // all 3 for glTF; OBJ keeps its polygons
+  std::vector<Vec3> rest_positions;     // mesh space, as stored in POSITION
+  std::vector<uint32_t> polygon_sizes;  // all 3 for glTF; OBJ keeps its polygons
   std::vector<uint32_t> polygon_indices;
   uint32_t triangle_count = 0;
   // Skinning: up to 8 influences per vertex (JOINTS_0/1, WEIGHTS_0/1), weights renormalised.
-  uint32_t influences = 0;                 // per vertex, 0 for a static mesh
-  std::vector<uint16_t> joint_indices;     // vertex_count * influences, index into skin.joints
-  std::vector<float> joint_weights;        // vertex_count * influences
+  uint32_t influences = 0;              // per vertex, 0 for a static mesh
+  std::vector<uint16_t> joint_indices;  // vertex_count * influences, index into skin.joints
+  std::vector<float> joint_weights;     // vertex_count * influences
   std::optional<Skin> skin;
   std::vector<Node> nodes;
   std::vector<Animation> animations;
   int32_t mesh_node = -1;  // the node that instantiates the mesh
+  // Vertices whose weights were all zero: bound to the skin's first joint (weight 1).
+  uint32_t unweighted_vertices = 0;
+  // What the loader ignored or repaired (weights channels, tinygltf warnings, ...), for hosts
+  // to print; never an error.
+  std::vector<std::string> notes;
   bool is_static() const { return !skin.has_value(); }
 };
 
 // Loads a .gltf/.glb (skinned or static) or .obj. Throws InputError naming the file and what is
 // wrong (accessor index, buffer range, index past the vertex count, ...). Never crashes.
 Scene load_scene(const std::filesystem::path& path);
+
+// The value of one channel at `time` (clamped to its key range): translation/scale as x, y, z
+// (w = 0); rotation as the unit quaternion x, y, z, w (slerp on the shortest path for LINEAR,
+// normalised after CUBICSPLINE's Hermite).
+glm::dvec4 sample_channel(const Channel& channel, double time);
 
 // Selects an animation by index ("0") or name; throws InputError listing the choices.
 uint32_t find_animation(const Scene& scene, const std::string& index_or_name);
@@ -117,7 +130,8 @@ class CacheWriter {
   CacheWriter(uint32_t point_count, int32_t start_frame, double fps);
   void add_frame(std::span<const Vec3> positions);
   std::vector<char> pc2_bytes() const;
-  // MDD: big-endian int32 frames, int32 points, float32 time per frame, then xyz per point per frame.
+  // MDD: big-endian int32 frames, int32 points, float32 time per frame, then xyz per point per
+  // frame.
   std::vector<char> mdd_bytes() const;
   uint32_t frame_count() const { return frames_; }
 
@@ -135,7 +149,8 @@ struct PointCache {
   float start_frame = 0;
   float sample_rate = 1;
   uint32_t samples = 0;
-  std::vector<float> xyz;  // samples * points * 3
+  std::vector<float> xyz;    // samples * points * 3
+  std::vector<float> times;  // MDD only: the time of each frame in seconds (empty for PC2)
 };
 PointCache read_pc2(const std::filesystem::path& path);
 PointCache read_mdd(const std::filesystem::path& path);
@@ -146,12 +161,29 @@ void write_obj(const std::filesystem::path& path, std::span<const Vec3> position
 
 // ---------------------------------------------------------------- click sessions (v1)
 
-struct CameraEvent { Vec3 eye, target, up; double fov_y_deg; };
-struct FrameEvent { int32_t frame; };
-struct ToolEvent { std::string name; double radius; double strength; std::string falloff; };
-struct InterpolationEvent { std::string mode; };
-struct PointerEvent { enum Kind { press, drag, release } kind; double x, y; };
-struct DeleteKeyEvent { int32_t frame; };
+struct CameraEvent {
+  Vec3 eye, target, up;
+  double fov_y_deg;
+};
+struct FrameEvent {
+  int32_t frame;
+};
+struct ToolEvent {
+  std::string name;
+  double radius;
+  double strength;
+  std::string falloff;
+};
+struct InterpolationEvent {
+  std::string mode;
+};
+struct PointerEvent {
+  enum Kind { press, drag, release } kind;
+  double x, y;
+};
+struct DeleteKeyEvent {
+  int32_t frame;
+};
 struct UndoEvent {};
 struct RedoEvent {};
 using Event = std::variant<CameraEvent, FrameEvent, ToolEvent, InterpolationEvent, PointerEvent,

@@ -1,1 +1,74 @@
-// placeholder: to be implemented
+// Linear blend skinning per the glTF 2.0 specification, one independent pass per vertex.
+#include <string>
+#include <vector>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <glm/mat4x4.hpp>
+
+#include <pointanim/io.hpp>
+
+namespace pa::io {
+
+void skin(const Scene& scene, std::optional<uint32_t> animation, double time, std::span<Vec3> out) {
+  if (out.size() != scene.vertex_count)
+    throw std::invalid_argument("skin: output has " + std::to_string(out.size()) +
+                                " positions for " + std::to_string(scene.vertex_count) +
+                                " vertices");
+  if (scene.rest_positions.size() != scene.vertex_count)
+    throw std::invalid_argument("skin: the scene's rest positions do not match its vertex count");
+  const size_t n = scene.vertex_count;
+
+  if (scene.is_static()) {
+    // A static mesh shows its rest pose, placed by its node (an OBJ has no node).
+    glm::dmat4 placement(1.0);
+    if (scene.mesh_node >= 0)
+      placement = glm::dmat4(
+          node_world_transforms(scene, std::nullopt, 0.0)[static_cast<size_t>(scene.mesh_node)]);
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& range) {
+          for (size_t v = range.begin(); v != range.end(); ++v)
+            out[v] = Vec3(placement * glm::dvec4(glm::dvec3(scene.rest_positions[v]), 1.0));
+        });
+    return;
+  }
+
+  // Joint matrix = world transform of the joint node x its inverse bind matrix. The mesh node's
+  // own transform is deliberately not applied (glTF 2.0, "Skins").
+  const Skin& rig = *scene.skin;
+  for (const uint32_t node : rig.joints)
+    if (node >= scene.nodes.size())
+      throw std::invalid_argument("skin: a joint is not a node of the scene");
+  const std::vector<glm::mat4> world = node_world_transforms(scene, animation, time);
+  std::vector<glm::dmat4> joint_matrix(rig.joints.size());
+  for (size_t j = 0; j < rig.joints.size(); ++j)
+    joint_matrix[j] = glm::dmat4(world[rig.joints[j]]) * glm::dmat4(rig.inverse_bind[j]);
+
+  const uint32_t influences = scene.influences;
+  if (scene.joint_indices.size() != n * influences || scene.joint_weights.size() != n * influences)
+    throw std::invalid_argument("skin: the scene's joint arrays do not match its vertex count");
+  if (rig.inverse_bind.size() != rig.joints.size())
+    throw std::invalid_argument(
+        "skin: the skin has a different number of joints and inverse bind matrices");
+  for (const uint16_t joint : scene.joint_indices)
+    if (joint >= rig.joints.size())
+      throw std::invalid_argument("skin: a joint index is past the skin's joints");
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, n, 1024), [&](const tbb::blocked_range<size_t>& range) {
+        for (size_t v = range.begin(); v != range.end(); ++v) {
+          const glm::dvec4 rest(glm::dvec3(scene.rest_positions[v]), 1.0);
+          glm::dvec3 sum(0.0);
+          for (uint32_t i = 0; i < influences; ++i) {
+            const double weight = scene.joint_weights[v * influences + i];
+            if (weight == 0.0)
+              continue;
+            sum +=
+                weight * glm::dvec3(joint_matrix[scene.joint_indices[v * influences + i]] * rest);
+          }
+          out[v] = Vec3(sum);
+        }
+      });
+}
+
+}  // namespace pa::io

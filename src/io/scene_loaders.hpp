@@ -1,0 +1,15 @@
+// The per-format scene loaders behind pa::io::load_scene (private to src/io).
+#pragma once
+
+#include <filesystem>
+
+#include <pointanim/io.hpp>
+
+namespace pa::io::detail {
+
+// .gltf (embedded or external buffers) or .glb; throws InputError naming the file and the place.
+Scene load_gltf(const std::filesystem::path& path);
+// Wavefront OBJ, v and f lines; polygons kept; throws InputError "FILE:LINE: ...".
+Scene load_obj(const std::filesystem::path& path);
+
+}  // namespace pa::io::detail
