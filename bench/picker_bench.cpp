@@ -116,7 +116,7 @@ void BM_PickerStroke(benchmark::State& state) {
 void BM_TouchedByScan(benchmark::State& state) {
   const uint32_t cells = cells_of(state.range(0));
   const pa::test::TestMesh grid = bumpy_grid(cells);
-  const glm::dvec3 centre(0.5, 0.5, 0.0);
+  const glm::dvec3 centre(grid.positions[(cells / 2) * (cells + 1) + cells / 2]);
   const double radius = 8.0 / cells;
   std::vector<uint32_t> touched;
   for (auto _ : state) {

@@ -1,7 +1,7 @@
 // The Embree side of the picker. Robust traversal (rays do not slip between triangles sharing
-// an edge) plus neighbouring rays for the cracks robust mode leaves at vertices; a two-level
-// scene (build quality LOW) so that the geometry's REFIT quality is honoured and a frame change
-// only refits the BVH.
+// an edge) plus neighbouring rays for the cracks robust mode leaves at vertices; a dynamic
+// two-level scene (build quality LOW) so that the geometry's REFIT quality is honoured and a
+// frame change only refits the BVH.
 #include "triangle_bvh.hpp"
 
 #include <algorithm>
@@ -103,7 +103,9 @@ void TriangleBvh::set_triangles(std::span<const glm::uvec3> triangles, uint32_t 
 void TriangleBvh::build(std::span<const glm::vec3> positions) {
   scene_ = rtcNewScene(device_);
   check("creating the scene");
-  rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
+  // DYNAMIC is what makes Embree 3 honour the geometry's REFIT quality: without it a commit
+  // after rtcUpdateGeometryBuffer rebuilds (measured ten times slower at 1M triangles).
+  rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_DYNAMIC);
   rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_LOW);
   check("setting the scene flags");
   if (!triangles_.empty()) {
