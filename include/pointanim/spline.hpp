@@ -61,6 +61,9 @@ class KeyTrack {
   // of the vertices of the keys that influence that frame (at most four for Catmull-Rom).
   // Touches only those keys' entries, never the whole mesh.
   SparseOffsets evaluate(double frame, Interpolation mode) const;
+  // The same, written into `out` (its previous content is replaced, its capacity reused, so a
+  // per-thread `out` makes per-frame evaluation allocation-free).
+  void evaluate_into(double frame, Interpolation mode, SparseOffsets& out) const;
   // The same, written into a dense array of the mesh's size (zeros elsewhere).
   void evaluate_dense(double frame, Interpolation mode, std::span<Vec3> out) const;
 

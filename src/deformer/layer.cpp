@@ -23,6 +23,7 @@ using tangent_space::Frame;
 struct FrameScratch {
   std::vector<Frame> frames;
   tangent_space::Scratch tangent;
+  spline::SparseOffsets offsets;
 };
 FrameScratch& thread_scratch() {
   thread_local FrameScratch scratch;
@@ -84,7 +85,17 @@ void Layer::evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3
   }
   detail::require_finite(skinned, "skinned positions");
 
-  const spline::SparseOffsets offsets = track_.evaluate(frame, interpolation_);
+  // The interpolated offsets: at a key (or holding before the first / after the last) that
+  // key's own entries, otherwise the merge of the influencing keys into per-thread scratch.
+  FrameScratch& scratch = thread_scratch();
+  const spline::KeyTrack::Weights weights = track_.weights(frame, interpolation_);
+  const spline::SparseOffsets* interpolated = &scratch.offsets;
+  if (weights.count == 1 && weights.terms[0].weight == 1.0) {
+    interpolated = &track_.keys()[weights.terms[0].key_index].offsets;
+  } else {
+    track_.evaluate_into(frame, interpolation_, scratch.offsets);
+  }
+  const spline::SparseOffsets& offsets = *interpolated;
   if (offsets.empty()) {
     if (!in_place)
       std::memcpy(displayed.data(), skinned.data(), skinned.size_bytes());
@@ -93,7 +104,6 @@ void Layer::evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3
 
   // The frames of the offset vertices. compute_frames builds every vertex's frame today; this
   // is the one place to restrict it to `offsets.vertices` (and the rings their relax reads).
-  FrameScratch& scratch = thread_scratch();
   scratch.frames.resize(vertex_count());
   tangent_space::compute_frames(topology_, bind_data_, relax_, skinned, scratch.frames,
                                 scratch.tangent);

@@ -99,35 +99,60 @@ KeyTrack::Weights KeyTrack::weights(double frame, Interpolation mode) const {
 }
 
 SparseOffsets KeyTrack::evaluate(double frame, Interpolation mode) const {
-  const Weights w = weights(frame, mode);
-  if (w.count == 0)
-    return {};
-  if (w.count == 1 && w.terms[0].weight == 1.0)
-    return keys_[w.terms[0].key_index].offsets;
-
-  // k-way merge of the influencing keys' sorted entries; sums in double, in term order, so the
-  // result does not depend on anything but the keys and the frame.
-  struct Cursor {
-    const SparseOffsets* offsets;
-    double weight;
-    size_t next;
-  };
-  std::array<Cursor, 4> cursors{};
-  size_t upper_size = 0;
-  for (uint32_t t = 0; t < w.count; ++t) {
-    cursors[t] = Cursor{&keys_[w.terms[t].key_index].offsets, w.terms[t].weight, 0};
-    upper_size += cursors[t].offsets->size();
-  }
   SparseOffsets result;
-  result.vertices.reserve(upper_size);
-  result.values.reserve(upper_size);
+  evaluate_into(frame, mode, result);
+  return result;
+}
+
+void KeyTrack::evaluate_into(double frame, Interpolation mode, SparseOffsets& out) const {
+  const Weights w = weights(frame, mode);
+  out.vertices.clear();
+  out.values.clear();
+  if (w.count == 0)
+    return;
+  if (w.count == 1 && w.terms[0].weight == 1.0) {
+    const SparseOffsets& key = keys_[w.terms[0].key_index].offsets;
+    out.vertices.assign(key.vertices.begin(), key.vertices.end());
+    out.values.assign(key.values.begin(), key.values.end());
+    return;
+  }
+
+  std::array<const SparseOffsets*, 4> offsets{};
+  size_t largest = 0;
+  bool same_vertices = true;
+  for (uint32_t t = 0; t < w.count; ++t) {
+    offsets[t] = &keys_[w.terms[t].key_index].offsets;
+    largest = std::max(largest, offsets[t]->size());
+    same_vertices = same_vertices && offsets[t]->vertices == offsets[0]->vertices;
+  }
+
+  // Every vertex's terms are summed in double, in key order, and rounded to float once, so the
+  // result depends on nothing but the keys and the frame (and both paths below agree).
+  if (same_vertices) {
+    // Keys over the same vertices (a dense layer, or keys of one region): no merge needed.
+    const size_t n = offsets[0]->size();
+    out.vertices.assign(offsets[0]->vertices.begin(), offsets[0]->vertices.end());
+    out.values.resize(n);
+    for (size_t e = 0; e < n; ++e) {
+      glm::dvec3 sum(0.0);
+      for (uint32_t t = 0; t < w.count; ++t) {
+        sum += w.terms[t].weight * glm::dvec3(offsets[t]->values[e]);
+      }
+      out.values[e] = Vec3(sum);
+    }
+    return;
+  }
+
+  // k-way merge of the influencing keys' sorted entries.
+  std::array<size_t, 4> next{0, 0, 0, 0};
+  out.vertices.reserve(largest);
+  out.values.reserve(largest);
   for (;;) {
     uint32_t vertex = UINT32_MAX;
     bool any = false;
     for (uint32_t t = 0; t < w.count; ++t) {
-      const Cursor& c = cursors[t];
-      if (c.next < c.offsets->size()) {
-        vertex = std::min(vertex, c.offsets->vertices[c.next]);
+      if (next[t] < offsets[t]->size()) {
+        vertex = std::min(vertex, offsets[t]->vertices[next[t]]);
         any = true;
       }
     }
@@ -135,16 +160,14 @@ SparseOffsets KeyTrack::evaluate(double frame, Interpolation mode) const {
       break;
     glm::dvec3 sum(0.0);
     for (uint32_t t = 0; t < w.count; ++t) {
-      Cursor& c = cursors[t];
-      if (c.next < c.offsets->size() && c.offsets->vertices[c.next] == vertex) {
-        sum += c.weight * glm::dvec3(c.offsets->values[c.next]);
-        ++c.next;
+      if (next[t] < offsets[t]->size() && offsets[t]->vertices[next[t]] == vertex) {
+        sum += w.terms[t].weight * glm::dvec3(offsets[t]->values[next[t]]);
+        ++next[t];
       }
     }
-    result.vertices.push_back(vertex);
-    result.values.push_back(Vec3(sum));
+    out.vertices.push_back(vertex);
+    out.values.push_back(Vec3(sum));
   }
-  return result;
 }
 
 void KeyTrack::evaluate_dense(double frame, Interpolation mode, std::span<Vec3> out) const {

@@ -273,6 +273,56 @@ TEST(SplineInterpolation, SparseAndDenseAgreeWithANaiveDenseReference) {
   }
 }
 
+TEST(SplineInterpolation, KeysOverTheSameVerticesAgreeWithTheNaiveReference) {
+  // Every key holds the same vertex list (as in a dense layer): the merge-free path.
+  KeyTrack track;
+  const int32_t frames[] = {0, 5, 6, 14, 30};
+  for (int32_t k = 0; k < 5; ++k) {
+    SparseOffsets s;
+    for (uint32_t v = 0; v < 40; v += 3) {
+      s.vertices.push_back(v);
+      s.values.push_back(Vec3(0.37f * static_cast<float>(v) - static_cast<float>(k),
+                              1.0f / static_cast<float>(v + static_cast<uint32_t>(k) + 1),
+                              static_cast<float>(k * k)));
+    }
+    track.set_key(frames[k], s);
+  }
+  for (Interpolation mode :
+       {Interpolation::step, Interpolation::linear, Interpolation::catmull_rom}) {
+    for (double f = -1.0; f <= 31.0; f += 0.45) {
+      const SparseOffsets sparse = track.evaluate(f, mode);
+      EXPECT_EQ(sparse.vertices, track.keys()[0].offsets.vertices);
+      const KeyTrack::Weights w = track.weights(f, mode);
+      for (size_t e = 0; e < sparse.size(); ++e) {
+        double x = 0, y = 0, z = 0;
+        for (uint32_t t = 0; t < w.count; ++t) {
+          const Vec3 p = track.keys()[w.terms[t].key_index].offsets.values[e];
+          x += w.terms[t].weight * p.x;
+          y += w.terms[t].weight * p.y;
+          z += w.terms[t].weight * p.z;
+        }
+        EXPECT_EQ(sparse.values[e],
+                  Vec3(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)))
+            << "entry " << e << " frame " << f;
+      }
+    }
+  }
+}
+
+TEST(SplineInterpolation, EvaluateIntoReplacesThePreviousContent) {
+  const KeyTrack track = four_keys();
+  SparseOffsets out = offsets({1, 2, 50}, {Vec3(9.0f), Vec3(9.0f), Vec3(9.0f)});
+  track.evaluate_into(7.0, Interpolation::catmull_rom, out);
+  const SparseOffsets fresh = track.evaluate(7.0, Interpolation::catmull_rom);
+  EXPECT_EQ(out.vertices, fresh.vertices);
+  EXPECT_EQ(out.values, fresh.values);
+  track.evaluate_into(4.0, Interpolation::catmull_rom, out);
+  EXPECT_EQ(out.vertices, track.keys()[1].offsets.vertices);
+  EXPECT_EQ(out.values, track.keys()[1].offsets.values);
+  KeyTrack().evaluate_into(1.0, Interpolation::linear, out);
+  EXPECT_TRUE(out.empty());
+}
+
 TEST(SplineInterpolation, DenseRefusesAnArrayTooSmallAndNonFiniteFrames) {
   const KeyTrack track = four_keys();
   std::vector<Vec3> small(3, Vec3(0.0f));  // vertex 3 does not fit
