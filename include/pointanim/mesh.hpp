@@ -102,14 +102,10 @@ uint32_t nearest_vertex(const Topology& topology, const SurfacePoint& point,
 uint32_t vertex_normals(const Topology& topology, const Adjacency& adjacency,
                         std::span<const Vec3> positions, std::span<Vec3> normals);
 
-// cross(B - A, C - A) of every triangle (A, B, C): its normal scaled by twice its area.
-// crosses.size() must be triangles.size(); parallel, each triangle writes only its own entry.
-void triangle_crosses(const Topology& topology, std::span<const Vec3> positions,
-                      std::span<Vec3> crosses);
-
 // v / |v|, or (0,0,0) when v is zero, not finite, or too small to normalise (largest
-// component below FLT_MIN). Scales by the largest component first, so tiny but normal-range
-// vectors do not underflow. Inline: it sits in every per-vertex loop.
+// component below FLT_MIN). Vectors outside [2^-60, 2^60] are scaled by their largest component
+// first, so tiny but normal-range vectors do not underflow. Inline: it sits in every per-vertex
+// loop.
 inline Vec3 normalize_or_zero(Vec3 v) {
   if (!(std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z))) {
     return Vec3(0.0f);
@@ -118,18 +114,27 @@ inline Vec3 normalize_or_zero(Vec3 v) {
   if (!(largest >= FLT_MIN)) {
     return Vec3(0.0f);
   }
-  const Vec3 scaled = v / largest;
-  return scaled / std::sqrt(glm::dot(scaled, scaled));
+  constexpr float small = 0x1p-60f, large = 0x1p60f;  // squares stay in float range
+  if (!(largest >= small && largest <= large)) {
+    v *= 1.0f / largest;
+  }
+  return v * (1.0f / std::sqrt(glm::dot(v, v)));
 }
 
-// The normal of vertex v from precomputed triangle crosses: the sum over its incident
-// triangles in ascending order, normalised with normalize_or_zero (the same arithmetic as
-// vertex_normals, so both give the same bits).
-inline Vec3 vertex_normal_from_crosses(const Adjacency& adjacency, std::span<const Vec3> crosses,
-                                       uint32_t v) {
+// cross(B - A, C - A) of triangle (A, B, C): its normal scaled by twice its area.
+inline Vec3 triangle_cross(const Topology& topology, const Vec3* positions, uint32_t triangle) {
+  const glm::uvec3 tri = topology.triangles[triangle];
+  return glm::cross(positions[tri.y] - positions[tri.x], positions[tri.z] - positions[tri.x]);
+}
+
+// The area-weighted normal of vertex v: the sum of its incident triangles' crosses in
+// ascending triangle order, normalised with normalize_or_zero. vertex_normals and the
+// per-frame code both use it, so they agree bit for bit.
+inline Vec3 vertex_normal(const Topology& topology, const Adjacency& adjacency,
+                          const Vec3* positions, uint32_t v) {
   Vec3 sum(0.0f);
   for (uint32_t k = adjacency.triangle_offsets[v]; k < adjacency.triangle_offsets[v + 1]; ++k) {
-    sum += crosses[adjacency.vertex_triangles[k]];
+    sum += triangle_cross(topology, positions, adjacency.vertex_triangles[k]);
   }
   return normalize_or_zero(sum);
 }

@@ -56,29 +56,6 @@ uint32_t nearest_vertex(const Topology& topology, const SurfacePoint& point,
   return best;
 }
 
-void triangle_crosses(const Topology& topology, std::span<const Vec3> positions,
-                      std::span<Vec3> crosses) {
-  if (crosses.size() != topology.triangles.size() || positions.size() != topology.vertex_count) {
-    throw std::invalid_argument("triangle_crosses: " + std::to_string(positions.size()) +
-                                " positions and " + std::to_string(crosses.size()) +
-                                " outputs for a mesh of " + std::to_string(topology.vertex_count) +
-                                " vertices and " + std::to_string(topology.triangles.size()) +
-                                " triangles");
-  }
-  const glm::uvec3* triangles = topology.triangles.data();
-  const Vec3* p = positions.data();
-  Vec3* out = crosses.data();
-  tbb::parallel_for(
-      tbb::blocked_range<size_t>(0, crosses.size(), grain),
-      [=](const tbb::blocked_range<size_t>& range) {
-        for (size_t t = range.begin(); t != range.end(); ++t) {
-          const glm::uvec3 tri = triangles[t];
-          out[t] = glm::cross(p[tri.y] - p[tri.x], p[tri.z] - p[tri.x]);
-        }
-      },
-      tbb::static_partitioner());
-}
-
 uint32_t vertex_normals(const Topology& topology, const Adjacency& adjacency,
                         std::span<const Vec3> positions, std::span<Vec3> normals) {
   if (normals.size() != topology.vertex_count ||
@@ -88,15 +65,19 @@ uint32_t vertex_normals(const Topology& topology, const Adjacency& adjacency,
         std::to_string(adjacency.triangle_offsets.size()) + " offsets for a mesh of " +
         std::to_string(topology.vertex_count) + " vertices");
   }
-  std::vector<Vec3> crosses(topology.triangles.size());
-  triangle_crosses(topology, positions, crosses);
+  if (positions.size() != topology.vertex_count) {
+    throw std::invalid_argument("vertex_normals: " + std::to_string(positions.size()) +
+                                " positions for a mesh of " +
+                                std::to_string(topology.vertex_count) + " vertices");
+  }
+  const Vec3* p = positions.data();
   std::atomic<uint32_t> zero_count{0};
   tbb::parallel_for(
       tbb::blocked_range<uint32_t>(0, topology.vertex_count, grain),
       [&](const tbb::blocked_range<uint32_t>& range) {
         uint32_t zeros = 0;  // an integer count: the same total whatever the partition
         for (uint32_t v = range.begin(); v != range.end(); ++v) {
-          normals[v] = vertex_normal_from_crosses(adjacency, crosses, v);
+          normals[v] = vertex_normal(topology, adjacency, p, v);
           zeros += normals[v] == Vec3(0.0f) ? 1u : 0u;
         }
         zero_count.fetch_add(zeros, std::memory_order_relaxed);

@@ -1,1 +1,318 @@
-// placeholder: to be implemented
+// Bind: per vertex, two anchors on the flattened 1-ring at the ends of the longest flattened
+// world axis (docs/tangent-space.md).
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
+
+#include <pointanim/tangent_space.hpp>
+
+namespace pa::tangent_space {
+
+namespace {
+
+using Vec2 = glm::vec2;
+
+// Anchors closer than this fraction of the ring radius L count as coinciding: their difference
+// would be dominated by rounding and small vertex motions.
+constexpr float coincide_tolerance = 1e-3f;
+// A flattened world axis shorter than this (it is nearly the normal) has no usable direction.
+constexpr float shortest_axis = 1e-3f;
+
+float cross2(Vec2 a, Vec2 b) {
+  return a.x * b.y - a.y * b.x;
+}
+
+// Closest point on the 2D triangle (a, b, c) to e, as barycentric weights and squared distance.
+struct Closest {
+  float distance2 = INFINITY;
+  float weights[3] = {1.0f, 0.0f, 0.0f};
+};
+
+// Closest point on segment p -> q: parameter t in [0, 1] (0 for a zero-length segment).
+float segment_parameter(Vec2 p, Vec2 q, Vec2 e) {
+  const Vec2 d = q - p;
+  const float length2 = glm::dot(d, d);
+  if (!(length2 > 0.0f)) {
+    return 0.0f;
+  }
+  return std::clamp(glm::dot(e - p, d) / length2, 0.0f, 1.0f);
+}
+
+// Inside a non-degenerate triangle the point itself; otherwise the nearest of the three edges
+// (which also covers zero-area triangles without dividing by their area).
+Closest closest_on_triangle(Vec2 a, Vec2 b, Vec2 c, Vec2 e) {
+  const float area2 = cross2(b - a, c - a);
+  if (area2 != 0.0f) {
+    const float wb = cross2(e - a, c - a) / area2;
+    const float wc = cross2(b - a, e - a) / area2;
+    const float wa = 1.0f - wb - wc;
+    if (wa >= 0.0f && wb >= 0.0f && wc >= 0.0f) {
+      return Closest{0.0f, {wa, wb, wc}};
+    }
+  }
+  Closest best;
+  auto consider = [&](Vec2 p, Vec2 q, int ip, int iq) {
+    const float t = segment_parameter(p, q, e);
+    const Vec2 point = p + t * (q - p);
+    const float distance2 = glm::dot(point - e, point - e);
+    if (distance2 < best.distance2) {
+      best.distance2 = distance2;
+      best.weights[0] = best.weights[1] = best.weights[2] = 0.0f;
+      best.weights[ip] = 1.0f - t;
+      best.weights[iq] += t;
+    }
+  };
+  consider(a, b, 0, 1);
+  consider(b, c, 1, 2);
+  consider(c, a, 2, 0);
+  return best;
+}
+
+mesh::SurfacePoint to_surface_point(uint32_t triangle, const float weights[3]) {
+  return {triangle, weights[1], weights[2]};
+}
+
+// The surface point of corner `vertex` of `triangle`.
+mesh::SurfacePoint corner_point(const mesh::Topology& topology, uint32_t triangle,
+                                uint32_t vertex) {
+  const glm::uvec3 tri = topology.triangles[triangle];
+  if (tri.x == vertex) {
+    return {triangle, 0.0f, 0.0f};
+  }
+  return tri.y == vertex ? mesh::SurfacePoint{triangle, 1.0f, 0.0f}
+                         : mesh::SurfacePoint{triangle, 0.0f, 1.0f};
+}
+
+Anchor to_anchor(const mesh::Topology& topology, const mesh::SurfacePoint& point, uint32_t vertex) {
+  Anchor anchor;
+  if (point.triangle == mesh::no_triangle) {
+    anchor.vertices[0] = anchor.vertices[1] = anchor.vertices[2] = vertex;
+    return anchor;
+  }
+  const glm::uvec3 tri = topology.triangles[point.triangle];
+  anchor.vertices[0] = tri.x;
+  anchor.vertices[1] = tri.y;
+  anchor.vertices[2] = tri.z;
+  // The same arithmetic as mesh::interpolate, so both forms evaluate alike.
+  anchor.weights[0] = 1.0f - point.u - point.v;
+  anchor.weights[1] = point.u;
+  anchor.weights[2] = point.v;
+  return anchor;
+}
+
+struct VertexAnchors {
+  mesh::SurfacePoint positive{mesh::no_triangle, 0.0f, 0.0f};
+  mesh::SurfacePoint negative{mesh::no_triangle, 0.0f, 0.0f};
+  Fallback fallback = Fallback::none;
+};
+
+class VertexBinder {
+ public:
+  VertexBinder(const mesh::Topology& topology, const mesh::Adjacency& adjacency,
+               std::span<const Vec3> rest, std::span<const Vec3> normals)
+      : topology_(topology), adjacency_(adjacency), rest_(rest), normals_(normals) {}
+
+  VertexAnchors bind(uint32_t v) const {
+    const auto triangles = adjacency_.incident_triangles(v);
+    if (triangles.empty()) {
+      return VertexAnchors{
+          {mesh::no_triangle, 0, 0}, {mesh::no_triangle, 0, 0}, Fallback::no_triangles};
+    }
+    const Vec3 n = normals_[v];
+    if (n == Vec3(0.0f)) {
+      return neighbour_edge(v);
+    }
+    const float ring_radius = mean_flattened_edge(v, n);
+    if (!(ring_radius > 0.0f)) {
+      return neighbour_edge(v);
+    }
+    // World axes flattened along n, longest first (ties: x before y before z).
+    std::array<Vec3, 3> axes;
+    std::array<float, 3> lengths;
+    std::array<int, 3> order = {0, 1, 2};
+    for (int k = 0; k < 3; ++k) {
+      Vec3 axis(0.0f);
+      axis[k] = 1.0f;
+      axes[k] = axis - n[k] * n;
+      lengths[k] = glm::length(axes[k]);
+    }
+    std::stable_sort(order.begin(), order.end(),
+                     [&](int a, int b) { return lengths[a] > lengths[b]; });
+    for (int attempt = 0; attempt < 3; ++attempt) {
+      const int k = order[attempt];
+      if (!(lengths[k] >= shortest_axis)) {
+        continue;
+      }
+      const Vec3 t1 = axes[k] / lengths[k];
+      const Vec3 t2 = glm::cross(n, t1);
+      VertexAnchors anchors;
+      const Vec2 positive = closest_on_ring(v, t1, t2, Vec2(ring_radius, 0.0f), anchors.positive);
+      const Vec2 negative = closest_on_ring(v, t1, t2, Vec2(-ring_radius, 0.0f), anchors.negative);
+      if (glm::length(positive - negative) > coincide_tolerance * ring_radius) {
+        anchors.fallback = attempt == 0 ? Fallback::none : Fallback::other_axis;
+        return anchors;
+      }
+    }
+    return neighbour_edge(v);
+  }
+
+ private:
+  // Mean length of the edges to the 1-ring neighbours, flattened along n: the ring's radius.
+  float mean_flattened_edge(uint32_t v, Vec3 n) const {
+    const auto ring = adjacency_.ring(v);
+    if (ring.empty()) {
+      return 0.0f;
+    }
+    float sum = 0.0f;
+    for (const uint32_t w : ring) {
+      const Vec3 d = rest_[w] - rest_[v];
+      sum += glm::length(d - glm::dot(d, n) * n);
+    }
+    return sum / static_cast<float>(ring.size());
+  }
+
+  // Flattened 2D coordinates of vertex q around v in the basis (t1, t2).
+  Vec2 flatten(uint32_t v, uint32_t q, Vec3 t1, Vec3 t2) const {
+    const Vec3 d = rest_[q] - rest_[v];
+    return {glm::dot(d, t1), glm::dot(d, t2)};
+  }
+
+  // The closest point to `target` on v's flattened incident triangles (first triangle wins a
+  // tie); returns it in 2D and stores it as a surface point.
+  Vec2 closest_on_ring(uint32_t v, Vec3 t1, Vec3 t2, Vec2 target, mesh::SurfacePoint& point) const {
+    Closest best;
+    uint32_t best_triangle = mesh::no_triangle;
+    Vec2 best_point(0.0f);
+    for (const uint32_t t : adjacency_.incident_triangles(v)) {
+      const glm::uvec3 tri = topology_.triangles[t];
+      const Vec2 a = flatten(v, tri.x, t1, t2);
+      const Vec2 b = flatten(v, tri.y, t1, t2);
+      const Vec2 c = flatten(v, tri.z, t1, t2);
+      const Closest closest = closest_on_triangle(a, b, c, target);
+      if (closest.distance2 < best.distance2) {
+        best = closest;
+        best_triangle = t;
+        best_point = closest.weights[0] * a + closest.weights[1] * b + closest.weights[2] * c;
+      }
+    }
+    point = to_surface_point(best_triangle, best.weights);
+    return best_point;
+  }
+
+  // Fallback anchors: the first neighbour whose rest position differs from v's (else the
+  // first neighbour) and v itself, both as corners of a triangle holding that edge.
+  VertexAnchors neighbour_edge(uint32_t v) const {
+    const auto ring = adjacency_.ring(v);
+    const auto triangles = adjacency_.incident_triangles(v);
+    VertexAnchors anchors;
+    anchors.fallback = Fallback::degenerate_ring;
+    anchors.positive = anchors.negative = corner_point(topology_, triangles.front(), v);
+    if (ring.empty()) {
+      return anchors;
+    }
+    uint32_t chosen = ring.front();
+    for (const uint32_t w : ring) {
+      if (rest_[w] != rest_[v]) {
+        chosen = w;
+        break;
+      }
+    }
+    // Every polygon edge lies in one of its fan triangles, so a triangle holds both ends.
+    for (const uint32_t t : triangles) {
+      const glm::uvec3 tri = topology_.triangles[t];
+      if (tri.x == chosen || tri.y == chosen || tri.z == chosen) {
+        anchors.positive = corner_point(topology_, t, chosen);
+        anchors.negative = corner_point(topology_, t, v);
+        break;
+      }
+    }
+    return anchors;
+  }
+
+  const mesh::Topology& topology_;
+  const mesh::Adjacency& adjacency_;
+  std::span<const Vec3> rest_;
+  std::span<const Vec3> normals_;
+};
+
+// The vertex nearest the centre of the bounding box (the first of equals); 0 for no vertices.
+uint32_t central_vertex(std::span<const Vec3> positions) {
+  if (positions.empty()) {
+    return 0;
+  }
+  Vec3 low = positions[0], high = positions[0];
+  for (const Vec3 p : positions) {
+    low = glm::min(low, p);
+    high = glm::max(high, p);
+  }
+  const Vec3 centre = 0.5f * (low + high);
+  uint32_t best = 0;
+  float best_distance = INFINITY;
+  for (size_t v = 0; v < positions.size(); ++v) {
+    const float distance = glm::dot(positions[v] - centre, positions[v] - centre);
+    if (distance < best_distance) {
+      best = static_cast<uint32_t>(v);
+      best_distance = distance;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+BindData bind(const mesh::Topology& topology, std::span<const Vec3> rest_positions) {
+  if (rest_positions.size() != topology.vertex_count) {
+    throw std::invalid_argument("bind: " + std::to_string(rest_positions.size()) +
+                                " rest positions for a mesh of " +
+                                std::to_string(topology.vertex_count) + " vertices");
+  }
+  for (size_t v = 0; v < rest_positions.size(); ++v) {
+    const Vec3 p = rest_positions[v];
+    if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) {
+      throw std::invalid_argument("bind: rest position of vertex " + std::to_string(v) +
+                                  " is not finite");
+    }
+  }
+  BindData data;
+  data.vertex_count = topology.vertex_count;
+  data.triangle_count = static_cast<uint32_t>(topology.triangles.size());
+  data.adjacency = mesh::build_adjacency(topology);
+  data.origin_vertex = central_vertex(rest_positions);
+  std::vector<Vec3> normals(topology.vertex_count);
+  mesh::vertex_normals(topology, data.adjacency, rest_positions, normals);
+
+  const uint32_t n = topology.vertex_count;
+  data.anchor_positive.resize(n);
+  data.anchor_negative.resize(n);
+  data.anchor_positive_points.resize(n);
+  data.anchor_negative_points.resize(n);
+  data.fallback.resize(n);
+  const VertexBinder binder(topology, data.adjacency, rest_positions, normals);
+  tbb::parallel_for(
+      tbb::blocked_range<uint32_t>(0, n, 1024),
+      [&](const tbb::blocked_range<uint32_t>& range) {
+        for (uint32_t v = range.begin(); v != range.end(); ++v) {
+          const VertexAnchors anchors = binder.bind(v);
+          data.anchor_positive_points[v] = anchors.positive;
+          data.anchor_negative_points[v] = anchors.negative;
+          data.anchor_positive[v] = to_anchor(topology, anchors.positive, v);
+          data.anchor_negative[v] = to_anchor(topology, anchors.negative, v);
+          data.fallback[v] = anchors.fallback;
+        }
+      },
+      tbb::static_partitioner());
+  data.fallback_count = static_cast<uint32_t>(
+      n - std::count(data.fallback.begin(), data.fallback.end(), Fallback::none));
+  return data;
+}
+
+}  // namespace pa::tangent_space

@@ -1,1 +1,269 @@
-// placeholder: to be implemented
+// Per-frame tangent frames: relax a copy, area-weighted normals of it, anchors evaluated on
+// it, x made orthogonal to z, y = z x x; every degenerate case has a defined, counted fallback.
+#include <atomic>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+#include <glm/geometric.hpp>
+
+#include <pointanim/tangent_space.hpp>
+
+#include "relax.hpp"
+
+namespace pa::tangent_space {
+
+namespace {
+
+constexpr uint32_t frame_grain = 4096;
+// x is degenerate when what is left of it after removing its z part is smaller than this
+// fraction of it (max-norm): within ~0.006 degrees of z its direction is rounding noise.
+constexpr float parallel_tolerance = 1e-4f;
+
+float max_abs(Vec3 v) {
+  return std::max(std::fabs(v.x), std::max(std::fabs(v.y), std::fabs(v.z)));
+}
+
+// d made orthogonal to the unit vector z and normalised, or zero when too little is left.
+inline Vec3 orthonormal_part(Vec3 d, Vec3 z) {
+  const Vec3 x = d - glm::dot(d, z) * z;
+  if (!(max_abs(x) > parallel_tolerance * max_abs(d))) {
+    return Vec3(0.0f);
+  }
+  return mesh::normalize_or_zero(x);
+}
+
+// Sum of weights * (P[vertex] - P[v]): the anchor relative to v, exact under translation.
+inline Vec3 anchor_offset(const Anchor& anchor, const Vec3* positions, Vec3 origin) {
+  return anchor.weights[0] * (positions[anchor.vertices[0]] - origin) +
+         anchor.weights[1] * (positions[anchor.vertices[1]] - origin) +
+         anchor.weights[2] * (positions[anchor.vertices[2]] - origin);
+}
+
+// Counters of one chunk, added to the shared totals once per chunk (integer sums: the total is
+// the same whatever the partition).
+struct Counts {
+  uint32_t normal_from_deformed = 0;
+  uint32_t normal_from_edges = 0;
+  uint32_t normal_from_axis = 0;
+  uint32_t x_from_edge = 0;
+  uint32_t x_from_perpendicular = 0;
+  uint32_t isolated = 0;
+};
+
+struct SharedCounts {
+  std::atomic<uint32_t> normal_from_deformed{0};
+  std::atomic<uint32_t> normal_from_edges{0};
+  std::atomic<uint32_t> normal_from_axis{0};
+  std::atomic<uint32_t> x_from_edge{0};
+  std::atomic<uint32_t> x_from_perpendicular{0};
+  std::atomic<uint32_t> isolated{0};
+
+  void add(const Counts& c) {
+    normal_from_deformed.fetch_add(c.normal_from_deformed, std::memory_order_relaxed);
+    normal_from_edges.fetch_add(c.normal_from_edges, std::memory_order_relaxed);
+    normal_from_axis.fetch_add(c.normal_from_axis, std::memory_order_relaxed);
+    x_from_edge.fetch_add(c.x_from_edge, std::memory_order_relaxed);
+    x_from_perpendicular.fetch_add(c.x_from_perpendicular, std::memory_order_relaxed);
+    isolated.fetch_add(c.isolated, std::memory_order_relaxed);
+  }
+};
+
+class FrameBuilder {
+ public:
+  FrameBuilder(const mesh::Topology& topology, const BindData& bind, bool relaxed_differs,
+               std::span<const Vec3> deformed, std::span<const Vec3> relaxed)
+      : topology_(topology),
+        bind_(bind),
+        adjacency_(bind.adjacency),
+        relaxed_differs_(relaxed_differs),
+        deformed_(deformed.data()),
+        relaxed_(relaxed.data()) {}
+
+  void build(uint32_t begin, uint32_t end, Frame* frames, Counts& counts) const {
+    for (uint32_t v = begin; v < end; ++v) {
+      if (bind_.fallback[v] == Fallback::no_triangles) {
+        frames[v] = Frame{};
+        ++counts.isolated;
+        continue;
+      }
+      // Triangle crosses are recomputed per corner rather than stored: on a memory-bound
+      // machine three cached gathers are cheaper than writing and re-reading a per-triangle array.
+      Vec3 z = mesh::vertex_normal(topology_, adjacency_, relaxed_, v);
+      if (z == Vec3(0.0f)) {
+        z = fallback_normal(v, counts);
+      }
+      const Vec3 origin = relaxed_[v];
+      Vec3 x = orthonormal_part(anchor_offset(bind_.anchor_positive[v], relaxed_, origin) -
+                                    anchor_offset(bind_.anchor_negative[v], relaxed_, origin),
+                                z);
+      if (x == Vec3(0.0f)) {
+        x = fallback_x(v, z, counts);
+      }
+      frames[v] = Frame{x, glm::cross(z, x), z};
+    }
+  }
+
+ private:
+  // z when the relaxed normal vanished: the unrelaxed normal, then two neighbour edges, then +Z.
+  Vec3 fallback_normal(uint32_t v, Counts& counts) const {
+    if (relaxed_differs_) {
+      const Vec3 z = mesh::vertex_normal(topology_, adjacency_, deformed_, v);
+      if (z != Vec3(0.0f)) {
+        ++counts.normal_from_deformed;
+        return z;
+      }
+    }
+    const Vec3 z = edge_normal(v);
+    if (z != Vec3(0.0f)) {
+      ++counts.normal_from_edges;
+      return z;
+    }
+    ++counts.normal_from_axis;
+    return Vec3(0.0f, 0.0f, 1.0f);
+  }
+
+  // The plane of two neighbour edges on the deformed mesh: the first edge that has a length
+  // and, of the later ones, the one spanning the largest parallelogram with it. The sign
+  // follows the neighbours' relaxed normals when they say anything, else the ring order.
+  Vec3 edge_normal(uint32_t v) const {
+    const auto ring = adjacency_.ring(v);
+    const Vec3 p = deformed_[v];
+    size_t first = 0;
+    while (first < ring.size() && max_abs(deformed_[ring[first]] - p) == 0.0f) {
+      ++first;
+    }
+    if (first + 1 >= ring.size()) {
+      return Vec3(0.0f);
+    }
+    const Vec3 e0 = deformed_[ring[first]] - p;
+    Vec3 best(0.0f);
+    float best_size = 0.0f;
+    for (size_t k = first + 1; k < ring.size(); ++k) {
+      const Vec3 c = glm::cross(e0, deformed_[ring[k]] - p);
+      const float size = max_abs(c);
+      if (size > best_size) {
+        best = c;
+        best_size = size;
+      }
+    }
+    Vec3 z = mesh::normalize_or_zero(best);
+    Vec3 around(0.0f);
+    for (const uint32_t w : ring) {
+      around += mesh::vertex_normal(topology_, adjacency_, relaxed_, w);
+    }
+    if (glm::dot(z, around) < 0.0f) {
+      z = -z;
+    }
+    return z;
+  }
+
+  // x when the anchors gave none: the edge to the first neighbour, then the world axis least
+  // aligned with z (ties: x before y before z), each made orthogonal to z.
+  Vec3 fallback_x(uint32_t v, Vec3 z, Counts& counts) const {
+    const auto ring = adjacency_.ring(v);
+    if (!ring.empty()) {
+      const Vec3 x = orthonormal_part(relaxed_[ring.front()] - relaxed_[v], z);
+      if (x != Vec3(0.0f)) {
+        ++counts.x_from_edge;
+        return x;
+      }
+    }
+    ++counts.x_from_perpendicular;
+    int k = 0;
+    for (int i = 1; i < 3; ++i) {
+      if (std::fabs(z[i]) < std::fabs(z[k])) {
+        k = i;
+      }
+    }
+    Vec3 axis(0.0f);
+    axis[k] = 1.0f;
+    // |axis - z_k z|^2 = 1 - z_k^2 >= 2/3: never degenerate.
+    return mesh::normalize_or_zero(axis - z[k] * z);
+  }
+
+  const mesh::Topology& topology_;
+  const BindData& bind_;
+  const mesh::Adjacency& adjacency_;
+  bool relaxed_differs_;
+  const Vec3* deformed_;
+  const Vec3* relaxed_;
+};
+
+void check_inputs(const mesh::Topology& topology, const BindData& bind_data,
+                  const RelaxSettings& relax, std::span<const Vec3> deformed,
+                  std::span<Frame> frames) {
+  const uint32_t n = topology.vertex_count;
+  const std::string mesh_size = " for a mesh of " + std::to_string(n) + " vertices";
+  if (bind_data.vertex_count != n || bind_data.triangle_count != topology.triangles.size() ||
+      bind_data.anchor_positive.size() != n || bind_data.anchor_negative.size() != n ||
+      bind_data.fallback.size() != n ||
+      bind_data.adjacency.neighbour_offsets.size() != n + size_t{1} ||
+      bind_data.adjacency.triangle_offsets.size() != n + size_t{1}) {
+    throw std::invalid_argument("compute_frames: bind data of " +
+                                std::to_string(bind_data.vertex_count) + " vertices and " +
+                                std::to_string(bind_data.triangle_count) + " triangles" +
+                                mesh_size + " and " + std::to_string(topology.triangles.size()) +
+                                " triangles (bind this topology first)");
+  }
+  if (deformed.size() != n) {
+    throw std::invalid_argument("compute_frames: " + std::to_string(deformed.size()) +
+                                " deformed positions" + mesh_size);
+  }
+  if (frames.size() != n) {
+    throw std::invalid_argument("compute_frames: room for " + std::to_string(frames.size()) +
+                                " frames" + mesh_size);
+  }
+  if (!(relax.strength >= 0.0f && relax.strength <= 1.0f)) {
+    throw std::invalid_argument("compute_frames: relax strength " + std::to_string(relax.strength) +
+                                " is outside [0, 1]");
+  }
+  if (relax.iterations > max_relax_iterations) {
+    throw std::invalid_argument("compute_frames: " + std::to_string(relax.iterations) +
+                                " relax iterations (at most " +
+                                std::to_string(max_relax_iterations) + ")");
+  }
+}
+
+}  // namespace
+
+FrameStats compute_frames(const mesh::Topology& topology, const BindData& bind_data,
+                          const RelaxSettings& relax, std::span<const Vec3> deformed,
+                          std::span<Frame> frames, Scratch& scratch) {
+  check_inputs(topology, bind_data, relax, deformed, frames);
+  const uint32_t n = topology.vertex_count;
+  // resize() keeps the storage when the size is already right: no allocation after the first.
+  if (relax.iterations > 0) {
+    scratch.relaxed.resize(n);
+    scratch.relaxed_next.resize(n);
+  }
+  const std::span<const Vec3> relaxed =
+      relax_positions(bind_data.adjacency, relax, bind_data.origin_vertex, deformed, scratch);
+  const FrameBuilder builder(topology, bind_data, relax.iterations > 0, deformed, relaxed);
+  SharedCounts shared;
+  Frame* out = frames.data();
+  tbb::parallel_for(
+      tbb::blocked_range<uint32_t>(0, n, frame_grain),
+      [&](const tbb::blocked_range<uint32_t>& range) {
+        Counts counts;
+        builder.build(range.begin(), range.end(), out, counts);
+        shared.add(counts);
+      },
+      tbb::static_partitioner());
+
+  FrameStats stats;
+  stats.normal_from_deformed = shared.normal_from_deformed.load();
+  stats.normal_from_edges = shared.normal_from_edges.load();
+  stats.normal_from_axis = shared.normal_from_axis.load();
+  stats.zero_normal = stats.normal_from_deformed + stats.normal_from_edges + stats.normal_from_axis;
+  stats.x_from_edge = shared.x_from_edge.load();
+  stats.x_from_perpendicular = shared.x_from_perpendicular.load();
+  stats.degenerate_x = stats.x_from_edge + stats.x_from_perpendicular;
+  stats.isolated = shared.isolated.load();
+  return stats;
+}
+
+}  // namespace pa::tangent_space

@@ -187,9 +187,12 @@ glm::mat3 rotation(Vec3 axis, float angle_radians) {
 
 std::vector<Vec3> rigid_transform(std::span<const Vec3> positions, const glm::mat3& rotation,
                                   Vec3 translation) {
+  // In double, rounded once: the input error of rigid-invariance tests stays at half an ulp.
+  const glm::dmat3 r(rotation);
+  const glm::dvec3 t(translation);
   std::vector<Vec3> out(positions.size());
   for (size_t i = 0; i < positions.size(); ++i) {
-    out[i] = rotation * positions[i] + translation;
+    out[i] = Vec3(r * glm::dvec3(positions[i]) + t);
   }
   return out;
 }

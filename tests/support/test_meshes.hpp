@@ -47,7 +47,7 @@ TestMesh make_icosphere(uint32_t subdivisions, float radius = 1.0f);
 // Rotation by angle_radians about `axis` (normalised here), right-handed.
 glm::mat3 rotation(Vec3 axis, float angle_radians);
 
-// rotation * p + translation for every position.
+// rotation * p + translation for every position (computed in double, rounded once).
 std::vector<Vec3> rigid_transform(std::span<const Vec3> positions, const glm::mat3& rotation,
                                   Vec3 translation);
 

@@ -1,0 +1,21 @@
+// Jacobi Laplacian relax of a private copy of the deformed positions (private to the module).
+#pragma once
+
+#include <span>
+
+#include <pointanim/tangent_space.hpp>
+
+namespace pa::tangent_space {
+
+// Runs relax.iterations passes of p' = p + strength * (mean of 1-ring neighbours - p) from
+// `deformed` through scratch.relaxed / relaxed_next (sized by the caller) and returns the
+// result; with 0 iterations, `deformed` itself. Vertices without neighbours stay fixed.
+// The relaxed copy is stored relative to the deformed position of `origin_vertex` (or of the
+// first vertex with a finite position when that one is not finite): a local origin near the
+// middle of the mesh, so a mesh far from the world origin keeps the precision of its edges.
+// Callers only ever use differences of relaxed positions.
+std::span<const Vec3> relax_positions(const mesh::Adjacency& adjacency, const RelaxSettings& relax,
+                                      uint32_t origin_vertex, std::span<const Vec3> deformed,
+                                      Scratch& scratch);
+
+}  // namespace pa::tangent_space
