@@ -36,6 +36,28 @@ const Character kCharacters[] = {
     {"CesiumMan/CesiumMan.glb", 3273, 4672, 19, 1},
 };
 
+GltfBuilder triangle() {
+  GltfBuilder b;
+  const int positions = b.add_floats({0, 0, 0, 1, 0, 0, 0, 1, 0}, "VEC3", 3);
+  const int indices = b.add_accessor(std::vector<uint16_t>{0, 1, 2}, kUnsignedShort, "SCALAR", 3);
+  b.add_mesh(json::array({{{"attributes", {{"POSITION", positions}}}, {"indices", indices}}}));
+  b.add_root(b.add_node({{"mesh", 0}}));
+  return b;
+}
+
+// Loads `path` and expects an InputError whose message names the file and contains `expected`.
+void expect_input_error(const std::filesystem::path& path, const std::string& expected) {
+  try {
+    load_scene(path);
+    ADD_FAILURE() << path << " loaded, expected an error containing \"" << expected << "\"";
+  } catch (const InputError& error) {
+    const std::string message = error.what();
+    EXPECT_NE(message.find(path.string()), std::string::npos) << message;
+    EXPECT_NE(message.find(expected), std::string::npos)
+        << "expected \"" << expected << "\" in: " << message;
+  }
+}
+
 TEST(GltfScene, SampleCharactersLoadWithTheirCountsAndSkinToFinitePositions) {
   for (const Character& c : kCharacters) {
     SCOPED_TRACE(c.path);
@@ -124,6 +146,16 @@ TEST(GltfScene, ExternalBufferFileIsRead) {
   const Scene scene = load_scene(dir / "tri.gltf");
   EXPECT_EQ(scene.vertex_count, 3u);
   EXPECT_EQ(scene.rest_positions[1], Vec3(1, 0, 0));
+  // Without its buffer file the scene is an error that names the missing file.
+  std::filesystem::remove(dir / "tri.bin");
+  expect_input_error(dir / "tri.gltf", "tri.bin");
+}
+
+TEST(GltfScene, BinaryContentIsReadAsGlbWhateverTheExtension) {
+  const auto dir = test::scratch_dir("glb_named_gltf");
+  GltfBuilder b = triangle();
+  b.write_glb(dir / "binary.gltf");
+  EXPECT_EQ(load_scene(dir / "binary.gltf").vertex_count, 3u);
 }
 
 TEST(GltfScene, PrimitivesMergeInPrimitiveOrder) {
@@ -218,28 +250,6 @@ TEST(GltfScene, InterleavedAttributesHonourByteStride) {
 }
 
 // ---------------------------------------------------------------- malformed scenes
-
-GltfBuilder triangle() {
-  GltfBuilder b;
-  const int positions = b.add_floats({0, 0, 0, 1, 0, 0, 0, 1, 0}, "VEC3", 3);
-  const int indices = b.add_accessor(std::vector<uint16_t>{0, 1, 2}, kUnsignedShort, "SCALAR", 3);
-  b.add_mesh(json::array({{{"attributes", {{"POSITION", positions}}}, {"indices", indices}}}));
-  b.add_root(b.add_node({{"mesh", 0}}));
-  return b;
-}
-
-// Loads `path` and expects an InputError whose message names the file and contains `expected`.
-void expect_input_error(const std::filesystem::path& path, const std::string& expected) {
-  try {
-    load_scene(path);
-    ADD_FAILURE() << path << " loaded, expected an error containing \"" << expected << "\"";
-  } catch (const InputError& error) {
-    const std::string message = error.what();
-    EXPECT_NE(message.find(path.string()), std::string::npos) << message;
-    EXPECT_NE(message.find(expected), std::string::npos)
-        << "expected \"" << expected << "\" in: " << message;
-  }
-}
 
 void expect_gltf_error(const std::string& name, const std::function<void(GltfBuilder&)>& damage,
                        const std::string& expected) {
@@ -438,6 +448,14 @@ TEST(GltfSceneErrors, Skins) {
             b.add_floats({1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}, "MAT4", 16);
       },
       "has 1 matrices for 2 joints");
+  expect_gltf_error(
+      "weights_count",
+      [&](GltfBuilder& b) {
+        skinned(b, std::vector<uint16_t>(12, 0), std::vector<float>(12, 0.25f));
+        b.doc["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_0"] =
+            b.add_floats(std::vector<float>(8, 0.25f), "VEC4", 4);
+      },
+      "(WEIGHTS_0 of mesh 0 primitive 0) has 2 elements but POSITION has 3");
   expect_gltf_error(
       "joint_node_missing",
       [&](GltfBuilder& b) {
