@@ -180,8 +180,9 @@ int run_replay(const GlobalOptions& global, const RunOptions& run, const fs::pat
   if (keys_out) {
     const pa_status status = plugin.api().pa_layer_save_file(layer.get(), keys_out->c_str());
     if (status != PA_OK) {
+      const char* reason = plugin.api().pa_layer_last_error(layer.get());
       throw HostError(exit_failure, keys_out->string() + ": cannot save the layer: " +
-                                        plugin.api().pa_layer_last_error(layer.get()));
+                                        (reason != nullptr ? reason : status_name(status)));
     }
   }
   print_summary(global, "replayed " + std::to_string(counts.events) + " events (" +
@@ -202,11 +203,12 @@ int run_bake(const GlobalOptions& global, const RunOptions& run, const fs::path&
   bind_to_rest(layer, scene);
   const pa_status status = plugin.api().pa_layer_load_file(layer.get(), keys.c_str());
   if (status != PA_OK) {
-    std::string message = keys.string() + ": ";
-    if (status == PA_ERROR_TOPOLOGY_MISMATCH) {
-      message += "the layer was saved on another mesh than " + scene.source() + ": ";
-    }
-    message += plugin.api().pa_layer_last_error(layer.get());
+    const char* reason = plugin.api().pa_layer_last_error(layer.get());
+    std::string message = (reason != nullptr && *reason != '\0') ? reason : status_name(status);
+    if (message.find(keys.string()) == std::string::npos)
+      message = keys.string() + ": " + message;
+    if (status == PA_ERROR_TOPOLOGY_MISMATCH)
+      message += " (scene " + scene.source() + ")";
     throw HostError(exit_status_of(status), message);
   }
   const uint32_t written = write_frames(scene, layer, range, run.outputs, !global.quiet);

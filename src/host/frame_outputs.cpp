@@ -67,7 +67,8 @@ uint32_t write_frames(const AnimatedScene& scene, const LayerHandle& layer, Fram
 
   std::vector<Vec3> skinned(n);
   std::vector<Vec3> displayed(n);
-  Progress progress("frames", range.count(), show_progress);
+  // One bar for evaluating and, with --obj-dir, for writing the OBJ files (the slow part).
+  Progress progress("frames", uint64_t{range.count()} * (outputs.obj_dir ? 2 : 1), show_progress);
   for (int64_t f = range.first; f <= range.last; ++f) {
     const auto frame = static_cast<int32_t>(f);
     scene.skin_into(frame, skinned);
@@ -78,7 +79,6 @@ uint32_t write_frames(const AnimatedScene& scene, const LayerHandle& layer, Fram
       obj_frames.push_back(displayed);
     progress.advance();
   }
-  progress.finish();
 
   // Every frame is done: only now does anything reach the disk.
   const auto write = [](const fs::path& path, const std::vector<char>& bytes) {
@@ -94,8 +94,10 @@ uint32_t write_frames(const AnimatedScene& scene, const LayerHandle& layer, Fram
     for (uint32_t i = 0; i < obj_frames.size(); ++i) {
       io::write_obj(*outputs.obj_dir / obj_file_name(range.first + static_cast<int32_t>(i)),
                     obj_frames[i], s.polygon_sizes, s.polygon_indices);
+      progress.advance();
     }
   }
+  progress.finish();
   return range.count();
 }
 

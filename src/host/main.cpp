@@ -1,6 +1,7 @@
 // `pointanim`: the reference host's command line (docs/cli.md). Parses the arguments with CLI11,
 // runs one command, and turns every failure into one message on stderr and an exit status.
 #include <cmath>
+#include <cstdio>
 #include <exception>
 #include <iostream>
 #include <new>
@@ -22,7 +23,9 @@ using pa::host::HostError;
 // --fps must be a positive finite number (frame f is at time f / fps).
 void check_fps(double fps) {
   if (!std::isfinite(fps) || fps <= 0.0) {
-    throw HostError(exit_bad_input, "--fps " + std::to_string(fps) + ": must be a positive number");
+    char text[64];
+    std::snprintf(text, sizeof text, "%g", fps);
+    throw HostError(exit_bad_input, std::string("--fps ") + text + ": must be a positive number");
   }
 }
 

@@ -67,6 +67,10 @@ class Replayer {
         displayed_(scene.vertex_count()) {}
 
   ReplayCounts run() {
+    // io::load_session checks this too; the picker must never see an empty viewport.
+    if (session_.width == 0 || session_.height == 0) {
+      throw HostError(exit_bad_input, name_ + ": viewport: width and height must be positive");
+    }
     for (size_t i = 0; i < session_.events.size(); ++i) {
       index_ = i;
       context_ =

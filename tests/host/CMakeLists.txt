@@ -1,1 +1,33 @@
-# tests of src/host
+# tests of src/host: end-to-end runs of the real `pointanim` with the real libpointanim.so
+# (host_e2e.py, one ctest per case), plus two fake plugins the host must refuse.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+
+foreach(fake IN ITEMS abi999 incomplete)
+  add_library(pa_fake_plugin_${fake} SHARED fake_plugin.c)
+  set_target_properties(pa_fake_plugin_${fake} PROPERTIES
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  target_link_libraries(pa_fake_plugin_${fake} PRIVATE pa_warnings)
+endforeach()
+target_compile_definitions(pa_fake_plugin_abi999 PRIVATE FAKE_ABI_VERSION=999)
+target_compile_definitions(pa_fake_plugin_incomplete PRIVATE FAKE_ABI_VERSION=1)
+
+set(PA_HOST_E2E_CASES
+  spec_example replay_is_deterministic bake_matches_replay cache_formats obj_dir
+  no_events_is_skinned elbow_fix_sample miss_warns_and_ignores undo_redo_and_delete
+  static_obj_scene bad_sessions bad_scenes keys_of_another_topology plugin_problems bad_options
+  failed_run_keeps_existing_output info_sample_scenes version)
+foreach(case IN LISTS PA_HOST_E2E_CASES)
+  add_test(NAME host.${case}
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/host_e2e.py
+                   --exe $<TARGET_FILE:pointanim_host> --source-dir ${PROJECT_SOURCE_DIR}
+                   --fake-plugin-dir ${CMAKE_CURRENT_BINARY_DIR} ${case})
+  set_tests_properties(host.${case} PROPERTIES LABELS "host;e2e" TIMEOUT 600)
+endforeach()
+
+# The committed sample_scenes/arm must be exactly what pa_make_arm_scene writes today.
+add_test(NAME tools.make_arm_scene.reproducible
+         COMMAND ${CMAKE_COMMAND} -DGENERATOR=$<TARGET_FILE:pa_make_arm_scene>
+                 -DOUT=${CMAKE_CURRENT_BINARY_DIR}/arm_regenerated
+                 -DCOMMITTED=${PROJECT_SOURCE_DIR}/sample_scenes/arm
+                 -P ${PROJECT_SOURCE_DIR}/tools/check_arm_scene.cmake)
+set_tests_properties(tools.make_arm_scene.reproducible PROPERTIES LABELS "host;tools")

@@ -1,0 +1,761 @@
+#!/usr/bin/env python3
+"""End-to-end tests of the reference host `pointanim` (src/host) with the real plugin.
+
+usage: host_e2e.py --exe PATH/pointanim --source-dir REPO --fake-plugin-dir DIR CASE
+
+Every CASE runs the built executable as a user would (subprocess, no shell) and checks exit
+status, stderr, and the bytes of what it wrote. Registered one ctest per case by
+tests/host/CMakeLists.txt. Needs only the Python 3 standard library.
+"""
+import argparse
+import base64
+import glob
+import json
+import math
+import os
+import shutil
+import struct
+import subprocess
+import sys
+import tempfile
+
+ARGS = None
+CASES = {}
+
+
+def case(function):
+    CASES[function.__name__] = function
+    return function
+
+
+class Failure(Exception):
+    pass
+
+
+def check(condition, message):
+    if not condition:
+        raise Failure(message)
+
+
+# ---------------------------------------------------------------- running the host
+
+
+class Run:
+    def __init__(self, argv, completed):
+        self.argv = argv
+        self.status = completed.returncode
+        self.stdout = completed.stdout
+        self.stderr = completed.stderr
+
+    def describe(self):
+        return 'pointanim %s -> exit %d\nstdout: %s\nstderr: %s' % (
+            ' '.join(self.argv), self.status, self.stdout.strip(), self.stderr.strip())
+
+
+def pointanim(*argv, expect=0):
+    argv = [str(a) for a in argv]
+    completed = subprocess.run([ARGS.exe] + argv, capture_output=True, text=True, timeout=300)
+    run = Run(argv, completed)
+    if expect is not None and run.status != expect:
+        raise Failure('expected exit %d\n%s' % (expect, run.describe()))
+    return run
+
+
+def repo(*parts):
+    return os.path.join(ARGS.source_dir, *parts)
+
+
+ARM = None
+ELBOW_FIX = None
+
+
+def tmp(name):
+    return os.path.join(ARGS.tmp, name)
+
+
+def read(path):
+    with open(path, 'rb') as f:
+        return f.read()
+
+
+def write_json(name, document):
+    path = tmp(name)
+    with open(path, 'w') as f:
+        json.dump(document, f, indent=1)
+    return path
+
+
+# ---------------------------------------------------------------- caches (our own readers)
+
+
+def parse_pc2(data):
+    """Returns (points, start_frame, sample_rate, samples, frames) with frames[s][p] = (x, y, z)."""
+    check(len(data) >= 32, 'PC2 shorter than its 32-byte header')
+    check(data[:12] == b'POINTCACHE2\0', 'PC2 signature is %r' % data[:12])
+    version, points, start, rate, samples = struct.unpack('<iiffi', data[12:32])
+    check(version == 1, 'PC2 version %d' % version)
+    check(len(data) == 32 + 12 * points * samples,
+          'PC2 size %d, header says %d points x %d samples' % (len(data), points, samples))
+    values = struct.unpack('<%df' % (3 * points * samples), data[32:])
+    frames = [[values[3 * (s * points + p):3 * (s * points + p) + 3] for p in range(points)]
+              for s in range(samples)]
+    return points, start, rate, samples, frames
+
+
+def parse_mdd(data):
+    """Returns (frames, points, times, positions) with positions[f][p] = (x, y, z)."""
+    check(len(data) >= 8, 'MDD shorter than its 8-byte header')
+    frames, points = struct.unpack('>ii', data[:8])
+    check(len(data) == 8 + 4 * frames + 12 * points * frames,
+          'MDD size %d, header says %d frames x %d points' % (len(data), frames, points))
+    times = struct.unpack('>%df' % frames, data[8:8 + 4 * frames])
+    values = struct.unpack('>%df' % (3 * points * frames), data[8 + 4 * frames:])
+    positions = [[values[3 * (f * points + p):3 * (f * points + p) + 3] for p in range(points)]
+                 for f in range(frames)]
+    return frames, points, times, positions
+
+
+def distance(a, b):
+    return math.sqrt(sum((x - y) ** 2 for x, y in zip(a, b)))
+
+
+def check_close(got, want, tolerance, what):
+    check(distance(got, want) <= tolerance,
+          '%s: got %s, want %s (tolerance %g)' % (what, [round(x, 6) for x in got], want, tolerance))
+
+
+def as_float32(x):
+    return struct.unpack('<f', struct.pack('<f', x))[0]
+
+
+# ---------------------------------------------------------------- sessions
+
+CAMERA = {'type': 'camera', 'eye': [1.0, 0.35, 4.0], 'target': [1.0, 0.35, 0.0],
+          'up': [0.0, 1.0, 0.0], 'fov_y_deg': 40.0}
+VIEWPORT = {'width': 960, 'height': 540}
+
+
+def session(events, **top):
+    document = {'format': 'pointanim-session', 'version': 1, 'viewport': dict(VIEWPORT),
+                'events': events}
+    document.update(top)
+    return document
+
+
+def pixel_of(world, camera=CAMERA, viewport=VIEWPORT):
+    """Inverse of the spec's ray formula: the pixel whose ray passes through `world`."""
+    def sub(a, b):
+        return [x - y for x, y in zip(a, b)]
+
+    def dot(a, b):
+        return sum(x * y for x, y in zip(a, b))
+
+    def cross(a, b):
+        return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+    def normalize(a):
+        n = math.sqrt(dot(a, a))
+        return [x / n for x in a]
+
+    f = normalize(sub(camera['target'], camera['eye']))
+    r = normalize(cross(f, camera['up']))
+    u = cross(r, f)
+    d = sub(world, camera['eye'])
+    t = math.tan(math.radians(camera['fov_y_deg']) / 2)
+    aspect = viewport['width'] / viewport['height']
+    sx, sy = dot(d, r) / dot(d, f), dot(d, u) / dot(d, f)
+    return ((sx / (t * aspect) + 1) * viewport['width'] / 2, (1 - sy / t) * viewport['height'] / 2)
+
+
+def move_stroke(frame, grab, delta, radius=0.25, falloff='smooth'):
+    """A move stroke at `frame` from world point `grab` by the world vector `delta` (in the
+    camera plane of CAMERA, which looks down -Z)."""
+    end = [g + d for g, d in zip(grab, delta)]
+    middle = [g + d / 2 for g, d in zip(grab, delta)]
+    px, py = pixel_of(grab)
+    mx, my = pixel_of(middle)
+    ex, ey = pixel_of(end)
+    return [{'type': 'frame', 'frame': frame},
+            {'type': 'tool', 'name': 'move', 'radius': radius, 'strength': 1.0, 'falloff': falloff},
+            {'type': 'press', 'x': px, 'y': py},
+            {'type': 'drag', 'x': mx, 'y': my},
+            {'type': 'release', 'x': ex, 'y': ey}]
+
+
+# Arm vertices (tools/make_arm_scene.cpp): ring i at x = 0.05 i, segment j at angle 15 j degrees
+# from +Y towards +Z; index 24 i + j.
+def arm_vertex(ring, segment):
+    return 24 * ring + segment
+
+
+ARM_VERTICES = 41 * 24 + 2
+ARM_TRIANGLES = 40 * 24 * 2 + 2 * 24
+# The front of the upper arm at x = 0.5 (ring 10, segment 6: +Z), which bend90 never moves.
+ARM_FRONT = [0.5, 0.0, 0.25]
+
+
+def replay(scene, session_path, *extra, expect=0):
+    return pointanim('replay', scene, session_path, *extra, expect=expect)
+
+
+def replay_pc2(scene, session_document, name, *extra):
+    """Replays a session document and returns the parsed PC2."""
+    path = write_json(name + '.json', session_document)
+    out = tmp(name + '.pc2')
+    replay(scene, path, '--pc2', out, *extra)
+    return parse_pc2(read(out))
+
+
+def no_events_pc2(*extra):
+    return replay_pc2(ARM, session([CAMERA]), 'no_events' + '_'.join(extra).replace('-', ''),
+                      *extra)
+
+
+# ---------------------------------------------------------------- the worked example
+
+
+@case
+def spec_example():
+    """The spec's worked example through the real host and plugin, to 1e-4."""
+    folder = repo('tests', 'data', 'spec_example')
+    with open(os.path.join(folder, 'arm_rigid_three_keys.expected.json')) as f:
+        expected = json.load(f)
+    with open(os.path.join(folder, expected['scene'])) as f:
+        gltf = json.load(f)
+    vertex_count = gltf['accessors'][gltf['meshes'][0]['primitives'][0]['attributes']['POSITION']]['count']
+    out = tmp('example.pc2')
+    pointanim('replay', os.path.join(folder, expected['scene']),
+              os.path.join(folder, expected['session']), '--pc2', out)
+    points, start, rate, samples, frames = parse_pc2(read(out))
+    check(points == vertex_count, 'PC2 has %d points, the scene %d vertices' % (points, vertex_count))
+    check(start == 0.0 and rate == 1.0, 'start %g rate %g' % (start, rate))
+    check(samples == 49, '%d samples, the spec says 49 frames' % samples)
+    worst = 0.0
+    for name, vertex in expected['vertices'].items():
+        for frame, want in vertex['frames'].items():
+            got = frames[int(frame)][vertex['index']]
+            worst = max(worst, distance(got, want))
+            check_close(got, want, 1e-4, '%s (vertex %d), frame %s' % (name, vertex['index'], frame))
+    print('worked example: max error %.2e' % worst)
+
+
+# ---------------------------------------------------------------- determinism and bake
+
+
+def replay_all_outputs(prefix):
+    outputs = {'pc2': tmp(prefix + '.pc2'), 'mdd': tmp(prefix + '.mdd'),
+               'keys': tmp(prefix + '.layer.json')}
+    obj_dir = tmp(prefix + '_obj')
+    replay(ARM, ELBOW_FIX, '--pc2', outputs['pc2'], '--mdd', outputs['mdd'], '--keys',
+           outputs['keys'], '--obj-dir', obj_dir, '--frames', '40:48')
+    result = {k: read(v) for k, v in outputs.items()}
+    for name in sorted(os.listdir(obj_dir)):
+        result['obj/' + name] = read(os.path.join(obj_dir, name))
+    return result
+
+
+@case
+def replay_is_deterministic():
+    """Two replays of the same session write byte-identical PC2, MDD, layer and OBJ files."""
+    first = replay_all_outputs('first')
+    second = replay_all_outputs('second')
+    check(sorted(first) == sorted(second), 'different file sets: %s / %s' % (sorted(first), sorted(second)))
+    check(len([k for k in first if k.startswith('obj/')]) == 9, 'expected 9 OBJ files (frames 40..48)')
+    for name in first:
+        check(first[name] == second[name], '%s differs between two identical runs' % name)
+
+
+@case
+def bake_matches_replay():
+    """bake of the saved layer gives the replay's PC2 and MDD byte for byte (default range)."""
+    pc2, mdd, keys = tmp('replayed.pc2'), tmp('replayed.mdd'), tmp('replayed.layer.json')
+    replay(ARM, ELBOW_FIX, '--pc2', pc2, '--mdd', mdd, '--keys', keys)
+    with open(keys) as f:
+        json.load(f)  # the layer file is JSON
+    baked_pc2, baked_mdd = tmp('baked.pc2'), tmp('baked.mdd')
+    pointanim('bake', ARM, keys, '--pc2', baked_pc2, '--mdd', baked_mdd)
+    check(read(pc2) == read(baked_pc2), 'bake PC2 differs from replay PC2')
+    check(read(mdd) == read(baked_mdd), 'bake MDD differs from replay MDD')
+    # The same with a range and another rate (the strokes then meet other poses: other keys).
+    keys30 = tmp('replayed30.layer.json')
+    pointanim('replay', ARM, ELBOW_FIX, '--pc2', pc2, '--frames', '10:30', '--fps', '30', '--keys',
+              keys30)
+    pointanim('bake', ARM, keys30, '--pc2', baked_pc2, '--frames', '10:30', '--fps', '30')
+    check(read(pc2) == read(baked_pc2), 'bake PC2 differs from replay PC2 at --fps 30 --frames 10:30')
+    check(read(keys30) != read(keys), 'the layer saved at 30 fps equals the one at 24 fps')
+
+
+# ---------------------------------------------------------------- cache formats
+
+
+@case
+def cache_formats():
+    """PC2 and MDD headers and sizes per the CLI spec; both hold the same positions."""
+    pc2, mdd = tmp('range.pc2'), tmp('range.mdd')
+    replay(ARM, ELBOW_FIX, '--pc2', pc2, '--mdd', mdd, '--frames', '3:10', '--fps', '30')
+    data = read(pc2)
+    check(len(data) == 32 + 12 * ARM_VERTICES * 8, 'PC2 size %d' % len(data))
+    points, start, rate, samples, frames = parse_pc2(data)
+    check((points, start, rate, samples) == (ARM_VERTICES, 3.0, 1.0, 8),
+          'PC2 header (points, start, rate, samples) = %s' % ((points, start, rate, samples),))
+    mdd_data = read(mdd)
+    check(len(mdd_data) == 8 + 4 * 8 + 12 * ARM_VERTICES * 8, 'MDD size %d' % len(mdd_data))
+    count, mdd_points, times, positions = parse_mdd(mdd_data)
+    check((count, mdd_points) == (8, ARM_VERTICES), 'MDD header %s' % ((count, mdd_points),))
+    for i, t in enumerate(times):
+        check(t == as_float32((3 + i) / 30.0), 'MDD time of frame %d is %r, want %r' % (3 + i, t, (3 + i) / 30))
+    check(positions == frames, 'MDD positions differ from the PC2 positions')
+    # Frames at --fps 30 are the animation at f / 30 s: frame 10 at 30 fps is frame 8 at 24 fps.
+    _, _, _, _, at24 = no_events_pc2('--frames', '8:8')
+    _, _, _, _, at30 = no_events_pc2('--frames', '10:10', '--fps', '30')
+    check(at24[0] == at30[0], 'frame 10 at 30 fps differs from frame 8 at 24 fps')
+
+
+@case
+def obj_dir():
+    """--obj-dir writes frame_NNNN.obj per frame with the scene's faces and the PC2's positions."""
+    pc2, folder = tmp('objs.pc2'), tmp('objs')
+    replay(ARM, ELBOW_FIX, '--pc2', pc2, '--obj-dir', folder, '--frames', '47:48')
+    check(sorted(os.listdir(folder)) == ['frame_0047.obj', 'frame_0048.obj'],
+          'OBJ files: %s' % sorted(os.listdir(folder)))
+    _, _, _, _, frames = parse_pc2(read(pc2))
+    for i, name in enumerate(['frame_0047.obj', 'frame_0048.obj']):
+        with open(os.path.join(folder, name)) as f:
+            lines = f.read().splitlines()
+        vs = [tuple(float(x) for x in l.split()[1:4]) for l in lines if l.startswith('v ')]
+        fs = [l for l in lines if l.startswith('f ')]
+        check(len(vs) == ARM_VERTICES and len(fs) == ARM_TRIANGLES,
+              '%s: %d vertices, %d faces' % (name, len(vs), len(fs)))
+        worst = max(distance(a, b) for a, b in zip(vs, frames[i]))
+        check(worst < 1e-5, '%s: positions differ from the PC2 by %g' % (name, worst))
+
+
+# ---------------------------------------------------------------- skinning through the host
+
+
+@case
+def no_events_is_skinned():
+    """A session without strokes writes the skinned mesh: hand-computed arm poses."""
+    tip, elbow_top = arm_vertex(40, 0), arm_vertex(20, 0)  # rest (2, 0.25, 0) and (1, 0.25, 0)
+    _, _, _, samples, frames = no_events_pc2()
+    check(samples == 49, 'bend90 at 24 fps has frames 0..48, got %d samples' % samples)
+    check_close(frames[0][tip], [2.0, 0.25, 0.0], 1e-6, 'tip at rest')
+    check_close(frames[48][tip], [0.75, 1.0, 0.0], 1e-5, 'tip with the elbow at 90 degrees')
+    c = math.sqrt(0.5)
+    check_close(frames[24][tip], [1 + c - 0.25 * c, c + 0.25 * c, 0.0], 1e-5, 'tip at 45 degrees')
+    # Weight 1/2 at x = 1: the average of (1, 0.25, 0) and its 90-degree turn (0.75, 0, 0).
+    check_close(frames[48][elbow_top], [0.875, 0.125, 0.0], 1e-5, 'elbow vertex at 90 degrees')
+    _, _, _, _, bent = no_events_pc2('--animation', 'bend180')
+    check_close(bent[48][tip], [0.0, -0.25, 0.0], 1e-5, 'tip with the elbow at 180 degrees')
+    _, _, _, _, by_index = no_events_pc2('--animation', '1')
+    check(bent == by_index, '--animation bend180 and --animation 1 differ')
+    _, _, _, _, turned = no_events_pc2('--animation', 'turn')
+    # Forearm 30 degrees about +Z at the elbow, then the whole arm 180 degrees about +Y.
+    s, k = math.sin(math.radians(30)), math.cos(math.radians(30))
+    check_close(turned[48][tip], [-(1 + k - 0.25 * s), s + 0.25 * k, 0.0], 1e-5, 'tip of turn')
+
+
+# ---------------------------------------------------------------- the sample session
+
+
+@case
+def elbow_fix_sample():
+    """The sample session: frames 0..12 are untouched, the grabbed vertex is pulled 0.1 at frame
+    48 and half of that at frame 30 (catmull-rom between two keys with zero end tangents)."""
+    _, _, _, _, skinned = no_events_pc2()
+    out = tmp('elbow.pc2')
+    run = replay(ARM, ELBOW_FIX, '--pc2', out)
+    check(run.stderr == '', 'unexpected stderr: %s' % run.stderr)
+    check('2 strokes' in run.stdout and '2 keys' in run.stdout, 'summary: %s' % run.stdout)
+    _, _, _, _, frames = parse_pc2(read(out))
+
+    def largest_change(f):
+        return max(distance(a, b) for a, b in zip(frames[f], skinned[f]))
+
+    # Erased to no offset (up to rounding of the world-space round trip of the erase).
+    for f in range(0, 13):
+        check(largest_change(f) < 1e-6, 'frame %d differs from the skinned mesh by %g' %
+              (f, largest_change(f)))
+    grabbed = arm_vertex(20, 9)
+    moved = [a - b for a, b in zip(frames[48][grabbed], skinned[48][grabbed])]
+    check_close(moved, [0.1 * math.sqrt(0.5), -0.1 * math.sqrt(0.5), 0.0], 2e-4,
+                'displacement of the grabbed vertex at frame 48')
+    half = distance(frames[30][grabbed], skinned[30][grabbed])
+    check(abs(half - 0.05) < 2e-4, 'displacement at frame 30 is %g, want 0.05' % half)
+    changed = [f for f in range(49) if largest_change(f) >= 1e-6]
+    check(changed == list(range(13, 49)), 'frames changed by the layer: %s' % changed)
+
+
+@case
+def miss_warns_and_ignores():
+    """A press that misses warns with the event index and ignores its drag and release."""
+    sky = {'type': 'tool', 'name': 'move', 'radius': 0.2}
+    document = session([CAMERA, sky, {'type': 'frame', 'frame': 48},
+                        {'type': 'press', 'x': 2.0, 'y': 2.0}, {'type': 'drag', 'x': 50.0, 'y': 2.0},
+                        {'type': 'release', 'x': 90.0, 'y': 2.0}])
+    path = write_json('miss.json', document)
+    out = tmp('miss.pc2')
+    run = replay(ARM, path, '--pc2', out)
+    check('miss.json: event 3 (press): ray hits nothing; stroke ignored' in run.stderr,
+          'missing warning: %s' % run.stderr)
+    check(parse_pc2(read(out))[4] == no_events_pc2()[4], 'a missed stroke changed the output')
+    quiet = replay(ARM, path, '--pc2', out, '--quiet')
+    check(quiet.stderr == '' and quiet.stdout == '', '--quiet still prints: %r %r' % (quiet.stdout, quiet.stderr))
+
+
+def stroke_events():
+    return move_stroke(48, [0.5, 0.0, 0.25], [0.0, 0.1, 0.0], radius=0.2)
+
+
+@case
+def undo_redo_and_delete():
+    """undo returns to the state before the stroke, redo to after it; deleting the only key
+    gives the skinned mesh; undo/redo with nothing to do warn."""
+    base = no_events_pc2()[4]
+    stroked = replay_pc2(ARM, session([CAMERA] + stroke_events()), 'stroke')[4]
+    check(stroked != base, 'the stroke changed nothing')
+    undone = replay_pc2(ARM, session([CAMERA] + stroke_events() + [{'type': 'undo'}]), 'undo')[4]
+    check(undone == base, 'undo did not restore the skinned mesh')
+    redone = replay_pc2(ARM, session([CAMERA] + stroke_events() + [{'type': 'undo'}, {'type': 'redo'}]),
+                        'redo')[4]
+    check(redone == stroked, 'redo did not restore the stroke')
+    deleted = replay_pc2(ARM, session([CAMERA] + stroke_events() +
+                                      [{'type': 'delete_key', 'frame': 48}]), 'delete')[4]
+    check(deleted == base, 'delete_key of the only key did not restore the skinned mesh')
+    path = write_json('nothing.json', session([CAMERA, {'type': 'undo'}, {'type': 'redo'}]))
+    run = replay(ARM, path)
+    check('nothing.json: event 1 (undo): nothing to undo' in run.stderr, 'undo warning: %s' % run.stderr)
+    check('nothing.json: event 2 (redo): nothing to redo' in run.stderr, 'redo warning: %s' % run.stderr)
+
+
+@case
+def static_obj_scene():
+    """An OBJ quad grid is a static scene: one frame (0..0) of the rest pose, and a stroke on it
+    moves the grabbed vertex by the drag."""
+    lines = []
+    for j in range(7):
+        for i in range(7):
+            lines.append('v %g %g 0' % (0.5 + i * 0.1, 0.05 + j * 0.1))
+    for j in range(6):
+        for i in range(6):
+            a = 1 + j * 7 + i
+            lines.append('f %d %d %d %d' % (a, a + 1, a + 8, a + 7))
+    scene = tmp('grid.obj')
+    with open(scene, 'w') as f:
+        f.write('\n'.join(lines) + '\n')
+    info = json.loads(pointanim('info', scene, '--json').stdout)
+    check((info['vertices'], info['triangles'], info['polygons'], info['joints'], info['animations']) ==
+          (49, 72, 36, 0, []), 'info of the grid: %s' % info)
+    rest = replay_pc2(scene, session([CAMERA]), 'grid_none')
+    check(rest[3] == 1, 'a static scene has one frame, got %d' % rest[3])
+    check_close(rest[4][0][24], [0.8, 0.35, 0.0], 1e-6, 'centre vertex at rest')
+    grab = [0.8, 0.35, 0.0]  # vertex 24, the centre
+    moved = replay_pc2(scene, session([CAMERA] + move_stroke(0, grab, [0.05, 0.0, 0.0], radius=0.15)),
+                       'grid_move')
+    check_close(moved[4][0][24], [0.85, 0.35, 0.0], 1e-4, 'centre vertex after the stroke')
+    check_close(moved[4][0][0], [0.5, 0.05, 0.0], 1e-6, 'corner vertex outside the brush')
+
+
+# ---------------------------------------------------------------- bad input
+
+
+def expect_bad_input(argv, outputs, *needles):
+    """Runs pointanim and requires exit 2, one error line on stderr containing every needle, and
+    that none of `outputs` exists afterwards."""
+    for path in outputs:
+        if os.path.isdir(path):
+            shutil.rmtree(path)
+        elif os.path.exists(path):
+            os.remove(path)
+    run = pointanim(*argv, expect=2)
+    errors = [l for l in run.stderr.splitlines() if 'error' in l]
+    check(len(errors) == 1, 'expected one error line\n%s' % run.describe())
+    for needle in needles:
+        check(needle in errors[0], 'error message lacks %r\n%s' % (needle, run.describe()))
+    for path in outputs:
+        check(not os.path.exists(path), '%s exists after a failed run' % path)
+    return run
+
+
+BAD_SESSIONS = {
+    # name: (document or raw text, needles in the message)
+    'not_json': ('{"format": "pointanim-session", ', []),
+    'wrong_format': (dict(session([]), format='something-else'), []),
+    'wrong_version': (dict(session([]), version=2), []),
+    'no_viewport': ({'format': 'pointanim-session', 'version': 1, 'events': []}, []),
+    'zero_width': (dict(session([]), viewport={'width': 0, 'height': 10}), []),
+    'events_not_array': (dict(session([]), events={}), []),
+    'unknown_event_type': (session([CAMERA, {'type': 'teleport'}]), ['event 1']),
+    'infinite_number': ('{"format": "pointanim-session", "version": 1, "viewport": {"width": 9, '
+                        '"height": 9}, "events": [{"type": "camera", "eye": [0, 0, 1e999], '
+                        '"target": [0, 0, 0], "up": [0, 1, 0], "fov_y_deg": 40}]}', ['event 0']),
+    'fov_out_of_range': (session([dict(CAMERA, fov_y_deg=180.0)]), ['event 0']),
+    'radius_not_positive': (session([CAMERA, {'type': 'tool', 'name': 'move', 'radius': 0.0}]),
+                            ['event 1']),
+    'unknown_tool': (session([CAMERA, {'type': 'tool', 'name': 'chisel', 'radius': 0.1}]), ['event 1']),
+    'unknown_falloff': (session([CAMERA, {'type': 'tool', 'name': 'move', 'radius': 0.1,
+                                          'falloff': 'cubic'}]), ['event 1']),
+    'unknown_interpolation': (session([CAMERA, {'type': 'interpolation', 'mode': 'bezier'}]),
+                              ['event 1']),
+    'fractional_frame': (session([CAMERA, {'type': 'frame', 'frame': 2.5}]), ['event 1']),
+    'press_without_y': (session([CAMERA, {'type': 'tool', 'name': 'move', 'radius': 0.1},
+                                 {'type': 'press', 'x': 1.0}]), ['event 2']),
+    'press_before_camera': (session([{'type': 'tool', 'name': 'move', 'radius': 0.1},
+                                     {'type': 'press', 'x': 1.0, 'y': 1.0},
+                                     {'type': 'release', 'x': 1.0, 'y': 1.0}]), ['event 1']),
+    'press_before_tool': (session([CAMERA, {'type': 'press', 'x': 1.0, 'y': 1.0},
+                                   {'type': 'release', 'x': 1.0, 'y': 1.0}]), ['event 1']),
+    'press_inside_stroke': (session([CAMERA, {'type': 'tool', 'name': 'move', 'radius': 0.1},
+                                     {'type': 'press', 'x': 1.0, 'y': 1.0},
+                                     {'type': 'press', 'x': 2.0, 'y': 1.0},
+                                     {'type': 'release', 'x': 1.0, 'y': 1.0}]), ['event 3']),
+    'drag_without_press': (session([CAMERA, {'type': 'drag', 'x': 1.0, 'y': 1.0}]), ['event 1']),
+    'release_without_press': (session([CAMERA, {'type': 'release', 'x': 1.0, 'y': 1.0}]),
+                              ['event 1']),
+    'ends_inside_stroke': (session([CAMERA, {'type': 'tool', 'name': 'move', 'radius': 0.1},
+                                    {'type': 'press', 'x': 1.0, 'y': 1.0}]), ['event 2']),
+    'delete_missing_key': (session([CAMERA, {'type': 'delete_key', 'frame': 5}]), ['event 1']),
+}
+
+
+@case
+def bad_sessions():
+    """Every kind of malformed session: exit 2, one message naming the file (and the event
+    index), and no output at all."""
+    outputs = [tmp('bad.pc2'), tmp('bad.mdd'), tmp('bad.layer.json'), tmp('bad_obj')]
+    for name, (document, needles) in BAD_SESSIONS.items():
+        path = tmp('bad_%s.json' % name)
+        with open(path, 'w') as f:
+            f.write(document if isinstance(document, str) else json.dumps(document))
+        argv = ['replay', ARM, path, '--pc2', outputs[0], '--mdd', outputs[1], '--keys', outputs[2],
+                '--obj-dir', outputs[3]]
+        try:
+            expect_bad_input(argv, outputs, os.path.basename(path), *needles)
+        except Failure as failure:
+            raise Failure('session %s: %s' % (name, failure))
+    expect_bad_input(['replay', ARM, tmp('no_such_session.json'), '--pc2', outputs[0]], outputs,
+                     'no_such_session.json')
+
+
+def gltf_with(mutate, name):
+    """A copy of the arm with `mutate(document, buffer_bytes)` applied; returns its path."""
+    with open(ARM) as f:
+        document = json.load(f)
+    prefix = 'data:application/octet-stream;base64,'
+    buffer = bytearray(base64.b64decode(document['buffers'][0]['uri'][len(prefix):]))
+    mutate(document, buffer)
+    document['buffers'][0]['uri'] = prefix + base64.b64encode(bytes(buffer)).decode()
+    document['buffers'][0]['byteLength'] = len(buffer)
+    return write_json(name, document)
+
+
+def index_view(document):
+    primitive = document['meshes'][0]['primitives'][0]
+    return document['bufferViews'][document['accessors'][primitive['indices']]['bufferView']]
+
+
+@case
+def bad_scenes():
+    """Malformed scenes: exit 2, one message naming the scene file, no output."""
+    outputs = [tmp('scene.pc2')]
+    empty_session = write_json('camera_only.json', session([CAMERA]))
+    not_json = tmp('broken.gltf')
+    with open(not_json, 'w') as f:
+        f.write('{"asset": {"version": "2.0"}, "meshes": [')
+    truncated = tmp('truncated.glb')
+    with open(truncated, 'wb') as f:
+        f.write(b'glTF\x02\x00\x00\x00\xff\xff\x00\x00')
+
+    def index_past_vertices(document, buffer):
+        offset = index_view(document).get('byteOffset', 0)
+        struct.pack_into('<H', buffer, offset, ARM_VERTICES + 5)
+
+    def accessor_past_buffer(document, buffer):
+        document['accessors'][0]['count'] = 10 ** 6
+
+    scenes = [not_json, truncated, tmp('missing.gltf'),
+              gltf_with(index_past_vertices, 'index_past_vertices.gltf'),
+              gltf_with(accessor_past_buffer, 'accessor_past_buffer.gltf')]
+    for scene in scenes:
+        for argv in (['replay', scene, empty_session, '--pc2', outputs[0]],
+                     ['info', scene]):
+            try:
+                expect_bad_input(argv, outputs, os.path.basename(scene))
+            except Failure as failure:
+                raise Failure('scene %s: %s' % (os.path.basename(scene), failure))
+
+
+@case
+def keys_of_another_topology():
+    """bake refuses a layer saved on another mesh (exit 2, message names the keys file) and a
+    malformed layer file."""
+    keys = tmp('arm.layer.json')
+    replay(ARM, ELBOW_FIX, '--keys', keys)
+    outputs = [tmp('other.pc2')]
+    simple_skin = repo('sample_scenes', 'SimpleSkin', 'SimpleSkin.gltf')
+    if os.path.exists(simple_skin):
+        expect_bad_input(['bake', simple_skin, keys, '--pc2', outputs[0]], outputs, 'arm.layer.json')
+
+    # Same vertex count, one triangle's corners rotated: another topology.
+    def rotate_first_triangle(document, buffer):
+        offset = index_view(document).get('byteOffset', 0)
+        a, b, c = struct.unpack_from('<3H', buffer, offset)
+        struct.pack_into('<3H', buffer, offset, b, c, a)
+
+    rotated = gltf_with(rotate_first_triangle, 'arm_rotated_triangle.gltf')
+    expect_bad_input(['bake', rotated, keys, '--pc2', outputs[0]], outputs, 'arm.layer.json')
+    malformed = tmp('malformed.layer.json')
+    with open(malformed, 'w') as f:
+        f.write('{"format": ')
+    expect_bad_input(['bake', ARM, malformed, '--pc2', outputs[0]], outputs, 'malformed.layer.json')
+    expect_bad_input(['bake', ARM, tmp('absent.layer.json'), '--pc2', outputs[0]], outputs,
+                     'absent.layer.json')
+
+
+@case
+def plugin_problems():
+    """A missing plugin, a library without the ABI and one of another ABI version: exit 2 with a
+    message naming the library, and no output."""
+    outputs = [tmp('plugin.pc2')]
+    argv = ['replay', ARM, ELBOW_FIX, '--pc2', outputs[0]]
+    missing = tmp('nowhere/libpointanim.so')
+    expect_bad_input(['--plugin', missing] + argv, outputs, missing)
+    incomplete = os.path.join(ARGS.fake_plugin_dir, 'libpa_fake_plugin_incomplete.so')
+    expect_bad_input(['--plugin', incomplete] + argv, outputs, incomplete, 'pa_version_string')
+    other_abi = os.path.join(ARGS.fake_plugin_dir, 'libpa_fake_plugin_abi999.so')
+    expect_bad_input(['--plugin', other_abi] + argv, outputs, other_abi, '999')
+    expect_bad_input(['bake', ARM, tmp('whatever.json'), '--plugin', missing, '--pc2', outputs[0]],
+                     outputs, missing)
+    # A copied executable without the plugin beside it.
+    lonely = tmp('lonely')
+    os.makedirs(lonely, exist_ok=True)
+    shutil.copy(ARGS.exe, os.path.join(lonely, 'pointanim'))
+    run = subprocess.run([os.path.join(lonely, 'pointanim')] + argv, capture_output=True, text=True)
+    check(run.returncode == 2 and os.path.join(lonely, 'libpointanim.so') in run.stderr,
+          'copied executable without the plugin: exit %d, %s' % (run.returncode, run.stderr))
+    check(not os.path.exists(outputs[0]), 'output written without a plugin')
+
+
+@case
+def bad_options():
+    """Bad option values and unknown commands: exit 2, one message, no output."""
+    out = tmp('options.pc2')
+    for extra, needle in ((['--fps', '0'], '--fps'), (['--fps', '-3'], '--fps'),
+                          (['--fps', 'nan'], '--fps'), (['--fps', 'inf'], '--fps'),
+                          (['--fps', 'abc'], '--fps'),
+                          (['--frames', '5:2'], '--frames'), (['--frames', '1-4'], '--frames'),
+                          (['--frames', 'a:b'], '--frames'),
+                          (['--animation', '7'], '7'), (['--animation', 'nosuch'], 'nosuch'),
+                          (['--pc2', tmp('no/such/folder/x.pc2')], 'no/such/folder'),
+                          (['--mdd', ARGS.tmp], '--mdd'),
+                          (['--keys', tmp('no/such/folder/x.json')], '--keys')):
+        expect_bad_input(['replay', ARM, ELBOW_FIX, '--pc2', out] + extra if extra[0] != '--pc2'
+                         else ['replay', ARM, ELBOW_FIX] + extra, [out], needle)
+    expect_bad_input(['frobnicate', ARM], [], 'frobnicate')
+    expect_bad_input(['replay', ARM], [], 'session')
+    expect_bad_input([], [], 'command')
+    expect_bad_input(['info', ARM, '--bogus'], [], '--bogus')
+
+
+@case
+def failed_run_keeps_existing_output():
+    """A failed run never truncates or replaces an existing output file."""
+    keep = {'pc2': tmp('keep.pc2'), 'mdd': tmp('keep.mdd'), 'keys': tmp('keep.layer.json')}
+    for name, path in keep.items():
+        with open(path, 'w') as f:
+            f.write('precious %s\n' % name)
+    bad = tmp('bad_for_keep.json')
+    with open(bad, 'w') as f:
+        json.dump(session([CAMERA, {'type': 'drag', 'x': 1, 'y': 1}]), f)
+    common = ['--pc2', keep['pc2'], '--mdd', keep['mdd']]
+    for argv in (['replay', ARM, bad] + common + ['--keys', keep['keys']],
+                 ['replay', ARM, ELBOW_FIX, '--keys', keep['keys'], '--fps', '0'] + common,
+                 ['bake', ARM, tmp('missing.layer.json')] + common,
+                 ['--plugin', tmp('none.so'), 'replay', ARM, ELBOW_FIX] + common):
+        pointanim(*argv, expect=2)
+        for name, path in keep.items():
+            with open(path) as f:
+                check(f.read() == 'precious %s\n' % name, '%s was changed by %s' % (path, argv))
+    leftovers = [n for n in os.listdir(ARGS.tmp) if n.startswith('keep.') and n not in
+                 ('keep.pc2', 'keep.mdd', 'keep.layer.json')]
+    check(not leftovers, 'temporary files left behind: %s' % leftovers)
+
+
+# ---------------------------------------------------------------- info and version
+
+# Counts of the sample characters (sample_scenes/*/LICENSE.md and their source's README).
+KNOWN_SCENES = {
+    'arm.gltf': {'vertices': ARM_VERTICES, 'triangles': ARM_TRIANGLES, 'joints': 2,
+                 'animations': [('bend90', 2.0, 49), ('bend180', 2.0, 49), ('turn', 2.0, 49)]},
+    'SimpleSkin.gltf': {'vertices': 10, 'triangles': 8, 'joints': 2},
+    'RiggedSimple.glb': {'vertices': 960, 'triangles': 892, 'joints': 4},
+    'Fox.glb': {'vertices': 1728, 'triangles': 576, 'joints': 24,
+                'animation_names': ['Survey', 'Walk', 'Run']},
+    'CesiumMan.glb': {'vertices': 3273, 'triangles': 4672, 'joints': 19},
+}
+
+
+@case
+def info_sample_scenes():
+    """info (text and --json) on every sample scene; known counts where we have them."""
+    scenes = sorted(p for ext in ('gltf', 'glb', 'obj')
+                    for p in glob.glob(repo('sample_scenes', '*', '*.' + ext)))
+    check(ARM in scenes, 'the arm sample is missing from sample_scenes/')
+    for scene in scenes:
+        text = pointanim('info', scene).stdout
+        info = json.loads(pointanim('info', scene, '--json').stdout)
+        check(info['vertices'] > 0 and info['triangles'] > 0, '%s: empty mesh %s' % (scene, info))
+        check('vertices    %d' % info['vertices'] in text, '%s: text output lacks the vertex count' % scene)
+        for a in info['animations']:
+            want = math.floor(a['duration'] * 24 + 1e-6) + 1
+            check(a['frames'] == want, '%s: animation %s has %d frames at 24 fps, want %d' %
+                  (scene, a['name'], a['frames'], want))
+        known = KNOWN_SCENES.get(os.path.basename(scene))
+        if known is None:
+            continue
+        got = {k: info[k] for k in ('vertices', 'triangles', 'joints')}
+        want = {k: known[k] for k in ('vertices', 'triangles', 'joints')}
+        check(got == want, '%s: %s, want %s' % (scene, got, want))
+        if 'animations' in known:
+            got = [(a['name'], a['duration'], a['frames']) for a in info['animations']]
+            check(got == known['animations'], '%s: animations %s' % (scene, got))
+        if 'animation_names' in known:
+            got = [a['name'] for a in info['animations']]
+            check(got == known['animation_names'], '%s: animation names %s' % (scene, got))
+    at30 = json.loads(pointanim('info', ARM, '--json', '--fps', '30').stdout)
+    check([a['frames'] for a in at30['animations']] == [61, 61, 61], 'frames at 30 fps: %s' % at30)
+
+
+@case
+def version():
+    """--version names the host's and the plugin's versions."""
+    run = pointanim('--version')
+    check(run.stdout.startswith('pointanim ') and 'plugin ' in run.stdout and 'ABI 1' in run.stdout,
+          run.describe())
+    check('unavailable' not in run.stdout, 'the built plugin did not load: %s' % run.stdout)
+
+
+def main():
+    global ARGS, ARM, ELBOW_FIX
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--exe', required=True)
+    parser.add_argument('--source-dir', required=True)
+    parser.add_argument('--fake-plugin-dir', required=True)
+    parser.add_argument('case', choices=sorted(CASES))
+    ARGS = parser.parse_args()
+    ARM = repo('sample_scenes', 'arm', 'arm.gltf')
+    ELBOW_FIX = repo('sample_scenes', 'arm', 'sessions', 'elbow_fix.json')
+    ARGS.tmp = tempfile.mkdtemp(prefix='pa_host_%s_' % ARGS.case)
+    try:
+        CASES[ARGS.case]()
+    except Failure as failure:
+        print('FAILED %s: %s' % (ARGS.case, failure))
+        print('(files kept in %s)' % ARGS.tmp)
+        return 1
+    shutil.rmtree(ARGS.tmp, ignore_errors=True)
+    print('passed %s' % ARGS.case)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
