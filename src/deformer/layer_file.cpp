@@ -18,6 +18,7 @@ using nlohmann::json;
 
 constexpr const char* kFormat = "pointanim-layer";
 constexpr int kVersion = 1;
+constexpr int kMaxDepth = 64;  // a layer file nests 5 levels; unknown members may add a few
 
 // 64-bit FNV-1a of a byte string.
 uint64_t fnv1a64(std::string_view bytes) {
@@ -181,7 +182,16 @@ void Layer::load_json(std::string_view text, const std::string& source_name) {
   const Reader read(source_name);
   json document;
   try {
-    document = json::parse(text);
+    // Deeper nesting than a layer file ever has is refused while parsing: the canonical dump
+    // below recurses, and a hostile document must not exhaust the stack.
+    const json::parser_callback_t depth_guard = [&](int depth, json::parse_event_t, json&) {
+      if (depth > kMaxDepth) {
+        throw LayerError(LayerError::Kind::parse, source_name + ": nesting deeper than " +
+                                                      std::to_string(kMaxDepth) + " levels");
+      }
+      return true;
+    };
+    document = json::parse(text, depth_guard);
   } catch (const json::parse_error& e) {
     throw LayerError(LayerError::Kind::parse, source_name + ": not valid JSON (byte " +
                                                   std::to_string(e.byte) + "): " + e.what());

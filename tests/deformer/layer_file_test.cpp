@@ -227,6 +227,14 @@ TEST(DeformerLayerFile, ADamagedFileIsRefused) {
   document.erase("checksum");
   EXPECT_EQ(refusal(target, document.dump()).kind(), LayerError::Kind::parse);
 
+  // Absurd nesting (a hostile file) is refused, not a stack overflow.
+  const std::string deep =
+      "{\"format\":\"pointanim-layer\",\"version\":1,\"checksum\":\"0123456789abcdef\",\"x\":" +
+      std::string(200000, '[') + std::string(200000, ']') + "}";
+  e = refusal(target, deep);
+  EXPECT_EQ(e.kind(), LayerError::Kind::parse);
+  EXPECT_NE(std::string(e.what()).find("nesting"), std::string::npos) << e.what();
+
   // Reformatting alone is not damage.
   target.load_json(json::parse(text).dump(4), "reformatted.json");
   EXPECT_EQ(target.to_json(), text);
