@@ -11,7 +11,6 @@
 #include "host_error.hpp"
 #include "plugin_handles.hpp"
 #include "plugin_loader.hpp"
-#include "progress.hpp"
 #include "replay.hpp"
 
 #ifndef PA_HOST_VERSION

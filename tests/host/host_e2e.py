@@ -728,11 +728,17 @@ def info_sample_scenes():
 
 @case
 def version():
-    """--version names the host's and the plugin's versions."""
+    """--version names the host's and the plugin's versions; the executable does not link the
+    plugin (readelf NEEDED entries)."""
     run = pointanim('--version')
     check(run.stdout.startswith('pointanim ') and 'plugin ' in run.stdout and 'ABI 1' in run.stdout,
           run.describe())
     check('unavailable' not in run.stdout, 'the built plugin did not load: %s' % run.stdout)
+    # The host reaches the plugin only through dlopen: it must not be linked against it.
+    dynamic = subprocess.run(['readelf', '-d', ARGS.exe], capture_output=True, text=True, check=True)
+    needed = [l for l in dynamic.stdout.splitlines() if '(NEEDED)' in l]
+    check(needed and not any('libpointanim' in l for l in needed),
+          'pointanim links the plugin: %s' % needed)
 
 
 def main():
