@@ -7,4 +7,6 @@
 #error "define FAKE_ABI_VERSION"
 #endif
 
-__attribute__((visibility("default"))) uint32_t pa_abi_version(void) { return FAKE_ABI_VERSION; }
+__attribute__((visibility("default"))) uint32_t pa_abi_version(void) {
+  return FAKE_ABI_VERSION;
+}

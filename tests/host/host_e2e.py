@@ -256,13 +256,20 @@ def replay_all_outputs(prefix):
 
 @case
 def replay_is_deterministic():
-    """Two replays of the same session write byte-identical PC2, MDD, layer and OBJ files."""
+    """Two replays of the same session write byte-identical PC2, MDD, layer and OBJ files, and
+    a run on one CPU writes the same PC2."""
     first = replay_all_outputs('first')
     second = replay_all_outputs('second')
     check(sorted(first) == sorted(second), 'different file sets: %s / %s' % (sorted(first), sorted(second)))
     check(len([k for k in first if k.startswith('obj/')]) == 9, 'expected 9 OBJ files (frames 40..48)')
     for name in first:
         check(first[name] == second[name], '%s differs between two identical runs' % name)
+    # One CPU (oneTBB follows the affinity mask: one worker) against all of them.
+    pc2 = tmp('one_cpu.pc2')
+    argv = ['taskset', '-c', '0', ARGS.exe, 'replay', ARM, ELBOW_FIX, '--pc2', pc2, '--frames', '40:48']
+    single = subprocess.run(argv, capture_output=True, text=True, timeout=300)
+    check(single.returncode == 0, 'taskset run failed: %s' % single.stderr)
+    check(read(pc2) == first['pc2'], 'the PC2 differs when the run is restricted to one CPU')
 
 
 @case
