@@ -11,6 +11,8 @@
 
 #include <pointanim/io.hpp>
 
+#include "node_transforms.hpp"
+
 namespace pa::io {
 namespace {
 
@@ -124,8 +126,11 @@ glm::dvec4 sample_channel(const Channel& channel, double time) {
   return finish(key_value(channel, k, value_slot(channel)));
 }
 
-std::vector<glm::mat4> node_world_transforms(const Scene& scene, std::optional<uint32_t> animation,
-                                             double time) {
+namespace detail {
+
+std::vector<glm::dmat4> node_world_transforms_double(const Scene& scene,
+                                                     std::optional<uint32_t> animation,
+                                                     double time) {
   if (animation && *animation >= scene.animations.size())
     throw std::out_of_range("node_world_transforms: animation " + std::to_string(*animation) +
                             " of " + std::to_string(scene.animations.size()));
@@ -185,6 +190,15 @@ std::vector<glm::mat4> node_world_transforms(const Scene& scene, std::optional<u
                                  : trs_matrix(translation[i], rotation[i], scale[i]);
     world[i] = node.parent < 0 ? local : world[static_cast<size_t>(node.parent)] * local;
   }
+  return world;
+}
+
+}  // namespace detail
+
+std::vector<glm::mat4> node_world_transforms(const Scene& scene, std::optional<uint32_t> animation,
+                                             double time) {
+  const std::vector<glm::dmat4> world =
+      detail::node_world_transforms_double(scene, animation, time);
   return {world.begin(), world.end()};
 }
 

@@ -9,6 +9,8 @@
 
 #include <pointanim/io.hpp>
 
+#include "node_transforms.hpp"
+
 namespace pa::io {
 
 void skin(const Scene& scene, std::optional<uint32_t> animation, double time, std::span<Vec3> out) {
@@ -23,9 +25,10 @@ void skin(const Scene& scene, std::optional<uint32_t> animation, double time, st
   if (scene.is_static()) {
     // A static mesh shows its rest pose, placed by its node (an OBJ has no node).
     glm::dmat4 placement(1.0);
-    if (scene.mesh_node >= 0)
-      placement = glm::dmat4(
-          node_world_transforms(scene, std::nullopt, 0.0)[static_cast<size_t>(scene.mesh_node)]);
+    if (scene.mesh_node >= 0) {
+      const auto rest_pose = detail::node_world_transforms_double(scene, std::nullopt, 0.0);
+      placement = rest_pose.at(static_cast<size_t>(scene.mesh_node));
+    }
     tbb::parallel_for(
         tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& range) {
           for (size_t v = range.begin(); v != range.end(); ++v)
@@ -40,11 +43,6 @@ void skin(const Scene& scene, std::optional<uint32_t> animation, double time, st
   for (const uint32_t node : rig.joints)
     if (node >= scene.nodes.size())
       throw std::invalid_argument("skin: a joint is not a node of the scene");
-  const std::vector<glm::mat4> world = node_world_transforms(scene, animation, time);
-  std::vector<glm::dmat4> joint_matrix(rig.joints.size());
-  for (size_t j = 0; j < rig.joints.size(); ++j)
-    joint_matrix[j] = glm::dmat4(world[rig.joints[j]]) * glm::dmat4(rig.inverse_bind[j]);
-
   const uint32_t influences = scene.influences;
   if (scene.joint_indices.size() != n * influences || scene.joint_weights.size() != n * influences)
     throw std::invalid_argument("skin: the scene's joint arrays do not match its vertex count");
@@ -54,6 +52,13 @@ void skin(const Scene& scene, std::optional<uint32_t> animation, double time, st
   for (const uint16_t joint : scene.joint_indices)
     if (joint >= rig.joints.size())
       throw std::invalid_argument("skin: a joint index is past the skin's joints");
+
+  const std::vector<glm::dmat4> world =
+      detail::node_world_transforms_double(scene, animation, time);
+  std::vector<glm::dmat4> joint_matrix(rig.joints.size());
+  for (size_t j = 0; j < rig.joints.size(); ++j)
+    joint_matrix[j] = world[rig.joints[j]] * glm::dmat4(rig.inverse_bind[j]);
+
   tbb::parallel_for(
       tbb::blocked_range<size_t>(0, n, 1024), [&](const tbb::blocked_range<size_t>& range) {
         for (size_t v = range.begin(); v != range.end(); ++v) {
