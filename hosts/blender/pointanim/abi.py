@@ -158,9 +158,8 @@ class Library:
             raise PluginError(f"the plugin library '{self.path}' cannot be loaded: {error}")
         missing = [name for name in PROTOTYPES if not hasattr(self._dll, name)]
         if missing:
-            raise PluginError(
-                f"'{self.path}' is not a Point Animation plugin: it lacks {', '.join(missing)}"
-            )
+            listed = ", ".join(missing[:3]) + (f" and {len(missing) - 3} more" if len(missing) > 3 else "")
+            raise PluginError(f"'{self.path}' is not a Point Animation plugin: it lacks {listed}")
         for name, (restype, argtypes) in PROTOTYPES.items():
             function = getattr(self._dll, name)
             function.restype = restype

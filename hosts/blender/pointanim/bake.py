@@ -21,8 +21,7 @@ def pc2_bytes(samples, start_frame):
     """samples: float32 (sample count, point count, 3)."""
     data = np.ascontiguousarray(samples, dtype="<f4")
     count, points, _ = data.shape
-    header = b"POINTCACHE2\0" + struct.pack("<iifi", 1, points, float(start_frame), 1.0)
-    header += struct.pack("<i", count)
+    header = b"POINTCACHE2\0" + struct.pack("<iiffi", 1, points, float(start_frame), 1.0, count)
     return header + data.tobytes()
 
 

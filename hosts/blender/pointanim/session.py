@@ -33,8 +33,9 @@ class SessionError(RuntimeError):
 # ------------------------------------------------------------------ parsing
 
 
-def _reject_constant(name):
-    raise ValueError(f"{name} is not a finite number")
+def _constant(name):
+    """NaN and Infinity (not JSON, but common): parsed so the event check can name the event."""
+    return float(name.replace("Infinity", "inf"))
 
 
 def _number(value, where, field):
@@ -130,7 +131,7 @@ def parse_session(text, source):
     """{'width', 'height', 'events'} of a session document; SessionError names `source` and
     the event index for anything the format does not allow."""
     try:
-        document = json.loads(text, parse_constant=_reject_constant)
+        document = json.loads(text, parse_constant=_constant)
     except ValueError as error:
         raise SessionError(f"{source}: not valid JSON: {error}") from None
     if not isinstance(document, dict):

@@ -1,0 +1,37 @@
+# The Blender add-on's tests: headless Blender (blender -b --factory-startup) runs each
+# test_*.py with the add-on from hosts/blender, the plugin and the reference host of this build.
+# Registered only when `blender` is on PATH (scripts/install-deps.sh --blender installs it).
+
+# The add-on zip is built whether or not Blender is here (the root does not list hosts/blender).
+if(NOT TARGET pointanim_blender_addon)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/hosts/blender ${PROJECT_BINARY_DIR}/hosts/blender)
+endif()
+
+find_program(PA_BLENDER_EXECUTABLE blender)
+if(NOT PA_BLENDER_EXECUTABLE)
+  message(WARNING "Blender add-on tests SKIPPED: no `blender` on PATH "
+                  "(install it with scripts/install-deps.sh --blender, or PA_WITH_BLENDER=1 scripts/test.sh)")
+  return()
+endif()
+message(STATUS "Blender add-on tests: ${PA_BLENDER_EXECUTABLE}")
+
+# pa_add_blender_test(NAME SCRIPT [ENVIRONMENT ...])
+function(pa_add_blender_test name script)
+  cmake_parse_arguments(ARG "" "" "ENVIRONMENT" ${ARGN})
+  set(work ${CMAKE_CURRENT_BINARY_DIR}/${name})
+  add_test(NAME blender.${name}
+           COMMAND ${CMAKE_COMMAND} -E env ${ARG_ENVIRONMENT}
+                   ${PA_BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 1
+                   --python ${CMAKE_CURRENT_SOURCE_DIR}/${script} --
+                   --plugin $<TARGET_FILE:pointanim_plugin> --host $<TARGET_FILE:pointanim_host>
+                   --source ${PROJECT_SOURCE_DIR} --work ${work} --zip ${PA_BLENDER_ADDON_ZIP})
+  set_tests_properties(blender.${name} PROPERTIES LABELS blender TIMEOUT 300)
+endfunction()
+
+pa_add_blender_test(abi_binding test_abi_binding.py)
+pa_add_blender_test(replay_bake test_replay_bake.py)
+pa_add_blender_test(save_reopen test_save_reopen.py)
+pa_add_blender_test(viewport_stroke test_viewport_stroke.py)
+pa_add_blender_test(errors test_errors.py)
+pa_add_blender_test(addon_zip test_addon_zip.py
+                    ENVIRONMENT BLENDER_USER_SCRIPTS=${CMAKE_CURRENT_BINARY_DIR}/addon_zip/user_scripts)

@@ -1,0 +1,156 @@
+# SPDX-License-Identifier: MIT
+"""Shared set-up of the add-on tests. They run inside Blender:
+
+    blender -b --factory-startup --python-exit-code 1 --python tests/blender/test_X.py -- \
+        --plugin build/bin/libpointanim.so --host build/bin/pointanim --source . --work DIR
+
+Each test module calls run() at its end: unittest, exit status 1 on any failure.
+"""
+
+import argparse
+import faulthandler
+import os
+import subprocess
+import sys
+import unittest
+
+import bpy
+import numpy as np
+
+
+def _options():
+    argv = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else []
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--plugin", required=True, help="libpointanim.so")
+    parser.add_argument("--host", required=True, help="the reference host `pointanim`")
+    parser.add_argument("--source", required=True, help="the repository")
+    parser.add_argument("--work", required=True, help="a folder for this test's files")
+    parser.add_argument("--zip", default="", help="the packaged add-on")
+    parser.add_argument("-k", dest="patterns", action="append", help="run only matching tests")
+    return parser.parse_args(argv)
+
+
+faulthandler.enable()  # a crash inside Blender or the plugin still shows the Python stack
+OPTIONS = _options()
+os.makedirs(OPTIONS.work, exist_ok=True)
+ADDON_FOLDER = os.path.join(OPTIONS.source, "hosts", "blender")
+ARM_SCENE = os.path.join(OPTIONS.source, "sample_scenes", "arm", "arm.gltf")
+ARM_SESSION = os.path.join(OPTIONS.source, "sample_scenes", "arm", "sessions", "elbow_fix.json")
+FPS = 24
+
+
+def work(name):
+    return os.path.join(OPTIONS.work, name)
+
+
+def enable_addon(plugin=None):
+    """Enables the add-on from the repository's folder and points it at the plugin."""
+    import addon_utils
+
+    if ADDON_FOLDER not in sys.path:
+        sys.path.insert(0, ADDON_FOLDER)
+    addon_utils.enable("pointanim", default_set=True, handle_error=_raise)
+    preferences = bpy.context.preferences.addons["pointanim"].preferences
+    preferences.plugin_path = OPTIONS.plugin if plugin is None else plugin
+    import pointanim
+
+    return pointanim
+
+
+def _raise(error):
+    raise error
+
+
+def empty_scene():
+    """A new empty file (the add-on and its preferences stay)."""
+    bpy.ops.wm.read_homefile(use_empty=True)
+    scene = bpy.context.scene
+    scene.render.fps = FPS
+    scene.render.fps_base = 1.0
+    return scene
+
+
+def import_gltf(path):
+    """Imports a glTF scene; the skinned mesh object is returned and made active."""
+    import numpy
+
+    # Debian's numpy 1.24 removed numpy.bool, which Blender 3.4's importer still uses
+    # (KhronosGroup/glTF-Blender-IO#1844, fixed in Blender 3.5).
+    numpy.bool = bool
+    before = set(bpy.data.objects)
+    bpy.ops.import_scene.gltf(filepath=path)
+    meshes = [o for o in bpy.data.objects if o not in before and o.type == "MESH"]
+    assert len(meshes) == 1, f"{path}: expected one mesh object, got {meshes}"
+    obj = meshes[0]
+    for other in bpy.context.view_layer.objects:
+        other.select_set(False)
+    obj.select_set(True)
+    bpy.context.view_layer.objects.active = obj
+    return obj
+
+
+def to_gltf(blender_xyz):
+    b = np.asarray(blender_xyz, dtype=np.float64)
+    return np.stack([b[..., 0], b[..., 2], -b[..., 1]], axis=-1)
+
+
+def read_pc2(path):
+    """(start frame, float64 (samples, points, 3)); an independent reader of the format."""
+    with open(path, "rb") as file:
+        data = file.read()
+    assert data[:12] == b"POINTCACHE2\0", f"{path}: no PC2 signature"
+    header = np.frombuffer(data, dtype="<i4", count=5, offset=12)
+    version, points, samples = int(header[0]), int(header[1]), int(header[4])
+    start = float(np.frombuffer(data, dtype="<f4", count=1, offset=20)[0])
+    rate = float(np.frombuffer(data, dtype="<f4", count=1, offset=24)[0])
+    assert version == 1 and rate == 1.0, f"{path}: version {version}, sample rate {rate}"
+    assert len(data) == 32 + samples * points * 12, f"{path}: size does not match the header"
+    xyz = np.frombuffer(data, dtype="<f4", offset=32).reshape(samples, points, 3)
+    return start, xyz.astype(np.float64)
+
+
+def host(*arguments):
+    """Runs the reference host; returns the CompletedProcess (never raises on status)."""
+    command = [OPTIONS.host, "--plugin", OPTIONS.plugin, *arguments]
+    return subprocess.run(command, capture_output=True, text=True)
+
+
+def host_replay_pc2(scene, session, out, frames):
+    result = host("--quiet", "replay", scene, session, "--pc2", out, "--frames", frames)
+    if result.returncode != 0:
+        raise AssertionError(f"pointanim replay failed ({result.returncode}): {result.stderr}")
+    return read_pc2(out)
+
+
+def evaluated_positions(obj):
+    """World positions of an object's evaluated mesh (Blender axes), float64 (n, 3)."""
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    evaluated = obj.evaluated_get(depsgraph)
+    mesh = evaluated.data
+    co = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
+    mesh.vertices.foreach_get("co", co)
+    m = np.array(evaluated.matrix_world, dtype=np.float64)
+    return co.reshape(-1, 3).astype(np.float64) @ m[:3, :3].T + m[:3, 3]
+
+
+def view3d_region():
+    """(window, area, region, region_3d) of the factory startup's Layout 3D view. In
+    background mode Blender never redraws, so its matrices are those stored in the startup
+    file: a perspective view, self-consistent (perspective = window @ view)."""
+    window = bpy.context.window_manager.windows[0]
+    for area in window.screen.areas:
+        if area.type == "VIEW_3D":
+            region = next(r for r in area.regions if r.type == "WINDOW")
+            return window, area, region, area.spaces.active.region_3d
+    raise AssertionError("no 3D view in the startup file")
+
+
+def run():
+    loader = unittest.TestLoader()
+    if OPTIONS.patterns:
+        loader.testNamePatterns = [f"*{p}*" for p in OPTIONS.patterns]
+    main = sys.modules["__main__"]
+    suite = loader.loadTestsFromModule(main)
+    result = unittest.TextTestRunner(verbosity=2, stream=sys.stdout).run(suite)
+    sys.stdout.flush()
+    sys.exit(0 if result.wasSuccessful() else 1)
