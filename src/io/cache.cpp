@@ -70,7 +70,6 @@ void CacheWriter::add_frame(std::span<const Vec3> positions) {
                                 " positions for " + std::to_string(points_) + " points");
   if (frames_ == static_cast<uint32_t>(std::numeric_limits<int32_t>::max()))
     throw std::invalid_argument("CacheWriter::add_frame: too many frames");
-  data_.reserve(data_.size() + 3 * positions.size());
   for (const Vec3& p : positions)
     data_.insert(data_.end(), {p.x, p.y, p.z});
   ++frames_;
