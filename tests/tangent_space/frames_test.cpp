@@ -133,6 +133,20 @@ TEST(Frames, FlatGridFramesAreTheWorldAxes) {
   }
 }
 
+TEST(Frames, TubeFramesRunAlongTheAxisWithOutwardNormals) {
+  // Radial normals flatten the tube axis X to length 1, longer than Y or Z: x runs along +X.
+  const test::TestMesh tube = test::make_tube(20, 16, 0.5f, 3.0f);
+  const BindData data = tangent_space::bind(tube.topology, tube.positions);
+  for (const RelaxSettings relax : {RelaxSettings{}, RelaxSettings{0, 0.5f}}) {
+    const Evaluation result = evaluate(tube.topology, data, tube.positions, relax);
+    for (uint32_t v = 16; v < 19 * 16; ++v) {  // rings 1..18
+      const Vec3 radial = glm::normalize(Vec3(0.0f, tube.positions[v].y, tube.positions[v].z));
+      EXPECT_GT(glm::dot(result.frames[v].z, radial), 0.99f) << "vertex " << v;
+      EXPECT_GT(result.frames[v].x.x, 0.99f) << "vertex " << v;
+    }
+  }
+}
+
 TEST(Frames, OneRelaxPassMatchesAHandComputedPyramid) {
   // Apex 0 at (0, 0, 1) over the square 1..4 at (+-1, 0, 0), (0, +-1, 0). One pass at 0.5:
   // apex -> (0, 0, 1/2); vertex 1 (ring 0, 2, 4, mean (0, 0, 1/3)) -> (1/2, 0, 1/6), and so on.
@@ -336,6 +350,23 @@ TEST(FramesDegenerate, DuplicateVerticesFallBackAndStayFinite) {
     EXPECT_GE(result.stats.zero_normal, relax.iterations == 0 ? 2u : 0u);
     EXPECT_GT(result.stats.fallback_total(), 0u);
   }
+}
+
+TEST(FramesDegenerate, CoincidingAnchorsUseTheFirstNeighbourEdge) {
+  // 4 x 4 unit grid: vertex 12 = (2, 2) has anchors at 13 (+x) and 11 (-x). Moving 13 onto 11
+  // makes them coincide; two of its six triangles turn over, the normal stays +Z (4 - 2 half
+  // cells), and x comes from the edge to its first neighbour, 7 = (2, 1): -Y.
+  const test::TestMesh grid = test::make_grid(4, 4);
+  const BindData data = tangent_space::bind(grid.topology, grid.positions);
+  std::vector<Vec3> pose = grid.positions;
+  pose[13] = pose[11];
+  const Evaluation result = evaluate(grid.topology, data, pose, {0, 0.5f});
+  EXPECT_EQ(result.stats.degenerate_x, 1u);
+  EXPECT_EQ(result.stats.x_from_edge, 1u);
+  EXPECT_EQ(result.stats.zero_normal, 0u);
+  EXPECT_EQ(result.frames[12].z, Vec3(0, 0, 1));
+  EXPECT_EQ(result.frames[12].x, Vec3(0, -1, 0));
+  EXPECT_EQ(result.frames[12].y, Vec3(1, 0, 0));
 }
 
 TEST(FramesDegenerate, IsolatedVertexGetsTheWorldAxes) {
