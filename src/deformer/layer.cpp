@@ -2,7 +2,8 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
-#include <functional>
+#include <memory>
+#include <mutex>
 #include <vector>
 
 #include <tbb/blocked_range.h>
@@ -18,17 +19,63 @@ namespace {
 using detail::fail;
 using tangent_space::Frame;
 
-// Per-thread buffers, so that evaluate stays const and several threads may evaluate one layer
-// at once; reused from call to call to avoid reallocating mesh-sized arrays every frame.
+// Buffers of one evaluation, so that evaluate stays const and several threads may evaluate one
+// layer at once; reused from call to call to avoid reallocating mesh-sized arrays every frame.
 struct FrameScratch {
   std::vector<Frame> frames;
   tangent_space::Scratch tangent;
   spline::SparseOffsets offsets;
 };
-FrameScratch& thread_scratch() {
-  thread_local FrameScratch scratch;
-  return scratch;
+
+// A process-wide pool of scratch buffers: each call leases one for its duration. Not
+// thread_local: a host that evaluates from TBB tasks could otherwise run a second evaluate on
+// the same thread (work stealing while compute_frames waits) and share the first one's buffers.
+class ScratchPool {
+ public:
+  std::unique_ptr<FrameScratch> acquire() {
+    {
+      std::lock_guard lock(mutex_);
+      if (!free_.empty()) {
+        std::unique_ptr<FrameScratch> scratch = std::move(free_.back());
+        free_.pop_back();
+        return scratch;
+      }
+    }
+    return std::make_unique<FrameScratch>();
+  }
+  void release(std::unique_ptr<FrameScratch> scratch) noexcept {
+    std::lock_guard lock(mutex_);
+    if (free_.size() < kKept) {
+      try {
+        free_.push_back(std::move(scratch));
+      } catch (...) {  // cannot keep it: it is freed instead
+      }
+    }
+  }
+
+ private:
+  static constexpr size_t kKept = 8;  // buffers kept for reuse; more concurrent calls allocate
+  std::mutex mutex_;
+  std::vector<std::unique_ptr<FrameScratch>> free_;
+};
+
+ScratchPool& scratch_pool() {
+  static ScratchPool pool;
+  return pool;
 }
+
+// One call's lease on a pooled FrameScratch.
+class ScratchLease {
+ public:
+  ScratchLease() : scratch_(scratch_pool().acquire()) {}
+  ~ScratchLease() { scratch_pool().release(std::move(scratch_)); }
+  ScratchLease(const ScratchLease&) = delete;
+  ScratchLease& operator=(const ScratchLease&) = delete;
+  FrameScratch& operator*() { return *scratch_; }
+
+ private:
+  std::unique_ptr<FrameScratch> scratch_;
+};
 
 bool ranges_overlap(const void* a, const void* b, size_t bytes) {
   const auto pa = reinterpret_cast<std::uintptr_t>(a);
@@ -68,8 +115,9 @@ tangent_space::FrameStats Layer::frames(std::span<const Vec3> skinned,
   detail::require_vertex_count(skinned, vertex_count(), "skinned positions");
   detail::require_vertex_count(out, vertex_count(), "frames");
   detail::require_finite(skinned, "skinned positions");
+  ScratchLease scratch;
   return tangent_space::compute_frames(topology_, bind_data_, relax_, skinned, out,
-                                       thread_scratch().tangent);
+                                       (*scratch).tangent);
 }
 
 void Layer::evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3> displayed) const {
@@ -87,7 +135,8 @@ void Layer::evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3
 
   // The interpolated offsets: at a key (or holding before the first / after the last) that
   // key's own entries, otherwise the merge of the influencing keys into per-thread scratch.
-  FrameScratch& scratch = thread_scratch();
+  ScratchLease lease;
+  FrameScratch& scratch = *lease;
   const spline::KeyTrack::Weights weights = track_.weights(frame, interpolation_);
   const spline::SparseOffsets* interpolated = &scratch.offsets;
   if (weights.count == 1 && weights.terms[0].weight == 1.0) {

@@ -1,5 +1,5 @@
 # tests of src/deformer
-pa_add_test(pa_deformer_layer_test SOURCES layer_test.cpp LIBS pa_deformer pa_test_support)
+pa_add_test(pa_deformer_layer_test SOURCES layer_test.cpp LIBS pa_deformer pa_test_support TBB::tbb)
 pa_add_test(pa_deformer_layer_edit_test SOURCES layer_edit_test.cpp LIBS pa_deformer pa_test_support)
 pa_add_test(pa_deformer_layer_file_test SOURCES layer_file_test.cpp
             LIBS pa_deformer pa_test_support nlohmann_json::nlohmann_json)

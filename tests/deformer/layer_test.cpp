@@ -1,5 +1,6 @@
 // Layer set-up and evaluation: displayed = skinned + M(frame) * interpolate(keys, frame).
 #include <algorithm>
+#include <atomic>
 #include <cstring>
 #include <functional>
 #include <limits>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <tbb/parallel_for.h>
 
 #include <pointanim/deformer.hpp>
 
@@ -266,6 +268,35 @@ TEST(DeformerLayer, ConcurrentEvaluationsAgreeBitForBit) {
     t.join();
   for (const auto& result : results)
     EXPECT_TRUE(same_bits(result, reference));
+}
+
+TEST(DeformerLayer, EvaluationsInsideTbbTasksDoNotShareBuffers) {
+  // A host may evaluate from its own TBB tasks; a thread waiting inside one evaluation can pick
+  // up another. Each must still get its own result (different frames, so mixing shows).
+  const fx::TestMesh mesh = fx::make_tube(200, 120, 1.0f, 8.0f);
+  Layer layer(mesh.topology);
+  layer.bind(mesh.positions);
+  const std::vector<Vec3> skinned = fx::bend_positions(mesh.positions, fx::Bend{4.0f, 1.0f, 2.0f});
+  for (int32_t key = 0; key < 3; ++key) {
+    WorldEdit edit{10 * key, {}, {}};
+    for (uint32_t v = 0; v < skinned.size(); v += 2) {
+      edit.vertices.push_back(v);
+      edit.displayed.push_back(skinned[v] + Vec3(0.05f * static_cast<float>(key + 1), 0.0f, 0.0f));
+    }
+    layer.apply_edit(edit, skinned);
+  }
+  constexpr int kFrames = 8;
+  std::vector<std::vector<Vec3>> reference(kFrames, std::vector<Vec3>(skinned.size()));
+  for (int f = 0; f < kFrames; ++f)
+    layer.evaluate(2.5 * f, skinned, reference[f]);
+  std::atomic<int> mismatches{0};
+  tbb::parallel_for(0, 64, [&](int i) {
+    std::vector<Vec3> out(skinned.size());
+    layer.evaluate(2.5 * (i % kFrames), skinned, out);
+    if (!same_bits(out, reference[i % kFrames]))
+      ++mismatches;
+  });
+  EXPECT_EQ(mismatches.load(), 0);
 }
 
 }  // namespace
