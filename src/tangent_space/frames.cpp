@@ -197,7 +197,8 @@ void check_inputs(const mesh::Topology& topology, const BindData& bind_data,
                   const RelaxSettings& relax, std::span<const Vec3> deformed,
                   std::span<Frame> frames) {
   const uint32_t n = topology.vertex_count;
-  const std::string mesh_size = " for a mesh of " + std::to_string(n) + " vertices";
+  // Built only on the error paths: a call that succeeds allocates nothing.
+  auto mesh_size = [n] { return " for a mesh of " + std::to_string(n) + " vertices"; };
   if (bind_data.vertex_count != n || bind_data.triangle_count != topology.triangles.size() ||
       bind_data.anchor_positive.size() != n || bind_data.anchor_negative.size() != n ||
       bind_data.fallback.size() != n ||
@@ -206,16 +207,16 @@ void check_inputs(const mesh::Topology& topology, const BindData& bind_data,
     throw std::invalid_argument("compute_frames: bind data of " +
                                 std::to_string(bind_data.vertex_count) + " vertices and " +
                                 std::to_string(bind_data.triangle_count) + " triangles" +
-                                mesh_size + " and " + std::to_string(topology.triangles.size()) +
+                                mesh_size() + " and " + std::to_string(topology.triangles.size()) +
                                 " triangles (bind this topology first)");
   }
   if (deformed.size() != n) {
     throw std::invalid_argument("compute_frames: " + std::to_string(deformed.size()) +
-                                " deformed positions" + mesh_size);
+                                " deformed positions" + mesh_size());
   }
   if (frames.size() != n) {
     throw std::invalid_argument("compute_frames: room for " + std::to_string(frames.size()) +
-                                " frames" + mesh_size);
+                                " frames" + mesh_size());
   }
   if (!(relax.strength >= 0.0f && relax.strength <= 1.0f)) {
     throw std::invalid_argument("compute_frames: relax strength " + std::to_string(relax.strength) +

@@ -1,10 +1,13 @@
 // compute_frames: orthonormality, rigid invariance, continuity under bending, the relax step
 // at a sharp fold, every per-frame fallback, determinism across thread counts.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <new>
 #include <numbers>
 #include <random>
 #include <string>
@@ -15,6 +18,7 @@
 
 #include <pointanim/tangent_space.hpp>
 
+#include "allocation_counter.hpp"
 #include "test_meshes.hpp"
 
 namespace pa::tangent_space {
@@ -305,6 +309,17 @@ TEST(Frames, ReusedScratchAllocatesNothingAndGivesTheSameFrames) {
   compute_frames(tube.topology, data, {}, pose, second, scratch);
   EXPECT_EQ(scratch.relaxed.data(), relaxed);
   EXPECT_EQ(scratch.relaxed_next.data(), next);
+  // And nothing else allocates either (one thread, so no worker start-up is counted).
+  tbb::task_arena(1).execute([&] {
+    compute_frames(tube.topology, data, {}, pose, second, scratch);
+    const uint64_t before = test::allocation_count();
+    std::vector<Frame> third(tube.positions.size());
+    const uint64_t before_third = test::allocation_count();
+    EXPECT_GT(before_third, before);  // the counter does count
+    compute_frames(tube.topology, data, {}, pose, third, scratch);
+    compute_frames(tube.topology, data, {0, 0.5f}, pose, third, scratch);
+    EXPECT_EQ(test::allocation_count(), before_third);
+  });
   EXPECT_EQ(std::memcmp(first.data(), second.data(), first.size() * sizeof(Frame)), 0);
 }
 
