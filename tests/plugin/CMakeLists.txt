@@ -15,3 +15,7 @@ add_test(NAME PluginExports.OnlyTheCAbi
          COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIBRARY=$<TARGET_FILE:pointanim_plugin>
                  -DHEADER=${PROJECT_SOURCE_DIR}/include/pointanim/pointanim.h
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exports.cmake)
+
+# The picker half of the C ABI (pa_picker_*, pa_layer_apply_stroke), driven as a host does.
+pa_add_test(pa_plugin_picker_abi_test SOURCES picker_abi_test.cpp
+            LIBS pointanim_plugin pa_headers pa_test_support)
