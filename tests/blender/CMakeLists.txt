@@ -33,5 +33,23 @@ pa_add_blender_test(replay_bake test_replay_bake.py)
 pa_add_blender_test(save_reopen test_save_reopen.py)
 pa_add_blender_test(viewport_stroke test_viewport_stroke.py)
 pa_add_blender_test(errors test_errors.py)
+pa_add_blender_test(ui_draw test_ui_draw.py)
 pa_add_blender_test(addon_zip test_addon_zip.py
                     ENVIRONMENT BLENDER_USER_SCRIPTS=${CMAKE_CURRENT_BINARY_DIR}/addon_zip/user_scripts)
+
+# The modal operator through Blender's real event loop: a window on a virtual X display and
+# Window.event_simulate (needs the Debian packages xvfb and xauth; software OpenGL is enough).
+find_program(PA_XVFB_RUN xvfb-run)
+if(PA_XVFB_RUN)
+  set(work ${CMAKE_CURRENT_BINARY_DIR}/ui_modal)
+  add_test(NAME blender.ui_modal
+           COMMAND ${PA_XVFB_RUN} -a -s "-screen 0 1280x800x24"
+                   ${PA_BLENDER_EXECUTABLE} --factory-startup --enable-event-simulate
+                   --python ${CMAKE_CURRENT_SOURCE_DIR}/test_ui_modal.py --
+                   --plugin $<TARGET_FILE:pointanim_plugin> --host $<TARGET_FILE:pointanim_host>
+                   --source ${PROJECT_SOURCE_DIR} --work ${work})
+  set_tests_properties(blender.ui_modal PROPERTIES LABELS blender TIMEOUT 300)
+else()
+  message(WARNING "Blender test blender.ui_modal SKIPPED: no `xvfb-run` on PATH "
+                  "(apt-get install xvfb xauth); the headless stroke tests still run")
+endif()

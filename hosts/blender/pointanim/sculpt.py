@@ -183,6 +183,7 @@ class _Cursor:
         self.position = None
         self.stroke = None
         self.handle = None
+        self.draw_count = 0  # circles drawn (for tests: the drawing code ran to its end)
 
     def update(self, x, y, region=None):
         self.position = (x, y)
@@ -252,6 +253,7 @@ def _draw_cursor():
     shader.bind()
     shader.uniform_float("color", (1.0, 1.0, 1.0, 0.8))
     batch.draw(shader)
+    cursor.draw_count += 1
 
 
 class POINTANIM_OT_brush_cursor(bpy.types.Operator):
