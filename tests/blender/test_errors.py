@@ -61,14 +61,20 @@ class ClearMessages(t.unittest.TestCase):
 
         libm = ctypes.util.find_library("m")  # a real shared library without the ABI
         path = next(
-            (p for p in ("/lib/x86_64-linux-gnu/" + libm, "/usr/lib/x86_64-linux-gnu/" + libm) if os.path.exists(p)),
+            (
+                p
+                for p in ("/lib/x86_64-linux-gnu/" + libm, "/usr/lib/x86_64-linux-gnu/" + libm)
+                if os.path.exists(p)
+            ),
             None,
         )
         if path is None:
             self.skipTest("no libm path")
         bpy.context.preferences.addons["pointanim"].preferences.plugin_path = path
         message, stderr = operator_error(bpy.ops.pointanim.add_layer)
-        self.assert_clear(message, stderr, path, "is not a Point Animation plugin", "pa_abi_version")
+        self.assert_clear(
+            message, stderr, path, "is not a Point Animation plugin", "pa_abi_version"
+        )
 
     def test_missing_plugin_after_reopen_keeps_the_file_usable(self):
         bpy.ops.pointanim.add_layer()
@@ -82,12 +88,18 @@ class ClearMessages(t.unittest.TestCase):
         self.assertNotIn("Traceback", captured.getvalue())
         source = bpy.data.objects[self.name]
         self.assertIn("gone.so", self.addon.layers.error_of(source))
-        message, stderr = operator_error(lambda: bpy.ops.pointanim.bake_pc2(filepath=t.work("x.pc2")))
+        message, stderr = operator_error(
+            lambda: bpy.ops.pointanim.bake_pc2(filepath=t.work("x.pc2"))
+        )
         self.assert_clear(message, stderr, "gone.so")
         self.assertFalse(os.path.exists(t.work("x.pc2")))
 
     def write_session(self, name, events, **top):
-        document = {"format": "pointanim-session", "version": 1, "viewport": {"width": 100, "height": 80}}
+        document = {
+            "format": "pointanim-session",
+            "version": 1,
+            "viewport": {"width": 100, "height": 80},
+        }
         document.update(top)
         document["events"] = events
         path = t.work(name)
@@ -101,18 +113,59 @@ class ClearMessages(t.unittest.TestCase):
         return operator_error(lambda: bpy.ops.pointanim.replay_session(filepath=path))
 
     def test_malformed_sessions_name_the_file_and_event(self):
-        camera = {"type": "camera", "eye": [0, 0, 5], "target": [0, 0, 0], "up": [0, 1, 0], "fov_y_deg": 40}
+        camera = {
+            "type": "camera",
+            "eye": [0, 0, 5],
+            "target": [0, 0, 0],
+            "up": [0, 1, 0],
+            "fov_y_deg": 40,
+        }
         tool = {"type": "tool", "name": "move", "radius": 0.2}
         cases = [
-            ("press_first.json", [{"type": "press", "x": 1, "y": 2}], "event 0", "before any 'camera'"),
-            ("no_tool.json", [camera, {"type": "press", "x": 1, "y": 2}], "event 1", "before any 'tool'"),
-            ("double_press.json", [camera, tool, {"type": "press", "x": 1, "y": 2}, {"type": "press", "x": 1, "y": 2}], "event 3", "inside a stroke"),
-            ("lonely_drag.json", [camera, {"type": "drag", "x": 1, "y": 2}], "event 1", "without a 'press'"),
-            ("unknown.json", [camera, {"type": "teleport"}], "event 1", "unknown event type 'teleport'"),
+            (
+                "press_first.json",
+                [{"type": "press", "x": 1, "y": 2}],
+                "event 0",
+                "before any 'camera'",
+            ),
+            (
+                "no_tool.json",
+                [camera, {"type": "press", "x": 1, "y": 2}],
+                "event 1",
+                "before any 'tool'",
+            ),
+            (
+                "double_press.json",
+                [
+                    camera,
+                    tool,
+                    {"type": "press", "x": 1, "y": 2},
+                    {"type": "press", "x": 1, "y": 2},
+                ],
+                "event 3",
+                "inside a stroke",
+            ),
+            (
+                "lonely_drag.json",
+                [camera, {"type": "drag", "x": 1, "y": 2}],
+                "event 1",
+                "without a 'press'",
+            ),
+            (
+                "unknown.json",
+                [camera, {"type": "teleport"}],
+                "event 1",
+                "unknown event type 'teleport'",
+            ),
             ("fov.json", [dict(camera, fov_y_deg=180)], "event 0", "fov_y_deg"),
             ("bad_tool.json", [dict(tool, name="hammer")], "event 0", "unknown tool 'hammer'"),
             ("radius.json", [dict(tool, radius=0)], "event 0", "'radius' must be > 0"),
-            ("open_stroke.json", [camera, tool, {"type": "press", "x": 1, "y": 2}], "", "ends inside a stroke"),
+            (
+                "open_stroke.json",
+                [camera, tool, {"type": "press", "x": 1, "y": 2}],
+                "",
+                "ends inside a stroke",
+            ),
         ]
         for name, events, where, what in cases:
             with self.subTest(name):
@@ -123,8 +176,11 @@ class ClearMessages(t.unittest.TestCase):
     def test_non_finite_numbers_and_wrong_headers(self):
         path = t.work("nan.json")
         with open(path, "w", encoding="utf-8") as file:
-            file.write('{"format": "pointanim-session", "version": 1, "viewport": {"width": 10, "height": 10},'
-                       ' "events": [{"type": "frame", "frame": 1}, {"type": "press", "x": NaN, "y": 0}]}')
+            file.write(
+                '{"format": "pointanim-session", "version": 1,'
+                ' "viewport": {"width": 10, "height": 10},'
+                ' "events": [{"type": "frame", "frame": 1}, {"type": "press", "x": NaN, "y": 0}]}'
+            )
         message, stderr = self.replay_error(path)
         self.assert_clear(message, stderr, path, "event 1", "not finite")
         for name, top, what in (
@@ -152,11 +208,15 @@ class ClearMessages(t.unittest.TestCase):
         with open(path, "w", encoding="utf-8") as file:
             json.dump(document, file)
         message, stderr = operator_error(lambda: bpy.ops.pointanim.replay_session(filepath=path))
-        self.assert_clear(message, stderr, f"event {len(document['events']) - 1}", "no key at frame 3")
+        self.assert_clear(
+            message, stderr, f"event {len(document['events']) - 1}", "no key at frame 3"
+        )
         self.assertEqual(self.addon.layers.runtime(self.source).layer.keys(), keys)
 
     def test_operators_without_a_layer(self):
-        message, stderr = operator_error(lambda: bpy.ops.pointanim.record_session(filepath=t.work("r.json")))
+        message, stderr = operator_error(
+            lambda: bpy.ops.pointanim.record_session(filepath=t.work("r.json"))
+        )
         self.assertNotIn("Traceback", stderr)
         self.assertIn("context is incorrect", message)  # poll: no layer on the active object
 

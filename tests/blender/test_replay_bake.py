@@ -24,7 +24,9 @@ import pa_blender_test as t  # noqa: E402
 
 FRAMES = (0, 48)
 CESIUM_SCENE = os.path.join(t.OPTIONS.source, "sample_scenes", "CesiumMan", "CesiumMan.glb")
-CESIUM_SESSION = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "cesium_man_strokes.json")
+CESIUM_SESSION = os.path.join(
+    os.path.dirname(os.path.abspath(__file__)), "data", "cesium_man_strokes.json"
+)
 
 
 def gltf_document(path):
@@ -99,7 +101,9 @@ class ReplayAndBakeMatchTheHost:
 
     def test_pc2_header(self):
         self.assertEqual(self.start, FRAMES[0])
-        self.assertEqual(self.xyz.shape, (FRAMES[1] - FRAMES[0] + 1, len(self.source.data.vertices), 3))
+        self.assertEqual(
+            self.xyz.shape, (FRAMES[1] - FRAMES[0] + 1, len(self.source.data.vertices), 3)
+        )
         self.assertEqual(self.host_start, FRAMES[0])
 
     def test_blender_bake_matches_host_replay(self):

@@ -46,7 +46,12 @@ class _OperatorProperties:
 def draw_panel(context):
     log = []
     panel = bpy.types.VIEW3D_PT_pointanim
-    panel.draw(type("FakePanel", (), {"layout": RecordingLayout(log), "_error": staticmethod(panel._error)})(), context)
+    panel.draw(
+        type(
+            "FakePanel", (), {"layout": RecordingLayout(log), "_error": staticmethod(panel._error)}
+        )(),
+        context,
+    )
     return log
 
 
@@ -82,7 +87,11 @@ class Drawing(t.unittest.TestCase):
             self.assertIn(f"{count} vertices", labels)
         props = [entry[1] for entry in log if entry[0] == "prop"]
         self.assertEqual(props, ["interpolation", "relax_iterations", "relax_strength"])
-        for idname in ("pointanim.bake_pc2", "pointanim.record_session", "pointanim.replay_session"):
+        for idname in (
+            "pointanim.bake_pc2",
+            "pointanim.record_session",
+            "pointanim.replay_session",
+        ):
             self.assertIn(idname, [entry[1] for entry in log if entry[0] == "operator"])
 
     def test_missing_plugin_is_shown_in_the_panel(self):
@@ -102,7 +111,10 @@ class Drawing(t.unittest.TestCase):
         self.assertEqual([e[1] for e in log], ["tool", "radius", "strength", "falloff"])
         log = []
         preferences = bpy.context.preferences.addons["pointanim"].preferences
-        type(preferences).draw(type("FakePrefs", (), {"layout": RecordingLayout(log), "plugin_path": ""})(), bpy.context)
+        type(preferences).draw(
+            type("FakePrefs", (), {"layout": RecordingLayout(log), "plugin_path": ""})(),
+            bpy.context,
+        )
         loaded = [e for e in log if e[0] == "label" and e[2] == "CHECKMARK"]
         self.assertEqual(len(loaded), 1)
         self.assertIn(t.OPTIONS.plugin, loaded[0][1])

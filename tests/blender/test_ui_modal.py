@@ -75,7 +75,10 @@ def steps():
     release = press + Vector((40.0, 25.0))
     simulate("MOUSEMOVE", "NOTHING", press)
     yield 0.2
-    check(addon.sculpt.cursor.position == (press.x, press.y), "the tool's hover keymap tracks the mouse")
+    check(
+        addon.sculpt.cursor.position == (press.x, press.y),
+        "the tool's hover keymap tracks the mouse",
+    )
     draws_before = addon.sculpt.cursor.draw_count
     area.tag_redraw()
     yield 0.3
@@ -101,9 +104,16 @@ def steps():
         landed is not None and (landed - expected).length < 0.05,
         f"the grabbed vertex follows the mouse to {tuple(expected)}: {landed}",
     )
-    last = bpy.context.window_manager.operators[-1] if bpy.context.window_manager.operators else None
-    check(last is not None and last.bl_idname == "POINTANIM_OT_stroke", "the stroke is the last operator")
-    check(last is not None and len(last.properties.stroke) == 6, "it stored press, 4 drags, release")
+    last = (
+        bpy.context.window_manager.operators[-1] if bpy.context.window_manager.operators else None
+    )
+    check(
+        last is not None and last.bl_idname == "POINTANIM_OT_stroke",
+        "the stroke is the last operator",
+    )
+    check(
+        last is not None and len(last.properties.stroke) == 6, "it stored press, 4 drags, release"
+    )
 
     with bpy.context.temp_override(window=window, area=area, region=region):
         bpy.ops.ed.undo()

@@ -80,7 +80,9 @@ class ViewportStrokes(t.unittest.TestCase):
             for step in (0.25, 0.5, 0.75):
                 x = press[0] + step * (release[0] - press[0])
                 y = press[1] + step * (release[1] - press[1])
-                self.assertEqual(stroke.handle(event("MOUSEMOVE", "NOTHING", x, y)), {"RUNNING_MODAL"})
+                self.assertEqual(
+                    stroke.handle(event("MOUSEMOVE", "NOTHING", x, y)), {"RUNNING_MODAL"}
+                )
                 # The live preview is on the output while dragging.
                 moved = np.linalg.norm(self.displayed()[vertex] - before[vertex])
                 self.assertGreater(moved, 0.0)
@@ -104,7 +106,9 @@ class ViewportStrokes(t.unittest.TestCase):
             stroke = self.addon.sculpt.ViewportStroke(bpy.context, self.source)
             self.assertTrue(stroke.press(*press))
             stroke.handle(event("MOUSEMOVE", "NOTHING", press[0] + 30, press[1]))
-            self.assertEqual(stroke.handle(event("ESC", "PRESS", press[0] + 30, press[1])), {"CANCELLED"})
+            self.assertEqual(
+                stroke.handle(event("ESC", "PRESS", press[0] + 30, press[1])), {"CANCELLED"}
+            )
         self.assertEqual(self.layer().keys(), [])
         np.testing.assert_array_equal(self.displayed(), before)
 
@@ -133,7 +137,10 @@ class ViewportStrokes(t.unittest.TestCase):
         before = self.displayed()
         vertex = self.front_vertex(before, 1.5)
         press = self.project(before[vertex])
-        self.assertEqual(self.stroke_operator([press, (press[0] + 10, press[1]), (press[0] + 20, press[1])]), {"FINISHED"})
+        self.assertEqual(
+            self.stroke_operator([press, (press[0] + 10, press[1]), (press[0] + 20, press[1])]),
+            {"FINISHED"},
+        )
         first = self.displayed()
         self.assertEqual(len(self.layer().keys()), 1)
         press2 = self.project(first[vertex])
@@ -182,7 +189,9 @@ class ViewportStrokes(t.unittest.TestCase):
         self.assertEqual(kinds.count("press"), 4)
         self.assertEqual(kinds.count("undo"), 1)
         self.assertEqual(kinds[-2:], ["interpolation", "delete_key"])
-        self.assertEqual(document["viewport"], {"width": self.region.width, "height": self.region.height})
+        self.assertEqual(
+            document["viewport"], {"width": self.region.width, "height": self.region.height}
+        )
         camera = next(e for e in document["events"] if e["type"] == "camera")
         eye = self.rv3d.view_matrix.inverted().translation
         np.testing.assert_allclose(camera["eye"], [eye.x, eye.z, -eye.y], atol=1e-6)
@@ -191,7 +200,9 @@ class ViewportStrokes(t.unittest.TestCase):
         blender_pc2 = t.work("recorded_blender.pc2")
         bpy.ops.pointanim.bake_pc2(filepath=blender_pc2, frame_start=0, frame_end=48)
         _, ours = t.read_pc2(blender_pc2)
-        _, theirs = t.host_replay_pc2(t.ARM_SCENE, session_path, t.work("recorded_host.pc2"), "0:48")
+        _, theirs = t.host_replay_pc2(
+            t.ARM_SCENE, session_path, t.work("recorded_host.pc2"), "0:48"
+        )
         difference = np.abs(t.to_gltf(ours) - theirs).max()
         self.assertLess(difference, 1e-4, f"max |blender - host| = {difference}")
         bpy.context.scene.frame_set(30)  # the undo above replaced the Scene struct
@@ -206,7 +217,9 @@ class ViewportStrokes(t.unittest.TestCase):
         data.shift_x, data.shift_y, data.sensor_fit, data.lens = 0.15, -0.1, "VERTICAL", 35.0
         camera = bpy.data.objects.new("shifted", data)
         scene.collection.objects.link(camera)
-        camera.matrix_world = Matrix.Translation((1.2, -5.0, 0.8)) @ Matrix.Rotation(math.radians(85), 4, "X")
+        camera.matrix_world = Matrix.Translation((1.2, -5.0, 0.8)) @ Matrix.Rotation(
+            math.radians(85), 4, "X"
+        )
         scene.render.resolution_x, scene.render.resolution_y = 640, 480
         scene.render.resolution_percentage = 100
         bpy.context.view_layer.update()
@@ -215,7 +228,9 @@ class ViewportStrokes(t.unittest.TestCase):
         self.assertNotEqual(projection[0][2], 0.0)
         region = types.SimpleNamespace(width=640, height=480)
         region_3d = types.SimpleNamespace(
-            is_perspective=True, view_matrix=camera.matrix_world.inverted(), window_matrix=projection
+            is_perspective=True,
+            view_matrix=camera.matrix_world.inverted(),
+            window_matrix=projection,
         )
         positions = self.displayed()
         eye = np.array(camera.matrix_world.translation)
@@ -230,7 +245,9 @@ class ViewportStrokes(t.unittest.TestCase):
 
     def test_orthographic_view_is_refused_with_a_message(self):
         region = types.SimpleNamespace(width=100, height=100)
-        region_3d = types.SimpleNamespace(is_perspective=False, view_matrix=Matrix(), window_matrix=Matrix())
+        region_3d = types.SimpleNamespace(
+            is_perspective=False, view_matrix=Matrix(), window_matrix=Matrix()
+        )
         with self.assertRaises(self.addon.camera.ViewError) as caught:
             self.addon.sculpt.ViewportStroke(bpy.context, self.source, region, region_3d)
         self.assertIn("orthographic", str(caught.exception))

@@ -21,10 +21,36 @@ bl_info = {
 if "bpy" in locals():  # reloading the add-on (F3 > Reload Scripts)
     import importlib
 
-    for _module in (abi, geometry, camera, layers, props, session, bake, sculpt, operators, ui, prefs, handlers):  # noqa: F821
+    for _module in (
+        abi,
+        geometry,
+        camera,
+        layers,
+        props,
+        session,
+        bake,
+        sculpt,
+        operators,
+        ui,
+        prefs,
+        handlers,
+    ):  # noqa: F821
         importlib.reload(_module)
 else:
-    from . import abi, geometry, camera, layers, props, session, bake, sculpt, operators, ui, prefs, handlers
+    from . import (
+        abi,
+        geometry,
+        camera,
+        layers,
+        props,
+        session,
+        bake,
+        sculpt,
+        operators,
+        ui,
+        prefs,
+        handlers,
+    )
 
 import bpy  # noqa: E402  (after the reload check above)
 

@@ -158,7 +158,9 @@ class Library:
             raise PluginError(f"the plugin library '{self.path}' cannot be loaded: {error}")
         missing = [name for name in PROTOTYPES if not hasattr(self._dll, name)]
         if missing:
-            listed = ", ".join(missing[:3]) + (f" and {len(missing) - 3} more" if len(missing) > 3 else "")
+            listed = ", ".join(missing[:3]) + (
+                f" and {len(missing) - 3} more" if len(missing) > 3 else ""
+            )
             raise PluginError(f"'{self.path}' is not a Point Animation plugin: it lacks {listed}")
         for name, (restype, argtypes) in PROTOTYPES.items():
             function = getattr(self._dll, name)
@@ -285,9 +287,7 @@ class Layer(_Handle):
         if out is None:
             out = np.empty_like(skinned)
         self._check(
-            self.lib.pa_layer_evaluate(
-                self.handle, float(frame), _f32_ptr(skinned), _f32_ptr(out)
-            ),
+            self.lib.pa_layer_evaluate(self.handle, float(frame), _f32_ptr(skinned), _f32_ptr(out)),
             "pa_layer_evaluate",
         )
         return out
@@ -482,9 +482,7 @@ class Picker(_Handle):
         displayed = np.empty((count.value, 3), dtype=np.float32)
         if count.value:
             self._check(
-                self.lib.pa_picker_result_get(
-                    self.handle, _u32_ptr(vertices), _f32_ptr(displayed)
-                ),
+                self.lib.pa_picker_result_get(self.handle, _u32_ptr(vertices), _f32_ptr(displayed)),
                 "pa_picker_result_get",
             )
         return vertices, displayed

@@ -77,7 +77,9 @@ def on_undo_post(*args):
 def on_load_post(*args):
     layers.drop_all()
     if session.recorder is not None:
-        print(f"Point Animation: a file was loaded; the recording goes to {session.recorder.filepath}")
+        print(
+            f"Point Animation: a file was loaded; the recording goes to {session.recorder.filepath}"
+        )
         session.stop_recording()
     scene = bpy.context.scene
     if scene is not None:

@@ -138,7 +138,9 @@ class POINTANIM_OT_bake_pc2(bpy.types.Operator, ExportHelper):
     frame_start: IntProperty(
         name="Start Frame", description="First frame, the cache's start (default: the scene's)"
     )
-    frame_end: IntProperty(name="End Frame", description="Last frame, included (default: the scene's)")
+    frame_end: IntProperty(
+        name="End Frame", description="Last frame, included (default: the scene's)"
+    )
     use_scene_range: BoolProperty(
         name="Scene Frame Range",
         description="Bake the scene's frame range (ignores Start and End Frame)",

@@ -19,9 +19,7 @@ class PointAnimPreferences(bpy.types.AddonPreferences):
 
     plugin_path: StringProperty(
         name="Plugin",
-        description=(
-            "Path of libpointanim.so; empty: the one installed beside the add-on"
-        ),
+        description=("Path of libpointanim.so; empty: the one installed beside the add-on"),
         subtype="FILE_PATH",
         default="",
     )

@@ -158,7 +158,11 @@ class PointAnimBrush(bpy.types.PropertyGroup):
         unit="LENGTH",
     )
     strength: FloatProperty(
-        name="Strength", description="Weight at the brush centre", default=1.0, min=0.0, soft_max=1.0
+        name="Strength",
+        description="Weight at the brush centre",
+        default=1.0,
+        min=0.0,
+        soft_max=1.0,
     )
     falloff: EnumProperty(name="Falloff", items=FALLOFF_ITEMS, default="smooth")
 

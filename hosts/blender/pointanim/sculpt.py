@@ -244,8 +244,10 @@ def _draw_cursor():
     x, y = cursor.position
     segments = 48
     circle = [
-        (x + pixels * math.cos(2 * math.pi * i / segments),
-         y + pixels * math.sin(2 * math.pi * i / segments))
+        (
+            x + pixels * math.cos(2 * math.pi * i / segments),
+            y + pixels * math.sin(2 * math.pi * i / segments),
+        )
         for i in range(segments)
     ]
     shader = gpu.shader.from_builtin("2D_UNIFORM_COLOR")

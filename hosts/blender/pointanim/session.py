@@ -221,7 +221,9 @@ class Sculptor:
     def press(self, x, y):
         """Starts a stroke at session pixel (x, y); the SurfacePoint, or None on a miss."""
         frame = self.scene.frame_current
-        skinned, displayed = layers.evaluate(self.obj, self.context.evaluated_depsgraph_get(), frame)
+        skinned, displayed = layers.evaluate(
+            self.obj, self.context.evaluated_depsgraph_get(), frame
+        )
         self.picker.set_mesh(displayed, skinned)
         point = self.picker.press(x, y)
         self.stroke = (frame, skinned, displayed) if point is not None else None
@@ -267,8 +269,8 @@ class Sculptor:
 def replay(context, obj, path, reset=True):
     """Replays the session at `path` on `obj`'s layer. With `reset` the layer starts as the
     reference host's does: no keys, no history, default interpolation; it keeps its relax
-    settings (a session has none: use the defaults for portable sessions). Returns (events replayed, missed presses).
-    The scene's frame is restored afterwards."""
+    settings (a session has none: use the defaults for portable sessions). Returns (events
+    replayed, missed presses). The scene's frame is restored afterwards."""
     if recorder is not None:
         raise SessionError("stop recording the session before replaying one")
     session = load_session(path)
@@ -305,8 +307,10 @@ def replay(context, obj, path, reset=True):
                         skipping = sculptor.press(event["x"], event["y"]) is None
                         if skipping:
                             missed += 1
-                            print(f"Point Animation: {path}: event {index}: the press hits "
-                                  "nothing; the stroke is ignored")
+                            print(
+                                f"Point Animation: {path}: event {index}: the press hits "
+                                "nothing; the stroke is ignored"
+                            )
                     elif kind == "drag":
                         if not skipping:
                             sculptor.drag(event["x"], event["y"])
@@ -330,10 +334,14 @@ def replay(context, obj, path, reset=True):
                         except abi.PluginError as error:
                             if error.status != abi.ERROR_NOT_FOUND:
                                 raise
-                            print(f"Point Animation: {path}: event {index}: nothing to {kind}; "
-                                  "ignored")
+                            print(
+                                f"Point Animation: {path}: event {index}: nothing to {kind}; "
+                                "ignored"
+                            )
                 except abi.PluginError as error:
-                    raise SessionError(f"{path}: event {index} ({event['type']}): {error}") from None
+                    raise SessionError(
+                        f"{path}: event {index} ({event['type']}): {error}"
+                    ) from None
         except BaseException:
             layers.discard_runtime(obj)  # back to the stored layer: a failed replay changes nothing
             raise
