@@ -192,6 +192,20 @@ class ClearMessages(t.unittest.TestCase):
                 message, stderr = self.replay_error(self.write_session(name, [], **top))
                 self.assert_clear(message, stderr, what)
 
+    def test_a_damaged_stored_layer(self):
+        bpy.ops.pointanim.add_layer()
+        bpy.ops.pointanim.replay_session(filepath=t.ARM_SESSION)
+        text = self.source.pointanim.layer_text
+        text.from_string(text.as_string()[: len(text.as_string()) // 2])  # cut in half
+        bpy.ops.ed.undo_push(message="damaged")
+        bpy.ops.ed.undo_push(message="again")
+        bpy.ops.ed.undo()  # undo reloads the runtime layers from their texts
+        source = bpy.data.objects[self.name]
+        text_name = source.pointanim.layer_text.name
+        self.assertIn(f"the layer stored in text '{text_name}'", self.addon.layers.error_of(source))
+        message, stderr = operator_error(lambda: bpy.ops.pointanim.delete_key(frame=12))
+        self.assert_clear(message, stderr, f"'{self.name}' cannot be loaded")
+
     def test_deleting_a_missing_key(self):
         bpy.ops.pointanim.add_layer()
         message, stderr = operator_error(lambda: bpy.ops.pointanim.delete_key(frame=7))

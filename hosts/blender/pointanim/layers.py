@@ -140,7 +140,7 @@ def _store(obj, runtime):
 def runtime(obj, verify=True):
     """The Runtime of a layered source object, created or reloaded from the stored text when
     needed. verify=False (per frame) skips the topology and text comparisons and only checks
-    the vertex count; undo, redo and file load call sync_all, which verifies."""
+    the vertex count; undo, redo and file load call update_all(verify=True)."""
     settings = obj.pointanim
     current = _runtimes.get(settings.uid)
     mesh = obj.data
@@ -162,6 +162,7 @@ def runtime(obj, verify=True):
             try:
                 current.layer.load_memory(content.encode("utf-8"))
             except abi.PluginError as error:
+                _drop(settings.uid)  # no half-loaded layer for the per-frame path to show
                 raise LayerError(
                     f"the layer stored in text '{settings.layer_text.name}' of object "
                     f"'{obj.name}' cannot be loaded: {error}"
@@ -279,6 +280,8 @@ def update_all(scene, depsgraph, verify=False):
             try:
                 runtime(obj, verify=True)
             except (abi.PluginError, LayerError) as error:
+                if _load_errors.get(obj.pointanim.uid) != str(error):
+                    print(f"Point Animation: '{obj.name}': {error}")
                 _load_errors[obj.pointanim.uid] = str(error)
                 continue
         update_output(obj, depsgraph, frame)
