@@ -206,6 +206,13 @@ class ClearMessages(t.unittest.TestCase):
         message, stderr = operator_error(lambda: bpy.ops.pointanim.delete_key(frame=12))
         self.assert_clear(message, stderr, f"'{self.name}' cannot be loaded")
 
+    def test_a_modifier_stack_that_changes_the_vertex_count(self):
+        self.source.modifiers.new("subdivide", "SUBSURF")
+        message, stderr = operator_error(bpy.ops.pointanim.add_layer)
+        self.assert_clear(message, stderr, "change its vertex count", "output object")
+        self.assertFalse(self.addon.layers.has_layer(self.source))
+        self.assertEqual(len(bpy.data.texts), 0)
+
     def test_deleting_a_missing_key(self):
         bpy.ops.pointanim.add_layer()
         message, stderr = operator_error(lambda: bpy.ops.pointanim.delete_key(frame=7))

@@ -317,6 +317,7 @@ def add_layer(context, obj):
     if obj.mode != "OBJECT":
         raise LayerError("switch to Object Mode to add a Point Animation layer")
     lib = library()
+    skinned_gltf(obj, context.evaluated_depsgraph_get())  # refuses a stack that adds vertices
     state = Runtime(lib, obj.data)
     uid = uuid.uuid4().hex
     obj.pointanim.uid = uid
