@@ -15,8 +15,8 @@ import sys
 
 import session_suite as S
 
-ARM = 'sample_scenes/arm/arm.gltf'
-VIEWPORT = {'width': 960, 'height': 540}
+ARM = "sample_scenes/arm/arm.gltf"
+VIEWPORT = {"width": 960, "height": 540}
 FRONT = S.look_at((1.0, 0.35, 4.0), (1.0, 0.35, 0.0))
 OBLIQUE = S.look_at((2.2, 1.4, 3.4), (1.0, 0.3, 0.0), fov_y_deg=45.0)
 ABOVE = S.look_at((0.0, 5.0, 0.6), (0.0, 0.0, 0.0), up=(0, 0, -1), fov_y_deg=50.0)
@@ -34,13 +34,18 @@ def arm_vertex(ring, segment):
 
 
 def session(events):
-    return {'format': 'pointanim-session', 'version': 1, 'viewport': dict(VIEWPORT),
-            'events': events}
+    return {
+        "format": "pointanim-session",
+        "version": 1,
+        "viewport": dict(VIEWPORT),
+        "events": events,
+    }
 
 
 def replay(events, animation, frames_range):
-    return S.replay_frames(ARGS.exe, ARM, session(events), frames_range=frames_range,
-                           animation=animation)[1]
+    return S.replay_frames(
+        ARGS.exe, ARM, session(events), frames_range=frames_range, animation=animation
+    )[1]
 
 
 class Arm:
@@ -56,15 +61,18 @@ class Arm:
         cam = S.Camera(camera_event, VIEWPORT)
         direction = cam.ray(x, y)
         hit = S.intersect(cam.eye, direction, positions, self.triangles)
-        S.check(hit is not None, 'pixel (%g, %g) misses the arm' % (x, y))
+        S.check(hit is not None, "pixel (%g, %g) misses the arm" % (x, y))
         return S.add(cam.eye, S.scale(direction, hit[0]))
 
 
 def stroke_events(frame, brush, press, release):
-    return [{'type': 'frame', 'frame': frame}, dict(brush, type='tool'),
-            {'type': 'press', 'x': press[0], 'y': press[1]},
-            {'type': 'drag', 'x': (press[0] + release[0]) / 2 + 5, 'y': press[1]},
-            {'type': 'release', 'x': release[0], 'y': release[1]}]
+    return [
+        {"type": "frame", "frame": frame},
+        dict(brush, type="tool"),
+        {"type": "press", "x": press[0], "y": press[1]},
+        {"type": "drag", "x": (press[0] + release[0]) / 2 + 5, "y": press[1]},
+        {"type": "release", "x": release[0], "y": release[1]},
+    ]
 
 
 @case
@@ -72,7 +80,7 @@ def grab_moves_by_drag_delta():
     """At the key frame the grabbed vertex moves by exactly the drag's world delta (times the
     strength), and every vertex by w_i * delta with the spec's falloff; delta from the spec's
     camera and plane formula, the pick from our own ray cast."""
-    arm = Arm('bend90')
+    arm = Arm("bend90")
     frame = 30
     before = arm.skinned[frame]
     cam = S.Camera(OBLIQUE, VIEWPORT)
@@ -80,19 +88,31 @@ def grab_moves_by_drag_delta():
     press = cam.pixel(before[grabbed])
     release = (press[0] + 23.5, press[1] - 17.25)
     checked = 0
-    for falloff, strength in (('smooth', 1.0), ('linear', 1.0), ('constant', 0.6),
-                              ('sphere', -0.8)):
-        brush = {'name': 'move', 'radius': 0.3, 'strength': strength, 'falloff': falloff}
-        after = replay([OBLIQUE] + stroke_events(frame, brush, press, release), 'bend90',
-                       (frame, frame))[frame]
+    for falloff, strength in (
+        ("smooth", 1.0),
+        ("linear", 1.0),
+        ("constant", 0.6),
+        ("sphere", -0.8),
+    ):
+        brush = {"name": "move", "radius": 0.3, "strength": strength, "falloff": falloff}
+        after = replay(
+            [OBLIQUE] + stroke_events(frame, brush, press, release), "bend90", (frame, frame)
+        )[frame]
         grab = arm.pick(OBLIQUE, press[0], press[1], before)
-        S.check(S.distance(grab, before[grabbed]) < 1e-5, 'the press does not hit vertex %d' % grabbed)
+        S.check(
+            S.distance(grab, before[grabbed]) < 1e-5, "the press does not hit vertex %d" % grabbed
+        )
         delta = S.sub(cam.plane_point(release[0], release[1], grab), grab)
-        S.check(0.02 < S.norm(delta) < 0.2, 'drag delta %s' % delta)
+        S.check(0.02 < S.norm(delta) < 0.2, "drag delta %s" % delta)
         moved = S.sub(after[grabbed], before[grabbed])
-        want = S.scale(delta, strength * S.FALLOFFS[falloff](S.distance(before[grabbed], grab) / 0.3))
-        S.check(S.distance(moved, want) < 1e-5, '%s: the grabbed vertex moved %s, the drag is %s '
-                '(strength %g)' % (falloff, moved, delta, strength))
+        want = S.scale(
+            delta, strength * S.FALLOFFS[falloff](S.distance(before[grabbed], grab) / 0.3)
+        )
+        S.check(
+            S.distance(moved, want) < 1e-5,
+            "%s: the grabbed vertex moved %s, the drag is %s "
+            "(strength %g)" % (falloff, moved, delta, strength),
+        )
         touched = 0
         for i, (x, y) in enumerate(zip(before, after)):
             t = S.distance(x, grab) / 0.3
@@ -101,13 +121,17 @@ def grab_moves_by_drag_delta():
             w = S.weight(S.distance(x, grab), 0.3, strength, falloff)
             touched += w != 0
             expect = S.add(x, S.scale(delta, w))
-            S.check(S.distance(y, expect) < 1e-5, '%s: vertex %d at %s, want %s (w = %g)' % (
-                falloff, i, list(y), expect, w))
+            S.check(
+                S.distance(y, expect) < 1e-5,
+                "%s: vertex %d at %s, want %s (w = %g)" % (falloff, i, list(y), expect, w),
+            )
             checked += 1
-        S.check(touched > 20, '%s: only %d vertices inside the brush' % (falloff, touched))
-        print('%-8s strength %4.1f: grabbed vertex moved by w * delta, |delta| = %.4f; %d '
-              'vertices touched' % (falloff, strength, S.norm(delta), touched))
-    print('%d vertex positions checked' % checked)
+        S.check(touched > 20, "%s: only %d vertices inside the brush" % (falloff, touched))
+        print(
+            "%-8s strength %4.1f: grabbed vertex moved by w * delta, |delta| = %.4f; %d "
+            "vertices touched" % (falloff, strength, S.norm(delta), touched)
+        )
+    print("%d vertex positions checked" % checked)
 
 
 @case
@@ -115,56 +139,72 @@ def untouched_outside_radius():
     """Vertices at distance >= radius from the grab point (at the stroke's frame) are exactly the
     layer-less mesh at every frame, for every tool; an erase leaves the offsets outside its
     radius exactly as they were."""
-    arm = Arm('bend90')
+    arm = Arm("bend90")
     cam = S.Camera(FRONT, VIEWPORT)
     trials = [
-        ('move', 'smooth', 24, arm_vertex(26, 6), (0.0, 0.08, 0.0)),
-        ('move', 'constant', 40, arm_vertex(20, 6), (0.05, 0.0, 0.0)),
-        ('smooth', 'linear', 48, arm_vertex(20, 5), (0.0, 0.0, 0.0)),
-        ('inflate', 'sphere', 10, arm_vertex(12, 6), (0.0, 0.0, 0.0)),
+        ("move", "smooth", 24, arm_vertex(26, 6), (0.0, 0.08, 0.0)),
+        ("move", "constant", 40, arm_vertex(20, 6), (0.05, 0.0, 0.0)),
+        ("smooth", "linear", 48, arm_vertex(20, 5), (0.0, 0.0, 0.0)),
+        ("inflate", "sphere", 10, arm_vertex(12, 6), (0.0, 0.0, 0.0)),
     ]
     for name, falloff, frame, vertex, delta in trials:
         before = arm.skinned[frame]
         press = cam.pixel(before[vertex])
         release = cam.pixel(S.add(before[vertex], delta))
-        brush = {'name': name, 'radius': 0.2, 'strength': 1.0, 'falloff': falloff}
-        frames = replay([FRONT] + stroke_events(frame, brush, press, release), 'bend90', (0, 48))
+        brush = {"name": name, "radius": 0.2, "strength": 1.0, "falloff": falloff}
+        frames = replay([FRONT] + stroke_events(frame, brush, press, release), "bend90", (0, 48))
         grab = arm.pick(FRONT, press[0], press[1], before)
         outside = [i for i, x in enumerate(before) if S.distance(x, grab) >= 0.2 * (1 + 1e-4)]
         inside = [i for i, x in enumerate(before) if S.distance(x, grab) < 0.2 * (1 - 1e-4)]
-        S.check(len(inside) > 20 and len(outside) > 500, '%d inside, %d outside' % (len(inside),
-                                                                                 len(outside)))
+        S.check(
+            len(inside) > 20 and len(outside) > 500,
+            "%d inside, %d outside" % (len(inside), len(outside)),
+        )
         for f in range(49):
             for i in outside:
-                S.check(frames[f][i] == arm.skinned[f][i],
-                        '%s stroke at frame %d: vertex %d (outside the radius) differs from the '
-                        'layer-less mesh at frame %d: %s vs %s' % (name, frame, i, f, frames[f][i],
-                                                                   arm.skinned[f][i]))
+                S.check(
+                    frames[f][i] == arm.skinned[f][i],
+                    "%s stroke at frame %d: vertex %d (outside the radius) differs from the "
+                    "layer-less mesh at frame %d: %s vs %s"
+                    % (name, frame, i, f, frames[f][i], arm.skinned[f][i]),
+                )
         changed = sum(1 for i in inside if S.distance(frames[frame][i], before[i]) > 1e-6)
-        S.check(changed > 0, '%s stroke changed nothing inside its radius' % name)
-        print('%-7s (%s) at frame %2d: %d vertices outside untouched on 49 frames, %d of %d inside '
-              'changed' % (name, falloff, frame, len(outside), changed, len(inside)))
+        S.check(changed > 0, "%s stroke changed nothing inside its radius" % name)
+        print(
+            "%-7s (%s) at frame %2d: %d vertices outside untouched on 49 frames, %d of %d inside "
+            "changed" % (name, falloff, frame, len(outside), changed, len(inside))
+        )
     # Erase: a wide move, then an erase with a smaller radius; outside the erase radius the
     # positions equal those of the replay without the erase, at every frame.
     frame, vertex = 30, arm_vertex(28, 6)
     before = arm.skinned[frame]
     press = cam.pixel(before[vertex])
-    move = [FRONT] + stroke_events(frame, {'name': 'move', 'radius': 0.5, 'falloff': 'constant'},
-                                   press, cam.pixel(S.add(before[vertex], (0.0, 0.06, 0.0))))
-    moved = replay(move, 'bend90', (0, 48))
+    move = [FRONT] + stroke_events(
+        frame,
+        {"name": "move", "radius": 0.5, "falloff": "constant"},
+        press,
+        cam.pixel(S.add(before[vertex], (0.0, 0.06, 0.0))),
+    )
+    moved = replay(move, "bend90", (0, 48))
     displayed = moved[frame]
     erase_press = cam.pixel(displayed[vertex])
-    erased = replay(move + stroke_events(frame, {'name': 'erase', 'radius': 0.2}, erase_press,
-                                         erase_press), 'bend90', (0, 48))
+    erased = replay(
+        move + stroke_events(frame, {"name": "erase", "radius": 0.2}, erase_press, erase_press),
+        "bend90",
+        (0, 48),
+    )
     grab = arm.pick(FRONT, erase_press[0], erase_press[1], displayed)
     outside = [i for i, x in enumerate(displayed) if S.distance(x, grab) >= 0.2 * (1 + 1e-4)]
     for f in range(49):
         for i in outside:
-            S.check(erased[f][i] == moved[f][i], 'erase changed vertex %d outside its radius at '
-                    'frame %d' % (i, f))
-    S.check(S.distance(erased[frame][vertex], before[vertex]) < 1e-5,
-            'the erase centre keeps an offset')
-    print('erase: %d vertices outside its radius keep their offsets on 49 frames' % len(outside))
+            S.check(
+                erased[f][i] == moved[f][i],
+                "erase changed vertex %d outside its radius at " "frame %d" % (i, f),
+            )
+    S.check(
+        S.distance(erased[frame][vertex], before[vertex]) < 1e-5, "the erase centre keeps an offset"
+    )
+    print("erase: %d vertices outside its radius keep their offsets on 49 frames" % len(outside))
 
 
 def fit_rotation(a_points, b_points, axis):
@@ -189,55 +229,67 @@ def fit_rotation(a_points, b_points, axis):
         return out
 
     worst = max(S.distance(S.add(rotate(S.sub(a, ca)), cb), b) for a, b in zip(a_points, b_points))
-    S.check(worst < 1e-5, 'the bone does not move rigidly about %s (residual %g)' % (axis, worst))
+    S.check(worst < 1e-5, "the bone does not move rigidly about %s (residual %g)" % (axis, worst))
     return angle, rotate
 
 
 def check_offsets_rotate(arm, after, key_frame, bone_vertices, axis, touched_min, what):
     """The displayed offsets (after - skinned) at every frame are the rotation of the offsets at
     the key frame by the bone's rotation between the two frames, to 1e-4."""
-    offsets = {f: [S.sub(after[f][i], arm.skinned[f][i]) for i in range(len(after[f]))]
-               for f in after}
+    offsets = {
+        f: [S.sub(after[f][i], arm.skinned[f][i]) for i in range(len(after[f]))] for f in after
+    }
     touched = [i for i in bone_vertices if S.norm(offsets[key_frame][i]) > 1e-3]
-    S.check(len(touched) >= touched_min, '%s: only %d vertices carry an offset' % (what, len(touched)))
+    S.check(
+        len(touched) >= touched_min, "%s: only %d vertices carry an offset" % (what, len(touched))
+    )
     largest_angle = 0.0
     for f in sorted(after):
-        angle, rotate = fit_rotation([arm.skinned[key_frame][i] for i in bone_vertices],
-                                     [arm.skinned[f][i] for i in bone_vertices], axis)
+        angle, rotate = fit_rotation(
+            [arm.skinned[key_frame][i] for i in bone_vertices],
+            [arm.skinned[f][i] for i in bone_vertices],
+            axis,
+        )
         largest_angle = max(largest_angle, abs(angle))
         for i in touched:
             want = rotate(offsets[key_frame][i])
-            S.check(S.distance(offsets[f][i], want) < 1e-4,
-                    '%s: frame %d, vertex %d: offset %s, the keyed offset turned by %.2f degrees '
-                    'is %s' % (what, f, i, offsets[f][i], math.degrees(angle), want))
-    S.check(largest_angle > math.radians(60), '%s: the bone turns only %.1f degrees' % (
-        what, math.degrees(largest_angle)))
-    print('%s: %d offsets follow the bone on %d frames (it turns up to %.1f degrees)' % (
-        what, len(touched), len(after), math.degrees(largest_angle)))
+            S.check(
+                S.distance(offsets[f][i], want) < 1e-4,
+                "%s: frame %d, vertex %d: offset %s, the keyed offset turned by %.2f degrees "
+                "is %s" % (what, f, i, offsets[f][i], math.degrees(angle), want),
+            )
+    S.check(
+        largest_angle > math.radians(60),
+        "%s: the bone turns only %.1f degrees" % (what, math.degrees(largest_angle)),
+    )
+    print(
+        "%s: %d offsets follow the bone on %d frames (it turns up to %.1f degrees)"
+        % (what, len(touched), len(after), math.degrees(largest_angle))
+    )
 
 
 @case
 def offset_turns_with_rigid_arm():
     """Animation turn: an offset keyed on the upper arm (far from the elbow) turns with the arm;
     at every other frame it is the keyed offset rotated about +Y by the arm's rotation."""
-    arm = Arm('turn')
+    arm = Arm("turn")
     cam = S.Camera(ABOVE, VIEWPORT)
     key_frame, vertex = 12, arm_vertex(5, 0)
     before = arm.skinned[key_frame]
     press = cam.pixel(before[vertex])
     release = cam.pixel(S.add(before[vertex], (0.04, 0.0, 0.05)))
-    brush = {'name': 'move', 'radius': 0.15, 'falloff': 'smooth'}
-    after = replay([ABOVE] + stroke_events(key_frame, brush, press, release), 'turn', (0, 48))
+    brush = {"name": "move", "radius": 0.15, "falloff": "smooth"}
+    after = replay([ABOVE] + stroke_events(key_frame, brush, press, release), "turn", (0, 48))
     # The upper arm proper: weight 1 on `upper` for x < 0.8 (rings 0..15) plus the cap centre.
     upper = list(range(0, 16 * 24)) + [41 * 24]
-    check_offsets_rotate(arm, after, key_frame, upper, [0.0, 1.0, 0.0], 10, 'upper arm (turn)')
+    check_offsets_rotate(arm, after, key_frame, upper, [0.0, 1.0, 0.0], 10, "upper arm (turn)")
 
 
 @case
 def offset_follows_forearm():
     """Animation bend90: an offset keyed on the forearm far from the elbow stays constant in the
     forearm's frame as the elbow bends, keyed at rest (frame 0) or fully bent (frame 48)."""
-    arm = Arm('bend90')
+    arm = Arm("bend90")
     cam = S.Camera(FRONT, VIEWPORT)
     # Weight 1 on `forearm` for x > 1.2: rings 25..40 and the tip cap centre.
     forearm = list(range(25 * 24, 41 * 24)) + [41 * 24 + 1]
@@ -246,26 +298,33 @@ def offset_follows_forearm():
         before = arm.skinned[key_frame]
         press = cam.pixel(before[vertex])
         release = cam.pixel(S.add(before[vertex], (0.03, 0.05, 0.0)))
-        brush = {'name': 'move', 'radius': 0.2, 'falloff': 'linear'}
-        after = replay([FRONT] + stroke_events(key_frame, brush, press, release), 'bend90', (0, 48))
-        check_offsets_rotate(arm, after, key_frame, forearm, [0.0, 0.0, 1.0], 10,
-                             'forearm keyed at frame %d (bend90)' % key_frame)
+        brush = {"name": "move", "radius": 0.2, "falloff": "linear"}
+        after = replay([FRONT] + stroke_events(key_frame, brush, press, release), "bend90", (0, 48))
+        check_offsets_rotate(
+            arm,
+            after,
+            key_frame,
+            forearm,
+            [0.0, 0.0, 1.0],
+            10,
+            "forearm keyed at frame %d (bend90)" % key_frame,
+        )
 
 
 def main():
     global ARGS
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('--exe', required=True)
-    parser.add_argument('case', choices=sorted(CASES))
+    parser.add_argument("--exe", required=True)
+    parser.add_argument("case", choices=sorted(CASES))
     ARGS = parser.parse_args()
     try:
         CASES[ARGS.case]()
     except S.Failure as failure:
-        print('FAILED %s: %s' % (ARGS.case, failure))
+        print("FAILED %s: %s" % (ARGS.case, failure))
         return 1
-    print('passed %s' % ARGS.case)
+    print("passed %s" % ARGS.case)
     return 0
 
 
-if __name__ == '__main__':
+if __name__ == "__main__":
     sys.exit(main())

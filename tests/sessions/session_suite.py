@@ -14,9 +14,10 @@ import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SOURCE_DIR = os.path.dirname(os.path.dirname(HERE))
-MANIFEST = os.path.join(HERE, 'manifest.json')
-GOLDEN_DIR = os.path.join(HERE, 'golden')
-# Absolute tolerance of a golden comparison, per coordinate, in scene units (docs/regression-suite.md).
+MANIFEST = os.path.join(HERE, "manifest.json")
+GOLDEN_DIR = os.path.join(HERE, "golden")
+# Absolute tolerance of a golden comparison, per coordinate, in scene units
+# (docs/regression-suite.md).
 TOLERANCE = 1e-5
 
 
@@ -72,12 +73,12 @@ class Camera:
     """The perspective camera of a `camera` event on a viewport (spec: Camera and rays)."""
 
     def __init__(self, event, viewport):
-        self.eye = list(event['eye'])
-        self.f = normalize(sub(event['target'], self.eye))
-        self.r = normalize(cross(self.f, event['up']))
+        self.eye = list(event["eye"])
+        self.f = normalize(sub(event["target"], self.eye))
+        self.r = normalize(cross(self.f, event["up"]))
         self.u = cross(self.r, self.f)
-        self.t = math.tan(math.radians(event['fov_y_deg']) / 2)
-        self.width, self.height = viewport['width'], viewport['height']
+        self.t = math.tan(math.radians(event["fov_y_deg"]) / 2)
+        self.width, self.height = viewport["width"], viewport["height"]
         self.aspect = self.width / self.height
 
     def ray(self, x, y):
@@ -90,10 +91,12 @@ class Camera:
         """Inverse of `ray`: the pixel whose ray passes through `world` (in front of the eye)."""
         d = sub(world, self.eye)
         depth = dot(d, self.f)
-        check(depth > 0, 'point %s is behind the camera' % (world,))
+        check(depth > 0, "point %s is behind the camera" % (world,))
         sx, sy = dot(d, self.r) / depth, dot(d, self.u) / depth
-        return ((sx / (self.t * self.aspect) + 1) * self.width / 2,
-                (1 - sy / self.t) * self.height / 2)
+        return (
+            (sx / (self.t * self.aspect) + 1) * self.width / 2,
+            (1 - sy / self.t) * self.height / 2,
+        )
 
     def plane_point(self, x, y, through):
         """Where the ray of pixel (x, y) meets the plane through `through` perpendicular to f
@@ -104,8 +107,13 @@ class Camera:
 
 
 def look_at(eye, target, up=(0.0, 1.0, 0.0), fov_y_deg=40.0):
-    return {'type': 'camera', 'eye': [float(v) for v in eye], 'target': [float(v) for v in target],
-            'up': [float(v) for v in up], 'fov_y_deg': float(fov_y_deg)}
+    return {
+        "type": "camera",
+        "eye": [float(v) for v in eye],
+        "target": [float(v) for v in target],
+        "up": [float(v) for v in up],
+        "fov_y_deg": float(fov_y_deg),
+    }
 
 
 def intersect(origin, direction, positions, triangles):
@@ -135,14 +143,14 @@ def intersect(origin, direction, positions, triangles):
 
 
 FALLOFFS = {
-    'smooth': lambda t: 1 - 3 * t * t + 2 * t * t * t,
-    'linear': lambda t: 1 - t,
-    'constant': lambda t: 1.0,
-    'sphere': lambda t: math.sqrt(1 - t * t),
+    "smooth": lambda t: 1 - 3 * t * t + 2 * t * t * t,
+    "linear": lambda t: 1 - t,
+    "constant": lambda t: 1.0,
+    "sphere": lambda t: math.sqrt(1 - t * t),
 }
 
 
-def weight(distance_to_grab, radius, strength=1.0, falloff='smooth'):
+def weight(distance_to_grab, radius, strength=1.0, falloff="smooth"):
     """The spec's brush weight w_i (0 outside the radius)."""
     t = distance_to_grab / radius
     return 0.0 if t >= 1 else strength * FALLOFFS[falloff](t)
@@ -155,23 +163,29 @@ def run(exe, *argv, expect=0):
     argv = [str(a) for a in argv]
     completed = subprocess.run([exe] + argv, capture_output=True, text=True, timeout=300)
     if expect is not None and completed.returncode != expect:
-        raise Failure('pointanim %s -> exit %d\nstdout: %s\nstderr: %s' % (
-            ' '.join(argv), completed.returncode, completed.stdout.strip(),
-            completed.stderr.strip()))
+        raise Failure(
+            "pointanim %s -> exit %d\nstdout: %s\nstderr: %s"
+            % (
+                " ".join(argv),
+                completed.returncode,
+                completed.stdout.strip(),
+                completed.stderr.strip(),
+            )
+        )
     return completed
 
 
 def parse_pc2(data):
     """Returns (start_frame, frames) with frames[s][p] = (x, y, z) as floats."""
-    check(len(data) >= 32 and data[:12] == b'POINTCACHE2\0', 'not a PC2 file')
-    version, points, start, rate, samples = struct.unpack('<iiffi', data[12:32])
-    check(version == 1 and rate == 1.0, 'PC2 version %d rate %g' % (version, rate))
-    check(len(data) == 32 + 12 * points * samples, 'PC2 size does not match its header')
-    values = struct.unpack('<%df' % (3 * points * samples), data[32:])
+    check(len(data) >= 32 and data[:12] == b"POINTCACHE2\0", "not a PC2 file")
+    version, points, start, rate, samples = struct.unpack("<iiffi", data[12:32])
+    check(version == 1 and rate == 1.0, "PC2 version %d rate %g" % (version, rate))
+    check(len(data) == 32 + 12 * points * samples, "PC2 size does not match its header")
+    values = struct.unpack("<%df" % (3 * points * samples), data[32:])
     frames = []
     for s in range(samples):
         base = 3 * s * points
-        frames.append([values[base + 3 * p:base + 3 * p + 3] for p in range(points)])
+        frames.append([values[base + 3 * p : base + 3 * p + 3] for p in range(points)])
     return int(start), frames
 
 
@@ -180,28 +194,29 @@ def scene_path(scene):
 
 
 def animation_args(animation):
-    return [] if animation is None else ['--animation', animation]
+    return [] if animation is None else ["--animation", animation]
 
 
-def replay_frames(exe, scene, session_document_or_path, frames_range=None, animation=None,
-                  extra=(), workdir=None):
+def replay_frames(
+    exe, scene, session_document_or_path, frames_range=None, animation=None, extra=(), workdir=None
+):
     """Replays a session (a path, or a document written to a temporary file) and returns
     (pc2 bytes, {frame: positions})."""
     own = workdir is None
-    workdir = workdir or tempfile.mkdtemp(prefix='pa_sessions_')
+    workdir = workdir or tempfile.mkdtemp(prefix="pa_sessions_")
     try:
         if isinstance(session_document_or_path, dict):
-            path = os.path.join(workdir, 'session.json')
-            with open(path, 'w') as f:
+            path = os.path.join(workdir, "session.json")
+            with open(path, "w") as f:
                 json.dump(session_document_or_path, f)
         else:
             path = session_document_or_path
-        out = os.path.join(workdir, 'out.pc2')
-        argv = ['replay', scene_path(scene), path, '--pc2', out, '--quiet']
+        out = os.path.join(workdir, "out.pc2")
+        argv = ["replay", scene_path(scene), path, "--pc2", out, "--quiet"]
         if frames_range is not None:
-            argv += ['--frames', '%d:%d' % frames_range]
+            argv += ["--frames", "%d:%d" % frames_range]
         run(exe, *(argv + animation_args(animation) + list(extra)))
-        with open(out, 'rb') as f:
+        with open(out, "rb") as f:
             data = f.read()
         start, frames = parse_pc2(data)
         return data, {start + i: positions for i, positions in enumerate(frames)}
@@ -213,29 +228,44 @@ def replay_frames(exe, scene, session_document_or_path, frames_range=None, anima
 
 
 def empty_session(viewport=None):
-    return {'format': 'pointanim-session', 'version': 1,
-            'viewport': viewport or {'width': 960, 'height': 540}, 'events': []}
+    return {
+        "format": "pointanim-session",
+        "version": 1,
+        "viewport": viewport or {"width": 960, "height": 540},
+        "events": [],
+    }
 
 
 def triangles_of(exe, scene, animation=None):
     """The scene's triangles (fan-triangulated polygons, 0-based), read from an OBJ of frame 0."""
-    workdir = tempfile.mkdtemp(prefix='pa_sessions_obj_')
+    workdir = tempfile.mkdtemp(prefix="pa_sessions_obj_")
     try:
-        path = os.path.join(workdir, 'empty.json')
-        with open(path, 'w') as f:
+        path = os.path.join(workdir, "empty.json")
+        with open(path, "w") as f:
             json.dump(empty_session(), f)
-        run(exe, 'replay', scene_path(scene), path, '--obj-dir', os.path.join(workdir, 'obj'),
-            '--frames', '0:0', '--quiet', *animation_args(animation))
+        run(
+            exe,
+            "replay",
+            scene_path(scene),
+            path,
+            "--obj-dir",
+            os.path.join(workdir, "obj"),
+            "--frames",
+            "0:0",
+            "--quiet",
+            *animation_args(animation)
+        )
         triangles = []
-        with open(os.path.join(workdir, 'obj', 'frame_0000.obj')) as f:
+        with open(os.path.join(workdir, "obj", "frame_0000.obj")) as f:
             for line in f:
-                if line.startswith('f '):
-                    corners = [int(c.split('/')[0]) - 1 for c in line.split()[1:]]
+                if line.startswith("f "):
+                    corners = [int(c.split("/")[0]) - 1 for c in line.split()[1:]]
                     for k in range(1, len(corners) - 1):
                         triangles.append((corners[0], corners[k], corners[k + 1]))
         return triangles
     finally:
         import shutil
+
         shutil.rmtree(workdir, ignore_errors=True)
 
 
@@ -248,52 +278,64 @@ def load_manifest():
 
 
 def manifest_entry(name):
-    for entry in load_manifest()['sessions']:
-        if entry['name'] == name:
+    for entry in load_manifest()["sessions"]:
+        if entry["name"] == name:
             return entry
-    raise Failure('session %r is not in %s' % (name, MANIFEST))
+    raise Failure("session %r is not in %s" % (name, MANIFEST))
 
 
 def golden_paths(name):
-    return (os.path.join(GOLDEN_DIR, name + '.json'), os.path.join(GOLDEN_DIR, name + '.f32'))
+    return (os.path.join(GOLDEN_DIR, name + ".json"), os.path.join(GOLDEN_DIR, name + ".f32"))
 
 
 def read_golden(name):
     """Returns (metadata, {frame: positions}) of a committed golden."""
     meta_path, data_path = golden_paths(name)
-    check(os.path.exists(meta_path) and os.path.exists(data_path),
-          'no golden for %s (record it: tools/record_goldens.py --update %s)' % (name, name))
+    check(
+        os.path.exists(meta_path) and os.path.exists(data_path),
+        "no golden for %s (record it: tools/record_goldens.py --update %s)" % (name, name),
+    )
     with open(meta_path) as f:
         meta = json.load(f)
-    with open(data_path, 'rb') as f:
+    with open(data_path, "rb") as f:
         data = f.read()
-    points, frames = meta['vertices'], meta['frames']
-    check(len(data) == 12 * points * len(frames),
-          '%s: %d bytes, metadata says %d frames x %d vertices' % (data_path, len(data),
-                                                                  len(frames), points))
-    values = struct.unpack('<%df' % (3 * points * len(frames)), data)
+    points, frames = meta["vertices"], meta["frames"]
+    check(
+        len(data) == 12 * points * len(frames),
+        "%s: %d bytes, metadata says %d frames x %d vertices"
+        % (data_path, len(data), len(frames), points),
+    )
+    values = struct.unpack("<%df" % (3 * points * len(frames)), data)
     result = {}
     for i, frame in enumerate(frames):
         base = 3 * i * points
-        result[frame] = [values[base + 3 * p:base + 3 * p + 3] for p in range(points)]
+        result[frame] = [values[base + 3 * p : base + 3 * p + 3] for p in range(points)]
     return meta, result
 
 
 def replay_entry(exe, entry, extra=()):
     """Replays a manifest entry over its frame range; (pc2 bytes, {frame: positions})."""
-    return replay_frames(exe, entry['scene'], os.path.join(SOURCE_DIR, entry['session']),
-                         frames_range=tuple(entry['frames_range']),
-                         animation=entry.get('animation'), extra=extra)
+    return replay_frames(
+        exe,
+        entry["scene"],
+        os.path.join(SOURCE_DIR, entry["session"]),
+        frames_range=tuple(entry["frames_range"]),
+        animation=entry.get("animation"),
+        extra=extra,
+    )
 
 
 def compare(golden, current, frames):
-    """Per frame (max, mean) of |current - golden| over vertices, and the largest coordinate error."""
-    stats, worst_coordinate = {}, 0.0
+    """Per frame (max, mean) of |current - golden| over vertices, and the largest coordinate
+    error with where it is: (error, frame, vertex, golden position, current position)."""
+    stats, worst = {}, (0.0, None, None, None, None)
     for frame in frames:
         a, b = golden[frame], current[frame]
-        check(len(a) == len(b), 'frame %d: %d vertices, golden has %d' % (frame, len(b), len(a)))
+        check(len(a) == len(b), "frame %d: %d vertices, golden has %d" % (frame, len(b), len(a)))
         moves = [distance(p, q) for p, q in zip(a, b)]
-        worst_coordinate = max([worst_coordinate] +
-                               [abs(x - y) for p, q in zip(a, b) for x, y in zip(p, q)])
+        for vertex, (p, q) in enumerate(zip(a, b)):
+            error = max(abs(x - y) for x, y in zip(p, q))
+            if error > worst[0]:
+                worst = (error, frame, vertex, p, q)
         stats[frame] = (max(moves), sum(moves) / len(moves))
-    return stats, worst_coordinate
+    return stats, worst
