@@ -311,6 +311,85 @@ def offset_follows_forearm():
         )
 
 
+def spec_interpolation(mode, keys, values, frame):
+    """The spec's evaluation at `frame` of keys k_0 < ... < k_n with vector values p_i."""
+    if frame <= keys[0]:
+        return values[0]
+    if frame >= keys[-1]:
+        return values[-1]
+    i = max(j for j in range(len(keys)) if keys[j] <= frame)
+    h = keys[i + 1] - keys[i]
+    s = (frame - keys[i]) / h
+    if mode == "step":
+        return values[i]
+    if mode == "linear":
+        return [a + s * (b - a) for a, b in zip(values[i], values[i + 1])]
+
+    def tangent(j):
+        if j == 0 or j == len(keys) - 1:
+            return [0.0, 0.0, 0.0]
+        return [(b - a) / (keys[j + 1] - keys[j - 1]) for a, b in zip(values[j - 1], values[j + 1])]
+
+    h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
+    h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
+    m0, m1 = tangent(i), tangent(i + 1)
+    return [
+        h00 * a + h10 * h * ma + h01 * b + h11 * h * mb
+        for a, ma, b, mb in zip(values[i], m0, values[i + 1], m1)
+    ]
+
+
+@case
+def interpolation_modes_between_keys():
+    """bend90 never moves the upper arm, so its tangent frames are the same at every frame and
+    the displayed offsets interpolate exactly as the spec's formulas: with keys at frames 8, 20
+    and 40 (offsets read at the key frames), every frame 0..48 of step, linear and catmull-rom
+    (interior tangent (p_2 - p_0) / (k_2 - k_0), zero end tangents) matches to 1e-5."""
+    arm = Arm("bend90")
+    cam = S.Camera(FRONT, VIEWPORT)
+    vertex = arm_vertex(8, 6)
+    S.check(
+        all(arm.skinned[f][vertex] == arm.skinned[0][vertex] for f in range(49)),
+        "the upper arm moves in bend90",
+    )
+    brush = {"name": "move", "radius": 0.2, "falloff": "smooth"}
+    keys = [8, 20, 40]
+    deltas = [(0.0, 0.06, 0.0), (0.05, -0.02, 0.0), (-0.03, -0.05, 0.0)]
+    strokes = []
+    for frame, delta in zip(keys, deltas):
+        press = cam.pixel(arm.skinned[frame][vertex])
+        strokes += stroke_events(
+            frame, brush, press, cam.pixel(S.add(arm.skinned[frame][vertex], delta))
+        )
+    neighbours = [arm_vertex(8, 5), arm_vertex(9, 6), arm_vertex(7, 7)]
+    for mode in ("step", "linear", "catmull-rom"):
+        frames = replay(
+            [FRONT, {"type": "interpolation", "mode": mode}] + strokes, "bend90", (0, 48)
+        )
+        for v in [vertex] + neighbours:
+            offsets = {f: S.sub(frames[f][v], arm.skinned[f][v]) for f in frames}
+            values = [offsets[k] for k in keys]
+            S.check(S.norm(values[1]) > 1e-3, "vertex %d carries no offset" % v)
+            for f in range(49):
+                want = spec_interpolation(mode, keys, values, f)
+                S.check(
+                    S.distance(offsets[f], want) < 1e-5,
+                    "%s, vertex %d, frame %d: offset %s, the spec's formula gives %s"
+                    % (mode, v, f, offsets[f], want),
+                )
+        middle = spec_interpolation(mode, keys, [offsets[k] for k in keys], 30)
+        print(
+            "%-11s: 4 vertices x 49 frames match the spec (vertex %d at frame 30: %s)"
+            % (mode, neighbours[-1], [round(c, 5) for c in middle])
+        )
+    # The three modes really differ between the keys (the test would not notice otherwise).
+    S.check(
+        spec_interpolation("linear", keys, values, 30)
+        != spec_interpolation("catmull-rom", keys, values, 30),
+        "linear and catmull-rom coincide at frame 30",
+    )
+
+
 def main():
     global ARGS
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
