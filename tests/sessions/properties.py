@@ -10,7 +10,9 @@ the spec's falloffs, bone rotations fitted to the skinned mesh. Registered one c
 by CMakeLists.txt. Standard library only.
 """
 import argparse
+import json
 import math
+import os
 import sys
 
 import session_suite as S
@@ -388,6 +390,41 @@ def interpolation_modes_between_keys():
         != spec_interpolation("catmull-rom", keys, values, 30),
         "linear and catmull-rom coincide at frame 30",
     )
+
+
+@case
+def misses_change_nothing():
+    """The recorded arm_misses session gives the same PC2 bytes as the same session with its
+    missing strokes (press to release) cut out: a press that hits nothing changes nothing, and
+    its drags and release are ignored even when they pass over the arm."""
+    path = os.path.join(S.SOURCE_DIR, "tests", "sessions", "sessions", "arm_misses.json")
+    with open(path) as f:
+        document = json.load(f)
+    misses = [s["press_event"] for s in document["strokes"] if s.get("miss")]
+    S.check(len(misses) >= 3, "arm_misses has %d misses" % len(misses))
+    events, skipping = [], False
+    for index, event in enumerate(document["events"]):
+        if index in misses:
+            skipping = True
+        if not skipping:
+            events.append(event)
+        if skipping and event["type"] == "release":
+            skipping = False
+    S.check(len(events) < len(document["events"]) - 2 * len(misses), "nothing was cut")
+    recorded = S.replay_frames(ARGS.exe, ARM, path, frames_range=(0, 48), animation="bend90")[0]
+    cut = S.replay_frames(
+        ARGS.exe, ARM, dict(document, events=events), frames_range=(0, 48), animation="bend90"
+    )[0]
+    S.check(recorded == cut, "the misses of arm_misses change the output")
+    nothing = S.replay_frames(
+        ARGS.exe,
+        ARM,
+        session([e for e in events if e["type"] not in ("press", "drag", "release")]),
+        frames_range=(0, 48),
+        animation="bend90",
+    )[0]
+    S.check(recorded != nothing, "the strokes of arm_misses that hit change nothing")
+    print("%d missed strokes cut out: identical PC2 (%d bytes)" % (len(misses), len(recorded)))
 
 
 def main():
