@@ -9,6 +9,7 @@ packages=(
   libembree-dev libopenmesh-dev libglm-dev libtbb-dev nlohmann-json3-dev
   libtinygltf-dev libcli11-dev libstb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  clang libclang-rt-14-dev
 )
 if [[ "${1:-}" == "--blender" ]]; then
   packages+=(blender python3-numpy)

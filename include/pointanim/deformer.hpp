@@ -82,6 +82,12 @@ class Layer {
 
   const spline::KeyTrack& track() const { return track_; }
 
+  // Replaces every key at once (a layer transferred from another mesh): not an undo step, and the
+  // undo history is cleared as by load_json. Throws LayerError(invalid_argument) naming the key
+  // when its offsets break the SparseOffsets invariant, name a vertex >= vertex_count or are not
+  // finite; on error the layer is unchanged.
+  void replace_keys(spline::KeyTrack track);
+
   // The layer file (docs/layer-file.md): versioned JSON with keys, settings and a topology
   // fingerprint. `from_json` refuses another topology with LayerError(topology_mismatch) and a
   // malformed document with LayerError(parse); on error the layer is unchanged.

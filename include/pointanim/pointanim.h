@@ -144,6 +144,33 @@ PA_API pa_status pa_layer_load_file(pa_layer* layer, const char* path);
 PA_API pa_status pa_layer_save_memory(const pa_layer* layer, char** out_data, size_t* out_size);
 PA_API pa_status pa_layer_load_memory(pa_layer* layer, const char* data, size_t size);
 
+/* ---- transfer (topology change) ---- */
+
+/* What pa_layer_transfer did. */
+typedef struct pa_transfer_report {
+  uint32_t vertex_count;         /* vertices of the new mesh */
+  uint32_t matched;              /* within the tolerance: they received interpolated offsets */
+  uint32_t unmatched;            /* farther from the old surface: no offset */
+  uint32_t keys;                 /* keys transferred (every key of the source, same frames) */
+  uint32_t degenerate_triangles; /* zero-area triangles of the old surface (searched as edges) */
+  double tolerance;              /* the tolerance used, in scene units */
+  double max_distance;           /* largest distance of a matched vertex to the old surface */
+} pa_transfer_report;
+
+/* Maps the keys of `source` (a layer on the old mesh, whose rest positions are source_rest_xyz)
+ * onto `target` (a layer on the new mesh, rest positions target_rest_xyz): for each new rest
+ * vertex the closest point on the old rest surface, where every key's tangent-space offsets are
+ * interpolated by barycentric weights. New vertices farther than `tolerance` (scene units; a
+ * negative value selects the default, 1% of the old mesh's bounding-box diagonal) get no
+ * offset. Replaces the target's keys, copies interpolation and relax settings, clears its undo
+ * history; the target is unchanged on any error. `out_unmatched_vertices` may be null, else it
+ * receives the unmatched new vertices, ascending (room for the target's vertex count). A result
+ * that could exceed 2^28 key entries is refused (PA_ERROR_INVALID_ARGUMENT). */
+PA_API pa_status pa_layer_transfer(const pa_layer* source, const float* source_rest_xyz,
+                                   pa_layer* target, const float* target_rest_xyz, double tolerance,
+                                   pa_transfer_report* out_report,
+                                   uint32_t* out_unmatched_vertices);
+
 /* ---- picker ---- */
 
 /* Creates a picker on the same polygon mesh description as pa_layer_create. */

@@ -13,6 +13,7 @@
 
 #include "commands.hpp"
 #include "host_error.hpp"
+#include "transfer_command.hpp"
 
 namespace {
 
@@ -84,6 +85,7 @@ int run(int argc, char** argv) {
   bake->add_option("scene", line.run.scene, "glTF (.gltf/.glb) or OBJ scene")->required();
   bake->add_option("keys", line.keys_in, "layer file (from replay --keys)")->required();
   add_run_options(*bake, line, false);
+  const pa::host::TransferCommand transfer(app);
 
   try {
     app.parse(argc, argv);
@@ -100,6 +102,8 @@ int run(int argc, char** argv) {
     line.global.plugin = line.plugin;
   if (line.version)
     return pa::host::run_version(line.global);
+  if (transfer.parsed())
+    return transfer.run(line.global);
 
   check_fps(line.run.fps);
   if (info->parsed())

@@ -51,7 +51,8 @@ namespace pa::host {
   X(pa_picker_release)              \
   X(pa_picker_result_count)         \
   X(pa_picker_result_get)           \
-  X(pa_layer_apply_stroke)
+  X(pa_layer_apply_stroke)          \
+  X(pa_layer_transfer)
 
 // The function table: one pointer per ABI function, named like the function.
 struct PluginApi {

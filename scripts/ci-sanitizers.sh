@@ -1,0 +1,99 @@
+#!/usr/bin/env bash
+# The sanitizer half of CI (docs/reliability.md), called by .ci/run after scripts/test.sh:
+#   1. AddressSanitizer + UndefinedBehaviorSanitizer build (gcc, -O1) of the whole test suite,
+#      run with ctest (every test but the Blender ones: Blender's Python cannot load an
+#      ASan-instrumented library without preloading the runtime);
+#   2. ThreadSanitizer build (gcc, -O1) of the tests that evaluate in parallel, run with ctest;
+#   3. the libFuzzer targets of tests/fuzz (clang, ASan+UBSan), each run for a bounded time on a
+#      copy of its seed corpus; any crash, leak, timeout or sanitizer report fails.
+# Usage: scripts/ci-sanitizers.sh [asan] [tsan] [fuzz]   (default: all three)
+# Environment: PA_FUZZ_SECONDS (per target, default 20), PA_SANITIZER_BUILD_ROOT (default: the
+# repository; trees build-asan, build-tsan, build-fuzz under it), PA_JOBS (default: nproc).
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build_root=${PA_SANITIZER_BUILD_ROOT:-$root}
+jobs=${PA_JOBS:-$(nproc)}
+fuzz_seconds=${PA_FUZZ_SECONDS:-20}
+stages=("$@")
+if ((${#stages[@]} == 0)); then stages=(asan tsan fuzz); fi
+
+"$root/scripts/install-deps.sh"
+
+log() { echo "ci-sanitizers: $*" >&2; }
+# Configure options shared by the sanitizer trees: -O1 keeps the instrumented build and run fast
+# enough for CI; benchmarks are not built.
+common=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g"
+        -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" -DPA_BUILD_BENCHMARKS=OFF -DPA_WERROR=ON)
+
+# halt_on_error and exitcode make every report a failure; detect_leaks also checks for leaks.
+export ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1
+export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
+
+run_asan() {
+  local build=$build_root/build-asan
+  local flags="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
+  log "ASan+UBSan: configure $build"
+  cmake -S "$root" -B "$build" "${common[@]}" -DCMAKE_C_COMPILER=gcc -DCMAKE_CXX_COMPILER=g++ \
+    -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" \
+    -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
+    -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
+  log "ASan+UBSan: build"
+  cmake --build "$build" -j"$jobs"
+  log "ASan+UBSan: run the test suite"
+  (cd "$build" && ctest --output-on-failure -j"$jobs" -LE blender)
+}
+
+run_tsan() {
+  local build=$build_root/build-tsan
+  local flags="-fsanitize=thread -fno-omit-frame-pointer"
+  log "TSan: configure $build"
+  cmake -S "$root" -B "$build" "${common[@]}" -DCMAKE_C_COMPILER=gcc -DCMAKE_CXX_COMPILER=g++ \
+    -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" \
+    -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" \
+    -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=thread" >/dev/null
+  # Only the tests that evaluate one layer from several threads at once.
+  log "TSan: build the concurrency tests"
+  cmake --build "$build" -j"$jobs" --target pa_concurrency_test pa_deformer_layer_test
+  log "TSan: run them"
+  (cd "$build" && ctest --output-on-failure -j"$jobs" -R '^(Concurrency|.*Concurren|.*Parallel|.*Thread)')
+}
+
+run_fuzz() {
+  local build=$build_root/build-fuzz
+  log "fuzz: configure $build (clang)"
+  cmake -S "$root" -B "$build" "${common[@]}" -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+    -DPA_FUZZ=ON -DPA_BUILD_TESTS=OFF >/dev/null
+  local targets=(session layer gltf mesh)
+  log "fuzz: build"
+  cmake --build "$build" -j"$jobs" --target "${targets[@]/#/pa_fuzz_}"
+  local failed=0
+  for target in "${targets[@]}"; do
+    # A scratch corpus: new inputs found in CI are not written into the repository.
+    local work
+    work=$(mktemp -d)
+    cp "$root/tests/fuzz/corpus/$target/"* "$work/"
+    log "fuzz: pa_fuzz_$target for ${fuzz_seconds}s"
+    if ! (cd "$work" && "$build/fuzz/pa_fuzz_$target" -max_total_time="$fuzz_seconds" \
+            -timeout=10 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
+            -artifact_prefix="$build/fuzz/$target-" "$work" >"$build/fuzz/$target.log" 2>&1); then
+      log "fuzz: pa_fuzz_$target FAILED (artifacts $build/fuzz/$target-*); its log:"
+      tail -n 60 "$build/fuzz/$target.log" >&2
+      failed=1
+    else
+      grep -E '^stat::number_of_executed_units|^Done' "$build/fuzz/$target.log" >&2 || true
+    fi
+    rm -rf "$work"
+  done
+  return $failed
+}
+
+for stage in "${stages[@]}"; do
+  case $stage in
+    asan) run_asan ;;
+    tsan) run_tsan ;;
+    fuzz) run_fuzz ;;
+    *) echo "ci-sanitizers: unknown stage '$stage' (asan, tsan, fuzz)" >&2; exit 2 ;;
+  esac
+done
+log "all sanitizer stages passed: ${stages[*]}"

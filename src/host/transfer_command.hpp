@@ -1,0 +1,31 @@
+// `pointanim transfer OLD_SCENE NEW_SCENE LAYER -o NEW_LAYER [--tolerance D]`: maps a layer made
+// on one version of a model onto another (docs/cli.md, docs/reliability.md) through the plugin's
+// pa_layer_transfer.
+#pragma once
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+
+namespace pa::host {
+
+// Registers the `transfer` subcommand on `app` and runs it when it was the parsed command.
+class TransferCommand {
+ public:
+  explicit TransferCommand(CLI::App& app);
+  TransferCommand(const TransferCommand&) = delete;
+  TransferCommand& operator=(const TransferCommand&) = delete;
+
+  bool parsed() const { return command_->parsed(); }
+  // Runs the command; returns the exit status (throws HostError / io::InputError on failure).
+  int run(const GlobalOptions& global) const;
+
+ private:
+  CLI::App* command_ = nullptr;
+  std::string old_scene_, new_scene_, layer_, output_;
+  double tolerance_ = -1.0;  // negative: the plugin's default
+};
+
+}  // namespace pa::host
