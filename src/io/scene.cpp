@@ -15,8 +15,10 @@ Scene load_scene(const std::filesystem::path& path) {
     return detail::load_gltf(path);
   if (extension == ".obj")
     return detail::load_obj(path);
+  if (extension == ".ply")
+    return detail::load_ply(path);
   throw InputError(path.string() + ": unsupported scene kind '" + extension +
-                   "' (expected .gltf, .glb or .obj)");
+                   "' (expected .gltf, .glb, .obj or .ply)");
 }
 
 }  // namespace pa::io

@@ -11,5 +11,8 @@ namespace pa::io::detail {
 Scene load_gltf(const std::filesystem::path& path);
 // Wavefront OBJ, v and f lines; polygons kept; throws InputError "FILE:LINE: ...".
 Scene load_obj(const std::filesystem::path& path);
+// Stanford PLY (ascii, binary little/big endian): vertex x y z and face vertex_indices; throws
+// InputError "FILE:LINE: ..." (header, ASCII data) or "FILE: byte N: ..." (binary data).
+Scene load_ply(const std::filesystem::path& path);
 
 }  // namespace pa::io::detail
