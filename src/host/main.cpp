@@ -14,6 +14,7 @@
 #include "commands.hpp"
 #include "host_error.hpp"
 #include "transfer_command.hpp"
+#include "render_command.hpp"
 
 namespace {
 
@@ -87,6 +88,8 @@ int run(int argc, char** argv) {
   add_run_options(*bake, line, false);
   const pa::host::TransferCommand transfer(app);
 
+  const pa::host::RenderCommand render(app);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -104,6 +107,9 @@ int run(int argc, char** argv) {
     return pa::host::run_version(line.global);
   if (transfer.parsed())
     return transfer.run(line.global);
+
+  if (render.parsed())
+    return render.run(line.global);
 
   check_fps(line.run.fps);
   if (info->parsed())

@@ -1,0 +1,658 @@
+// `pointanim render SCENE [SESSION|LAYER] ...` (docs/render.md): builds the layer (replaying a
+// session or loading a layer file), evaluates the frames through the plugin's ABI, and draws
+// them with pa::render: a panel, a before/after pair, a heat map, a contact sheet, a trail,
+// tangent-frame axes. Every picture is made in memory and written only at the end.
+#include "render_command.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <iostream>
+#include <numbers>
+#include <optional>
+#include <variant>
+
+#include <nlohmann/json.hpp>
+#include <pointanim/io.hpp>
+#include <pointanim/render.hpp>
+
+#include "animated_scene.hpp"
+#include "host_error.hpp"
+#include "plugin_handles.hpp"
+#include "plugin_loader.hpp"
+#include "replay.hpp"
+
+namespace pa::host {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr uint32_t samples_per_axis = 2;  // 4 rays per pixel
+constexpr int64_t max_side = 4096;        // --width / --height
+constexpr int64_t min_side = 16;
+constexpr size_t max_sheet_cells = 100;
+constexpr uint32_t framing_frames = 25;  // poses sampled for the framing default
+constexpr uint32_t default_width = 960, default_height = 540;
+constexpr float axis_length_fraction = 0.08f;  // of the displayed mesh's bounding radius
+constexpr float depth_tolerance_fraction = 0.01f;
+
+[[noreturn]] void bad(const std::string& message) {
+  throw HostError(exit_bad_input, message);
+}
+
+std::optional<int64_t> parse_integer(std::string_view text) {
+  int64_t value = 0;
+  const char* end = text.data() + text.size();
+  const auto [where, error] = std::from_chars(text.data(), end, value);
+  if (text.empty() || error != std::errc() || where != end)
+    return std::nullopt;
+  return value;
+}
+
+std::vector<std::string_view> split(std::string_view text, char separator) {
+  std::vector<std::string_view> parts;
+  size_t start = 0;
+  while (true) {
+    const size_t at = text.find(separator, start);
+    parts.push_back(
+        text.substr(start, at == std::string_view::npos ? std::string_view::npos : at - start));
+    if (at == std::string_view::npos)
+      return parts;
+    start = at + 1;
+  }
+}
+
+bool is_frame(int64_t value) {
+  return value >= std::numeric_limits<int32_t>::min() &&
+         value <= std::numeric_limits<int32_t>::max();
+}
+
+struct SheetFrames {
+  std::vector<int32_t> frames;
+  int64_t step = 1;
+};
+
+// --frames-sheet A:B:STEP: A <= B, STEP >= 1, at most max_sheet_cells frames.
+SheetFrames parse_sheet(const std::string& text) {
+  const std::string option = "--frames-sheet '" + text + "': ";
+  const auto parts = split(text, ':');
+  if (parts.size() != 3)
+    bad(option + "expected A:B:STEP (integer frames A <= B, a step >= 1)");
+  const auto first = parse_integer(parts[0]), last = parse_integer(parts[1]),
+             step = parse_integer(parts[2]);
+  if (!first || !last || !step || !is_frame(*first) || !is_frame(*last))
+    bad(option + "expected A:B:STEP (integer frames A <= B, a step >= 1)");
+  if (*first > *last)
+    bad(option + "the first frame is after the last");
+  if (*step < 1)
+    bad(option + "the step must be at least 1");
+  if ((*last - *first) / *step + 1 > static_cast<int64_t>(max_sheet_cells))
+    bad(option + "more than " + std::to_string(max_sheet_cells) + " frames; use a larger step");
+  SheetFrames sheet;
+  sheet.step = *step;
+  for (int64_t f = *first; f <= *last; f += *step)
+    sheet.frames.push_back(static_cast<int32_t>(f));
+  return sheet;
+}
+
+std::string vertex_range(uint32_t vertex_count) {
+  return "the scene has " + std::to_string(vertex_count) + " vertices (0.." +
+         std::to_string(vertex_count == 0 ? 0 : vertex_count - 1) + ")";
+}
+
+// --frames-axes V1,V2,...: vertex indices of the scene.
+std::vector<uint32_t> parse_vertices(const std::string& text, uint32_t vertex_count) {
+  std::vector<uint32_t> vertices;
+  for (const std::string_view part : split(text, ',')) {
+    const auto value = parse_integer(part);
+    if (!value)
+      bad("--frames-axes '" + text + "': expected vertex indices separated by commas");
+    if (*value < 0 || *value >= vertex_count)
+      bad("--frames-axes: vertex " + std::to_string(*value) + ": " + vertex_range(vertex_count));
+    vertices.push_back(static_cast<uint32_t>(*value));
+  }
+  return vertices;
+}
+
+std::string lower_extension(const fs::path& path) {
+  std::string extension = path.extension().string();
+  std::transform(extension.begin(), extension.end(), extension.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return extension;
+}
+
+// A picture output must name a file in an existing folder (checked before any work).
+void check_picture_output(const std::string& option, const fs::path& path) {
+  std::error_code error;
+  if (path.empty())
+    bad(option + ": the path is empty");
+  if (fs::is_directory(path, error))
+    bad(option + " " + path.string() + ": is a folder");
+  const fs::path parent = path.parent_path().empty() ? fs::path(".") : path.parent_path();
+  if (!fs::is_directory(parent, error))
+    bad(option + " " + path.string() + ": folder " + parent.string() + " does not exist");
+}
+
+enum class InputKind { session, layer };
+
+// Reads only as far as the top-level "format" member (nlohmann's SAX parser is iterative, so
+// nesting cannot exhaust the stack); the real loaders validate the whole file afterwards.
+class FormatSniffer : public nlohmann::json_sax<nlohmann::json> {
+ public:
+  std::optional<std::string> format;
+  std::string error;
+  bool top_is_object = false;
+  bool format_not_string = false;
+
+  bool null() override { return value(); }
+  bool boolean(bool) override { return value(); }
+  bool number_integer(number_integer_t) override { return value(); }
+  bool number_unsigned(number_unsigned_t) override { return value(); }
+  bool number_float(number_float_t, const string_t&) override { return value(); }
+  bool string(string_t& text) override {
+    if (depth_ == 1 && at_format_) {
+      format = text;
+      return false;  // found: stop reading
+    }
+    return value();
+  }
+  bool binary(binary_t&) override { return value(); }
+  bool start_object(std::size_t) override {
+    if (depth_ == 0)
+      top_is_object = true;
+    if (!value())
+      return false;
+    ++depth_;
+    return true;
+  }
+  bool key(string_t& name) override {
+    at_format_ = depth_ == 1 && name == "format";
+    return true;
+  }
+  bool end_object() override {
+    --depth_;
+    return true;
+  }
+  bool start_array(std::size_t) override {
+    if (!value())
+      return false;
+    ++depth_;
+    return true;
+  }
+  bool end_array() override {
+    --depth_;
+    return true;
+  }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception& e) override {
+    error = e.what();
+    return false;
+  }
+
+ private:
+  // A value other than the format string; a non-string "format" is reported.
+  bool value() {
+    if (depth_ == 1 && at_format_) {
+      format_not_string = true;
+      return false;
+    }
+    at_format_ = false;
+    return true;
+  }
+  int depth_ = 0;
+  bool at_format_ = false;
+};
+
+InputKind detect_input(const fs::path& path) {
+  const std::string text = io::read_file(path);
+  FormatSniffer sniffer;
+  nlohmann::json::sax_parse(text, &sniffer);
+  const std::string name = path.string();
+  const std::string expected =
+      "expected a click session (\"format\": \"pointanim-session\") or a layer file "
+      "(\"format\": \"pointanim-layer\")";
+  if (sniffer.format) {
+    if (*sniffer.format == "pointanim-session")
+      return InputKind::session;
+    if (*sniffer.format == "pointanim-layer")
+      return InputKind::layer;
+    throw io::InputError(name + ": format \"" + *sniffer.format + "\": " + expected);
+  }
+  if (sniffer.format_not_string)
+    throw io::InputError(name + ": format: not a string; " + expected);
+  if (!sniffer.error.empty())
+    throw io::InputError(name + ": not JSON: " + sniffer.error);
+  if (!sniffer.top_is_object)
+    throw io::InputError(name + ": not a JSON object; " + expected);
+  throw io::InputError(name + ": no \"format\" member; " + expected);
+}
+
+Plugin open_plugin(const GlobalOptions& global) {
+  try {
+    return Plugin::open(global.plugin.value_or(default_plugin_path()));
+  } catch (const PluginError& e) {
+    throw HostError(exit_bad_input, e.what());
+  }
+}
+
+void load_layer_file(const PluginApi& api, const LayerHandle& layer, const fs::path& path,
+                     const AnimatedScene& scene) {
+  const pa_status status = api.pa_layer_load_file(layer.get(), path.c_str());
+  if (status == PA_OK)
+    return;
+  const char* reason = api.pa_layer_last_error(layer.get());
+  std::string message = (reason != nullptr && *reason != '\0') ? reason : status_name(status);
+  if (message.find(path.string()) == std::string::npos)
+    message = path.string() + ": " + message;
+  if (status == PA_ERROR_TOPOLOGY_MISMATCH)
+    message += " (scene " + scene.source() + ")";
+  throw HostError(exit_status_of(status), message);
+}
+
+std::vector<int32_t> key_frames(const PluginApi& api, const LayerHandle& layer) {
+  uint32_t count = 0;
+  layer.check(api.pa_layer_key_count(layer.get(), &count), "key count");
+  std::vector<int32_t> frames(count);
+  for (uint32_t i = 0; i < count; ++i) {
+    uint32_t stored = 0;
+    layer.check(api.pa_layer_key_info(layer.get(), i, &frames[i], &stored), "key info");
+  }
+  return frames;
+}
+
+render::Camera camera_of(const io::CameraEvent& e) {
+  render::Camera c;
+  c.eye = render::DVec3(e.eye);
+  c.target = render::DVec3(e.target);
+  c.up = render::DVec3(e.up);
+  c.fov_y_deg = e.fov_y_deg;
+  return c;
+}
+
+// Up to `count` frames spread evenly over the range, both ends included.
+std::vector<int32_t> sample_frames(FrameRange range, uint32_t count) {
+  std::vector<int32_t> frames;
+  const int64_t n = range.count();
+  if (n <= count) {
+    for (int64_t f = range.first; f <= range.last; ++f)
+      frames.push_back(static_cast<int32_t>(f));
+    return frames;
+  }
+  for (uint32_t i = 0; i < count; ++i)
+    frames.push_back(static_cast<int32_t>(range.first + (n - 1) * i / (count - 1)));
+  return frames;
+}
+
+std::string frame_label(int32_t frame, const std::vector<int32_t>& keys) {
+  const bool keyed = std::find(keys.begin(), keys.end(), frame) != keys.end();
+  return "frame " + std::to_string(frame) + (keyed ? "  key" : "");
+}
+
+// One evaluated frame: what the skeleton gives and what the animator sees.
+struct Pose {
+  int32_t frame = 0;
+  std::vector<Vec3> skinned, displayed;
+  std::vector<float> offsets;  // |displayed - skinned|
+  std::vector<float> frames9;  // tangent frames (only when axes are drawn)
+};
+
+// The run's state once the layer is built.
+class Pictures {
+ public:
+  Pictures(const RenderOptions& options, const PluginApi& api, const LayerHandle& layer,
+           const AnimatedScene& scene)
+      : options_(options),
+        api_(api),
+        layer_(layer),
+        scene_(scene),
+        triangles_(render::fan_triangles(scene.vertex_count(), scene.scene().polygon_sizes,
+                                         scene.scene().polygon_indices)) {}
+
+  Pose pose(int32_t frame, bool with_frames) const {
+    Pose p;
+    p.frame = frame;
+    p.skinned.resize(scene_.vertex_count());
+    p.displayed.resize(scene_.vertex_count());
+    scene_.skin_into(frame, p.skinned);
+    layer_.evaluate(frame, p.skinned, p.displayed, "frame " + std::to_string(frame));
+    p.offsets = render::offset_lengths(p.skinned, p.displayed);
+    if (with_frames) {
+      p.frames9.resize(9 * size_t{scene_.vertex_count()});
+      layer_.check(api_.pa_layer_frames(layer_.get(), floats(std::span<const Vec3>(p.skinned)),
+                                        p.frames9.data()),
+                   "frame " + std::to_string(frame) + ": tangent frames");
+    }
+    return p;
+  }
+
+  // The displayed mesh's bounds over `frames`.
+  render::Sphere bounds(const std::vector<int32_t>& frames) const {
+    render::BoundsAccumulator acc;
+    for (int32_t f : frames)
+      acc.add(pose(f, false).displayed);
+    return acc.sphere();
+  }
+
+  struct Overlays {
+    std::vector<uint32_t> axes;
+    float axis_length = 0.0f, depth_tolerance = 0.0f;
+    const render::Trail* trail = nullptr;  // drawn over every panel when set
+  };
+
+  // One panel: the skinned (`layer_side` false) or displayed mesh of `pose`.
+  render::Image panel(const render::Raycaster& raycaster, const render::View& view,
+                      const Pose& pose, bool layer_side, float heat_max,
+                      const Overlays& overlays) const {
+    const std::vector<Vec3>& positions = layer_side ? pose.displayed : pose.skinned;
+    render::SurfaceStyle style;
+    style.samples = samples_per_axis;
+    if (layer_side && options_.heat && heat_max > 0.0f) {
+      style.heat = pose.offsets;
+      style.heat_max = heat_max;
+    }
+    const render::Surface surface{positions, triangles_};
+    render::ShadedView shaded = raycaster.render(surface, view, style);
+    if (!overlays.axes.empty()) {
+      std::vector<render::AxesMarker> markers;
+      for (uint32_t v : overlays.axes) {
+        render::AxesMarker m;
+        m.vertex = v;
+        m.origin = positions[v];
+        for (int k = 0; k < 3; ++k) {
+          const float* axis = &pose.frames9[9 * size_t{v} + 3 * k];
+          m.frame[k] = Vec3(axis[0], axis[1], axis[2]);
+        }
+        markers.push_back(m);
+      }
+      render::draw_axes(shaded.image, view, shaded.depth, markers, overlays.axis_length,
+                        overlays.depth_tolerance);
+    }
+    if (overlays.trail != nullptr) {
+      render::Trail trail = *overlays.trail;
+      trail.current = pose.frame;
+      render::draw_trail(shaded.image, view, trail);
+    }
+    return std::move(shaded.image);
+  }
+
+  // The picture of one frame: one panel, or skinned | skinned + layer with --compare.
+  render::Image frame_picture(const render::Raycaster& raycaster, const render::View& view,
+                              const Pose& pose, float heat_max, const Overlays& overlays,
+                              const std::string& caption) const {
+    render::Image right = panel(raycaster, view, pose, true, heat_max, overlays);
+    if (!caption.empty())
+      render::draw_caption(right, caption);
+    if (!options_.compare)
+      return right;
+    render::Image left = panel(raycaster, view, pose, false, heat_max, overlays);
+    if (!caption.empty())
+      render::draw_caption(left, caption);
+    return render::side_by_side(left, right);
+  }
+
+  render::Trail trail(uint32_t vertex, FrameRange range, const std::vector<int32_t>& keys) const {
+    render::Trail t;
+    t.vertex = vertex;
+    t.key_frames = keys;
+    std::vector<Vec3> skinned(scene_.vertex_count()), displayed(scene_.vertex_count());
+    for (int64_t f = range.first; f <= range.last; ++f) {
+      const auto frame = static_cast<int32_t>(f);
+      scene_.skin_into(frame, skinned);
+      layer_.evaluate(frame, skinned, displayed, "frame " + std::to_string(frame));
+      t.frames.push_back(frame);
+      t.skinned.push_back(skinned[vertex]);
+      t.displayed.push_back(displayed[vertex]);
+    }
+    return t;
+  }
+
+ private:
+  const RenderOptions& options_;
+  const PluginApi& api_;
+  const LayerHandle& layer_;
+  const AnimatedScene& scene_;
+  std::vector<glm::uvec3> triangles_;
+};
+
+}  // namespace
+
+RenderCommand::RenderCommand(CLI::App& app) {
+  command_ = app.add_subcommand("render", "draw the displayed mesh: before/after, heat, trails");
+  RenderOptions& o = options_;
+  command_->add_option("scene", o.scene, "glTF (.gltf/.glb) or OBJ scene")->required();
+  command_->add_option("input", o.input,
+                       "click session (its camera is used) or layer file; none: the skinned mesh");
+  command_->add_option("--frame", o.frame, "the frame to draw (required without --frames-sheet)");
+  command_->add_option("--out", o.out, "the PNG to write")->required();
+  command_->add_option("--width", o.width,
+                       "panel width in pixels (default: session viewport, 960)");
+  command_->add_option("--height", o.height, "panel height in pixels (default: viewport, 540)");
+  command_->add_flag("--compare", o.compare, "skinned only (left) beside skinned + layer (right)");
+  command_->add_flag("--heat", o.heat, "colour by the layer's offset length, with a legend");
+  command_->add_option("--frames-sheet", o.sheet, "contact sheet of frames A:B:STEP");
+  command_->add_option("--trail", o.trail_vertex, "plot this vertex's path over the frame range");
+  command_->add_option("--trail-out", o.trail_out, "write the trail here (.svg or .png)");
+  command_->add_option("--frames-axes", o.axes, "draw the tangent frames of vertices V1,V2,...");
+  command_->add_option("--zoom", o.zoom, "narrow the camera's field of view by this factor")
+      ->default_val(1.0);
+  command_->add_option("--frames", o.frames, "frame range A:B for trails and the framing default");
+  command_->add_option("--fps", o.fps, "frames per second: frame f is at time f/fps")
+      ->default_val(24.0);
+  command_->add_option("--animation", o.animation, "animation index or name (default 0)");
+}
+
+int RenderCommand::run(const GlobalOptions& global) const {
+  const RenderOptions& o = options_;
+  const auto given = [&](const char* option) { return command_->count(option) != 0; };
+
+  // ---- options, checked before any work
+  if (!std::isfinite(o.fps) || o.fps <= 0.0)
+    bad("--fps " + std::to_string(o.fps) + ": must be a positive number");
+  if (!std::isfinite(o.zoom) || o.zoom <= 0.0 || o.zoom > 1000.0)
+    bad("--zoom " + render::format_number(o.zoom) + ": must be a number in (0, 1000]");
+  const bool sheet = given("--frames-sheet");
+  if (!sheet && !given("--frame"))
+    bad("render: --frame F is required (or --frames-sheet A:B:STEP)");
+  if (given("--frame") && !is_frame(o.frame))
+    bad("--frame " + std::to_string(o.frame) + ": outside the 32-bit frame numbers");
+  const SheetFrames sheet_frames = sheet ? parse_sheet(o.sheet) : SheetFrames{};
+  for (const char* option : {"--width", "--height"}) {
+    const int64_t value = std::string(option) == "--width" ? o.width : o.height;
+    if (given(option) && (value < min_side || value > max_side)) {
+      bad(std::string(option) + " " + std::to_string(value) + ": must be " +
+          std::to_string(min_side) + ".." + std::to_string(max_side) + " pixels");
+    }
+  }
+  const fs::path out = o.out;
+  if (lower_extension(out) != ".png")
+    bad("--out " + o.out + ": pictures are written as PNG (a .png path)");
+  check_picture_output("--out", out);
+  const bool trail = given("--trail");
+  std::optional<fs::path> trail_out;
+  if (given("--trail-out")) {
+    if (!trail)
+      bad("--trail-out needs --trail VERTEX");
+    trail_out = fs::path(o.trail_out);
+    const std::string extension = lower_extension(*trail_out);
+    if (extension != ".svg" && extension != ".png")
+      bad("--trail-out " + o.trail_out + ": a .svg or .png path");
+    check_picture_output("--trail-out", *trail_out);
+    if (fs::weakly_canonical(*trail_out) == fs::weakly_canonical(out))
+      bad("--trail-out " + o.trail_out + ": the same file as --out");
+  }
+  std::optional<FrameRange> range_option;
+  if (given("--frames"))
+    range_option = parse_frame_range(o.frames);
+
+  // ---- the scene and the layer
+  const Plugin plugin = open_plugin(global);
+  const PluginApi& api = plugin.api();
+  AnimatedScene scene(io::load_scene(o.scene),
+                      given("--animation") ? std::optional<std::string>(o.animation) : std::nullopt,
+                      o.fps);
+  if (!global.quiet) {
+    for (const std::string& note : scene.scene().notes)
+      std::cerr << "pointanim: warning: " << scene.source() << ": " << note << '\n';
+  }
+  const uint32_t n = scene.vertex_count();
+  if (trail && (o.trail_vertex < 0 || o.trail_vertex >= n))
+    bad("--trail " + std::to_string(o.trail_vertex) + ": " + vertex_range(n));
+  const std::vector<uint32_t> axes =
+      given("--frames-axes") ? parse_vertices(o.axes, n) : std::vector<uint32_t>{};
+  FrameRange range = range_option.value_or(scene.default_range());
+  if (!range_option && int64_t{range.last} - range.first + 1 > max_frame_count)
+    bad(scene.source() + ": the animation is longer than " + std::to_string(max_frame_count) +
+        " frames; choose a range with --frames A:B");
+
+  const std::string refused = scene.source() + ": the plugin refuses the mesh";
+  LayerHandle layer(api, scene.mesh(), refused);
+  layer.bind(scene.scene().rest_positions, scene.source() + ": the plugin cannot bind the mesh");
+  std::optional<io::Session> session;
+  if (!o.input.empty()) {
+    const fs::path input = o.input;
+    if (detect_input(input) == InputKind::session) {
+      session = io::load_session(input);
+      PickerHandle picker(api, scene.mesh(), refused);
+      const WarningSink warn = [&](const std::string& message) {
+        if (!global.quiet)
+          std::cerr << "pointanim: warning: " << message << '\n';
+      };
+      replay_session(*session, input.string(), scene, api, layer, picker, warn);
+    } else {
+      load_layer_file(api, layer, input, scene);
+    }
+  }
+  const std::vector<int32_t> keys = key_frames(api, layer);
+
+  // ---- the view
+  std::optional<render::Camera> session_camera;
+  if (session) {
+    for (const io::Event& event : session->events) {
+      if (const auto* camera = std::get_if<io::CameraEvent>(&event))
+        session_camera = camera_of(*camera);
+    }
+  }
+  uint32_t base_width = default_width, base_height = default_height;
+  if (session_camera) {
+    base_width = session->width;
+    base_height = session->height;
+  }
+  uint32_t width = base_width, height = base_height;
+  if (given("--width") && given("--height")) {
+    width = static_cast<uint32_t>(o.width);
+    height = static_cast<uint32_t>(o.height);
+  } else if (given("--width")) {
+    width = static_cast<uint32_t>(o.width);
+    height = static_cast<uint32_t>(std::clamp<int64_t>(
+        std::llround(static_cast<double>(width) * base_height / base_width), min_side, max_side));
+  } else if (given("--height")) {
+    height = static_cast<uint32_t>(o.height);
+    width = static_cast<uint32_t>(std::clamp<int64_t>(
+        std::llround(static_cast<double>(height) * base_width / base_height), min_side, max_side));
+  }
+  const std::vector<int32_t> drawn =
+      sheet ? sheet_frames.frames : std::vector<int32_t>{static_cast<int32_t>(o.frame)};
+
+  const Pictures pictures(o, api, layer, scene);
+  std::vector<int32_t> framed = sample_frames(range, framing_frames);
+  framed.insert(framed.end(), drawn.begin(), drawn.end());
+  render::View view;
+  view.width = width;
+  view.height = height;
+  view.camera = session_camera ? *session_camera
+                               : render::framing_camera(pictures.bounds(framed),
+                                                        static_cast<double>(width) / height);
+  if (o.zoom != 1.0) {
+    const double half = view.camera.fov_y_deg * std::numbers::pi / 360.0;
+    view.camera.fov_y_deg = std::atan(std::tan(half) / o.zoom) * 360.0 / std::numbers::pi;
+  }
+  try {
+    render::validate_view(view);
+  } catch (const std::invalid_argument& e) {
+    bad(o.input + ": " + e.what());
+  }
+
+  // ---- the pictures
+  std::vector<Pose> poses;
+  float heat_max = 0.0f;
+  render::BoundsAccumulator drawn_bounds;
+  for (int32_t f : drawn) {
+    poses.push_back(pictures.pose(f, !axes.empty()));
+    drawn_bounds.add(poses.back().displayed);
+    for (float length : poses.back().offsets)
+      heat_max = std::max(heat_max, length);
+  }
+  const float radius = static_cast<float>(drawn_bounds.sphere().radius);
+  std::optional<render::Trail> trail_data;
+  if (trail)
+    trail_data = pictures.trail(static_cast<uint32_t>(o.trail_vertex), range, keys);
+  Pictures::Overlays overlays;
+  overlays.axes = axes;
+  overlays.axis_length = axis_length_fraction * (radius > 0.0f ? radius : 1.0f);
+  overlays.depth_tolerance = depth_tolerance_fraction * (radius > 0.0f ? radius : 1.0f);
+  overlays.trail = trail_data && !trail_out ? &*trail_data : nullptr;
+
+  const render::Raycaster raycaster;
+  render::Image picture;
+  std::string heat_title;
+  if (!sheet) {
+    picture = pictures.frame_picture(raycaster, view, poses.front(), heat_max, overlays,
+                                     frame_label(poses.front().frame, keys));
+    heat_title = "offset length at frame " + std::to_string(poses.front().frame);
+  } else {
+    const uint32_t columns = render::sheet_columns(poses.size());
+    const uint32_t panels = columns * (o.compare ? 2 : 1);
+    render::View cell = view;
+    cell.width = std::max<uint32_t>(min_side, width / panels);
+    cell.height = std::max<uint32_t>(
+        min_side,
+        static_cast<uint32_t>(std::lround(static_cast<double>(cell.width) * height / width)));
+    std::vector<render::SheetCell> cells;
+    for (const Pose& p : poses) {
+      const bool keyed = std::find(keys.begin(), keys.end(), p.frame) != keys.end();
+      cells.push_back({pictures.frame_picture(raycaster, cell, p, heat_max, overlays, ""),
+                       "frame " + std::to_string(p.frame), keyed});
+    }
+    picture = render::contact_sheet(cells, columns);
+    heat_title = "offset length, frames " + std::to_string(drawn.front()) + ".." +
+                 std::to_string(drawn.back()) + " (step " + std::to_string(sheet_frames.step) + ")";
+  }
+  if (o.heat)
+    picture = render::with_heat_legend(picture, heat_max, heat_title + ", scene units");
+
+  std::optional<std::vector<char>> trail_bytes;
+  if (trail_out) {
+    Pictures::Overlays background = overlays;
+    background.trail = nullptr;
+    const Pose& p = poses.front();
+    render::Image panel = pictures.panel(raycaster, view, p, true, heat_max, background);
+    render::draw_caption(panel, frame_label(p.frame, keys));
+    if (lower_extension(*trail_out) == ".svg") {
+      const std::string svg = render::trail_svg(view, *trail_data, panel);
+      trail_bytes.emplace(svg.begin(), svg.end());
+    } else {
+      render::Trail t = *trail_data;
+      t.current = p.frame;
+      render::draw_trail(panel, view, t);
+      trail_bytes = render::encode_png(panel);
+    }
+  }
+
+  // ---- everything is made: only now does anything reach the disk
+  render::write_png(out, picture);
+  if (trail_out)
+    io::write_file_atomic(*trail_out, *trail_bytes);
+  if (!global.quiet) {
+    std::cout << "rendered " << out.string() << " (" << picture.width() << "x" << picture.height()
+              << ", "
+              << (sheet ? std::to_string(drawn.size()) + " frames"
+                        : "frame " + std::to_string(drawn.front()))
+              << (o.heat ? ", largest offset " + render::format_number(heat_max) : "") << ")";
+    if (trail_out)
+      std::cout << "; trail of vertex " << o.trail_vertex << " in " << trail_out->string();
+    std::cout << '\n';
+  }
+  return exit_ok;
+}
+
+}  // namespace pa::host
