@@ -78,7 +78,10 @@ class BindingMatchesHeader(t.unittest.TestCase):
     def test_every_header_function_is_bound_alike(self):
         declared = header_prototypes()
         self.assertGreaterEqual(len(declared), 40, "the header parser found too few functions")
-        self.assertEqual(sorted(declared), sorted(abi.PROTOTYPES))
+        # Every header function is bound; the binding may also know OPTIONAL entry points that
+        # this header does not declare yet (the add-on loads plugins without them).
+        self.assertEqual(sorted(set(declared) - set(abi.PROTOTYPES)), [])
+        self.assertEqual(sorted(set(abi.PROTOTYPES) - set(declared) - abi.OPTIONAL), [])
         for name, (returns, arguments) in declared.items():
             restype, argtypes = abi.PROTOTYPES[name]
             self.assertEqual(ctypes_kind(restype), returns, f"{name}: return type")
@@ -110,6 +113,9 @@ class BindingMatchesHeader(t.unittest.TestCase):
     def test_surface_point_layout(self):
         # uint32 triangle, float u, v, float position[3], uint32 nearest_vertex, float distance
         self.assertEqual(ctypes.sizeof(abi.SurfacePoint), 4 * 8)
+        # five uint32, padding to 8, two doubles
+        self.assertEqual(ctypes.sizeof(abi.TransferReport), 24 + 16)
+        self.assertEqual(abi.TransferReport.tolerance.offset, 24)
 
 
 def quad_grid(n):
@@ -181,6 +187,22 @@ class BindingCallsThePlugin(t.unittest.TestCase):
         self.assertEqual(other.keys(), [(4, 1)])
         np.testing.assert_array_equal(other.evaluate(4, skinned), self.layer.evaluate(4, skinned))
         other.close()
+
+    def test_transfer_onto_the_same_mesh_keeps_the_layer(self):
+        if not self.lib.has("pa_layer_transfer"):
+            self.skipTest("this plugin build has no pa_layer_transfer yet")
+        skinned = self.rest.copy()
+        self.layer.set_displayed(6, skinned, [7], skinned[[7]] + np.float32([0, 0.25, 0]))
+        target = abi.Layer(self.lib, len(self.rest), self.sizes, self.corners)
+        target.bind(self.rest)
+        report, unmatched = target.transfer_from(self.layer, self.rest, self.rest)
+        self.assertEqual((report.vertex_count, report.matched, report.keys), (25, 25, 1))
+        self.assertEqual(len(unmatched), 0)
+        self.assertAlmostEqual(report.max_distance, 0.0, places=6)
+        np.testing.assert_allclose(
+            target.evaluate(6, skinned), self.layer.evaluate(6, skinned), atol=1e-6
+        )
+        target.close()
 
     def test_picker_ray_matches_the_spec(self):
         picker = abi.Picker(self.lib, len(self.rest), self.sizes, self.corners)

@@ -105,6 +105,24 @@ class Drawing(t.unittest.TestCase):
         text = " ".join(entry[1] for entry in log if entry[0] == "label")
         self.assertIn("missing.so", text.replace(" ", ""))
 
+    def test_changed_topology_offers_the_transfer(self):
+        source = t.import_gltf(t.ARM_SCENE)
+        bpy.ops.pointanim.add_layer()
+        import bmesh
+
+        bm = bmesh.new()
+        bm.from_mesh(source.data)
+        bm.verts.ensure_lookup_table()
+        bmesh.ops.delete(bm, geom=[bm.verts[0]], context="VERTS")
+        bm.to_mesh(source.data)
+        bm.free()
+        self.addon.layers.drop_all()
+        log = draw_panel(bpy.context)
+        operators = [entry[1] for entry in log if entry[0] == "operator"]
+        self.assertIn("pointanim.transfer_layer", operators)
+        text = " ".join(entry[1] for entry in log if entry[0] == "label")
+        self.assertIn("changed topology", text)
+
     def test_tool_settings_and_preferences(self):
         log = []
         self.addon.sculpt.POINTANIM_TL_sculpt.draw_settings(bpy.context, RecordingLayout(log), None)

@@ -60,6 +60,20 @@ class SurfacePoint(ctypes.Structure):
     ]
 
 
+class TransferReport(ctypes.Structure):
+    """pa_transfer_report."""
+
+    _fields_ = [
+        ("vertex_count", ctypes.c_uint32),
+        ("matched", ctypes.c_uint32),
+        ("unmatched", ctypes.c_uint32),
+        ("keys", ctypes.c_uint32),
+        ("degenerate_triangles", ctypes.c_uint32),
+        ("tolerance", ctypes.c_double),
+        ("max_distance", ctypes.c_double),
+    ]
+
+
 _status = ctypes.c_int
 _u32 = ctypes.c_uint32
 _i32 = ctypes.c_int32
@@ -69,6 +83,7 @@ _vp = ctypes.c_void_p
 _pf32 = ctypes.POINTER(ctypes.c_float)
 _pf64 = ctypes.POINTER(ctypes.c_double)
 _pu32 = ctypes.POINTER(ctypes.c_uint32)
+_pu64 = ctypes.POINTER(ctypes.c_uint64)
 _pi32 = ctypes.POINTER(ctypes.c_int32)
 _pint = ctypes.POINTER(ctypes.c_int)
 _pvp = ctypes.POINTER(ctypes.c_void_p)
@@ -81,12 +96,15 @@ PROTOTYPES = {
     "pa_version_string": (ctypes.c_char_p, []),
     "pa_last_error": (ctypes.c_char_p, []),
     "pa_free": (None, [_vp]),
+    "pa_set_thread_count": (_status, [_u32]),
+    "pa_thread_count": (_u32, []),
     "pa_layer_create": (_status, [_u32, _pu32, _u32, _pu32, _pvp]),
     "pa_layer_destroy": (None, [_vp]),
     "pa_layer_last_error": (ctypes.c_char_p, [_vp]),
     "pa_layer_vertex_count": (_status, [_vp, _pu32]),
     "pa_layer_bind": (_status, [_vp, _pf32]),
     "pa_layer_fallback_count": (_status, [_vp, _pu32]),
+    "pa_layer_memory": (_status, [_vp, _pu64, _pu64, _pu64, _pu64]),
     "pa_layer_set_relax": (_status, [_vp, _u32, _f32]),
     "pa_layer_get_relax": (_status, [_vp, _pu32, _pf32]),
     "pa_layer_set_interpolation": (_status, [_vp, ctypes.c_int]),
@@ -106,6 +124,10 @@ PROTOTYPES = {
         [_vp, ctypes.POINTER(ctypes.c_void_p), ctypes.POINTER(ctypes.c_size_t)],
     ),
     "pa_layer_load_memory": (_status, [_vp, ctypes.c_char_p, ctypes.c_size_t]),
+    "pa_layer_transfer": (
+        _status,
+        [_vp, _pf32, _vp, _pf32, _f64, ctypes.POINTER(TransferReport), _pu32],
+    ),
     "pa_picker_create": (_status, [_u32, _pu32, _u32, _pu32, _pvp]),
     "pa_picker_destroy": (None, [_vp]),
     "pa_picker_last_error": (ctypes.c_char_p, [_vp]),
@@ -121,6 +143,20 @@ PROTOTYPES = {
     "pa_picker_result_get": (_status, [_vp, _pu32, _pf32]),
     "pa_layer_apply_stroke": (_status, [_vp, _vp, _i32, _pf32]),
 }
+
+
+# Entry points added to the ABI after the add-on's first release: a plugin without them still
+# loads (Library.has tells), and calling one raises PluginError.
+OPTIONAL = frozenset(
+    {"pa_layer_transfer", "pa_set_thread_count", "pa_thread_count", "pa_layer_memory"}
+)
+
+
+def _absent(path, name):
+    def call(*args):
+        raise PluginError(f"the plugin '{path}' is older than this add-on: it has no {name}")
+
+    return call
 
 
 def _text(raw):
@@ -156,13 +192,18 @@ class Library:
             self._dll = ctypes.CDLL(self.path)
         except OSError as error:
             raise PluginError(f"the plugin library '{self.path}' cannot be loaded: {error}")
-        missing = [name for name in PROTOTYPES if not hasattr(self._dll, name)]
+        missing = [
+            name for name in PROTOTYPES if name not in OPTIONAL and not hasattr(self._dll, name)
+        ]
         if missing:
             listed = ", ".join(missing[:3]) + (
                 f" and {len(missing) - 3} more" if len(missing) > 3 else ""
             )
             raise PluginError(f"'{self.path}' is not a Point Animation plugin: it lacks {listed}")
         for name, (restype, argtypes) in PROTOTYPES.items():
+            if not hasattr(self._dll, name):
+                setattr(self, name, _absent(self.path, name))
+                continue
             function = getattr(self._dll, name)
             function.restype = restype
             function.argtypes = argtypes
@@ -172,6 +213,10 @@ class Library:
             raise PluginError(
                 f"'{self.path}' implements ABI version {version}; this add-on needs {ABI_VERSION}"
             )
+
+    def has(self, name):
+        """Whether the loaded plugin exports the entry point `name` (see OPTIONAL)."""
+        return hasattr(self._dll, name)
 
     def version(self):
         return _text(self.pa_version_string())
@@ -370,6 +415,28 @@ class Layer(_Handle):
         self._check(
             self.lib.pa_layer_load_memory(self.handle, data, len(data)), "pa_layer_load_memory"
         )
+
+    def transfer_from(self, source, source_rest_xyz, target_rest_xyz, tolerance=-1.0):
+        """Replaces this layer's keys by `source`'s mapped onto this mesh (pa_layer_transfer;
+        a negative tolerance selects the plugin's default). Returns (TransferReport, unmatched
+        vertex indices uint32)."""
+        source_rest = positions(source_rest_xyz, source.vertex_count, "pa_layer_transfer")
+        target_rest = positions(target_rest_xyz, self.vertex_count, "pa_layer_transfer")
+        report = TransferReport()
+        unmatched = np.empty(self.vertex_count, dtype=np.uint32)
+        self._check(
+            self.lib.pa_layer_transfer(
+                source.handle,
+                _f32_ptr(source_rest),
+                self.handle,
+                _f32_ptr(target_rest),
+                float(tolerance),
+                ctypes.byref(report),
+                _u32_ptr(unmatched),
+            ),
+            "pa_layer_transfer",
+        )
+        return report, unmatched[: report.unmatched].copy()
 
     def apply_stroke(self, picker, frame, skinned_xyz):
         skinned = positions(skinned_xyz, self.vertex_count, "pa_layer_apply_stroke")

@@ -52,10 +52,12 @@ def on_depsgraph_update_post(*args):
     scene, depsgraph = _scene_and_depsgraph(args)
     if depsgraph is None:
         return
-    changed = []
+    changed, edited_meshes = [], set()
     for update in depsgraph.updates:
         original = getattr(update.id, "original", None)
-        if (
+        if isinstance(original, bpy.types.Mesh):
+            edited_meshes.add(original.name)  # its data changed (e.g. leaving Edit Mode)
+        elif (
             isinstance(original, bpy.types.Object)
             and layers.has_layer(original)
             and (update.is_updated_geometry or update.is_updated_transform)
@@ -63,6 +65,8 @@ def on_depsgraph_update_post(*args):
             changed.append(original)
     frame = layers.current_frame(scene)
     for obj in changed:
+        if obj.data.name in edited_meshes:  # the rest mesh itself: check its topology
+            layers.verify(obj)
         layers.update_output(obj, depsgraph, frame)
 
 

@@ -154,6 +154,14 @@ def runtime(obj, verify=True):
     elif current is not None:
         current = _drop(settings.uid)
     if current is None:
+        if topology_changed(obj):
+            rest = settings.rest_mesh
+            raise LayerError(
+                f"the mesh of '{obj.name}' changed topology since its layer was made "
+                f"({len(rest.vertices)} vertices, {len(rest.polygons)} polygons then; "
+                f"{len(mesh.vertices)} and {len(mesh.polygons)} now): Transfer Layer maps "
+                "the keys onto the edited mesh"
+            )
         current = Runtime(lib, mesh)
         _runtimes[settings.uid] = current
     content = stored_text(obj)
@@ -169,6 +177,86 @@ def runtime(obj, verify=True):
                 ) from None
         current.snapshot = content
     return current
+
+
+def topology_changed(obj):
+    """Whether the source mesh's topology differs from the one its layer was made on."""
+    rest = obj.pointanim.rest_mesh
+    if rest is None:
+        return False
+    if len(rest.vertices) != len(obj.data.vertices) or len(rest.loops) != len(obj.data.loops):
+        return True
+    then = geometry.polygon_topology(rest)
+    now = geometry.polygon_topology(obj.data)
+    return not (np.array_equal(then[0], now[0]) and np.array_equal(then[1], now[1]))
+
+
+def _keep_rest_copy(obj):
+    """Keeps a copy of the source mesh as the layer's rest mesh (replacing the previous)."""
+    settings = obj.pointanim
+    old = settings.rest_mesh
+    copy = obj.data.copy()
+    copy.name = ".pointanim rest " + obj.name
+    copy.use_fake_user = True
+    settings.rest_mesh = copy
+    if old is not None:
+        old.use_fake_user = False
+        if old.users == 0:
+            bpy.data.meshes.remove(old)
+
+
+def _new_output_mesh(obj):
+    mesh = obj.data.copy()
+    mesh.name = obj.data.name + ".pointanim"
+    return mesh
+
+
+def transfer(context, obj, tolerance=-1.0):
+    """Maps the layer, made on the stored rest mesh, onto the source's edited mesh
+    (pa_layer_transfer), gives the output object the new topology, and keeps the new rest
+    mesh. Returns (TransferReport, unmatched vertex indices)."""
+    settings = obj.pointanim
+    rest = settings.rest_mesh
+    if rest is None:
+        raise LayerError(f"the layer of '{obj.name}' keeps no rest mesh to transfer from")
+    if not topology_changed(obj):
+        raise LayerError(f"the mesh of '{obj.name}' has the layer's topology: nothing to transfer")
+    if obj.mode != "OBJECT":
+        raise LayerError("switch to Object Mode to transfer the layer")
+    lib = library()
+    old = Runtime(lib, rest)
+    try:
+        content = stored_text(obj)
+        if content:
+            old.layer.load_memory(content.encode("utf-8"))
+        new = Runtime(lib, obj.data)
+        try:
+            report, unmatched = new.layer.transfer_from(
+                old.layer,
+                geometry.to_gltf(geometry.vertex_positions(rest)),
+                geometry.to_gltf(geometry.vertex_positions(obj.data)),
+                tolerance,
+            )
+        except abi.PluginError as error:
+            new.close()
+            raise LayerError(f"the layer of '{obj.name}' cannot be transferred: {error}") from None
+    finally:
+        old.close()
+    _drop(settings.uid)
+    _load_errors.pop(settings.uid, None)
+    _runtimes[settings.uid] = new
+    _store(obj, new)
+    _keep_rest_copy(obj)
+    output = settings.output
+    if output is not None:
+        previous = output.data
+        output.data = _new_output_mesh(obj)
+        if output.data.shape_keys is not None:
+            output.shape_key_clear()
+        if previous.users == 0:
+            bpy.data.meshes.remove(previous)
+    update_output(obj, context.evaluated_depsgraph_get(), current_frame(context.scene))
+    return report, unmatched
 
 
 def _drop(uid):
@@ -287,6 +375,28 @@ def update_all(scene, depsgraph, verify=False):
         update_output(obj, depsgraph, frame)
 
 
+def verify(obj):
+    """After the source mesh's own data changed (Edit Mode): a changed topology drops the
+    runtime layer, so that evaluation reports it instead of using the old adjacency; moved rest
+    positions rebind the layer (its keys stay) and update the kept rest copy."""
+    if topology_changed(obj):
+        _drop(obj.pointanim.uid)
+        return
+    rest = geometry.vertex_positions(obj.data)
+    copy = obj.pointanim.rest_mesh
+    if copy is not None and np.array_equal(geometry.vertex_positions(copy), rest):
+        return
+    if copy is not None:
+        geometry.set_vertex_positions(copy, rest)
+    state = _runtimes.get(obj.pointanim.uid)
+    if state is not None:
+        try:
+            state.layer.bind(geometry.to_gltf(rest))
+        except abi.PluginError as error:
+            _drop(obj.pointanim.uid)
+            _load_errors[obj.pointanim.uid] = str(error)
+
+
 def is_suspended():
     return _suspended > 0
 
@@ -323,8 +433,7 @@ def add_layer(context, obj):
     obj.pointanim.uid = uid
     _runtimes[uid] = state
 
-    mesh = obj.data.copy()
-    mesh.name = obj.data.name + ".pointanim"
+    mesh = _new_output_mesh(obj)
     output = bpy.data.objects.new(obj.name + ".pointanim", mesh)
     if mesh.shape_keys is not None:  # the output's positions are written, not blended
         output.shape_key_clear()
@@ -334,6 +443,7 @@ def add_layer(context, obj):
         collection.objects.link(output)
     obj.pointanim.output = output
     _store(obj, state)
+    _keep_rest_copy(obj)
 
     obj.pointanim.source_hide_render = obj.hide_render
     obj.hide_render = True
@@ -349,10 +459,13 @@ def remove_layer(context, obj):
     settings = obj.pointanim
     _drop(settings.uid)
     _load_errors.pop(settings.uid, None)
-    output, text = settings.output, settings.layer_text
+    output, text, rest = settings.output, settings.layer_text, settings.rest_mesh
     settings.output = None
     settings.layer_text = None
+    settings.rest_mesh = None
     settings.uid = ""
+    if rest is not None:
+        bpy.data.meshes.remove(rest)
     if output is not None:
         mesh = output.data
         bpy.data.objects.remove(output)

@@ -9,7 +9,7 @@ calling the operator gets a RuntimeError with that message), never as a tracebac
 import os
 
 import bpy
-from bpy.props import BoolProperty, IntProperty, StringProperty
+from bpy.props import BoolProperty, FloatProperty, IntProperty, StringProperty
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from . import abi, bake, camera, layers, session
@@ -274,6 +274,41 @@ def _default_relax():
         layer.close()
 
 
+class POINTANIM_OT_transfer_layer(bpy.types.Operator):
+    """Map the layer's keys onto the edited mesh (after its topology changed): each new vertex
+    takes the offsets interpolated at its closest point on the mesh the layer was made on"""
+
+    bl_idname = "pointanim.transfer_layer"
+    bl_label = "Transfer Layer to Edited Mesh"
+    bl_options = {"REGISTER", "UNDO"}
+
+    tolerance: FloatProperty(
+        name="Tolerance",
+        description=(
+            "New vertices farther than this from the old surface get no offset "
+            "(negative: 1% of the old mesh's bounding-box diagonal)"
+        ),
+        default=-1.0,
+        subtype="DISTANCE",
+    )
+
+    @classmethod
+    def poll(cls, context):
+        return _has_layer(context)
+
+    @_reported
+    def execute(self, context):
+        obj = _layered(context)
+        report, unmatched = layers.transfer(context, obj, self.tolerance)
+        self.report(
+            {"WARNING"} if len(unmatched) else {"INFO"},
+            f"transferred {report.keys} key(s) onto {report.vertex_count} vertices: "
+            f"{report.matched} matched (largest distance {report.max_distance:.3g}), "
+            f"{report.unmatched} unmatched (tolerance {report.tolerance:.3g})",
+        )
+        return {"FINISHED"}
+
+
 class POINTANIM_OT_check_plugin(bpy.types.Operator):
     """Load the plugin library of the preferences and show its version"""
 
@@ -296,6 +331,7 @@ classes = (
     POINTANIM_OT_bake_pc2,
     POINTANIM_OT_replay_session,
     POINTANIM_OT_record_session,
+    POINTANIM_OT_transfer_layer,
     POINTANIM_OT_check_plugin,
 )
 

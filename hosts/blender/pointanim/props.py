@@ -118,6 +118,11 @@ class PointAnimObjectSettings(bpy.types.PropertyGroup):
         name="Source",
         description="On an output object: the layered object it shows",
     )
+    rest_mesh: PointerProperty(
+        type=bpy.types.Mesh,
+        name="Rest mesh",
+        description="A copy of the mesh the layer was made on (to transfer it after edits)",
+    )
     source_hide_render: BoolProperty(
         name="Source hidden in renders before", description="Restored when the layer is removed"
     )

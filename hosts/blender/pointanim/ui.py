@@ -27,6 +27,8 @@ class VIEW3D_PT_pointanim(bpy.types.Panel):
             state = layers.runtime(obj, verify=False)
         except (abi.PluginError, layers.LayerError) as error:
             self._error(layout, str(error))
+            if layers.topology_changed(obj):
+                layout.operator("pointanim.transfer_layer", icon="MOD_DATA_TRANSFER")
             layout.operator("pointanim.remove_layer", icon="X")
             return
         output = obj.pointanim.output

@@ -1,0 +1,111 @@
+# SPDX-License-Identifier: MIT
+"""Editing the mesh under a layer: a topology change stops the layer with a message that
+points to Transfer Layer, which maps the keys onto the edited mesh (pa_layer_transfer); the
+output takes the new topology, and vertices far from the edit show what they showed before.
+Moving rest vertices without changing the topology rebinds the layer."""
+
+import os
+import sys
+
+import bmesh
+import bpy
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import pa_blender_test as t  # noqa: E402
+
+FRAME = 48
+
+
+def edit_mesh(obj, change):
+    """Applies change(bm) to the object's mesh, then updates as leaving Edit Mode does."""
+    bm = bmesh.new()
+    bm.from_mesh(obj.data)
+    change(bm)
+    bm.to_mesh(obj.data)
+    bm.free()
+    obj.data.update()
+    bpy.context.view_layer.update()  # runs depsgraph_update_post, as leaving Edit Mode does
+
+
+class Transfer(t.unittest.TestCase):
+    def setUp(self):
+        self.addon = t.enable_addon()
+        t.empty_scene()
+        self.source = t.import_gltf(t.ARM_SCENE)
+        self.name = self.source.name
+        bpy.ops.pointanim.add_layer()
+        bpy.ops.pointanim.replay_session(filepath=t.ARM_SESSION)
+        bpy.context.scene.frame_set(FRAME)
+        self.before = t.evaluated_positions(self.source.pointanim.output)
+
+    def shown(self):
+        bpy.context.scene.frame_set(FRAME - 1)
+        bpy.context.scene.frame_set(FRAME)
+        return t.evaluated_positions(bpy.data.objects[self.name].pointanim.output)
+
+    def test_topology_change_then_transfer(self):
+        rest = np.array([v.co for v in self.source.data.vertices])
+
+        # Subdivide the faces around the elbow (x near 1, glTF x = Blender x), where the elbow
+        # fix moves the mesh at frame 48.
+        def subdivide(bm):
+            edges = [e for e in bm.edges if all(abs(v.co.x - 1.0) < 0.15 for v in e.verts)]
+            bmesh.ops.subdivide_edges(bm, edges=edges, cuts=1, use_grid_fill=True)
+
+        edit_mesh(self.source, subdivide)
+        new_count = len(self.source.data.vertices)
+        self.assertGreater(new_count, 986)
+        self.assertTrue(self.addon.layers.topology_changed(self.source))
+        bpy.context.scene.frame_set(10)
+        self.assertIn("Transfer Layer", self.addon.layers.error_of(self.source))
+        with self.assertRaises(RuntimeError) as caught:
+            bpy.ops.pointanim.delete_key(frame=12)
+        self.assertIn("changed topology", str(caught.exception))
+
+        self.assertEqual(bpy.ops.pointanim.transfer_layer(), {"FINISHED"})
+        source = bpy.data.objects[self.name]
+        state = self.addon.layers.runtime(source)
+        self.assertEqual(state.vertex_count, new_count)
+        self.assertEqual([f for f, _ in state.layer.keys()], [12, 48])
+        self.assertFalse(self.addon.layers.topology_changed(source))
+        self.assertEqual(len(source.pointanim.rest_mesh.vertices), new_count)
+        self.assertEqual(self.addon.layers.error_of(source), "")
+        after = self.shown()
+        self.assertEqual(len(after), new_count)
+        # bmesh keeps the old vertices first, in order. Away from the edit (beyond the reach of
+        # the frames' relaxing) the old vertices show exactly what they showed before.
+        far = np.flatnonzero(np.abs(rest[:, 0] - 1.0) > 0.5)
+        np.testing.assert_allclose(after[far], self.before[far], atol=1e-5)
+        # The new vertices took interpolated offsets: the layer moves them off the skinned mesh.
+        skinned = t.evaluated_positions(source)
+        self.assertGreater(np.linalg.norm(after[986:] - skinned[986:], axis=1).max(), 0.01)
+
+    def test_moving_rest_vertices_rebinds(self):
+        def lift(bm):
+            for v in bm.verts:
+                if v.co.x < 0.2:
+                    v.co.z += 0.05
+
+        edit_mesh(self.source, lift)
+        self.assertFalse(self.addon.layers.topology_changed(self.source))
+        source = bpy.data.objects[self.name]
+        np.testing.assert_array_equal(
+            self.addon.geometry.vertex_positions(source.pointanim.rest_mesh),
+            self.addon.geometry.vertex_positions(source.data),
+        )
+        after = self.shown()
+        self.assertEqual([f for f, _ in self.addon.layers.runtime(source).layer.keys()], [12, 48])
+        moved = np.abs(after - self.before).max(axis=1)
+        self.assertGreater(moved.max(), 0.04)  # the lifted shoulder shows lifted
+        # The rebound layer is the layer a reload (which binds the current rest) gives.
+        self.addon.layers.drop_all()
+        np.testing.assert_array_equal(self.shown(), after)
+
+    def test_transfer_without_a_topology_change_is_refused(self):
+        with self.assertRaises(RuntimeError) as caught:
+            bpy.ops.pointanim.transfer_layer()
+        self.assertIn("nothing to transfer", str(caught.exception))
+
+
+t.run()
