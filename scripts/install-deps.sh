@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package the build and the tests need (apt names only,
 # nothing downloaded from elsewhere). Safe to run again: apt skips what is there.
-# Usage: scripts/install-deps.sh [--blender]   (--blender adds Blender for the add-on tests)
+# Usage: scripts/install-deps.sh [--blender]   (--blender adds Blender, numpy and a virtual X
+# display for the add-on tests)
 set -euo pipefail
 
 packages=(
@@ -12,7 +13,7 @@ packages=(
   clang libclang-rt-14-dev
 )
 if [[ "${1:-}" == "--blender" ]]; then
-  packages+=(blender python3-numpy)
+  packages+=(blender python3-numpy xvfb xauth)
 fi
 
 missing=()

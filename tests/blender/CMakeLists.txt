@@ -10,7 +10,7 @@ endif()
 find_program(PA_BLENDER_EXECUTABLE blender)
 if(NOT PA_BLENDER_EXECUTABLE)
   message(WARNING "Blender add-on tests SKIPPED: no `blender` on PATH "
-                  "(install it with scripts/install-deps.sh --blender, or PA_WITH_BLENDER=1 scripts/test.sh)")
+                  "(install it with scripts/install-deps.sh --blender; scripts/test.sh does unless PA_SKIP_BLENDER=1)")
   return()
 endif()
 message(STATUS "Blender add-on tests: ${PA_BLENDER_EXECUTABLE}")
