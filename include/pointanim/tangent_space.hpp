@@ -88,6 +88,11 @@ struct FrameStats {
   uint32_t fallback_total() const { return zero_normal + degenerate_x + isolated; }
 };
 
+// M * offset: a tangent-space offset in world space (the arithmetic every evaluation path uses).
+inline Vec3 offset_to_world(const Frame& m, Vec3 offset) {
+  return m.x * offset.x + m.y * offset.y + m.z * offset.z;
+}
+
 // Reusable buffers for compute_frames (one per thread evaluating at once). Sized on the first
 // call; later calls on the same mesh allocate nothing.
 struct Scratch {
@@ -104,5 +109,66 @@ struct Scratch {
 FrameStats compute_frames(const mesh::Topology& topology, const BindData& bind_data,
                           const RelaxSettings& relax, std::span<const Vec3> deformed,
                           std::span<Frame> frames, Scratch& scratch);
+
+// ---- Sparse evaluation: the frames of some vertices only
+
+// What compute_frames_at needs to build the frames of a set of target vertices without relaxing
+// the whole mesh. A frame reads the relaxed copy on the vertex's incident triangles (and, in the
+// edge fallback, on its neighbours' incident triangles): two triangle rings around the targets.
+// Each relax pass reads one edge ring more than it writes, so pass p of k relaxes those rings
+// grown by k - 1 - p edge rings. A pass that would cover most of the mesh relaxes every vertex
+// instead (streaming is cheaper than indexing); that changes no value. Built once per target set
+// (build_region) and reused every frame; the frames are the same bits as compute_frames gives.
+struct Region {
+  uint32_t vertex_count = 0;    // of the mesh it was built on
+  uint32_t triangle_count = 0;  //
+  uint32_t iterations = 0;      // relax passes it was built for
+  // The targets it was built for: their number and a checksum of their indices (compute_frames_at
+  // refuses other targets).
+  uint32_t target_count = 0;
+  uint64_t target_checksum = 0;
+  // Pass p (0 = first) relaxes pass_vertices[pass_offsets[p] .. pass_offsets[p + 1]), ascending,
+  // or every vertex when pass_dense[p] is 1 (then its range is empty).
+  std::vector<uint32_t> pass_offsets;
+  std::vector<uint32_t> pass_vertices;
+  std::vector<uint8_t> pass_dense;
+
+  // Vertex updates of all passes together (a dense pass counts every vertex): the relax cost.
+  uint64_t relaxed_vertex_updates() const;
+  // Heap bytes the region holds.
+  size_t bytes() const;
+};
+
+// The region of `targets` (strictly ascending vertex indices) for `iterations` relax passes.
+// Throws std::invalid_argument when the bind data does not belong to the topology, a target is
+// out of range or the targets are not strictly ascending, or iterations > max_relax_iterations.
+Region build_region(const mesh::Topology& topology, const BindData& bind_data, uint32_t iterations,
+                    std::span<const uint32_t> targets);
+
+// The frames of `targets` only: frames[i] is the frame of targets[i], the same bits as
+// compute_frames gives it. `region` must come from build_region with these targets and
+// relax.iterations (else std::invalid_argument). The counts in FrameStats cover the targets only.
+// Like compute_frames: deterministic, bit-identical with any thread count, allocation-free after
+// the first call with the same scratch.
+FrameStats compute_frames_at(const mesh::Topology& topology, const BindData& bind_data,
+                             const RelaxSettings& relax, const Region& region,
+                             std::span<const uint32_t> targets, std::span<const Vec3> deformed,
+                             std::span<Frame> frames, Scratch& scratch);
+
+// displayed[targets[i]] = deformed[targets[i]] + M * offsets[i], with M the frame
+// compute_frames_at would give targets[i], without storing the frames (the per-frame step of a
+// point-animation layer). Other vertices of `displayed` are not touched. `displayed` must not be
+// `deformed` (frames read the deformed neighbours while offsets are being added): that is
+// std::invalid_argument; compute the frames first for in-place work. Otherwise the same checks
+// and guarantees as compute_frames_at.
+FrameStats add_offsets_at(const mesh::Topology& topology, const BindData& bind_data,
+                          const RelaxSettings& relax, const Region& region,
+                          std::span<const uint32_t> targets, std::span<const Vec3> offsets,
+                          std::span<const Vec3> deformed, std::span<Vec3> displayed,
+                          Scratch& scratch);
+
+// Heap bytes of the bind data (adjacency, anchors, fallbacks) and of a scratch.
+size_t bind_data_bytes(const BindData& bind_data);
+size_t scratch_bytes(const Scratch& scratch);
 
 }  // namespace pa::tangent_space

@@ -12,6 +12,7 @@
 
 #include <pointanim/tangent_space.hpp>
 
+#include "region_checks.hpp"
 #include "relax.hpp"
 
 namespace pa::tangent_space {
@@ -85,26 +86,31 @@ class FrameBuilder {
 
   void build(uint32_t begin, uint32_t end, Frame* frames, Counts& counts) const {
     for (uint32_t v = begin; v < end; ++v) {
-      if (bind_.fallback[v] == Fallback::no_triangles) {
-        frames[v] = Frame{};
-        ++counts.isolated;
-        continue;
-      }
-      // Triangle crosses are recomputed per corner rather than stored: on a memory-bound
-      // machine three cached gathers are cheaper than writing and re-reading a per-triangle array.
-      Vec3 z = mesh::vertex_normal(topology_, adjacency_, relaxed_, v);
-      if (z == Vec3(0.0f)) {
-        z = fallback_normal(v, counts);
-      }
-      const Vec3 origin = relaxed_[v];
-      Vec3 x = orthonormal_part(anchor_offset(bind_.anchor_positive[v], relaxed_, origin) -
-                                    anchor_offset(bind_.anchor_negative[v], relaxed_, origin),
-                                z);
-      if (x == Vec3(0.0f)) {
-        x = fallback_x(v, z, counts);
-      }
-      frames[v] = Frame{x, glm::cross(z, x), z};
+      frames[v] = frame(v, counts);
     }
+  }
+
+  // The frame of one vertex: it reads the relaxed copy only on the corners of v's incident
+  // triangles and, in the edge-normal fallback, of its neighbours' (what a Region provides).
+  Frame frame(uint32_t v, Counts& counts) const {
+    if (bind_.fallback[v] == Fallback::no_triangles) {
+      ++counts.isolated;
+      return Frame{};
+    }
+    // Triangle crosses are recomputed per corner rather than stored: on a memory-bound
+    // machine three cached gathers are cheaper than writing and re-reading a per-triangle array.
+    Vec3 z = mesh::vertex_normal(topology_, adjacency_, relaxed_, v);
+    if (z == Vec3(0.0f)) {
+      z = fallback_normal(v, counts);
+    }
+    const Vec3 origin = relaxed_[v];
+    Vec3 x = orthonormal_part(anchor_offset(bind_.anchor_positive[v], relaxed_, origin) -
+                                  anchor_offset(bind_.anchor_negative[v], relaxed_, origin),
+                              z);
+    if (x == Vec3(0.0f)) {
+      x = fallback_x(v, z, counts);
+    }
+    return Frame{x, glm::cross(z, x), z};
   }
 
  private:
@@ -193,43 +199,130 @@ class FrameBuilder {
   const Vec3* relaxed_;
 };
 
-void check_inputs(const mesh::Topology& topology, const BindData& bind_data,
-                  const RelaxSettings& relax, std::span<const Vec3> deformed,
-                  std::span<Frame> frames) {
-  const uint32_t n = topology.vertex_count;
-  // Built only on the error paths: a call that succeeds allocates nothing.
-  auto mesh_size = [n] { return " for a mesh of " + std::to_string(n) + " vertices"; };
-  if (bind_data.vertex_count != n || bind_data.triangle_count != topology.triangles.size() ||
-      bind_data.anchor_positive.size() != n || bind_data.anchor_negative.size() != n ||
-      bind_data.fallback.size() != n ||
-      bind_data.adjacency.neighbour_offsets.size() != n + size_t{1} ||
-      bind_data.adjacency.triangle_offsets.size() != n + size_t{1}) {
-    throw std::invalid_argument("compute_frames: bind data of " +
-                                std::to_string(bind_data.vertex_count) + " vertices and " +
-                                std::to_string(bind_data.triangle_count) + " triangles" +
-                                mesh_size() + " and " + std::to_string(topology.triangles.size()) +
-                                " triangles (bind this topology first)");
-  }
-  if (deformed.size() != n) {
-    throw std::invalid_argument("compute_frames: " + std::to_string(deformed.size()) +
-                                " deformed positions" + mesh_size());
-  }
-  if (frames.size() != n) {
-    throw std::invalid_argument("compute_frames: room for " + std::to_string(frames.size()) +
-                                " frames" + mesh_size());
-  }
+void check_relax(const RelaxSettings& relax, const char* caller) {
   if (!(relax.strength >= 0.0f && relax.strength <= 1.0f)) {
-    throw std::invalid_argument("compute_frames: relax strength " + std::to_string(relax.strength) +
-                                " is outside [0, 1]");
+    throw std::invalid_argument(std::string(caller) + ": relax strength " +
+                                std::to_string(relax.strength) + " is outside [0, 1]");
   }
   if (relax.iterations > max_relax_iterations) {
-    throw std::invalid_argument("compute_frames: " + std::to_string(relax.iterations) +
+    throw std::invalid_argument(std::string(caller) + ": " + std::to_string(relax.iterations) +
                                 " relax iterations (at most " +
                                 std::to_string(max_relax_iterations) + ")");
   }
 }
 
+void check_size(size_t given, uint32_t n, const char* caller, const char* what) {
+  if (given != n) {
+    throw std::invalid_argument(std::string(caller) + ": " + std::to_string(given) + " " + what +
+                                " for a mesh of " + std::to_string(n) + " vertices");
+  }
+}
+
+void check_inputs(const mesh::Topology& topology, const BindData& bind_data,
+                  const RelaxSettings& relax, std::span<const Vec3> deformed,
+                  std::span<Frame> frames) {
+  const uint32_t n = topology.vertex_count;
+  detail::check_bind_data(topology, bind_data, "compute_frames");
+  check_size(deformed.size(), n, "compute_frames", "deformed positions");
+  if (frames.size() != n) {
+    throw std::invalid_argument("compute_frames: room for " + std::to_string(frames.size()) +
+                                " frames for a mesh of " + std::to_string(n) + " vertices");
+  }
+  check_relax(relax, "compute_frames");
+}
+
+// The checks compute_frames_at and add_offsets_at share: the region fits the mesh, the relax
+// settings and the targets (strictly ascending, in range).
+void check_region_inputs(const mesh::Topology& topology, const BindData& bind_data,
+                         const RelaxSettings& relax, const Region& region,
+                         std::span<const uint32_t> targets, std::span<const Vec3> deformed,
+                         const char* caller) {
+  const uint32_t n = topology.vertex_count;
+  detail::check_bind_data(topology, bind_data, caller);
+  check_size(deformed.size(), n, caller, "deformed positions");
+  check_relax(relax, caller);
+  if (region.vertex_count != n || region.triangle_count != topology.triangles.size() ||
+      region.iterations != relax.iterations || region.pass_dense.size() != relax.iterations ||
+      region.pass_offsets.size() != size_t{relax.iterations} + 1 ||
+      region.target_count != targets.size() ||
+      region.target_checksum != detail::target_checksum(targets)) {
+    throw std::invalid_argument(std::string(caller) +
+                                ": the region was built for other targets, relax iterations or "
+                                "mesh (build_region with these)");
+  }
+  for (size_t i = 0; i < targets.size(); ++i) {
+    if (targets[i] >= n || (i > 0 && targets[i] <= targets[i - 1])) {
+      throw std::invalid_argument(std::string(caller) + ": target " + std::to_string(i) +
+                                  " (vertex " + std::to_string(targets[i]) +
+                                  ") is out of range or out of order");
+    }
+  }
+}
+
+FrameStats to_stats(const SharedCounts& shared) {
+  FrameStats stats;
+  stats.normal_from_deformed = shared.normal_from_deformed.load();
+  stats.normal_from_edges = shared.normal_from_edges.load();
+  stats.normal_from_axis = shared.normal_from_axis.load();
+  stats.zero_normal = stats.normal_from_deformed + stats.normal_from_edges + stats.normal_from_axis;
+  stats.x_from_edge = shared.x_from_edge.load();
+  stats.x_from_perpendicular = shared.x_from_perpendicular.load();
+  stats.degenerate_x = stats.x_from_edge + stats.x_from_perpendicular;
+  stats.isolated = shared.isolated.load();
+  return stats;
+}
+
+// Relaxes what `region` needs, then calls visit(i, frame of targets[i]) for every target, in
+// parallel (each i once; the visitor writes only what belongs to i).
+template <class Visit>
+FrameStats for_each_target_frame(const mesh::Topology& topology, const BindData& bind_data,
+                                 const RelaxSettings& relax, const Region& region,
+                                 std::span<const uint32_t> targets, std::span<const Vec3> deformed,
+                                 Scratch& scratch, const Visit& visit) {
+  const uint32_t n = topology.vertex_count;
+  if (relax.iterations > 0) {
+    scratch.relaxed.resize(n);
+    scratch.relaxed_next.resize(n);
+  }
+  const std::span<const Vec3> relaxed = relax_positions(
+      bind_data.adjacency, relax, bind_data.origin_vertex, &region, deformed, scratch);
+  const FrameBuilder builder(topology, bind_data, relax.iterations > 0, deformed, relaxed);
+  SharedCounts shared;
+  const uint32_t* vertices = targets.data();
+  tbb::parallel_for(
+      tbb::blocked_range<uint32_t>(0, static_cast<uint32_t>(targets.size()), frame_grain),
+      [&](const tbb::blocked_range<uint32_t>& range) {
+        Counts counts;
+        for (uint32_t i = range.begin(); i != range.end(); ++i) {
+          visit(i, builder.frame(vertices[i], counts));
+        }
+        shared.add(counts);
+      },
+      tbb::static_partitioner());
+  return to_stats(shared);
+}
+
 }  // namespace
+
+namespace detail {
+
+void check_bind_data(const mesh::Topology& topology, const BindData& bind_data,
+                     const char* caller) {
+  const uint32_t n = topology.vertex_count;
+  if (bind_data.vertex_count != n || bind_data.triangle_count != topology.triangles.size() ||
+      bind_data.anchor_positive.size() != n || bind_data.anchor_negative.size() != n ||
+      bind_data.fallback.size() != n ||
+      bind_data.adjacency.neighbour_offsets.size() != n + size_t{1} ||
+      bind_data.adjacency.triangle_offsets.size() != n + size_t{1}) {
+    throw std::invalid_argument(
+        std::string(caller) + ": bind data of " + std::to_string(bind_data.vertex_count) +
+        " vertices and " + std::to_string(bind_data.triangle_count) + " triangles for a mesh of " +
+        std::to_string(n) + " vertices and " + std::to_string(topology.triangles.size()) +
+        " triangles (bind this topology first)");
+  }
+}
+
+}  // namespace detail
 
 FrameStats compute_frames(const mesh::Topology& topology, const BindData& bind_data,
                           const RelaxSettings& relax, std::span<const Vec3> deformed,
@@ -241,8 +334,8 @@ FrameStats compute_frames(const mesh::Topology& topology, const BindData& bind_d
     scratch.relaxed.resize(n);
     scratch.relaxed_next.resize(n);
   }
-  const std::span<const Vec3> relaxed =
-      relax_positions(bind_data.adjacency, relax, bind_data.origin_vertex, deformed, scratch);
+  const std::span<const Vec3> relaxed = relax_positions(
+      bind_data.adjacency, relax, bind_data.origin_vertex, nullptr, deformed, scratch);
   const FrameBuilder builder(topology, bind_data, relax.iterations > 0, deformed, relaxed);
   SharedCounts shared;
   Frame* out = frames.data();
@@ -254,17 +347,68 @@ FrameStats compute_frames(const mesh::Topology& topology, const BindData& bind_d
         shared.add(counts);
       },
       tbb::static_partitioner());
+  return to_stats(shared);
+}
 
-  FrameStats stats;
-  stats.normal_from_deformed = shared.normal_from_deformed.load();
-  stats.normal_from_edges = shared.normal_from_edges.load();
-  stats.normal_from_axis = shared.normal_from_axis.load();
-  stats.zero_normal = stats.normal_from_deformed + stats.normal_from_edges + stats.normal_from_axis;
-  stats.x_from_edge = shared.x_from_edge.load();
-  stats.x_from_perpendicular = shared.x_from_perpendicular.load();
-  stats.degenerate_x = stats.x_from_edge + stats.x_from_perpendicular;
-  stats.isolated = shared.isolated.load();
-  return stats;
+FrameStats compute_frames_at(const mesh::Topology& topology, const BindData& bind_data,
+                             const RelaxSettings& relax, const Region& region,
+                             std::span<const uint32_t> targets, std::span<const Vec3> deformed,
+                             std::span<Frame> frames, Scratch& scratch) {
+  check_region_inputs(topology, bind_data, relax, region, targets, deformed, "compute_frames_at");
+  if (frames.size() != targets.size()) {
+    throw std::invalid_argument("compute_frames_at: room for " + std::to_string(frames.size()) +
+                                " frames for " + std::to_string(targets.size()) + " targets");
+  }
+  Frame* out = frames.data();
+  return for_each_target_frame(topology, bind_data, relax, region, targets, deformed, scratch,
+                               [out](uint32_t i, const Frame& frame) { out[i] = frame; });
+}
+
+FrameStats add_offsets_at(const mesh::Topology& topology, const BindData& bind_data,
+                          const RelaxSettings& relax, const Region& region,
+                          std::span<const uint32_t> targets, std::span<const Vec3> offsets,
+                          std::span<const Vec3> deformed, std::span<Vec3> displayed,
+                          Scratch& scratch) {
+  check_region_inputs(topology, bind_data, relax, region, targets, deformed, "add_offsets_at");
+  if (offsets.size() != targets.size()) {
+    throw std::invalid_argument("add_offsets_at: " + std::to_string(offsets.size()) +
+                                " offsets for " + std::to_string(targets.size()) + " targets");
+  }
+  check_size(displayed.size(), topology.vertex_count, "add_offsets_at", "displayed positions");
+  const auto* d_begin = reinterpret_cast<const char*>(displayed.data());
+  const auto* s_begin = reinterpret_cast<const char*>(deformed.data());
+  if (d_begin < s_begin + deformed.size_bytes() && s_begin < d_begin + displayed.size_bytes()) {
+    throw std::invalid_argument(
+        "add_offsets_at: displayed overlaps deformed (compute the frames first for in-place "
+        "work)");
+  }
+  const uint32_t* vertices = targets.data();
+  const Vec3* in = deformed.data();
+  const Vec3* delta = offsets.data();
+  Vec3* out = displayed.data();
+  return for_each_target_frame(topology, bind_data, relax, region, targets, deformed, scratch,
+                               [=](uint32_t i, const Frame& frame) {
+                                 const uint32_t v = vertices[i];
+                                 out[v] = in[v] + offset_to_world(frame, delta[i]);
+                               });
+}
+
+size_t bind_data_bytes(const BindData& bind_data) {
+  const mesh::Adjacency& a = bind_data.adjacency;
+  return (a.neighbour_offsets.capacity() + a.neighbours.capacity() + a.triangle_offsets.capacity() +
+          a.vertex_triangles.capacity()) *
+             sizeof(uint32_t) +
+         a.irregular.capacity() * sizeof(uint8_t) +
+         (bind_data.anchor_positive.capacity() + bind_data.anchor_negative.capacity()) *
+             sizeof(Anchor) +
+         (bind_data.anchor_positive_points.capacity() +
+          bind_data.anchor_negative_points.capacity()) *
+             sizeof(mesh::SurfacePoint) +
+         bind_data.fallback.capacity() * sizeof(Fallback);
+}
+
+size_t scratch_bytes(const Scratch& scratch) {
+  return (scratch.relaxed.capacity() + scratch.relaxed_next.capacity()) * sizeof(Vec3);
 }
 
 }  // namespace pa::tangent_space

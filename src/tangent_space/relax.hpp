@@ -14,8 +14,10 @@ namespace pa::tangent_space {
 // first vertex with a finite position when that one is not finite): a local origin near the
 // middle of the mesh, so a mesh far from the world origin keeps the precision of its edges.
 // Callers only ever use differences of relaxed positions.
+// With a region, pass p computes only the region's vertices of that pass (the result is valid
+// on the region's last pass, the same bits as without a region); null means every vertex.
 std::span<const Vec3> relax_positions(const mesh::Adjacency& adjacency, const RelaxSettings& relax,
-                                      uint32_t origin_vertex, std::span<const Vec3> deformed,
-                                      Scratch& scratch);
+                                      uint32_t origin_vertex, const Region* region,
+                                      std::span<const Vec3> deformed, Scratch& scratch);
 
 }  // namespace pa::tangent_space

@@ -2,3 +2,5 @@
 pa_add_test(tangent_space_bind_test SOURCES bind_test.cpp LIBS pa_tangent_space pa_test_support)
 pa_add_test(tangent_space_frames_test SOURCES frames_test.cpp allocation_counter.cpp
             LIBS pa_tangent_space pa_test_support TBB::tbb)
+pa_add_test(tangent_space_region_test SOURCES region_test.cpp allocation_counter.cpp
+            LIBS pa_tangent_space pa_test_support TBB::tbb)

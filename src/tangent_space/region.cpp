@@ -1,0 +1,144 @@
+// build_region: the vertices each relax pass must compute so that the frames of some target
+// vertices come out exactly as a full evaluation gives them (docs/performance.md).
+#include <algorithm>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <pointanim/tangent_space.hpp>
+
+#include "region_checks.hpp"
+
+namespace pa::tangent_space {
+
+namespace {
+
+// A pass relaxing more than this fraction of the mesh relaxes all of it: streaming every vertex
+// costs less than indexing most of them.
+constexpr double dense_pass_fraction = 0.6;
+
+constexpr uint32_t unreached = 0xFFFFFFFFu;
+
+void check_targets(const mesh::Topology& topology, std::span<const uint32_t> targets) {
+  for (size_t i = 0; i < targets.size(); ++i) {
+    if (targets[i] >= topology.vertex_count) {
+      throw std::invalid_argument("build_region: target " + std::to_string(i) + " is vertex " +
+                                  std::to_string(targets[i]) + ", the mesh has " +
+                                  std::to_string(topology.vertex_count));
+    }
+    if (i > 0 && targets[i] <= targets[i - 1]) {
+      throw std::invalid_argument("build_region: targets are not strictly ascending at " +
+                                  std::to_string(i) + " (vertex " + std::to_string(targets[i]) +
+                                  " after " + std::to_string(targets[i - 1]) + ")");
+    }
+  }
+}
+
+}  // namespace
+
+uint64_t Region::relaxed_vertex_updates() const {
+  uint64_t total = 0;
+  for (size_t pass = 0; pass < pass_dense.size(); ++pass) {
+    total += pass_dense[pass] != 0 ? uint64_t{vertex_count}
+                                   : uint64_t{pass_offsets[pass + 1] - pass_offsets[pass]};
+  }
+  return total;
+}
+
+size_t Region::bytes() const {
+  return pass_offsets.capacity() * sizeof(uint32_t) + pass_vertices.capacity() * sizeof(uint32_t) +
+         pass_dense.capacity() * sizeof(uint8_t);
+}
+
+Region build_region(const mesh::Topology& topology, const BindData& bind_data, uint32_t iterations,
+                    std::span<const uint32_t> targets) {
+  detail::check_bind_data(topology, bind_data, "build_region");
+  if (iterations > max_relax_iterations) {
+    throw std::invalid_argument("build_region: " + std::to_string(iterations) +
+                                " relax iterations (at most " +
+                                std::to_string(max_relax_iterations) + ")");
+  }
+  check_targets(topology, targets);
+  const uint32_t n = topology.vertex_count;
+  const mesh::Adjacency& adjacency = bind_data.adjacency;
+
+  Region region;
+  region.vertex_count = n;
+  region.triangle_count = static_cast<uint32_t>(topology.triangles.size());
+  region.iterations = iterations;
+  region.target_count = static_cast<uint32_t>(targets.size());
+  region.target_checksum = detail::target_checksum(targets);
+  region.pass_offsets.assign(1, 0u);
+  if (iterations == 0) {
+    return region;  // frames read the deformed positions themselves
+  }
+
+  // level[v]: how many relax passes before the last one still need v (0: the last pass writes
+  // it); `reached` lists every vertex with a level, in the order found.
+  std::vector<uint32_t> level(n, unreached);
+  std::vector<uint32_t> reached;
+  auto reach = [&](uint32_t v, uint32_t at) {
+    if (level[v] == unreached) {
+      level[v] = at;
+      reached.push_back(v);
+    }
+  };
+  // The relaxed positions frames read: the corners of the targets' incident triangles (normal,
+  // anchors, first-neighbour edge) and of their neighbours' (the edge-normal fallback's sign).
+  for (const uint32_t v : targets) {
+    reach(v, 0);
+  }
+  for (int ring = 0; ring < 2; ++ring) {
+    const size_t end = reached.size();
+    for (size_t i = 0; i < end; ++i) {
+      for (const uint32_t t : adjacency.incident_triangles(reached[i])) {
+        const glm::uvec3 tri = topology.triangles[t];
+        reach(tri.x, 0);
+        reach(tri.y, 0);
+        reach(tri.z, 0);
+      }
+    }
+  }
+  // Each earlier pass also computes the edge ring the next one reads.
+  size_t frontier_begin = 0;
+  for (uint32_t at = 1; at < iterations; ++at) {
+    const size_t frontier_end = reached.size();
+    if (frontier_begin == frontier_end) {
+      break;  // the region already holds its whole component
+    }
+    for (size_t i = frontier_begin; i < frontier_end; ++i) {
+      for (const uint32_t w : adjacency.ring(reached[i])) {
+        reach(w, at);
+      }
+    }
+    frontier_begin = frontier_end;
+  }
+  std::sort(reached.begin(), reached.end());
+
+  // Pass p (of k) computes the vertices of level <= k - 1 - p.
+  region.pass_dense.assign(iterations, 0);
+  for (uint32_t pass = 0; pass < iterations; ++pass) {
+    const uint32_t deepest = iterations - 1 - pass;
+    size_t count = 0;
+    for (const uint32_t v : reached) {
+      count += level[v] <= deepest ? 1 : 0;
+    }
+    // (A list that would outgrow 32-bit offsets is a dense pass too.)
+    if (static_cast<double>(count) > dense_pass_fraction * static_cast<double>(n) ||
+        region.pass_vertices.size() + count > UINT32_MAX) {
+      region.pass_dense[pass] = 1;
+    } else {
+      for (const uint32_t v : reached) {
+        if (level[v] <= deepest) {
+          region.pass_vertices.push_back(v);
+        }
+      }
+    }
+    region.pass_offsets.push_back(static_cast<uint32_t>(region.pass_vertices.size()));
+  }
+  region.pass_vertices.shrink_to_fit();
+  return region;
+}
+
+}  // namespace pa::tangent_space
