@@ -82,6 +82,15 @@ class Layer {
 
   const spline::KeyTrack& track() const { return track_; }
 
+  // Heap bytes the layer holds beyond its topology.
+  struct MemoryUsage {
+    size_t bind_bytes = 0;     // adjacency, anchors, fallbacks
+    size_t scratch_bytes = 0;  // evaluation buffers and cached regions kept for reuse
+    size_t key_bytes = 0;      // the keys' entries
+    size_t history_bytes = 0;  // undo and redo steps
+  };
+  MemoryUsage memory_usage() const;
+
   // Replaces every key at once (a layer transferred from another mesh): not an undo step, and the
   // undo history is cleared as by load_json. Throws LayerError(invalid_argument) naming the key
   // when its offsets break the SparseOffsets invariant, name a vertex >= vertex_count or are not

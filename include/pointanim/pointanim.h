@@ -83,6 +83,14 @@ PA_API const char* pa_version_string(void);
 PA_API const char* pa_last_error(void);
 /* Frees memory the library returned (pa_layer_save_memory). Null is allowed. */
 PA_API void pa_free(void* memory);
+/* Limits the threads the library's parallel work (bind, evaluate, frames, edits, BVH builds and
+ * refits) may use: count >= 1 runs every later call in a oneTBB task arena of that many threads;
+ * 0 restores the default (every CPU the process may use). Only this library's work is limited,
+ * not other oneTBB users of the process. Results are the same bits with any count. Not to be
+ * called while another call into the library is running. */
+PA_API pa_status pa_set_thread_count(uint32_t count);
+/* The number of threads the library's parallel work may use now (>= 1). */
+PA_API uint32_t pa_thread_count(void);
 
 /* ---- layer ---- */
 
@@ -103,6 +111,12 @@ PA_API pa_status pa_layer_vertex_count(const pa_layer* layer, uint32_t* out_coun
 PA_API pa_status pa_layer_bind(pa_layer* layer, const float* rest_xyz);
 /* Number of vertices whose tangent frame uses a fallback (isolated, degenerate ring). */
 PA_API pa_status pa_layer_fallback_count(const pa_layer* layer, uint32_t* out_count);
+/* Bytes the layer holds beyond its mesh description: bind data (adjacency, anchors), the
+ * evaluation scratch buffers and caches it keeps for reuse, the keys' entries, and the undo/redo
+ * history. Any output pointer may be null. */
+PA_API pa_status pa_layer_memory(const pa_layer* layer, uint64_t* out_bind_bytes,
+                                 uint64_t* out_scratch_bytes, uint64_t* out_key_bytes,
+                                 uint64_t* out_history_bytes);
 
 /* Relax settings of the frames' private copy: iterations >= 0, strength in [0, 1]. */
 PA_API pa_status pa_layer_set_relax(pa_layer* layer, uint32_t iterations, float strength);

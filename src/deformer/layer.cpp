@@ -120,6 +120,27 @@ tangent_space::FrameStats Layer::frames(std::span<const Vec3> skinned,
                                        (*scratch).tangent);
 }
 
+namespace {
+size_t offsets_bytes(const spline::SparseOffsets& offsets) {
+  return offsets.vertices.capacity() * sizeof(uint32_t) + offsets.values.capacity() * sizeof(Vec3);
+}
+}  // namespace
+
+Layer::MemoryUsage Layer::memory_usage() const {
+  MemoryUsage usage;
+  usage.bind_bytes = tangent_space::bind_data_bytes(bind_data_);
+  for (const spline::Key& key : track_.keys())
+    usage.key_bytes += sizeof(spline::Key) + offsets_bytes(key.offsets);
+  for (const std::vector<HistoryStep>* stack : {&undo_stack_, &redo_stack_}) {
+    usage.history_bytes += stack->capacity() * sizeof(HistoryStep);
+    for (const HistoryStep& step : *stack) {
+      usage.history_bytes += (step.before ? offsets_bytes(*step.before) : 0) +
+                             (step.after ? offsets_bytes(*step.after) : 0);
+    }
+  }
+  return usage;
+}
+
 void Layer::evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3> displayed) const {
   if (!bound_)
     fail(LayerError::Kind::not_bound, "evaluate needs a bound layer (bind first)");

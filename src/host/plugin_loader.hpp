@@ -16,12 +16,15 @@ namespace pa::host {
   X(pa_version_string)              \
   X(pa_last_error)                  \
   X(pa_free)                        \
+  X(pa_set_thread_count)            \
+  X(pa_thread_count)                \
   X(pa_layer_create)                \
   X(pa_layer_destroy)               \
   X(pa_layer_last_error)            \
   X(pa_layer_vertex_count)          \
   X(pa_layer_bind)                  \
   X(pa_layer_fallback_count)        \
+  X(pa_layer_memory)                \
   X(pa_layer_set_relax)             \
   X(pa_layer_get_relax)             \
   X(pa_layer_set_interpolation)     \

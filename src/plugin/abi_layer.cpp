@@ -113,6 +113,23 @@ PA_API pa_status pa_layer_fallback_count(const pa_layer* layer, uint32_t* out_co
   });
 }
 
+PA_API pa_status pa_layer_memory(const pa_layer* layer, uint64_t* out_bind_bytes,
+                                 uint64_t* out_scratch_bytes, uint64_t* out_key_bytes,
+                                 uint64_t* out_history_bytes) {
+  return guarded(slot_of(layer), [&] {
+    require_layer(layer);
+    const pa::deformer::Layer::MemoryUsage usage = layer->layer.memory_usage();
+    if (out_bind_bytes != nullptr)
+      *out_bind_bytes = usage.bind_bytes;
+    if (out_scratch_bytes != nullptr)
+      *out_scratch_bytes = usage.scratch_bytes;
+    if (out_key_bytes != nullptr)
+      *out_key_bytes = usage.key_bytes;
+    if (out_history_bytes != nullptr)
+      *out_history_bytes = usage.history_bytes;
+  });
+}
+
 PA_API pa_status pa_layer_set_relax(pa_layer* layer, uint32_t iterations, float strength) {
   return guarded(slot_of(layer), [&] {
     require_layer(layer);

@@ -1,12 +1,68 @@
 // Library-wide ABI calls and the exception-to-status mapping every other ABI file uses.
 #include "abi_support.hpp"
 
+#include <atomic>
+#include <cstdio>
 #include <cstdlib>
+#include <memory>
+#include <mutex>
+#include <vector>
+
+#include <tbb/info.h>
+#include <tbb/task_arena.h>
 
 namespace pa::plugin {
 namespace {
 thread_local std::string thread_error;
+
+// The arena of pa_set_thread_count (null: no limit). Arenas are kept until the library unloads,
+// one per count asked for, so a pointer read by a running call never dangles.
+std::atomic<tbb::task_arena*> limiting_arena{nullptr};
+std::mutex arenas_mutex;
+std::vector<std::unique_ptr<tbb::task_arena>>& arenas() {
+  static std::vector<std::unique_ptr<tbb::task_arena>> kept;
+  return kept;
 }
+
+// Counts above this are refused: they are typos, and each arena reserves per-slot state.
+constexpr uint32_t max_thread_count = 1024;
+}  // namespace
+
+void run_with_thread_limit(void (*call)(void*), void* context) {
+  tbb::task_arena* arena = limiting_arena.load(std::memory_order_acquire);
+  if (arena == nullptr) {
+    call(context);
+  } else {
+    arena->execute([&] { call(context); });
+  }
+}
+
+namespace {
+void set_thread_count(uint32_t count) {
+  if (count > max_thread_count) {
+    // snprintf, not std::to_string: its instantiations would be exported beside the C ABI.
+    char message[96];
+    std::snprintf(message, sizeof message, "thread count %u is more than %u", count,
+                  max_thread_count);
+    throw pa_abi_error(PA_ERROR_INVALID_ARGUMENT, message);
+  }
+  if (count == 0) {
+    limiting_arena.store(nullptr, std::memory_order_release);
+    return;
+  }
+  std::lock_guard lock(arenas_mutex);
+  for (const auto& arena : arenas()) {
+    if (arena->max_concurrency() == static_cast<int>(count)) {
+      limiting_arena.store(arena.get(), std::memory_order_release);
+      return;
+    }
+  }
+  auto arena = std::make_unique<tbb::task_arena>(static_cast<int>(count));
+  arena->initialize();
+  arenas().push_back(std::move(arena));
+  limiting_arena.store(arenas().back().get(), std::memory_order_release);
+}
+}  // namespace
 
 void set_thread_error(std::string message) { thread_error = std::move(message); }
 const char* thread_error_c_str() { return thread_error.c_str(); }
@@ -56,5 +112,15 @@ PA_API const char* pa_version_string(void) { return PA_VERSION_STRING; }
 PA_API const char* pa_last_error(void) { return pa::plugin::thread_error_c_str(); }
 
 PA_API void pa_free(void* memory) { std::free(memory); }
+
+PA_API pa_status pa_set_thread_count(uint32_t count) {
+  return pa::plugin::guarded(nullptr, [&] { pa::plugin::set_thread_count(count); });
+}
+
+PA_API uint32_t pa_thread_count(void) {
+  const tbb::task_arena* arena = pa::plugin::limiting_arena.load(std::memory_order_acquire);
+  const int count = arena != nullptr ? arena->max_concurrency() : tbb::info::default_concurrency();
+  return count > 0 ? static_cast<uint32_t>(count) : 1u;
+}
 
 }  // extern "C"

@@ -4,11 +4,13 @@
 
 #include <cmath>
 #include <exception>
+#include <memory>
 #include <mutex>
 #include <new>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 #include <pointanim/deformer.hpp>
@@ -62,12 +64,18 @@ const char* thread_error_c_str();
 // Maps the current exception to a status code and its message.
 pa_status status_of_current_exception(std::string& message) noexcept;
 
+// Runs call(context) in the task arena of pa_set_thread_count, or directly when no count is set.
+// Exceptions propagate to the caller.
+void run_with_thread_limit(void (*call)(void*), void* context);
+
 // Runs `body` and turns any exception into a status code, recording the message on `slot`
 // (or on the thread when slot is null). The only try/catch of the ABI.
 template <class Body>
 pa_status guarded(const pa_error_slot* slot, Body&& body) noexcept {
   try {
-    body();
+    using BodyType = std::remove_reference_t<Body>;
+    run_with_thread_limit([](void* context) { (*static_cast<BodyType*>(context))(); },
+                          const_cast<void*>(static_cast<const void*>(std::addressof(body))));
     return PA_OK;
   } catch (...) {
     std::string message;
