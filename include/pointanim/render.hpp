@@ -263,8 +263,11 @@ Rgb heat_colour(float t);
 std::vector<float> offset_lengths(std::span<const Vec3> skinned, std::span<const Vec3> displayed);
 
 // The picture with a legend strip added below it: the ramp from 0 to `max_value`, its ticks,
-// the clay swatch for "no offset" and `title`. max_value <= 0 draws "no offset" only.
-Image with_heat_legend(const Image& picture, float max_value, const std::string& title);
+// the clay swatch for "no offset", `title`, and (when > 0) the smallest non-zero value shown,
+// since any value above 0, however small (rounding residue), gets the ramp's first colour.
+// max_value <= 0 draws "no offset" only.
+Image with_heat_legend(const Image& picture, float max_value, float min_positive,
+                       const std::string& title);
 
 // A number with three significant digits, for labels ("0.1", "0.0523", "12.5").
 std::string format_number(double value);

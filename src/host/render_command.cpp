@@ -574,13 +574,16 @@ int RenderCommand::run(const GlobalOptions& global) const {
 
   // ---- the pictures
   std::vector<Pose> poses;
-  float heat_max = 0.0f;
+  float heat_max = 0.0f, heat_min = 0.0f;  // over every drawn frame
   render::BoundsAccumulator drawn_bounds;
   for (int32_t f : drawn) {
     poses.push_back(pictures.pose(f, !axes.empty()));
     drawn_bounds.add(poses.back().displayed);
-    for (float length : poses.back().offsets)
+    for (float length : poses.back().offsets) {
       heat_max = std::max(heat_max, length);
+      if (length > 0.0f && (heat_min == 0.0f || length < heat_min))
+        heat_min = length;
+    }
   }
   const float radius = static_cast<float>(drawn_bounds.sphere().radius);
   std::optional<render::Trail> trail_data;
@@ -618,7 +621,7 @@ int RenderCommand::run(const GlobalOptions& global) const {
                  std::to_string(drawn.back()) + " (step " + std::to_string(sheet_frames.step) + ")";
   }
   if (o.heat)
-    picture = render::with_heat_legend(picture, heat_max, heat_title + ", scene units");
+    picture = render::with_heat_legend(picture, heat_max, heat_min, heat_title + ", scene units");
 
   std::optional<std::vector<char>> trail_bytes;
   if (trail_out) {

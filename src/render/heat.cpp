@@ -67,20 +67,36 @@ std::string format_number(double value) {
   return text;
 }
 
-Image with_heat_legend(const Image& picture, float max_value, const std::string& title) {
+Image with_heat_legend(const Image& picture, float max_value, float min_positive,
+                       const std::string& title) {
   const uint32_t s = text_scale_for(std::min<uint32_t>(picture.height(), 1080));
   const uint32_t line = text_height(s);
   const uint32_t pad = 8 * s;
   const uint32_t bar_height = 10 * s;
-  const uint32_t strip = pad + line + 4 * s + bar_height + 4 * s + line + pad / 2;
+  const int64_t width = picture.width();
+  const int64_t x0 = pad;
+  // The smallest non-zero value goes at the right of the title's row, or on a row of its own
+  // when both do not fit.
+  const std::string smallest = max_value > 0.0f && min_positive > 0.0f
+                                   ? "smallest non-zero: " + format_number(min_positive)
+                                   : std::string();
+  const bool own_row = !smallest.empty() &&
+                       x0 + text_width(title, s) + 24 * s + text_width(smallest, s) + pad > width;
+  const uint32_t title_rows = own_row ? line + 2 * s + line : line;
+  const uint32_t strip = pad + title_rows + 4 * s + bar_height + 4 * s + line + pad / 2;
   Image out(picture.width(), picture.height() + strip, legend_paper);
   paste(out, picture, 0, 0);
   const int64_t top = picture.height();
   fill_rect(out, 0, top, out.width(), top + 1, {180, 180, 176});
 
-  const int64_t x0 = pad;
   draw_text(out, x0, top + pad, title, legend_ink, s);
-  const int64_t bar_top = top + pad + line + 4 * s;
+  if (!smallest.empty()) {
+    if (own_row)
+      draw_text(out, x0, top + pad + line + 2 * s, smallest, legend_ink, s);
+    else
+      draw_text(out, width - pad - text_width(smallest, s), top + pad, smallest, legend_ink, s);
+  }
+  const int64_t bar_top = top + pad + title_rows + 4 * s;
   // The clay swatch: what "no offset" looks like.
   const int64_t swatch = bar_height;
   fill_rect(out, x0, bar_top, x0 + swatch, bar_top + bar_height, clay_colour);
@@ -91,8 +107,7 @@ Image with_heat_legend(const Image& picture, float max_value, const std::string&
     return out;
 
   const int64_t bar_x0 = x0 + swatch + 4 * s + text_width(none, s) + 16 * s;
-  const int64_t available = static_cast<int64_t>(out.width()) - bar_x0 - static_cast<int64_t>(pad);
-  const int64_t bar_width = std::min<int64_t>(available, 360 * s);
+  const int64_t bar_width = std::min<int64_t>(width - bar_x0 - pad, 360 * s);
   if (bar_width < 16)
     return out;
   for (int64_t x = 0; x < bar_width; ++x) {

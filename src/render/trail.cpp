@@ -103,7 +103,7 @@ void draw_path(Image& image, const std::vector<std::optional<glm::dvec2>>& path,
     }
     for (const auto& p : path) {
       if (p)
-        draw_disc(image, *p, pass == 0 ? 0.9 * width + 1.2 : 0.9 * width, c, alpha);
+        draw_disc(image, *p, pass == 0 ? 0.8 * width + 1.2 : 0.8 * width, c, alpha);
     }
   }
 }
@@ -124,8 +124,8 @@ void draw_trail(Image& image, const View& view, const Trail& trail) {
     if (trail.current && trail.frames[i] == *trail.current) {
       for (const auto* path : {&skinned, &displayed}) {
         if ((*path)[i]) {
-          draw_disc(image, *(*path)[i], 4.5 * s, halo);
-          draw_disc(image, *(*path)[i], 3.2 * s, path == &skinned ? skinned_ink : layer_ink);
+          draw_disc(image, *(*path)[i], 3.5 * s + 1.0, halo);
+          draw_disc(image, *(*path)[i], 3.5 * s, path == &skinned ? skinned_ink : layer_ink);
         }
       }
     }

@@ -110,7 +110,7 @@ TEST(RenderHeat, NonZeroExactlyWhereAKeyedVertexShows) {
 
 TEST(RenderHeat, LegendStripBelowThePicture) {
   Image picture(400, 200, {1, 2, 3});
-  const Image with = with_heat_legend(picture, 0.25f, "offset length at frame 7");
+  const Image with = with_heat_legend(picture, 0.25f, 1e-9f, "offset length at frame 7");
   EXPECT_EQ(with.width(), 400u);
   EXPECT_GT(with.height(), 200u);
   for (uint32_t y = 0; y < 200; y += 7) {
@@ -133,8 +133,11 @@ TEST(RenderHeat, LegendStripBelowThePicture) {
     warm += r > b + 30 ? 1 : 0;
   EXPECT_GT(warm, 100u);
   // Without any offset: the swatch only, no ramp.
-  const Image none = with_heat_legend(picture, 0.0f, "offset length at frame 7");
+  const Image none = with_heat_legend(picture, 0.0f, 0.0f, "offset length at frame 7");
   EXPECT_EQ(none.height(), with.height());
+  // A title too long for the smallest value beside it: one more row.
+  const Image narrow = with_heat_legend(Image(200, 200), 0.25f, 1e-9f, "offset length at frame 7");
+  EXPECT_GT(narrow.height(), with.height());
   for (uint32_t y = 200; y < none.height(); ++y) {
     for (uint32_t x = 0; x < none.width(); ++x)
       ASSERT_NE(none.at(x, y), heat_colour(1.0f));
