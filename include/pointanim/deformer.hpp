@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 #include <stdexcept>
@@ -43,6 +44,9 @@ class Layer {
  public:
   // A layer on this topology, not yet bound.
   explicit Layer(mesh::Topology topology);
+  ~Layer();
+  Layer(Layer&& other) noexcept;
+  Layer& operator=(Layer&& other) noexcept;
 
   const mesh::Topology& topology() const { return topology_; }
   uint32_t vertex_count() const { return topology_.vertex_count; }
@@ -59,8 +63,18 @@ class Layer {
   spline::Interpolation interpolation() const { return interpolation_; }
 
   // displayed = skinned + M(frame) * interpolated offset, for every vertex. Const and safe to
-  // call from several threads at once (each call uses its own scratch).
+  // call from several threads at once (each call uses its own scratch). Only the vertices with
+  // an entry in the influencing keys get frames, relaxed on their region (tangent_space::Region,
+  // cached per set of those vertices); the rest is a copy.
   void evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3> displayed) const;
+
+  // Where evaluate and apply_edit get their frames: `sparse` (the default) builds only the
+  // offset vertices' frames, relaxed on their region (a pass that would cover most of the mesh
+  // runs over all of it); `dense` builds every frame of the mesh first. The results are the
+  // same bits; the knob is for tests and benchmarks.
+  enum class FramePath : uint8_t { sparse, dense };
+  void set_frame_path(FramePath path) { frame_path_ = path; }
+  FramePath frame_path() const { return frame_path_; }
 
   // The world-space tangent frames at this skinned pose (what evaluate uses).
   tangent_space::FrameStats frames(std::span<const Vec3> skinned,
@@ -91,6 +105,9 @@ class Layer {
   };
   MemoryUsage memory_usage() const;
 
+  // Per-layer evaluation buffers and cached regions (opaque, defined in layer.cpp; thread safe).
+  struct EvaluationCache;
+
   // Replaces every key at once (a layer transferred from another mesh): not an undo step, and the
   // undo history is cleared as by load_json. Throws LayerError(invalid_argument) naming the key
   // when its offsets break the SparseOffsets invariant, name a vertex >= vertex_count or are not
@@ -111,6 +128,9 @@ class Layer {
   };
   void apply_state(int32_t frame, const std::optional<spline::SparseOffsets>& state);
   void commit(HistoryStep step);
+  // The frames of `vertices` (strictly ascending) at this skinned pose, into out[i].
+  void frames_of(std::span<const uint32_t> vertices, std::span<const Vec3> skinned,
+                 std::span<tangent_space::Frame> out) const;
 
   mesh::Topology topology_;
   uint64_t fingerprint_ = 0;
@@ -121,6 +141,8 @@ class Layer {
   spline::KeyTrack track_;
   std::vector<HistoryStep> undo_stack_;
   std::vector<HistoryStep> redo_stack_;
+  FramePath frame_path_ = FramePath::sparse;
+  std::unique_ptr<EvaluationCache> cache_;
 };
 
 }  // namespace pa::deformer

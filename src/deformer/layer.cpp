@@ -1,4 +1,5 @@
-// Layer set-up and evaluation: displayed = skinned + M(frame) * interpolate(keys, frame).
+// Layer set-up and evaluation: displayed = skinned + M(frame) * interpolate(keys, frame), with
+// frames built only where the interpolated offsets are non-empty (docs/performance.md).
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
@@ -8,6 +9,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
 
 #include <pointanim/deformer.hpp>
 
@@ -22,60 +24,40 @@ using tangent_space::Frame;
 // Buffers of one evaluation, so that evaluate stays const and several threads may evaluate one
 // layer at once; reused from call to call to avoid reallocating mesh-sized arrays every frame.
 struct FrameScratch {
-  std::vector<Frame> frames;
+  std::vector<Frame> frames;  // dense path, in-place evaluation and edits
   tangent_space::Scratch tangent;
   spline::SparseOffsets offsets;
-};
 
-// A process-wide pool of scratch buffers: each call leases one for its duration. Not
-// thread_local: a host that evaluates from TBB tasks could otherwise run a second evaluate on
-// the same thread (work stealing while compute_frames waits) and share the first one's buffers.
-class ScratchPool {
- public:
-  std::unique_ptr<FrameScratch> acquire() {
-    {
-      std::lock_guard lock(mutex_);
-      if (!free_.empty()) {
-        std::unique_ptr<FrameScratch> scratch = std::move(free_.back());
-        free_.pop_back();
-        return scratch;
-      }
-    }
-    return std::make_unique<FrameScratch>();
+  size_t bytes() const {
+    return frames.capacity() * sizeof(Frame) + tangent_space::scratch_bytes(tangent) +
+           offsets.vertices.capacity() * sizeof(uint32_t) +
+           offsets.values.capacity() * sizeof(Vec3);
   }
-  void release(std::unique_ptr<FrameScratch> scratch) noexcept {
-    std::lock_guard lock(mutex_);
-    if (free_.size() < kKept) {
-      try {
-        free_.push_back(std::move(scratch));
-      } catch (...) {  // cannot keep it: it is freed instead
-      }
-    }
+};
+
+// A region built for one target set (the vertices of the keys influencing some frames).
+struct CachedRegion {
+  uint32_t iterations = 0;
+  bool every_vertex = false;      // the targets are 0 .. n-1: nothing to compare
+  std::vector<uint32_t> targets;  // otherwise a copy of them
+  tangent_space::Region region;
+
+  bool matches(uint32_t relax_iterations, std::span<const uint32_t> vertices, uint32_t n) const {
+    if (iterations != relax_iterations)
+      return false;
+    if (every_vertex)
+      return vertices.size() == n;  // strictly ascending and below n: exactly 0 .. n-1
+    return targets.size() == vertices.size() &&
+           std::equal(targets.begin(), targets.end(), vertices.begin());
   }
-
- private:
-  static constexpr size_t kKept = 8;  // buffers kept for reuse; more concurrent calls allocate
-  std::mutex mutex_;
-  std::vector<std::unique_ptr<FrameScratch>> free_;
+  size_t bytes() const { return targets.capacity() * sizeof(uint32_t) + region.bytes(); }
 };
 
-ScratchPool& scratch_pool() {
-  static ScratchPool pool;
-  return pool;
-}
-
-// One call's lease on a pooled FrameScratch.
-class ScratchLease {
- public:
-  ScratchLease() : scratch_(scratch_pool().acquire()) {}
-  ~ScratchLease() { scratch_pool().release(std::move(scratch_)); }
-  ScratchLease(const ScratchLease&) = delete;
-  ScratchLease& operator=(const ScratchLease&) = delete;
-  FrameScratch& operator*() { return *scratch_; }
-
- private:
-  std::unique_ptr<FrameScratch> scratch_;
-};
+// Regions kept per layer: a frame between two keys and its neighbours reuse one; scrubbing
+// across a few key intervals keeps each.
+constexpr size_t kept_regions = 4;
+// Scratch buffers kept for reuse; more concurrent calls allocate their own.
+constexpr size_t kept_scratch = 8;
 
 bool ranges_overlap(const void* a, const void* b, size_t bytes) {
   const auto pa = reinterpret_cast<std::uintptr_t>(a);
@@ -85,14 +67,106 @@ bool ranges_overlap(const void* a, const void* b, size_t bytes) {
 
 }  // namespace
 
+// Per-layer pool of scratch buffers (each call leases one for its duration; not thread_local:
+// a host evaluating from TBB tasks could otherwise run a second evaluate on the same thread,
+// work-stealing while compute_frames waits, and share the first one's buffers) and the cache of
+// regions (shared, immutable once built: a region evicted while in use stays alive).
+struct Layer::EvaluationCache {
+  std::mutex mutex;
+  std::vector<std::unique_ptr<FrameScratch>> free_scratch;
+  std::vector<std::shared_ptr<const CachedRegion>> regions;  // most recently used first
+
+  std::unique_ptr<FrameScratch> acquire() {
+    {
+      std::lock_guard lock(mutex);
+      if (!free_scratch.empty()) {
+        std::unique_ptr<FrameScratch> scratch = std::move(free_scratch.back());
+        free_scratch.pop_back();
+        return scratch;
+      }
+    }
+    return std::make_unique<FrameScratch>();
+  }
+
+  void release(std::unique_ptr<FrameScratch> scratch) noexcept {
+    std::lock_guard lock(mutex);
+    if (free_scratch.size() < kept_scratch) {
+      try {
+        free_scratch.push_back(std::move(scratch));
+      } catch (...) {  // cannot keep it: it is freed instead
+      }
+    }
+  }
+
+  std::shared_ptr<const CachedRegion> find(uint32_t iterations, std::span<const uint32_t> targets,
+                                           uint32_t n) {
+    std::lock_guard lock(mutex);
+    for (size_t i = 0; i < regions.size(); ++i) {
+      if (regions[i]->matches(iterations, targets, n)) {
+        std::rotate(regions.begin(), regions.begin() + static_cast<std::ptrdiff_t>(i),
+                    regions.begin() + static_cast<std::ptrdiff_t>(i) + 1);
+        return regions.front();
+      }
+    }
+    return nullptr;
+  }
+
+  void insert(std::shared_ptr<const CachedRegion> region) {
+    std::lock_guard lock(mutex);
+    regions.insert(regions.begin(), std::move(region));
+    if (regions.size() > kept_regions)
+      regions.pop_back();
+  }
+
+  void clear_regions() {
+    std::lock_guard lock(mutex);
+    regions.clear();
+  }
+
+  size_t bytes() {
+    std::lock_guard lock(mutex);
+    size_t total = 0;
+    for (const auto& scratch : free_scratch)
+      total += scratch->bytes();
+    for (const auto& region : regions)
+      total += region->bytes();
+    return total;
+  }
+};
+
+namespace {
+
+// One call's lease on a pooled FrameScratch of a layer.
+class ScratchLease {
+ public:
+  explicit ScratchLease(Layer::EvaluationCache& cache) : cache_(cache), scratch_(cache.acquire()) {}
+  ~ScratchLease() { cache_.release(std::move(scratch_)); }
+  ScratchLease(const ScratchLease&) = delete;
+  ScratchLease& operator=(const ScratchLease&) = delete;
+  FrameScratch& operator*() { return *scratch_; }
+
+ private:
+  Layer::EvaluationCache& cache_;
+  std::unique_ptr<FrameScratch> scratch_;
+};
+
+}  // namespace
+
 Layer::Layer(mesh::Topology topology)
-    : topology_(std::move(topology)), fingerprint_(mesh::topology_fingerprint(topology_)) {}
+    : topology_(std::move(topology)),
+      fingerprint_(mesh::topology_fingerprint(topology_)),
+      cache_(std::make_unique<EvaluationCache>()) {}
+
+Layer::~Layer() = default;
+Layer::Layer(Layer&& other) noexcept = default;
+Layer& Layer::operator=(Layer&& other) noexcept = default;
 
 void Layer::bind(std::span<const Vec3> rest_positions) {
   detail::require_vertex_count(rest_positions, vertex_count(), "rest positions");
   detail::require_finite(rest_positions, "rest positions");
   bind_data_ = tangent_space::bind(topology_, rest_positions);
   bound_ = true;
+  cache_->clear_regions();  // they index the adjacency of the previous bind
 }
 
 void Layer::set_relax(tangent_space::RelaxSettings relax) {
@@ -115,9 +189,28 @@ tangent_space::FrameStats Layer::frames(std::span<const Vec3> skinned,
   detail::require_vertex_count(skinned, vertex_count(), "skinned positions");
   detail::require_vertex_count(out, vertex_count(), "frames");
   detail::require_finite(skinned, "skinned positions");
-  ScratchLease scratch;
+  ScratchLease scratch(*cache_);
   return tangent_space::compute_frames(topology_, bind_data_, relax_, skinned, out,
                                        (*scratch).tangent);
+}
+
+void Layer::frames_of(std::span<const uint32_t> vertices, std::span<const Vec3> skinned,
+                      std::span<tangent_space::Frame> out) const {
+  ScratchLease lease(*cache_);
+  FrameScratch& scratch = *lease;
+  if (frame_path_ == FramePath::dense) {
+    scratch.frames.resize(vertex_count());
+    tangent_space::compute_frames(topology_, bind_data_, relax_, skinned, scratch.frames,
+                                  scratch.tangent);
+    for (size_t i = 0; i < vertices.size(); ++i)
+      out[i] = scratch.frames[vertices[i]];
+    return;
+  }
+  // An edit's vertices rarely repeat: its region is built for the one use, not cached.
+  const tangent_space::Region region =
+      tangent_space::build_region(topology_, bind_data_, relax_.iterations, vertices);
+  tangent_space::compute_frames_at(topology_, bind_data_, relax_, region, vertices, skinned, out,
+                                   scratch.tangent);
 }
 
 namespace {
@@ -129,6 +222,7 @@ size_t offsets_bytes(const spline::SparseOffsets& offsets) {
 Layer::MemoryUsage Layer::memory_usage() const {
   MemoryUsage usage;
   usage.bind_bytes = tangent_space::bind_data_bytes(bind_data_);
+  usage.scratch_bytes = cache_->bytes();
   for (const spline::Key& key : track_.keys())
     usage.key_bytes += sizeof(spline::Key) + offsets_bytes(key.offsets);
   for (const std::vector<HistoryStep>* stack : {&undo_stack_, &redo_stack_}) {
@@ -155,8 +249,8 @@ void Layer::evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3
   detail::require_finite(skinned, "skinned positions");
 
   // The interpolated offsets: at a key (or holding before the first / after the last) that
-  // key's own entries, otherwise the merge of the influencing keys into per-thread scratch.
-  ScratchLease lease;
+  // key's own entries, otherwise the merge of the influencing keys into the leased scratch.
+  ScratchLease lease(*cache_);
   FrameScratch& scratch = *lease;
   const spline::KeyTrack::Weights weights = track_.weights(frame, interpolation_);
   const spline::SparseOffsets* interpolated = &scratch.offsets;
@@ -166,31 +260,65 @@ void Layer::evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3
     track_.evaluate_into(frame, interpolation_, scratch.offsets);
   }
   const spline::SparseOffsets& offsets = *interpolated;
-  if (offsets.empty()) {
-    if (!in_place)
-      std::memcpy(displayed.data(), skinned.data(), skinned.size_bytes());
+  const uint32_t n = vertex_count();
+  const bool every_vertex = offsets.size() == n;
+  if (!in_place && !every_vertex)
+    std::memcpy(displayed.data(), skinned.data(), skinned.size_bytes());
+  if (offsets.empty())
+    return;
+
+  if (frame_path_ == FramePath::dense) {
+    // Every frame of the mesh, then the offsets: the reference the sparse path must match.
+    scratch.frames.resize(n);
+    tangent_space::compute_frames(topology_, bind_data_, relax_, skinned, scratch.frames,
+                                  scratch.tangent);
+    const Frame* frames = scratch.frames.data();
+    // Each entry writes only its own vertex: the result is the same with any partitioning.
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, offsets.size(), 4096),
+                      [&](const tbb::blocked_range<size_t>& range) {
+                        for (size_t e = range.begin(); e != range.end(); ++e) {
+                          const uint32_t v = offsets.vertices[e];
+                          displayed[v] = skinned[v] + tangent_space::offset_to_world(
+                                                          frames[v], offsets.values[e]);
+                        }
+                      });
     return;
   }
 
-  // The frames of the offset vertices. compute_frames builds every vertex's frame today; this
-  // is the one place to restrict it to `offsets.vertices` (and the rings their relax reads).
-  scratch.frames.resize(vertex_count());
-  tangent_space::compute_frames(topology_, bind_data_, relax_, skinned, scratch.frames,
-                                scratch.tangent);
-  const std::span<const Frame> frames = scratch.frames;
+  // The region of the offset vertices: cached per target set, so consecutive frames between
+  // the same keys (and every frame of a dense layer) reuse it.
+  const std::span<const uint32_t> targets = offsets.vertices;
+  std::shared_ptr<const CachedRegion> cached = cache_->find(relax_.iterations, targets, n);
+  if (cached == nullptr) {
+    auto built = std::make_shared<CachedRegion>();
+    built->iterations = relax_.iterations;
+    built->every_vertex = every_vertex;
+    if (!built->every_vertex)
+      built->targets.assign(targets.begin(), targets.end());
+    built->region = tangent_space::build_region(topology_, bind_data_, relax_.iterations, targets);
+    cached = built;
+    cache_->insert(built);
+  }
 
-  if (!in_place)
-    std::memcpy(displayed.data(), skinned.data(), skinned.size_bytes());
-  // Each entry writes only its own vertex: the result is the same with any partitioning.
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, offsets.size(), 4096),
-                    [&](const tbb::blocked_range<size_t>& range) {
-                      for (size_t e = range.begin(); e != range.end(); ++e) {
-                        const uint32_t v = offsets.vertices[e];
-                        const Vec3 d = offsets.values[e];
-                        const Frame& m = frames[v];
-                        displayed[v] = skinned[v] + (m.x * d.x + m.y * d.y + m.z * d.z);
-                      }
-                    });
+  if (!in_place) {
+    tangent_space::add_offsets_at(topology_, bind_data_, relax_, cached->region, targets,
+                                  offsets.values, skinned, displayed, scratch.tangent);
+    return;
+  }
+  // In place: the frames read skinned neighbours, so they are all built before any is moved.
+  scratch.frames.resize(targets.size());
+  tangent_space::compute_frames_at(topology_, bind_data_, relax_, cached->region, targets, skinned,
+                                   scratch.frames, scratch.tangent);
+  const Frame* frames = scratch.frames.data();
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, targets.size(), 4096),
+      [&](const tbb::blocked_range<size_t>& range) {
+        for (size_t e = range.begin(); e != range.end(); ++e) {
+          const uint32_t v = targets[e];
+          displayed[v] = skinned[v] + tangent_space::offset_to_world(frames[e], offsets.values[e]);
+        }
+      },
+      tbb::static_partitioner());
 }
 
 }  // namespace pa::deformer

@@ -80,18 +80,20 @@ void Layer::apply_edit(const WorldEdit& edit, std::span<const Vec3> skinned) {
     }
   }
 
-  // Frames of the edit's frame, from the skinned pose (never the displayed one).
-  std::vector<tangent_space::Frame> frames(vertex_count());
-  this->frames(skinned, frames);
-
+  // Frames of the edit's frame, from the skinned pose (never the displayed one), for the
+  // edited vertices only.
   SparseOffsets edited;
   edited.vertices.reserve(order.size());
+  for (uint32_t i : order)
+    edited.vertices.push_back(edit.vertices[i]);
+  std::vector<tangent_space::Frame> frames(order.size());
+  frames_of(edited.vertices, skinned, frames);
+
   edited.values.reserve(order.size());
-  for (uint32_t i : order) {
-    const uint32_t v = edit.vertices[i];
-    const Vec3 delta = edit.displayed[i] - skinned[v];
-    const tangent_space::Frame& m = frames[v];
-    edited.vertices.push_back(v);
+  for (size_t k = 0; k < order.size(); ++k) {
+    const uint32_t i = order[k];
+    const Vec3 delta = edit.displayed[i] - skinned[edit.vertices[i]];
+    const tangent_space::Frame& m = frames[k];
     edited.values.push_back(Vec3(glm::dot(m.x, delta), glm::dot(m.y, delta), glm::dot(m.z, delta)));
   }
 

@@ -73,6 +73,12 @@ Region build_region(const mesh::Topology& topology, const BindData& bind_data, u
   if (iterations == 0) {
     return region;  // frames read the deformed positions themselves
   }
+  if (targets.size() == n) {
+    // Every vertex (strictly ascending below n: exactly 0 .. n-1): every pass is dense.
+    region.pass_dense.assign(iterations, 1);
+    region.pass_offsets.assign(size_t{iterations} + 1, 0u);
+    return region;
+  }
 
   // level[v]: how many relax passes before the last one still need v (0: the last pass writes
   // it); `reached` lists every vertex with a level, in the order found.
