@@ -32,7 +32,8 @@ constexpr uint32_t samples_per_axis = 2;  // 4 rays per pixel
 constexpr int64_t max_side = 4096;        // --width / --height
 constexpr int64_t min_side = 16;
 constexpr size_t max_sheet_cells = 100;
-constexpr uint32_t framing_frames = 25;  // poses sampled for the framing default
+constexpr uint32_t max_trail_frames = 100000;  // a plot needs no more points
+constexpr uint32_t framing_frames = 25;        // poses sampled for the framing default
 constexpr uint32_t default_width = 960, default_height = 540;
 constexpr float axis_length_fraction = 0.08f;  // of the displayed mesh's bounding radius
 constexpr float depth_tolerance_fraction = 0.01f;
@@ -447,7 +448,7 @@ int RenderCommand::run(const GlobalOptions& global) const {
 
   // ---- options, checked before any work
   if (!std::isfinite(o.fps) || o.fps <= 0.0)
-    bad("--fps " + std::to_string(o.fps) + ": must be a positive number");
+    bad("--fps " + render::format_number(o.fps) + ": must be a positive number");
   if (!std::isfinite(o.zoom) || o.zoom <= 0.0 || o.zoom > 1000.0)
     bad("--zoom " + render::format_number(o.zoom) + ": must be a number in (0, 1000]");
   const bool sheet = given("--frames-sheet");
@@ -503,6 +504,12 @@ int RenderCommand::run(const GlobalOptions& global) const {
   if (!range_option && int64_t{range.last} - range.first + 1 > max_frame_count)
     bad(scene.source() + ": the animation is longer than " + std::to_string(max_frame_count) +
         " frames; choose a range with --frames A:B");
+
+  if (trail && range.count() > max_trail_frames) {
+    bad("--trail: the frame range " + std::to_string(range.first) + ".." +
+        std::to_string(range.last) + " has more than " + std::to_string(max_trail_frames) +
+        " frames; choose a range with --frames A:B");
+  }
 
   const std::string refused = scene.source() + ": the plugin refuses the mesh";
   LayerHandle layer(api, scene.mesh(), refused);

@@ -358,6 +358,7 @@ TEST_F(RenderCommand, BadInputIsExitTwoAndWritesNothing) {
       {{"render", a, "--frames-sheet", "0:1000:1"}, "more than 100"},
       {{"render", a, "--frames-sheet", "0:a:1"}, "--frames-sheet"},
       {{"render", a, "--frame", "0", "--trail", "986"}, "986 vertices"},
+      {{"render", a, "--frame", "0", "--trail", "1", "--frames", "0:200000"}, "--frames A:B"},
       {{"render", a, "--frame", "0", "--frames-axes", "1,x"}, "--frames-axes"},
       {{"render", a, "--frame", "0", "--frames-axes", "-1"}, "--frames-axes"},
       {{"render", a, "--frame", "0", "--width", "0"}, "--width"},
