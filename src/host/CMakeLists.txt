@@ -1,7 +1,7 @@
 # The reference host: reaches the plugin only through dlopen + pointanim.h (never links it).
 add_executable(pointanim_host main.cpp commands.cpp plugin_loader.cpp plugin_handles.cpp
                animated_scene.cpp replay.cpp frame_outputs.cpp progress.cpp transfer_command.cpp
-               render_command.cpp)
+               render_command.cpp bench_command.cpp)
 set_target_properties(pointanim_host PROPERTIES
   OUTPUT_NAME pointanim
   RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -11,6 +11,7 @@
 #include <CLI/CLI.hpp>
 #include <pointanim/io.hpp>
 
+#include "bench_command.hpp"
 #include "commands.hpp"
 #include "host_error.hpp"
 #include "transfer_command.hpp"
@@ -89,6 +90,7 @@ int run(int argc, char** argv) {
   const pa::host::TransferCommand transfer(app);
 
   const pa::host::RenderCommand render(app);
+  const pa::host::BenchCommand bench(app);
 
   try {
     app.parse(argc, argv);
@@ -110,6 +112,8 @@ int run(int argc, char** argv) {
 
   if (render.parsed())
     return render.run(line.global);
+  if (bench.parsed())
+    return bench.run(line.global);
 
   check_fps(line.run.fps);
   if (info->parsed())

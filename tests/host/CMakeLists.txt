@@ -31,3 +31,12 @@ add_test(NAME tools.make_arm_scene.reproducible
                  -DCOMMITTED=${PROJECT_SOURCE_DIR}/sample_scenes/arm
                  -P ${PROJECT_SOURCE_DIR}/tools/check_arm_scene.cmake)
 set_tests_properties(tools.make_arm_scene.reproducible PROPERTIES LABELS "host;tools")
+
+# `pointanim bench` (bench_e2e.py, one ctest per case): fields, counts, thread determinism.
+foreach(case IN ITEMS json_fields passes_and_range threads_give_the_same_bits text_output
+                      bad_options)
+  add_test(NAME host.bench.${case}
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bench_e2e.py
+                   --exe $<TARGET_FILE:pointanim_host> --source-dir ${PROJECT_SOURCE_DIR} ${case})
+  set_tests_properties(host.bench.${case} PROPERTIES LABELS "host;e2e;bench" TIMEOUT 600)
+endforeach()

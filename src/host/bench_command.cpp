@@ -1,0 +1,525 @@
+// `pointanim bench SCENE`: bind, skinning, layer evaluation, BVH refit, a pick and a stroke on
+// the scene's own animation, each timed through the C ABI (docs/performance.md has the method).
+#include "bench_command.hpp"
+
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <limits>
+#include <numeric>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
+#include <pointanim/io.hpp>
+
+#include "animated_scene.hpp"
+#include "host_error.hpp"
+#include "plugin_handles.hpp"
+#include "plugin_loader.hpp"
+
+namespace pa::host {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double milliseconds_since(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+// Median (the mean of the middle two for an even count, as Python's statistics.median) and the
+// 90th percentile as sorted[floor(0.9 * (n - 1))]: the definitions of the Blender baseline script,
+// so that both sides of a comparison are summarised alike.
+struct Summary {
+  double median = 0.0;
+  double p90 = 0.0;
+  size_t count = 0;
+};
+Summary summarise(std::vector<double> samples) {
+  Summary summary;
+  summary.count = samples.size();
+  if (samples.empty())
+    return summary;
+  std::sort(samples.begin(), samples.end());
+  const size_t n = samples.size();
+  summary.median = n % 2 == 1 ? samples[n / 2] : 0.5 * (samples[n / 2 - 1] + samples[n / 2]);
+  summary.p90 = samples[static_cast<size_t>(0.9 * static_cast<double>(n - 1))];
+  return summary;
+}
+
+double peak_rss_mb() {
+  rusage usage{};
+  if (getrusage(RUSAGE_SELF, &usage) != 0)
+    return 0.0;
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // Linux reports kilobytes
+}
+
+// FNV-1a over 32-bit words: a fingerprint of displayed positions, to compare runs (for example
+// with --threads 1 and 2, which must give the same bits).
+class Checksum {
+ public:
+  void add(std::span<const Vec3> positions) {
+    const auto* words = reinterpret_cast<const uint32_t*>(positions.data());
+    for (size_t i = 0; i < positions.size() * 3; ++i) {
+      hash_ = (hash_ ^ words[i]) * 0x100000001b3ull;
+    }
+  }
+  std::string hex() const {
+    char text[17];
+    std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(hash_));
+    return text;
+  }
+
+ private:
+  uint64_t hash_ = 0xcbf29ce484222325ull;
+};
+
+// The mesh's edge graph (both ends of every polygon edge), CSR, for growing the edited region.
+struct EdgeGraph {
+  std::vector<uint32_t> offsets;
+  std::vector<uint32_t> neighbours;
+};
+EdgeGraph edge_graph(const io::Scene& scene) {
+  EdgeGraph graph;
+  const uint32_t n = scene.vertex_count;
+  std::vector<uint32_t> counts(n + 1, 0);
+  auto for_each_edge = [&scene](auto&& visit) {
+    size_t corner = 0;
+    for (const uint32_t size : scene.polygon_sizes) {
+      for (uint32_t c = 0; c < size; ++c) {
+        visit(scene.polygon_indices[corner + c], scene.polygon_indices[corner + (c + 1) % size]);
+      }
+      corner += size;
+    }
+  };
+  for_each_edge([&](uint32_t a, uint32_t b) {
+    ++counts[a];
+    ++counts[b];
+  });
+  graph.offsets.assign(n + 1, 0);
+  for (uint32_t v = 0; v < n; ++v)
+    graph.offsets[v + 1] = graph.offsets[v] + counts[v];
+  graph.neighbours.resize(graph.offsets[n]);
+  std::vector<uint32_t> cursor(graph.offsets.begin(), graph.offsets.end() - 1);
+  for_each_edge([&](uint32_t a, uint32_t b) {
+    graph.neighbours[cursor[a]++] = b;
+    graph.neighbours[cursor[b]++] = a;
+  });
+  return graph;
+}
+
+struct Bounds {
+  glm::dvec3 low{std::numeric_limits<double>::max()};
+  glm::dvec3 high{std::numeric_limits<double>::lowest()};
+  glm::dvec3 centre() const { return 0.5 * (low + high); }
+  double diagonal() const { return glm::length(high - low); }
+};
+Bounds bounds_of(std::span<const Vec3> positions) {
+  Bounds b;
+  for (const Vec3 p : positions) {
+    b.low = glm::min(b.low, glm::dvec3(p));
+    b.high = glm::max(b.high, glm::dvec3(p));
+  }
+  return b;
+}
+
+// The vertex nearest the centre of the rest bounding box (first of equals): the seed of the
+// edited region and the vertex the picks aim at.
+uint32_t central_vertex(std::span<const Vec3> rest, const Bounds& bounds) {
+  uint32_t best = 0;
+  double best_distance = std::numeric_limits<double>::max();
+  for (uint32_t v = 0; v < rest.size(); ++v) {
+    const double distance = glm::length(glm::dvec3(rest[v]) - bounds.centre());
+    if (distance < best_distance) {
+      best = v;
+      best_distance = distance;
+    }
+  }
+  return best;
+}
+
+// A connected region of `count` vertices grown breadth-first from `seed` over the mesh edges
+// (continuing from the lowest unreached vertex when a component runs out), with each vertex's
+// ring depth. Returned in growth order.
+struct EditedRegion {
+  std::vector<uint32_t> vertices;
+  std::vector<uint32_t> depth;
+  uint32_t max_depth = 0;
+};
+EditedRegion grow_region(const EdgeGraph& graph, uint32_t n, uint32_t seed, uint32_t count) {
+  EditedRegion region;
+  std::vector<uint8_t> reached(n, 0);
+  uint32_t next_unreached = 0;
+  size_t head = 0;
+  auto add = [&](uint32_t v, uint32_t depth) {
+    reached[v] = 1;
+    region.vertices.push_back(v);
+    region.depth.push_back(depth);
+    region.max_depth = std::max(region.max_depth, depth);
+  };
+  add(seed, 0);
+  while (region.vertices.size() < count) {
+    if (head == region.vertices.size()) {
+      while (reached[next_unreached] != 0)
+        ++next_unreached;
+      add(next_unreached, 0);
+      continue;
+    }
+    const uint32_t v = region.vertices[head];
+    const uint32_t depth = region.depth[head];
+    ++head;
+    for (uint32_t k = graph.offsets[v]; k < graph.offsets[v + 1] && region.vertices.size() < count;
+         ++k) {
+      const uint32_t w = graph.neighbours[k];
+      if (reached[w] == 0)
+        add(w, depth + 1);
+    }
+  }
+  return region;
+}
+
+// A camera looking at `target` along the rest mesh's thinnest axis (from its + side), far enough
+// to see the whole mesh, with the longest axis up: a side view of a tube or a standing figure.
+struct BenchCamera {
+  glm::dvec3 eye, target, up;
+  double fov_y_deg = 40.0;
+  uint32_t width = 1280, height = 720;
+
+  // The pixel whose ray (click-session-v1 "Camera and rays") passes through `world`.
+  std::array<double, 2> pixel_of(const glm::dvec3& world) const {
+    const glm::dvec3 f = glm::normalize(target - eye);
+    const glm::dvec3 r = glm::normalize(glm::cross(f, up));
+    const glm::dvec3 u = glm::cross(r, f);
+    const glm::dvec3 d = world - eye;
+    const double depth = glm::dot(d, f);
+    const double t = std::tan(fov_y_deg * 3.14159265358979323846 / 360.0);
+    const double aspect = static_cast<double>(width) / height;
+    return {(glm::dot(d, r) / depth / (t * aspect) + 1.0) * width / 2.0,
+            (1.0 - glm::dot(d, u) / depth / t) * height / 2.0};
+  }
+};
+BenchCamera camera_for(const Bounds& rest, const Bounds& now) {
+  const glm::dvec3 extent = rest.high - rest.low;
+  int thin = 0, longest = 0;
+  for (int k = 1; k < 3; ++k) {
+    if (extent[k] < extent[thin])
+      thin = k;
+    if (extent[k] > extent[longest])
+      longest = k;
+  }
+  if (longest == thin)
+    longest = (thin + 1) % 3;
+  BenchCamera camera;
+  glm::dvec3 view(0.0), up(0.0);
+  view[thin] = 1.0;
+  up[longest] = 1.0;
+  camera.target = now.centre();
+  camera.eye = now.centre() + view * std::max(2.0 * now.diagonal(), 1e-3);
+  camera.up = up;
+  return camera;
+}
+
+void check_options(const BenchOptions& options) {
+  if (!(options.edited >= 0.0 && options.edited <= 1.0)) {
+    throw HostError(exit_bad_input, "--edited " + std::to_string(options.edited) +
+                                        ": must be a fraction of the vertices in [0, 1]");
+  }
+  if (options.relax != -1 && (options.relax < 0 || options.relax > 1000)) {
+    throw HostError(exit_bad_input, "--relax " + std::to_string(options.relax) +
+                                        ": must be a number of iterations in 0..1000");
+  }
+  if (options.threads < 0 || options.threads > 1024) {
+    throw HostError(exit_bad_input, "--threads " + std::to_string(options.threads) +
+                                        ": must be 1..1024 (0: every CPU)");
+  }
+  if (options.passes < 1 || options.passes > 1000) {
+    throw HostError(exit_bad_input,
+                    "--passes " + std::to_string(options.passes) + ": must be 1..1000");
+  }
+  if (!std::isfinite(options.fps) || options.fps <= 0.0) {
+    throw HostError(exit_bad_input, "--fps: must be a positive number");
+  }
+}
+
+Plugin open_bench_plugin(const GlobalOptions& global) {
+  try {
+    return Plugin::open(global.plugin.value_or(default_plugin_path()));
+  } catch (const PluginError& e) {
+    throw HostError(exit_bad_input, e.what());
+  }
+}
+
+// The key frames of the synthetic layer: up to four, spread over the range.
+std::vector<int32_t> key_frames(const FrameRange& range) {
+  std::vector<int32_t> frames;
+  for (int k = 0; k < 4; ++k) {
+    const int64_t frame = range.first + (int64_t{range.last} - range.first) * k / 3;
+    if (frames.empty() || frames.back() != frame)
+      frames.push_back(static_cast<int32_t>(frame));
+  }
+  return frames;
+}
+
+}  // namespace
+
+BenchCommand::BenchCommand(CLI::App& app) {
+  command_ = app.add_subcommand("bench", "time bind, skinning, evaluation, refit, pick and stroke");
+  BenchOptions& o = options_;
+  command_->add_option("scene", o.scene, "glTF (.gltf/.glb), OBJ or PLY scene")->required();
+  command_->add_option("--frames", o.frames, "frame range A:B (default: the whole animation)");
+  command_->add_option("--animation", o.animation, "animation index or name (default 0)");
+  command_->add_option("--fps", o.fps, "frames per second: frame f is at time f/fps")
+      ->default_val(24.0);
+  command_->add_option("--relax", o.relax, "relax iterations (default: the layer's default)");
+  command_
+      ->add_option("--edited", o.edited,
+                   "fraction of the vertices the synthetic layer offsets (0: no keys)")
+      ->default_val(1.0);
+  command_->add_option("--threads", o.threads, "threads of the plugin (default: every CPU)");
+  command_->add_option("--passes", o.passes, "times the frame range is replayed")->default_val(1);
+  command_->add_flag("--json", o.json, "print one JSON object");
+}
+
+int BenchCommand::run(const GlobalOptions& global) const {
+  const BenchOptions& o = options_;
+  check_options(o);
+  const Plugin plugin = open_bench_plugin(global);
+  const PluginApi& api = plugin.api();
+  if (o.threads > 0 && api.pa_set_thread_count(static_cast<uint32_t>(o.threads)) != PA_OK) {
+    throw HostError(exit_bad_input, std::string("--threads: ") + api.pa_last_error());
+  }
+
+  const Clock::time_point load_start = Clock::now();
+  AnimatedScene scene(io::load_scene(o.scene),
+                      o.animation.empty() ? std::nullopt : std::optional<std::string>(o.animation),
+                      o.fps);
+  const double load_ms = milliseconds_since(load_start);
+  const FrameRange range = o.frames.empty() ? scene.default_range() : parse_frame_range(o.frames);
+  const uint32_t n = scene.vertex_count();
+  const std::span<const Vec3> rest = scene.scene().rest_positions;
+  const std::string context = scene.source();
+
+  // Bind.
+  LayerHandle layer(api, scene.mesh(), context + ": the plugin refuses the mesh");
+  const Clock::time_point bind_start = Clock::now();
+  layer.bind(rest, context + ": the plugin cannot bind the mesh");
+  const double bind_ms = milliseconds_since(bind_start);
+  uint32_t fallbacks = 0;
+  layer.check(api.pa_layer_fallback_count(layer.get(), &fallbacks), "fallback count");
+  uint32_t relax_iterations = 0;
+  float relax_strength = 0.0f;
+  layer.check(api.pa_layer_get_relax(layer.get(), &relax_iterations, &relax_strength), "relax");
+  if (o.relax >= 0) {
+    relax_iterations = static_cast<uint32_t>(o.relax);
+    layer.check(api.pa_layer_set_relax(layer.get(), relax_iterations, relax_strength), "--relax");
+  }
+
+  // The synthetic layer: a connected region of --edited of the vertices, a smooth bump of 2% of
+  // the mesh's size in another direction at each of up to four keys.
+  const Bounds rest_bounds = bounds_of(rest);
+  const uint32_t probe = central_vertex(rest, rest_bounds);
+  const auto edited_count = static_cast<uint32_t>(std::llround(o.edited * static_cast<double>(n)));
+  std::vector<Vec3> skinned(n), displayed(n);
+  std::vector<double> edit_samples;
+  uint32_t edited_vertices = 0;
+  if (edited_count > 0) {
+    const EditedRegion region = grow_region(edge_graph(scene.scene()), n, probe, edited_count);
+    std::vector<uint32_t> order(region.vertices.size());
+    std::iota(order.begin(), order.end(), 0u);
+    std::sort(order.begin(), order.end(),
+              [&](uint32_t a, uint32_t b) { return region.vertices[a] < region.vertices[b]; });
+    std::vector<uint32_t> vertices(order.size());
+    for (size_t i = 0; i < order.size(); ++i)
+      vertices[i] = region.vertices[order[i]];
+    edited_vertices = static_cast<uint32_t>(vertices.size());
+    const std::vector<int32_t> keys = key_frames(range);
+    const double amplitude = 0.02 * rest_bounds.diagonal();
+    for (size_t k = 0; k < keys.size(); ++k) {
+      scene.skin_into(keys[k], skinned);
+      const glm::dvec3 direction = glm::normalize(
+          glm::dvec3(k % 4 == 0 ? 1.0 : 0.3, k % 4 == 1 ? 1.0 : 0.2, k % 4 >= 2 ? 1.0 : 0.1));
+      std::vector<Vec3> moved(vertices.size());
+      for (size_t i = 0; i < order.size(); ++i) {
+        const double t = region.max_depth == 0
+                             ? 0.0
+                             : static_cast<double>(region.depth[order[i]]) / region.max_depth;
+        const double bump = amplitude * (1.0 - t * t) * (k % 2 == 0 ? 1.0 : -0.5);
+        moved[i] = Vec3(glm::dvec3(skinned[vertices[i]]) + bump * direction);
+      }
+      const Clock::time_point edit_start = Clock::now();
+      layer.check(api.pa_layer_set_displayed(layer.get(), keys[k], const_floats(skinned),
+                                             edited_vertices, vertices.data(), const_floats(moved)),
+                  "synthetic key");
+      edit_samples.push_back(milliseconds_since(edit_start));
+    }
+  }
+  uint32_t key_count = 0;
+  layer.check(api.pa_layer_key_count(layer.get(), &key_count), "key count");
+
+  // The frame loop: skin, evaluate, refit (the first set_mesh builds the BVH), one pick.
+  PickerHandle picker(api, scene.mesh(), context + ": the plugin refuses the mesh");
+  std::vector<double> skin_samples, evaluate_samples, refit_samples, pick_samples;
+  double build_ms = 0.0;
+  bool built = false;
+  uint32_t pick_hits = 0;
+  Checksum checksum;
+  for (int64_t pass = 0; pass < o.passes; ++pass) {
+    for (int32_t frame = range.first; frame <= range.last; ++frame) {
+      Clock::time_point start = Clock::now();
+      scene.skin_into(frame, skinned);
+      skin_samples.push_back(milliseconds_since(start));
+
+      start = Clock::now();
+      layer.evaluate(frame, skinned, displayed, "evaluate");
+      evaluate_samples.push_back(milliseconds_since(start));
+      if (pass == 0)
+        checksum.add(displayed);
+
+      const BenchCamera camera = camera_for(rest_bounds, bounds_of(displayed));
+      const double eye[3] = {camera.eye.x, camera.eye.y, camera.eye.z};
+      const double target[3] = {camera.target.x, camera.target.y, camera.target.z};
+      const double up[3] = {camera.up.x, camera.up.y, camera.up.z};
+      picker.check(api.pa_picker_set_camera(picker.get(), eye, target, up, camera.fov_y_deg,
+                                            camera.width, camera.height),
+                   "camera");
+      start = Clock::now();
+      picker.check(
+          api.pa_picker_set_mesh(picker.get(), const_floats(displayed), const_floats(skinned)),
+          "refit");
+      if (built) {
+        refit_samples.push_back(milliseconds_since(start));
+      } else {
+        build_ms = milliseconds_since(start);
+        built = true;
+      }
+
+      const auto pixel = camera.pixel_of(glm::dvec3(displayed[probe]));
+      int hit = 0;
+      pa_surface_point point{};
+      start = Clock::now();
+      picker.check(api.pa_picker_pick(picker.get(), pixel[0], pixel[1], &hit, &point), "pick");
+      pick_samples.push_back(1000.0 * milliseconds_since(start));
+      pick_hits += hit != 0 ? 1u : 0u;
+    }
+  }
+
+  // Strokes: a move stroke at the probe's pixel (press, a 20-pixel drag, release, commit into
+  // the layer) on up to 20 frames of the range, each undone afterwards so the layer stays as is.
+  std::vector<double> stroke_samples;
+  const uint32_t frame_count = range.count();
+  const uint32_t stroke_frames = std::min<uint32_t>(frame_count, 20);
+  picker.check(api.pa_picker_set_brush(picker.get(), PA_TOOL_MOVE, 0.05 * rest_bounds.diagonal(),
+                                       1.0, PA_FALLOFF_SMOOTH),
+               "brush");
+  for (uint32_t s = 0; s < stroke_frames; ++s) {
+    const auto frame = static_cast<int32_t>(range.first + int64_t{s} * frame_count / stroke_frames);
+    scene.skin_into(frame, skinned);
+    layer.evaluate(frame, skinned, displayed, "evaluate");
+    const BenchCamera camera = camera_for(rest_bounds, bounds_of(displayed));
+    const double eye[3] = {camera.eye.x, camera.eye.y, camera.eye.z};
+    const double target[3] = {camera.target.x, camera.target.y, camera.target.z};
+    const double up[3] = {camera.up.x, camera.up.y, camera.up.z};
+    picker.check(api.pa_picker_set_camera(picker.get(), eye, target, up, camera.fov_y_deg,
+                                          camera.width, camera.height),
+                 "camera");
+    picker.check(
+        api.pa_picker_set_mesh(picker.get(), const_floats(displayed), const_floats(skinned)),
+        "refit");
+    const auto pixel = camera.pixel_of(glm::dvec3(displayed[probe]));
+    int hit = 0;
+    pa_surface_point point{};
+    const Clock::time_point start = Clock::now();
+    picker.check(api.pa_picker_press(picker.get(), pixel[0], pixel[1], &hit, &point), "press");
+    if (hit == 0)
+      continue;  // the probe is not on screen at this frame
+    picker.check(api.pa_picker_drag(picker.get(), pixel[0] + 10.0, pixel[1]), "drag");
+    picker.check(api.pa_picker_release(picker.get(), pixel[0] + 20.0, pixel[1]), "release");
+    layer.check(api.pa_layer_apply_stroke(layer.get(), picker.get(), frame, const_floats(skinned)),
+                "stroke");
+    stroke_samples.push_back(milliseconds_since(start));
+    layer.check(api.pa_layer_undo(layer.get()), "undo");
+  }
+
+  uint64_t bind_bytes = 0, scratch_bytes = 0, key_bytes = 0, history_bytes = 0;
+  layer.check(
+      api.pa_layer_memory(layer.get(), &bind_bytes, &scratch_bytes, &key_bytes, &history_bytes),
+      "memory");
+  const Summary skin = summarise(skin_samples);
+  const Summary evaluate = summarise(evaluate_samples);
+  const Summary refit = summarise(refit_samples);
+  const Summary pick = summarise(pick_samples);
+  const Summary stroke = summarise(stroke_samples);
+  const Summary edit = summarise(edit_samples);
+  const double per_vertex = n == 0 ? 0.0 : 1.0 / static_cast<double>(n);
+
+  nlohmann::ordered_json doc;
+  doc["scene"] = o.scene;
+  doc["vertices"] = n;
+  doc["triangles"] = scene.scene().triangle_count;
+  doc["edited_vertices"] = edited_vertices;
+  doc["keys"] = key_count;
+  doc["relax_iterations"] = relax_iterations;
+  doc["relax_strength"] = relax_strength;
+  doc["threads"] = api.pa_thread_count();
+  doc["frames"] = frame_count;
+  doc["passes"] = o.passes;
+  doc["load_ms"] = load_ms;
+  doc["bind_ms"] = bind_ms;
+  doc["fallback_vertices"] = fallbacks;
+  doc["edit_median_ms"] = edit.median;
+  doc["skin_median_ms"] = skin.median;
+  doc["skin_p90_ms"] = skin.p90;
+  doc["evaluate_median_ms"] = evaluate.median;
+  doc["evaluate_p90_ms"] = evaluate.p90;
+  doc["evaluate_samples"] = evaluate.count;
+  doc["bvh_build_ms"] = build_ms;
+  doc["refit_median_ms"] = refit.median;
+  doc["refit_p90_ms"] = refit.p90;
+  doc["pick_median_us"] = pick.median;
+  doc["pick_p90_us"] = pick.p90;
+  doc["pick_hits"] = pick_hits;
+  doc["stroke_median_ms"] = stroke.median;
+  doc["stroke_p90_ms"] = stroke.p90;
+  doc["strokes"] = stroke.count;
+  doc["bind_bytes_per_vertex"] = static_cast<double>(bind_bytes) * per_vertex;
+  doc["scratch_bytes_per_vertex"] = static_cast<double>(scratch_bytes) * per_vertex;
+  doc["key_bytes"] = key_bytes;
+  doc["history_bytes"] = history_bytes;
+  doc["peak_rss_mb"] = peak_rss_mb();
+  doc["displayed_checksum"] = checksum.hex();
+
+  if (o.json) {
+    std::cout << doc.dump() << '\n';
+    return exit_ok;
+  }
+  std::printf("scene          %s\n", o.scene.c_str());
+  std::printf("mesh           %u vertices, %u triangles; %u edited vertices, %u keys\n", n,
+              scene.scene().triangle_count, edited_vertices, key_count);
+  std::printf("settings       %u relax iterations (strength %g), %u threads, %u frames x %lld\n",
+              relax_iterations, static_cast<double>(relax_strength), api.pa_thread_count(),
+              frame_count, static_cast<long long>(o.passes));
+  std::printf("bind           %10.3f ms\n", bind_ms);
+  std::printf("skinning       %10.3f ms median  %10.3f ms p90\n", skin.median, skin.p90);
+  std::printf("evaluate       %10.3f ms median  %10.3f ms p90\n", evaluate.median, evaluate.p90);
+  std::printf("bvh refit      %10.3f ms median  %10.3f ms p90  (build %.3f ms)\n", refit.median,
+              refit.p90, build_ms);
+  std::printf("pick           %10.3f us median  %10.3f us p90  (%u of %zu hit)\n", pick.median,
+              pick.p90, pick_hits, pick.count);
+  std::printf("stroke         %10.3f ms median  %10.3f ms p90  (%zu strokes)\n", stroke.median,
+              stroke.p90, stroke.count);
+  std::printf(
+      "memory         %.1f B/vertex bind, %.1f B/vertex scratch, %llu B keys; peak RSS "
+      "%.1f MB\n",
+      static_cast<double>(bind_bytes) * per_vertex, static_cast<double>(scratch_bytes) * per_vertex,
+      static_cast<unsigned long long>(key_bytes), peak_rss_mb());
+  std::printf("checksum       %s\n", checksum.hex().c_str());
+  return exit_ok;
+}
+
+}  // namespace pa::host
