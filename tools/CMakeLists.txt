@@ -7,3 +7,10 @@ target_link_libraries(pa_make_arm_scene PRIVATE pa_warnings pa_headers pa_io nlo
 
 # Its reproducibility test (tools.make_arm_scene.reproducible, check_arm_scene.cmake) is
 # registered in tests/host/CMakeLists.txt: this folder is added before enable_testing().
+
+# pa_make_bench_scene tube|rig ...: large skinned .glb scenes for `pointanim bench` and
+# scripts/bench_vs_blender.sh (docs/performance.md). Its test is in tests/host/CMakeLists.txt.
+add_executable(pa_make_bench_scene make_bench_scene.cpp)
+set_target_properties(pa_make_bench_scene PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+target_link_libraries(pa_make_bench_scene PRIVATE pa_warnings pa_headers pa_io CLI11::CLI11
+                      nlohmann_json::nlohmann_json)

@@ -32,11 +32,13 @@ add_test(NAME tools.make_arm_scene.reproducible
                  -P ${PROJECT_SOURCE_DIR}/tools/check_arm_scene.cmake)
 set_tests_properties(tools.make_arm_scene.reproducible PROPERTIES LABELS "host;tools")
 
-# `pointanim bench` (bench_e2e.py, one ctest per case): fields, counts, thread determinism.
+# `pointanim bench` (bench_e2e.py, one ctest per case): fields, counts, thread determinism;
+# The scene generator tools/make_bench_scene.cpp too.
 foreach(case IN ITEMS json_fields passes_and_range threads_give_the_same_bits text_output
-                      bad_options)
+                      bad_options generated_tube rigged_static_mesh)
   add_test(NAME host.bench.${case}
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bench_e2e.py
-                   --exe $<TARGET_FILE:pointanim_host> --source-dir ${PROJECT_SOURCE_DIR} ${case})
+                   --exe $<TARGET_FILE:pointanim_host> --source-dir ${PROJECT_SOURCE_DIR}
+                   --generator $<TARGET_FILE:pa_make_bench_scene> ${case})
   set_tests_properties(host.bench.${case} PROPERTIES LABELS "host;e2e;bench" TIMEOUT 600)
 endforeach()

@@ -4,13 +4,17 @@ the JSON fields and counts the issue asks for, hand-computed counts of the synth
 bit-identical results with one and two threads, and bad options refused with exit status 2.
 Timings are only checked to be present and non-negative: speed is never asserted in a test.
 
-Usage: bench_e2e.py --exe PATH/pointanim --source-dir REPO CASE
+Also the scene generator (tools/make_bench_scene.cpp): counts, bytes, and the rig's pose.
+
+Usage: bench_e2e.py --exe PATH/pointanim --source-dir REPO [--generator PATH] CASE
 """
 import argparse
 import json
+import math
 import os
 import subprocess
 import sys
+import tempfile
 
 REQUIRED = [
     "vertices", "triangles", "edited_vertices", "keys", "relax_iterations", "threads", "bind_ms",
@@ -97,12 +101,103 @@ def case_bad_options():
     bench(os.path.join(ARGS.source_dir, "no", "such.glb"), expect=2)
 
 
+def generate(*args, expect=0):
+    run = subprocess.run([ARGS.generator, *args], capture_output=True, text=True, timeout=300)
+    if run.returncode != expect:
+        sys.exit(f"FAILED: pa_make_bench_scene {' '.join(args)} exited {run.returncode}\n"
+                 f"{run.stdout}{run.stderr}")
+    return run
+
+
+def info(scene):
+    run = subprocess.run([ARGS.exe, "info", scene, "--json"], capture_output=True, text=True,
+                         timeout=120, check=True)
+    return json.loads(run.stdout)
+
+
+def skinned_obj(scene, frame, folder):
+    """The skinned positions of `frame`, written by a replay of a session without events."""
+    session = os.path.join(folder, "empty.json")
+    with open(session, "w", encoding="utf-8") as file:
+        json.dump({"format": "pointanim-session", "version": 1,
+                   "viewport": {"width": 64, "height": 64}, "events": []}, file)
+    out = os.path.join(folder, "frames")
+    subprocess.run([ARGS.exe, "-q", "replay", scene, session, "--frames", f"{frame}:{frame}",
+                    "--obj-dir", out], check=True, timeout=120)
+    with open(os.path.join(out, f"frame_{frame:04d}.obj"), encoding="utf-8") as file:
+        return [tuple(map(float, line.split()[1:4])) for line in file if line.startswith("v ")]
+
+
+def case_generated_tube():
+    with tempfile.TemporaryDirectory() as folder:
+        # S = round(sqrt(1000 * 2 pi 0.5 / 4)) = round(28.02) = 28 segments, R = round(1000 / 28)
+        # = 36 rings: 1008 vertices, 35 x 28 quads = 1960 triangles, as the Blender script.
+        scene = os.path.join(folder, "tube.glb")
+        generate("tube", "--vertices", "1000", "--bones", "3", "--frames", "12", scene)
+        doc = info(scene)
+        check(doc["vertices"] == 1008 and doc["triangles"] == 1960, f"counts {doc}")
+        check(doc["joints"] == 3 and doc["skinned"], f"rig {doc}")
+        check(doc["animations"][0]["frames"] == 12, f"frames {doc['animations']}")
+        again = os.path.join(folder, "again.glb")
+        generate("tube", "--vertices", "1000", "--bones", "3", "--frames", "12", again)
+        with open(scene, "rb") as a, open(again, "rb") as b:
+            check(a.read() == b.read(), "two runs wrote different bytes")
+        # Bone B0 never moves: the bottom ring (z = 0, weights 1 on B0) stays at rest; the top
+        # ring (all on B2) is turned at frame 0 by 0.9 sin(1) and 0.9 sin(2) about the x axis.
+        rest = skinned_obj(scene, 0, folder)
+        ring0 = rest[:28]
+        check(all(abs(p[2]) < 1e-6 and abs(math.hypot(p[0], p[1]) - 0.5) < 1e-5 for p in ring0),
+              f"bottom ring moved: {ring0[:2]}")
+        top = rest[-28:]
+        check(max(abs(p[1]) for p in top) > 0.5, f"top ring not bent: {top[:2]}")
+        doc = bench_json(scene, "--frames", "0:5")
+        check(doc["vertices"] == 1008 and doc["pick_hits"] == 6, f"bench {doc}")
+
+
+def case_rigged_static_mesh():
+    with tempfile.TemporaryDirectory() as folder:
+        # An open square column 2 x 6 x 2, its sides made of unit quads: 8 around, 6 up; y (the
+        # longest axis) carries the rig.
+        obj = os.path.join(folder, "column.obj")
+        vertices, faces, index = [], [], {}
+
+        def vertex(p):
+            if p not in index:
+                index[p] = len(vertices) + 1
+                vertices.append(p)
+            return index[p]
+
+        for y in range(6):
+            for (x0, z0, x1, z1) in ((0, 0, 1, 0), (1, 0, 2, 0), (2, 0, 2, 1), (2, 1, 2, 2),
+                                     (2, 2, 1, 2), (1, 2, 0, 2), (0, 2, 0, 1), (0, 1, 0, 0)):
+                faces.append([vertex((x0, y, z0)), vertex((x1, y, z1)), vertex((x1, y + 1, z1)),
+                              vertex((x0, y + 1, z0))])
+        with open(obj, "w", encoding="utf-8") as file:
+            file.writelines(f"v {x} {y} {z}\n" for x, y, z in vertices)
+            file.writelines("f " + " ".join(map(str, f)) + "\n" for f in faces)
+        scene = os.path.join(folder, "column.glb")
+        generate("rig", obj, "--bones", "2", "--frames", "8", scene)
+        doc = info(scene)
+        # 7 rings of 8 vertices (an open column), 6 x 8 quads = 96 triangles.
+        check(doc["vertices"] == 56 and doc["triangles"] == 96, f"counts {doc}")
+        check(doc["joints"] == 2 and doc["animations"][0]["frames"] == 8, f"rig {doc}")
+        posed = skinned_obj(scene, 2, folder)
+        bottom = [i for i, v in enumerate(vertices) if v[1] == 0]
+        check(len(bottom) == 8, f"bottom ring {bottom}")
+        check(all(max(abs(a - b) for a, b in zip(posed[i], vertices[i])) < 1e-6 for i in bottom),
+              "the bottom ring (all on the root bone) moved")
+        # The top bone turns about the across axis (z for a y chain): the top ring moves in x.
+        check(any(abs(p[0] - v[0]) > 0.1 for p, v in zip(posed, vertices)), "nothing bends")
+        generate("rig", os.path.join(folder, "missing.obj"), scene, expect=2)
+
+
 CASES = {name[len("case_"):]: f for name, f in globals().items() if name.startswith("case_")}
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser()
     parser.add_argument("--exe", required=True)
     parser.add_argument("--source-dir", required=True)
+    parser.add_argument("--generator", help="pa_make_bench_scene (cases that generate scenes)")
     parser.add_argument("case", choices=sorted(CASES))
     ARGS = parser.parse_args()
     CASES[ARGS.case]()
