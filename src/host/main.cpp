@@ -121,7 +121,7 @@ int run(int argc, char** argv) {
 
   CLI::App* command = replay->parsed() ? replay : bake->parsed() ? bake : nullptr;
   if (command == nullptr) {
-    throw HostError(exit_bad_input, "a command is required: info, replay or bake (see --help)");
+    throw HostError(exit_bad_input, "a command is required: info, replay, bake, render, bench or transfer (see --help)");
   }
   line.run.animation = given<std::string>(*command, "--animation", line.animation);
   line.run.frames = given<std::string>(*command, "--frames", line.frames);
