@@ -50,8 +50,16 @@ FrameRange frame_range(const AnimatedScene& scene, const RunOptions& run) {
 
 // Every run's layer is bound to the scene's rest positions (mesh space, the glTF POSITION
 // data): the anchors are barycentric, so the world-space skinned frames can use them.
-void bind_to_rest(LayerHandle& layer, const AnimatedScene& scene) {
+// Degenerate geometry is not an error, but what fell back is reported (unless --quiet).
+void bind_to_rest(const GlobalOptions& global, const PluginApi& api, LayerHandle& layer,
+                  const AnimatedScene& scene) {
   layer.bind(scene.scene().rest_positions, scene.source() + ": the plugin cannot bind the mesh");
+  uint32_t fallbacks = 0;
+  layer.check(api.pa_layer_fallback_count(layer.get(), &fallbacks), "fallback count");
+  if (fallbacks != 0 && !global.quiet) {
+    std::cerr << "pointanim: warning: " << scene.source() << ": " << fallbacks
+              << " vertices use a fallback tangent frame (isolated or degenerate 1-ring)\n";
+  }
 }
 
 std::string refused_mesh(const AnimatedScene& scene) {
@@ -166,7 +174,7 @@ int run_replay(const GlobalOptions& global, const RunOptions& run, const fs::pat
   const io::Session session = io::load_session(session_path);
 
   LayerHandle layer(plugin.api(), scene.mesh(), refused_mesh(scene));
-  bind_to_rest(layer, scene);
+  bind_to_rest(global, plugin.api(), layer, scene);
   PickerHandle picker(plugin.api(), scene.mesh(), refused_mesh(scene));
   const WarningSink warn = [&](const std::string& message) {
     if (!global.quiet)
@@ -199,7 +207,7 @@ int run_bake(const GlobalOptions& global, const RunOptions& run, const fs::path&
   const FrameRange range = frame_range(scene, run);
 
   LayerHandle layer(plugin.api(), scene.mesh(), refused_mesh(scene));
-  bind_to_rest(layer, scene);
+  bind_to_rest(global, plugin.api(), layer, scene);
   const pa_status status = plugin.api().pa_layer_load_file(layer.get(), keys.c_str());
   if (status != PA_OK) {
     const char* reason = plugin.api().pa_layer_last_error(layer.get());

@@ -463,6 +463,28 @@ def static_obj_scene():
     check_close(moved[4][0][0], [0.5, 0.05, 0.0], 1e-6, 'corner vertex outside the brush')
 
 
+@case
+def degenerate_mesh_is_reported():
+    """Degenerate geometry is not bad input: a mesh with an isolated vertex and a zero-area
+    triangle replays (exit 0, finite output), and the fallback frames are reported on stderr;
+    --quiet hides the report."""
+    lines = ['v 0 0 0', 'v 1 0 0', 'v 0 1 0', 'v 1 1 0', 'v 2 2 2',  # vertex 5 is isolated
+             'v 3 0 0', 'v 3 0 0', 'v 3 0 0',  # a triangle of three coincident vertices
+             'f 1 2 4 3', 'f 6 7 8']
+    scene = tmp('degenerate.obj')
+    with open(scene, 'w') as f:
+        f.write('\n'.join(lines) + '\n')
+    path = write_json('degenerate_none.json', session([CAMERA]))
+    out = tmp('degenerate.pc2')
+    run = replay(scene, path, '--pc2', out)
+    check('vertices use a fallback tangent frame' in run.stderr,
+          'fallback report missing: %s' % run.stderr)
+    cache = parse_pc2(read(out))
+    check(all(math.isfinite(c) for p in cache[4][0] for c in p), 'non-finite output')
+    quiet = replay(scene, path, '--pc2', out, '--quiet')
+    check('fallback' not in quiet.stderr, '--quiet still reports: %s' % quiet.stderr)
+
+
 # ---------------------------------------------------------------- bad input
 
 
