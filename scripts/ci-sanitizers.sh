@@ -34,7 +34,9 @@ run_asan() {
   local build=$build_root/build-asan
   local flags="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
   log "ASan+UBSan: configure $build"
-  cmake -S "$root" -B "$build" "${common[@]}" -DCMAKE_C_COMPILER=gcc -DCMAKE_CXX_COMPILER=g++ \
+  # -Werror stays in the Release build: at -O1 with ASan, gcc 12 reports false
+  # maybe-uninitialized warnings inside libstdc++ (stl_construct.h), so they are not errors here.
+  cmake -S "$root" -B "$build" "${common[@]}" -DPA_WERROR=OFF -DCMAKE_C_COMPILER=gcc -DCMAKE_CXX_COMPILER=g++ \
     -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" \
     -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
     -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null

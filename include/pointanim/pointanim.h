@@ -48,16 +48,30 @@ typedef enum pa_status {
 typedef enum pa_interpolation {
   PA_INTERPOLATION_STEP = 0,
   PA_INTERPOLATION_LINEAR = 1,
-  PA_INTERPOLATION_CATMULL_ROM = 2
+  PA_INTERPOLATION_CATMULL_ROM = 2,
+  /* The two sentinels make every 32-bit value representable, so that a wrong value from a host
+   * is refused with PA_ERROR_INVALID_ARGUMENT instead of being undefined behaviour in the
+   * library (as Vulkan's *_MAX_ENUM); they are never valid arguments. Likewise below. */
+  PA_INTERPOLATION_MIN_ENUM = -0x7fffffff - 1,
+  PA_INTERPOLATION_MAX_ENUM = 0x7fffffff
 } pa_interpolation;
 
-typedef enum pa_tool { PA_TOOL_MOVE = 0, PA_TOOL_SMOOTH = 1, PA_TOOL_INFLATE = 2, PA_TOOL_ERASE = 3 } pa_tool;
+typedef enum pa_tool {
+  PA_TOOL_MOVE = 0,
+  PA_TOOL_SMOOTH = 1,
+  PA_TOOL_INFLATE = 2,
+  PA_TOOL_ERASE = 3,
+  PA_TOOL_MIN_ENUM = -0x7fffffff - 1,
+  PA_TOOL_MAX_ENUM = 0x7fffffff
+} pa_tool;
 
 typedef enum pa_falloff {
   PA_FALLOFF_SMOOTH = 0,
   PA_FALLOFF_LINEAR = 1,
   PA_FALLOFF_CONSTANT = 2,
-  PA_FALLOFF_SPHERE = 3
+  PA_FALLOFF_SPHERE = 3,
+  PA_FALLOFF_MIN_ENUM = -0x7fffffff - 1,
+  PA_FALLOFF_MAX_ENUM = 0x7fffffff
 } pa_falloff;
 
 typedef struct pa_layer pa_layer;

@@ -345,8 +345,10 @@ static void save_and_load(pa_layer* layer) {
   const char garbage[] = "this is not a layer file";
   CHECK_ERROR(pa_layer_load_memory(copy, garbage, sizeof garbage - 1), PA_ERROR_PARSE,
               pa_layer_last_error(copy), "layer in memory: not valid JSON");
-  char* damaged = malloc(size);
+  /* The saved layer is not NUL-terminated: terminate the copy so that strstr stays inside it. */
+  char* damaged = malloc(size + 1);
   memcpy(damaged, data, size);
+  damaged[size] = '\0';
   char* digit = strstr(damaged, "\"offsets\":[[");
   CHECK(digit != NULL);
   if (digit != NULL) {
