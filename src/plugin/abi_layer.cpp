@@ -59,22 +59,8 @@ PA_API pa_status pa_layer_create(uint32_t vertex_count, const uint32_t* polygon_
   return guarded(nullptr, [&] {
     require(out_layer, "out_layer");
     *out_layer = nullptr;
-    if (polygon_count > 0)
-      require(polygon_sizes, "polygon_sizes");
-    uint64_t corner_count = 0;
-    for (uint32_t p = 0; p < polygon_count; ++p)
-      corner_count += polygon_sizes[p];
-    if (corner_count > UINT32_MAX) {
-      throw pa_abi_error(
-          PA_ERROR_INVALID_ARGUMENT,
-          "polygon sizes add up to " + decimal(corner_count) + " corners, more than 2^32 - 1");
-    }
-    if (corner_count > 0)
-      require(polygon_indices, "polygon_indices");
-    pa::mesh::Topology topology = pa::mesh::make_topology(
-        vertex_count, std::span<const uint32_t>(polygon_sizes, polygon_count),
-        std::span<const uint32_t>(polygon_indices, static_cast<size_t>(corner_count)));
-    *out_layer = new pa_layer(std::move(topology));
+    *out_layer = new pa_layer(
+        pa::plugin::topology_from_abi(vertex_count, polygon_sizes, polygon_count, polygon_indices));
   });
 }
 

@@ -64,8 +64,12 @@ void set_thread_count(uint32_t count) {
 }
 }  // namespace
 
-void set_thread_error(std::string message) { thread_error = std::move(message); }
-const char* thread_error_c_str() { return thread_error.c_str(); }
+void set_thread_error(std::string message) {
+  thread_error = std::move(message);
+}
+const char* thread_error_c_str() {
+  return thread_error.c_str();
+}
 
 pa_status status_of_current_exception(std::string& message) noexcept {
   try {
@@ -76,11 +80,16 @@ pa_status status_of_current_exception(std::string& message) noexcept {
   } catch (const pa::deformer::LayerError& e) {
     message = e.what();
     switch (e.kind()) {
-      case pa::deformer::LayerError::Kind::invalid_argument: return PA_ERROR_INVALID_ARGUMENT;
-      case pa::deformer::LayerError::Kind::not_bound: return PA_ERROR_NOT_BOUND;
-      case pa::deformer::LayerError::Kind::not_found: return PA_ERROR_NOT_FOUND;
-      case pa::deformer::LayerError::Kind::topology_mismatch: return PA_ERROR_TOPOLOGY_MISMATCH;
-      case pa::deformer::LayerError::Kind::parse: return PA_ERROR_PARSE;
+      case pa::deformer::LayerError::Kind::invalid_argument:
+        return PA_ERROR_INVALID_ARGUMENT;
+      case pa::deformer::LayerError::Kind::not_bound:
+        return PA_ERROR_NOT_BOUND;
+      case pa::deformer::LayerError::Kind::not_found:
+        return PA_ERROR_NOT_FOUND;
+      case pa::deformer::LayerError::Kind::topology_mismatch:
+        return PA_ERROR_TOPOLOGY_MISMATCH;
+      case pa::deformer::LayerError::Kind::parse:
+        return PA_ERROR_PARSE;
     }
     return PA_ERROR_INTERNAL;
   } catch (const pa::io::InputError& e) {
@@ -101,17 +110,45 @@ pa_status status_of_current_exception(std::string& message) noexcept {
   }
 }
 
+pa::mesh::Topology topology_from_abi(uint32_t vertex_count, const uint32_t* polygon_sizes,
+                                     uint32_t polygon_count, const uint32_t* polygon_indices) {
+  if (polygon_count > 0)
+    require(polygon_sizes, "polygon_sizes");
+  uint64_t corner_count = 0;
+  for (uint32_t p = 0; p < polygon_count; ++p)
+    corner_count += polygon_sizes[p];
+  if (corner_count > UINT32_MAX) {
+    char count[32];
+    std::snprintf(count, sizeof count, "%llu", static_cast<unsigned long long>(corner_count));
+    throw pa_abi_error(PA_ERROR_INVALID_ARGUMENT, std::string("polygon sizes add up to ") + count +
+                                                      " corners, more than 2^32 - 1");
+  }
+  if (corner_count > 0)
+    require(polygon_indices, "polygon_indices");
+  return pa::mesh::make_topology(
+      vertex_count, std::span<const uint32_t>(polygon_sizes, polygon_count),
+      std::span<const uint32_t>(polygon_indices, static_cast<size_t>(corner_count)));
+}
+
 }  // namespace pa::plugin
 
 extern "C" {
 
-PA_API uint32_t pa_abi_version(void) { return PA_ABI_VERSION; }
+PA_API uint32_t pa_abi_version(void) {
+  return PA_ABI_VERSION;
+}
 
-PA_API const char* pa_version_string(void) { return PA_VERSION_STRING; }
+PA_API const char* pa_version_string(void) {
+  return PA_VERSION_STRING;
+}
 
-PA_API const char* pa_last_error(void) { return pa::plugin::thread_error_c_str(); }
+PA_API const char* pa_last_error(void) {
+  return pa::plugin::thread_error_c_str();
+}
 
-PA_API void pa_free(void* memory) { std::free(memory); }
+PA_API void pa_free(void* memory) {
+  std::free(memory);
+}
 
 PA_API pa_status pa_set_thread_count(uint32_t count) {
   return pa::plugin::guarded(nullptr, [&] { pa::plugin::set_thread_count(count); });

@@ -13,10 +13,10 @@
 #include <type_traits>
 #include <utility>
 
+#include <pointanim/pointanim.h>
 #include <pointanim/deformer.hpp>
 #include <pointanim/io.hpp>
 #include <pointanim/picker.hpp>
-#include <pointanim/pointanim.h>
 
 // Thrown inside the plugin to return a specific status with a message.
 struct pa_abi_error : std::runtime_error {
@@ -89,9 +89,15 @@ pa_status guarded(const pa_error_slot* slot, Body&& body) noexcept {
   }
 }
 
+// The topology a host describes to pa_layer_create / pa_picker_create (polygon sizes and corner
+// indices), checked: null pointers, a corner count past 2^32 - 1, bad sizes or indices.
+pa::mesh::Topology topology_from_abi(uint32_t vertex_count, const uint32_t* polygon_sizes,
+                                     uint32_t polygon_count, const uint32_t* polygon_indices);
+
 // Throws pa_abi_error(PA_ERROR_INVALID_ARGUMENT) naming `what` when `pointer` is null.
 inline void require(const void* pointer, const char* what) {
-  if (pointer == nullptr) throw pa_abi_error(PA_ERROR_INVALID_ARGUMENT, std::string(what) + " is null");
+  if (pointer == nullptr)
+    throw pa_abi_error(PA_ERROR_INVALID_ARGUMENT, std::string(what) + " is null");
 }
 
 }  // namespace pa::plugin
