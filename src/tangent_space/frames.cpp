@@ -14,6 +14,7 @@
 
 #include "region_checks.hpp"
 #include "relax.hpp"
+#include "simd.hpp"
 
 namespace pa::tangent_space {
 
@@ -37,11 +38,17 @@ inline Vec3 orthonormal_part(Vec3 d, Vec3 z) {
   return mesh::normalize_or_zero(x);
 }
 
-// Sum of weights * (P[vertex] - P[v]): the anchor relative to v, exact under translation.
-inline Vec3 anchor_offset(const Anchor& anchor, const Vec3* positions, Vec3 origin) {
-  return anchor.weights[0] * (positions[anchor.vertices[0]] - origin) +
-         anchor.weights[1] * (positions[anchor.vertices[1]] - origin) +
-         anchor.weights[2] * (positions[anchor.vertices[2]] - origin);
+// The same four lanes wide (same operations, same bits); non-finite input takes the scalar form,
+// whose max of NaNs the lane-wise max does not reproduce.
+inline simd::Float3 orthonormal_part(simd::Float3 d, simd::Float3 z) {
+  const simd::Float3 x = d - simd::splat(simd::dot(d, z)) * z;
+  if (!simd::is_finite(d) || !simd::is_finite(x)) {
+    return simd::from_vec3(orthonormal_part(simd::to_vec3(d), simd::to_vec3(z)));
+  }
+  if (!(simd::max_abs(x) > parallel_tolerance * simd::max_abs(d))) {
+    return simd::zero();
+  }
+  return simd::normalize_or_zero(x);
 }
 
 // Counters of one chunk, added to the shared totals once per chunk (integer sums: the total is
@@ -73,6 +80,14 @@ struct SharedCounts {
   }
 };
 
+// A frame's axes four lanes wide, as the builder computes them.
+struct Axes {
+  simd::Float3 x, y, z;
+};
+inline Frame to_frame(const Axes& axes) {
+  return Frame{simd::to_vec3(axes.x), simd::to_vec3(axes.y), simd::to_vec3(axes.z)};
+}
+
 class FrameBuilder {
  public:
   FrameBuilder(const mesh::Topology& topology, const BindData& bind, bool relaxed_differs,
@@ -86,34 +101,71 @@ class FrameBuilder {
 
   void build(uint32_t begin, uint32_t end, Frame* frames, Counts& counts) const {
     for (uint32_t v = begin; v < end; ++v) {
-      frames[v] = frame(v, counts);
+      frames[v] = to_frame(axes(v, counts));
     }
   }
 
   // The frame of one vertex: it reads the relaxed copy only on the corners of v's incident
   // triangles and, in the edge-normal fallback, of its neighbours' (what a Region provides).
-  Frame frame(uint32_t v, Counts& counts) const {
-    if (bind_.fallback[v] == Fallback::no_triangles) {
-      ++counts.isolated;
-      return Frame{};
-    }
-    // Triangle crosses are recomputed per corner rather than stored: on a memory-bound
-    // machine three cached gathers are cheaper than writing and re-reading a per-triangle array.
-    Vec3 z = mesh::vertex_normal(topology_, adjacency_, relaxed_, v);
-    if (z == Vec3(0.0f)) {
-      z = fallback_normal(v, counts);
-    }
-    const Vec3 origin = relaxed_[v];
-    Vec3 x = orthonormal_part(anchor_offset(bind_.anchor_positive[v], relaxed_, origin) -
-                                  anchor_offset(bind_.anchor_negative[v], relaxed_, origin),
-                              z);
-    if (x == Vec3(0.0f)) {
-      x = fallback_x(v, z, counts);
-    }
-    return Frame{x, glm::cross(z, x), z};
+  Axes axes(uint32_t v, Counts& counts) const {
+    // The relaxed copy lives in the padded scratch buffers; without relax it is the caller's.
+    return relaxed_differs_ ? axes_of<true>(v, counts) : axes_of<false>(v, counts);
   }
 
  private:
+  template <bool Padded>
+  Axes axes_of(uint32_t v, Counts& counts) const {
+    if (bind_.fallback[v] == Fallback::no_triangles) {
+      ++counts.isolated;
+      return Axes{simd::from_vec3(Vec3(1, 0, 0)), simd::from_vec3(Vec3(0, 1, 0)),
+                  simd::from_vec3(Vec3(0, 0, 1))};
+    }
+    // Triangle crosses are recomputed per corner rather than stored: on a memory-bound
+    // machine three cached gathers are cheaper than writing and re-reading a per-triangle array.
+    simd::Float3 z = relaxed_normal<Padded>(v);
+    if (simd::is_zero(z)) {
+      z = simd::from_vec3(fallback_normal(v, counts));
+    }
+    const simd::Float3 origin = simd::load<Padded>(relaxed_ + v);
+    simd::Float3 x = orthonormal_part(anchor_offset<Padded>(bind_.anchor_positive[v], origin) -
+                                          anchor_offset<Padded>(bind_.anchor_negative[v], origin),
+                                      z);
+    if (simd::is_zero(x)) {
+      x = simd::from_vec3(fallback_x(v, simd::to_vec3(z), counts));
+    }
+    return Axes{x, simd::cross(z, x), z};
+  }
+
+  // mesh::vertex_normal of the relaxed copy, four lanes wide: the same crosses summed in the
+  // same (ascending triangle) order, so the same bits. The crosses are summed before their final
+  // lane rotation (simd::cross_zxy), which is applied once to the sum.
+  template <bool Padded>
+  simd::Float3 relaxed_normal(uint32_t v) const {
+    const glm::uvec3* triangles = topology_.triangles.data();
+    const uint32_t* incident = adjacency_.vertex_triangles.data();
+    const uint32_t* k = incident + adjacency_.triangle_offsets[v];
+    const uint32_t* const end = incident + adjacency_.triangle_offsets[v + 1];
+    simd::Float3 sum = simd::zero();
+    for (; k != end; ++k) {
+      const glm::uvec3 tri = triangles[*k];
+      const simd::Float3 a = simd::load<Padded>(relaxed_ + tri.x);
+      sum = sum + simd::cross_zxy(simd::load<Padded>(relaxed_ + tri.y) - a,
+                                  simd::load<Padded>(relaxed_ + tri.z) - a);
+    }
+    return simd::normalize_or_zero(simd::yzx(sum));
+  }
+
+  // Sum of weights * (P[vertex] - P[v]): the anchor relative to v, exact under translation.
+  template <bool Padded>
+  simd::Float3 anchor_offset(const Anchor& anchor, simd::Float3 origin) const {
+    return simd::splat(anchor.weights[0]) *
+               (simd::load<Padded>(relaxed_ + anchor.vertices[0]) - origin) +
+           simd::splat(anchor.weights[1]) *
+               (simd::load<Padded>(relaxed_ + anchor.vertices[1]) - origin) +
+           simd::splat(anchor.weights[2]) *
+               (simd::load<Padded>(relaxed_ + anchor.vertices[2]) - origin);
+  }
+
   // z when the relaxed normal vanished: the unrelaxed normal, then two neighbour edges, then +Z.
   Vec3 fallback_normal(uint32_t v, Counts& counts) const {
     if (relaxed_differs_) {
@@ -272,7 +324,7 @@ FrameStats to_stats(const SharedCounts& shared) {
   return stats;
 }
 
-// Relaxes what `region` needs, then calls visit(i, frame of targets[i]) for every target, in
+// Relaxes what `region` needs, then calls visit(i, axes of targets[i]) for every target, in
 // parallel (each i once; the visitor writes only what belongs to i).
 template <class Visit>
 FrameStats for_each_target_frame(const mesh::Topology& topology, const BindData& bind_data,
@@ -281,8 +333,8 @@ FrameStats for_each_target_frame(const mesh::Topology& topology, const BindData&
                                  Scratch& scratch, const Visit& visit) {
   const uint32_t n = topology.vertex_count;
   if (relax.iterations > 0) {
-    scratch.relaxed.resize(n);
-    scratch.relaxed_next.resize(n);
+    scratch.relaxed.resize(n + size_t{1});  // one spare element: see relax.hpp
+    scratch.relaxed_next.resize(n + size_t{1});
   }
   const std::span<const Vec3> relaxed = relax_positions(
       bind_data.adjacency, relax, bind_data.origin_vertex, &region, deformed, scratch);
@@ -294,7 +346,7 @@ FrameStats for_each_target_frame(const mesh::Topology& topology, const BindData&
       [&](const tbb::blocked_range<uint32_t>& range) {
         Counts counts;
         for (uint32_t i = range.begin(); i != range.end(); ++i) {
-          visit(i, builder.frame(vertices[i], counts));
+          visit(i, builder.axes(vertices[i], counts));
         }
         shared.add(counts);
       },
@@ -331,8 +383,8 @@ FrameStats compute_frames(const mesh::Topology& topology, const BindData& bind_d
   const uint32_t n = topology.vertex_count;
   // resize() keeps the storage when the size is already right: no allocation after the first.
   if (relax.iterations > 0) {
-    scratch.relaxed.resize(n);
-    scratch.relaxed_next.resize(n);
+    scratch.relaxed.resize(n + size_t{1});  // one spare element: see relax.hpp
+    scratch.relaxed_next.resize(n + size_t{1});
   }
   const std::span<const Vec3> relaxed = relax_positions(
       bind_data.adjacency, relax, bind_data.origin_vertex, nullptr, deformed, scratch);
@@ -361,7 +413,7 @@ FrameStats compute_frames_at(const mesh::Topology& topology, const BindData& bin
   }
   Frame* out = frames.data();
   return for_each_target_frame(topology, bind_data, relax, region, targets, deformed, scratch,
-                               [out](uint32_t i, const Frame& frame) { out[i] = frame; });
+                               [out](uint32_t i, const Axes& axes) { out[i] = to_frame(axes); });
 }
 
 FrameStats add_offsets_at(const mesh::Topology& topology, const BindData& bind_data,
@@ -386,11 +438,16 @@ FrameStats add_offsets_at(const mesh::Topology& topology, const BindData& bind_d
   const Vec3* in = deformed.data();
   const Vec3* delta = offsets.data();
   Vec3* out = displayed.data();
-  return for_each_target_frame(topology, bind_data, relax, region, targets, deformed, scratch,
-                               [=](uint32_t i, const Frame& frame) {
-                                 const uint32_t v = vertices[i];
-                                 out[v] = in[v] + offset_to_world(frame, delta[i]);
-                               });
+  return for_each_target_frame(
+      topology, bind_data, relax, region, targets, deformed, scratch,
+      [=](uint32_t i, const Axes& axes) {
+        const uint32_t v = vertices[i];
+        // offset_to_world, lane-wise: the same bits.
+        const Vec3 d = delta[i];
+        simd::store(out + v, simd::load_exact(in + v) +
+                                 ((axes.x * simd::splat(d.x) + axes.y * simd::splat(d.y)) +
+                                  axes.z * simd::splat(d.z)));
+      });
 }
 
 size_t bind_data_bytes(const BindData& bind_data) {

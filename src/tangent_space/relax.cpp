@@ -4,10 +4,13 @@
 #include "relax.hpp"
 
 #include <cmath>
+#include <utility>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/partitioner.h>
+
+#include "simd.hpp"
 
 namespace pa::tangent_space {
 
@@ -15,43 +18,120 @@ namespace {
 
 constexpr uint32_t relax_grain = 8192;
 
-// One vertex of one pass. Sums differences q - p rather than positions so that a far-away mesh
-// (large coordinates) keeps the precision of its edge lengths. `origin` is subtracted on the way
-// (the first pass moves into local coordinates; later passes get 0).
-inline Vec3 relax_vertex(const uint32_t* __restrict offsets, const uint32_t* __restrict neighbours,
-                         const Vec3* __restrict source, float strength, Vec3 origin, uint32_t v) {
-  const uint32_t first = offsets[v];
-  const uint32_t last = offsets[v + 1];
-  const Vec3 p = source[v];
-  if (first == last) {
-    return p - origin;
+// strength / degree for the common degrees, computed once per pass set: the same division the
+// loop would do per vertex, so the same bits.
+constexpr uint32_t tabled_degrees = 32;
+struct StepTable {
+  float step[tabled_degrees];
+  float strength;
+  explicit StepTable(float s) : strength(s) {
+    for (uint32_t d = 0; d < tabled_degrees; ++d)
+      step[d] = d == 0 ? 0.0f : s / static_cast<float>(d);
   }
-  float dx = 0.0f, dy = 0.0f, dz = 0.0f;
-  for (uint32_t k = first; k < last; ++k) {
-    const Vec3 q = source[neighbours[k]];
-    dx += q.x - p.x;
-    dy += q.y - p.y;
-    dz += q.z - p.z;
+  float of(uint32_t degree) const {
+    return degree < tabled_degrees ? step[degree] : strength / static_cast<float>(degree);
   }
-  const float step = strength / static_cast<float>(last - first);
-  return Vec3((p.x - origin.x) + step * dx, (p.y - origin.y) + step * dy,
-              (p.z - origin.z) + step * dz);
+};
+
+// One vertex of one pass, its ring being [ring, ring_end). Sums differences q - p rather than
+// positions so that a far-away mesh (large coordinates) keeps the precision of its edge lengths.
+// Four lanes at once (simd.hpp): per coordinate the same operations, in the same order, as the
+// scalar form
+//   dx = 0; dx += q.x - p.x (over the ring);  x' = (p.x - origin.x) + (strength / degree) * dx.
+// Padded = false: the first pass, reading the caller's positions (exact loads) and subtracting
+// the local origin; every later pass reads a padded scratch buffer with origin 0 (p - 0 is p,
+// bit for bit, so it is left out).
+template <bool Padded>
+inline void relax_vertex(const uint32_t* __restrict ring, const uint32_t* __restrict ring_end,
+                         const Vec3* __restrict source, Vec3* __restrict target,
+                         const StepTable& steps, simd::Float3 origin, uint32_t v) {
+  const simd::Float3 p = simd::load<Padded>(source + v);
+  const simd::Float3 local = Padded ? p : p - origin;
+  if (ring == ring_end) {
+    simd::store(target + v, local);
+    return;
+  }
+  const auto degree = static_cast<uint32_t>(ring_end - ring);
+  // The degrees of regular triangle and quad meshes, unrolled; the sums are in ring order
+  // everywhere and start from +0 like the loop (so a ring of -0 differences sums to +0).
+  const simd::Float3 zero = simd::zero();
+  if (degree == 6) {
+    const simd::Float3 d = ((((((zero + (simd::load<Padded>(source + ring[0]) - p)) +
+                                (simd::load<Padded>(source + ring[1]) - p)) +
+                               (simd::load<Padded>(source + ring[2]) - p)) +
+                              (simd::load<Padded>(source + ring[3]) - p)) +
+                             (simd::load<Padded>(source + ring[4]) - p)) +
+                            (simd::load<Padded>(source + ring[5]) - p));
+    simd::store(target + v, local + simd::splat(steps.step[6]) * d);
+    return;
+  }
+  if (degree == 4) {
+    const simd::Float3 d = ((((zero + (simd::load<Padded>(source + ring[0]) - p)) +
+                              (simd::load<Padded>(source + ring[1]) - p)) +
+                             (simd::load<Padded>(source + ring[2]) - p)) +
+                            (simd::load<Padded>(source + ring[3]) - p));
+    simd::store(target + v, local + simd::splat(steps.step[4]) * d);
+    return;
+  }
+  // Two neighbours per step, still summed one after the other.
+  simd::Float3 d = zero;
+  for (; ring_end - ring >= 2; ring += 2) {
+    const simd::Float3 q0 = simd::load<Padded>(source + ring[0]);
+    const simd::Float3 q1 = simd::load<Padded>(source + ring[1]);
+    d = (d + (q0 - p)) + (q1 - p);
+  }
+  if (ring != ring_end) {
+    d = d + (simd::load<Padded>(source + ring[0]) - p);
+  }
+  simd::store(target + v, local + simd::splat(steps.of(degree)) * d);
 }
 
+template <bool Padded>
 void relax_range(const uint32_t* __restrict offsets, const uint32_t* __restrict neighbours,
-                 const Vec3* __restrict source, Vec3* __restrict target, float strength,
-                 Vec3 origin, uint32_t begin, uint32_t end) {
+                 const Vec3* __restrict source, Vec3* __restrict target, const StepTable& steps,
+                 simd::Float3 origin, uint32_t begin, uint32_t end) {
+  const uint32_t* ring = neighbours + offsets[begin];
   for (uint32_t v = begin; v < end; ++v) {
-    target[v] = relax_vertex(offsets, neighbours, source, strength, origin, v);
+    const uint32_t* ring_end = neighbours + offsets[v + 1];
+    relax_vertex<Padded>(ring, ring_end, source, target, steps, origin, v);
+    ring = ring_end;
   }
 }
 
+template <bool Padded>
 void relax_list(const uint32_t* __restrict offsets, const uint32_t* __restrict neighbours,
-                const Vec3* __restrict source, Vec3* __restrict target, float strength, Vec3 origin,
-                const uint32_t* __restrict vertices, uint32_t begin, uint32_t end) {
+                const Vec3* __restrict source, Vec3* __restrict target, const StepTable& steps,
+                simd::Float3 origin, const uint32_t* __restrict vertices, uint32_t begin,
+                uint32_t end) {
   for (uint32_t i = begin; i < end; ++i) {
     const uint32_t v = vertices[i];
-    target[v] = relax_vertex(offsets, neighbours, source, strength, origin, v);
+    relax_vertex<Padded>(neighbours + offsets[v], neighbours + offsets[v + 1], source, target,
+                         steps, origin, v);
+  }
+}
+
+// One pass over every vertex or over a list, reading the caller's positions (exact loads) or a
+// padded scratch buffer.
+template <bool Padded>
+void relax_pass(const uint32_t* offsets, const uint32_t* neighbours, const Vec3* source,
+                Vec3* target, const StepTable& steps, simd::Float3 origin, uint32_t n,
+                const uint32_t* list, uint32_t list_begin, uint32_t list_end) {
+  if (list == nullptr) {
+    tbb::parallel_for(
+        tbb::blocked_range<uint32_t>(0, n, relax_grain),
+        [=, &steps](const tbb::blocked_range<uint32_t>& range) {
+          relax_range<Padded>(offsets, neighbours, source, target, steps, origin, range.begin(),
+                              range.end());
+        },
+        tbb::static_partitioner());
+  } else {
+    tbb::parallel_for(
+        tbb::blocked_range<uint32_t>(list_begin, list_end, relax_grain),
+        [=, &steps](const tbb::blocked_range<uint32_t>& range) {
+          relax_list<Padded>(offsets, neighbours, source, target, steps, origin, list,
+                             range.begin(), range.end());
+        },
+        tbb::static_partitioner());
   }
 }
 
@@ -79,36 +159,28 @@ std::span<const Vec3> relax_positions(const mesh::Adjacency& adjacency, const Re
     return deformed;
   }
   const auto n = static_cast<uint32_t>(deformed.size());
-  Vec3 origin = local_origin(origin_vertex, deformed);
   const uint32_t* offsets = adjacency.neighbour_offsets.data();
   const uint32_t* neighbours = adjacency.neighbours.data();
   const Vec3* source = deformed.data();
   Vec3* target = scratch.relaxed.data();
   Vec3* spare = scratch.relaxed_next.data();
-  const float strength = relax.strength;
+  const StepTable steps(relax.strength);
+  simd::Float3 origin = simd::from_vec3(local_origin(origin_vertex, deformed));
   for (uint32_t pass = 0; pass < relax.iterations; ++pass) {
-    if (region == nullptr || region->pass_dense[pass] != 0) {
-      tbb::parallel_for(
-          tbb::blocked_range<uint32_t>(0, n, relax_grain),
-          [=](const tbb::blocked_range<uint32_t>& range) {
-            relax_range(offsets, neighbours, source, target, strength, origin, range.begin(),
-                        range.end());
-          },
-          tbb::static_partitioner());
+    const bool dense = region == nullptr || region->pass_dense[pass] != 0;
+    const uint32_t* list = dense ? nullptr : region->pass_vertices.data();
+    const uint32_t list_begin = dense ? 0 : region->pass_offsets[pass];
+    const uint32_t list_end = dense ? 0 : region->pass_offsets[pass + 1];
+    if (pass == 0) {
+      relax_pass<false>(offsets, neighbours, source, target, steps, origin, n, list, list_begin,
+                        list_end);
     } else {
-      const uint32_t* vertices = region->pass_vertices.data();
-      tbb::parallel_for(
-          tbb::blocked_range<uint32_t>(region->pass_offsets[pass], region->pass_offsets[pass + 1],
-                                       relax_grain),
-          [=](const tbb::blocked_range<uint32_t>& range) {
-            relax_list(offsets, neighbours, source, target, strength, origin, vertices,
-                       range.begin(), range.end());
-          },
-          tbb::static_partitioner());
+      relax_pass<true>(offsets, neighbours, source, target, steps, origin, n, list, list_begin,
+                       list_end);
     }
     source = target;
     std::swap(target, spare);
-    origin = Vec3(0.0f);
+    origin = simd::zero();
   }
   return {source, n};
 }

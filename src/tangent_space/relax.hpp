@@ -8,7 +8,8 @@
 namespace pa::tangent_space {
 
 // Runs relax.iterations passes of p' = p + strength * (mean of 1-ring neighbours - p) from
-// `deformed` through scratch.relaxed / relaxed_next (sized by the caller) and returns the
+// `deformed` through scratch.relaxed / relaxed_next (sized by the caller to one more element
+// than there are vertices: the four-lane loads of the last vertex read into it) and returns the
 // result; with 0 iterations, `deformed` itself. Vertices without neighbours stay fixed.
 // The relaxed copy is stored relative to the deformed position of `origin_vertex` (or of the
 // first vertex with a finite position when that one is not finite): a local origin near the

@@ -4,3 +4,4 @@ pa_add_test(tangent_space_frames_test SOURCES frames_test.cpp allocation_counter
             LIBS pa_tangent_space pa_test_support TBB::tbb)
 pa_add_test(tangent_space_region_test SOURCES region_test.cpp allocation_counter.cpp
             LIBS pa_tangent_space pa_test_support TBB::tbb)
+pa_add_test(tangent_space_simd_test SOURCES simd_test.cpp LIBS pa_tangent_space pa_test_support)

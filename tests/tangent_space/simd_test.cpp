@@ -1,0 +1,150 @@
+// The four-lane per-frame code (src/tangent_space/simd.hpp, relax.cpp, frames.cpp) against the
+// scalar formulas of docs/tangent-space.md, written out here one coordinate at a time: the same
+// bits for every degree (the unrolled 4 and 6 and the general loop), far from the origin, and for
+// normals that need the tiny/huge rescaling of normalize_or_zero.
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include <pointanim/tangent_space.hpp>
+
+#include "test_meshes.hpp"
+
+namespace pa::tangent_space {
+namespace {
+
+bool same_bits(Vec3 a, Vec3 b) {
+  return std::memcmp(&a, &b, sizeof(Vec3)) == 0;
+}
+
+// relax_positions as docs/tangent-space.md states it, scalar: relative to the origin vertex's
+// deformed position, dx = 0; dx += q.x - p.x; x' = (p.x - o.x) + (strength / degree) * dx.
+std::vector<Vec3> scalar_relax(const BindData& data, const RelaxSettings& relax,
+                               const std::vector<Vec3>& deformed) {
+  std::vector<Vec3> source = deformed;
+  Vec3 origin = deformed[data.origin_vertex];
+  const mesh::Adjacency& a = data.adjacency;
+  for (uint32_t pass = 0; pass < relax.iterations; ++pass) {
+    std::vector<Vec3> target(source.size());
+    for (uint32_t v = 0; v < source.size(); ++v) {
+      const Vec3 p = source[v];
+      const uint32_t first = a.neighbour_offsets[v], last = a.neighbour_offsets[v + 1];
+      if (first == last) {
+        target[v] = p - origin;
+        continue;
+      }
+      float dx = 0.0f, dy = 0.0f, dz = 0.0f;
+      for (uint32_t k = first; k < last; ++k) {
+        const Vec3 q = source[a.neighbours[k]];
+        dx += q.x - p.x;
+        dy += q.y - p.y;
+        dz += q.z - p.z;
+      }
+      const float step = relax.strength / static_cast<float>(last - first);
+      target[v] = Vec3((p.x - origin.x) + step * dx, (p.y - origin.y) + step * dy,
+                       (p.z - origin.z) + step * dz);
+    }
+    source = target;
+    origin = Vec3(0.0f);
+  }
+  return source;
+}
+
+// The x axis of the docs: the anchors relative to v, made orthogonal to z, normalised.
+Vec3 scalar_x(const Anchor& plus, const Anchor& minus, const std::vector<Vec3>& p, uint32_t v,
+              Vec3 z) {
+  auto offset = [&](const Anchor& anchor) {
+    return anchor.weights[0] * (p[anchor.vertices[0]] - p[v]) +
+           anchor.weights[1] * (p[anchor.vertices[1]] - p[v]) +
+           anchor.weights[2] * (p[anchor.vertices[2]] - p[v]);
+  };
+  const Vec3 d = offset(plus) - offset(minus);
+  return mesh::normalize_or_zero(d - glm::dot(d, z) * z);
+}
+
+// A triangle tube with a fan polygon closing one end (a vertex of degree 24) and a quad strip
+// (degree 4) attached: every code path of the relax loop.
+test::TestMesh mixed_mesh() {
+  test::TestMesh tube = test::make_tube(12, 24, 0.5f, 3.0f, test::Faces::triangles);
+  std::vector<uint32_t> sizes(tube.topology.polygon_count(), 3);
+  std::vector<uint32_t> indices = tube.topology.polygon_indices;
+  const auto centre = static_cast<uint32_t>(tube.positions.size());
+  tube.positions.push_back(Vec3(-0.2f, 0.0f, 0.0f));
+  for (uint32_t s = 0; s < 24; ++s) {
+    sizes.push_back(3);
+    indices.insert(indices.end(), {centre, (s + 1) % 24, s});
+  }
+  tube.topology = mesh::make_topology(static_cast<uint32_t>(tube.positions.size()), sizes, indices);
+  return tube;
+}
+
+TEST(SimdFrames, RelaxNormalsAndAnchorsAreTheScalarFormulasBitForBit) {
+  test::TestMesh mesh = mixed_mesh();
+  std::mt19937 random(3);
+  std::vector<Vec3> pose = mesh.positions;
+  for (Vec3& p : pose) {
+    p += Vec3(1000.0f, -250.0f, 40.0f) +  // far from the origin: the local origin matters
+         0.01f * Vec3(static_cast<float>(random() % 1000) / 1000.0f,
+                      static_cast<float>(random() % 1000) / 1000.0f,
+                      static_cast<float>(random() % 1000) / 1000.0f);
+  }
+  const BindData data = tangent_space::bind(mesh.topology, mesh.positions);
+  bool degree_4 = false, degree_6 = false, other = false;
+  for (uint32_t v = 0; v < pose.size(); ++v) {
+    const uint32_t degree =
+        data.adjacency.neighbour_offsets[v + 1] - data.adjacency.neighbour_offsets[v];
+    degree_4 |= degree == 4;
+    degree_6 |= degree == 6;
+    other |= degree != 4 && degree != 6;
+  }
+  ASSERT_TRUE(degree_6 && other);  // the end rings of the tube have 4: checked below
+  ASSERT_TRUE(degree_4);
+  for (const RelaxSettings relax :
+       {RelaxSettings{1, 0.5f}, RelaxSettings{}, RelaxSettings{7, 1.0f}}) {
+    const std::vector<Vec3> relaxed = scalar_relax(data, relax, pose);
+    std::vector<Frame> frames(pose.size());
+    Scratch scratch;
+    const FrameStats stats = compute_frames(mesh.topology, data, relax, pose, frames, scratch);
+    ASSERT_EQ(stats.fallback_total(), 0u);
+    size_t z_mismatches = 0, x_mismatches = 0;
+    for (uint32_t v = 0; v < pose.size(); ++v) {
+      const Vec3 z = mesh::vertex_normal(mesh.topology, data.adjacency, relaxed.data(), v);
+      z_mismatches += same_bits(frames[v].z, z) ? 0 : 1;
+      const Vec3 x = scalar_x(data.anchor_positive[v], data.anchor_negative[v], relaxed, v, z);
+      x_mismatches += same_bits(frames[v].x, x) ? 0 : 1;
+    }
+    EXPECT_EQ(z_mismatches, 0u) << relax.iterations << " iterations";
+    EXPECT_EQ(x_mismatches, 0u) << relax.iterations << " iterations";
+  }
+}
+
+TEST(SimdFrames, TinyAndHugeMeshesNormaliseLikeTheScalarCode) {
+  // Without relax, z is mesh::vertex_normals of the deformed mesh: at 1e-10 (edges ~3e-11,
+  // crosses ~1e-21) and 1e18 (crosses ~1e35) the sums are below 2^-60 or above 2^60, the rescaled
+  // branch of normalize_or_zero, yet neither underflows nor overflows.
+  const test::TestMesh sphere = test::make_icosphere(2);
+  for (const float scale : {1e-10f, 1e-8f, 1.0f, 1e18f}) {
+    std::vector<Vec3> pose = sphere.positions;
+    for (Vec3& p : pose)
+      p *= scale;
+    const BindData data = tangent_space::bind(sphere.topology, pose);
+    std::vector<Vec3> normals(pose.size());
+    mesh::vertex_normals(sphere.topology, data.adjacency, pose, normals);
+    std::vector<Frame> frames(pose.size());
+    Scratch scratch;
+    compute_frames(sphere.topology, data, RelaxSettings{0, 0.5f}, pose, frames, scratch);
+    size_t mismatches = 0;
+    for (size_t v = 0; v < pose.size(); ++v) {
+      ASSERT_NE(normals[v], Vec3(0.0f)) << "scale " << scale << " underflowed";
+      mismatches += same_bits(frames[v].z, normals[v]) ? 0 : 1;
+    }
+    EXPECT_EQ(mismatches, 0u) << "scale " << scale;
+    EXPECT_NEAR(glm::length(frames[0].z), 1.0f, 1e-6f) << "scale " << scale;
+  }
+}
+
+}  // namespace
+}  // namespace pa::tangent_space
