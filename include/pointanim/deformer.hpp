@@ -55,6 +55,8 @@ class Layer {
   // Binds to the rest positions (vertex_count of them): adjacency and anchors. Keys are kept.
   void bind(std::span<const Vec3> rest_positions);
   bool is_bound() const { return bound_; }
+  // The bind data, without the anchors' surface-point copies (anchor_*_points are empty: the
+  // layer keeps only the flat anchors it evaluates).
   const tangent_space::BindData& bind_data() const { return bind_data_; }
 
   void set_relax(tangent_space::RelaxSettings relax);

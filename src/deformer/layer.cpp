@@ -59,6 +59,46 @@ constexpr size_t kept_regions = 4;
 // Scratch buffers kept for reuse; more concurrent calls allocate their own.
 constexpr size_t kept_scratch = 8;
 
+// The influencing keys all hold the same vertices. Keys of n entries (strictly ascending
+// below n) are all 0 .. n-1; others are compared.
+bool same_vertices(const spline::KeyTrack& track, const spline::KeyTrack::Weights& weights,
+                   uint32_t n) {
+  const spline::SparseOffsets& first = track.keys()[weights.terms[0].key_index].offsets;
+  for (uint32_t t = 1; t < weights.count; ++t) {
+    const spline::SparseOffsets& other = track.keys()[weights.terms[t].key_index].offsets;
+    if (other.size() != first.size())
+      return false;
+    if (first.size() != n &&
+        !std::equal(first.vertices.begin(), first.vertices.end(), other.vertices.begin()))
+      return false;
+  }
+  return true;
+}
+
+// out[e] = sum over the terms of weight * value[e], in double, in key order, rounded once (the
+// arithmetic of KeyTrack::evaluate_into); each entry written by one task only.
+void weighted_sum(const spline::KeyTrack& track, const spline::KeyTrack::Weights& weights,
+                  std::span<Vec3> out) {
+  const Vec3* values[4] = {};
+  double w[4] = {};
+  for (uint32_t t = 0; t < weights.count; ++t) {
+    values[t] = track.keys()[weights.terms[t].key_index].offsets.values.data();
+    w[t] = weights.terms[t].weight;
+  }
+  const uint32_t count = weights.count;
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, out.size(), 8192),
+      [&](const tbb::blocked_range<size_t>& range) {
+        for (size_t e = range.begin(); e != range.end(); ++e) {
+          glm::dvec3 sum(0.0);
+          for (uint32_t t = 0; t < count; ++t)
+            sum += w[t] * glm::dvec3(values[t][e]);
+          out[e] = Vec3(sum);
+        }
+      },
+      tbb::static_partitioner());
+}
+
 bool ranges_overlap(const void* a, const void* b, size_t bytes) {
   const auto pa = reinterpret_cast<std::uintptr_t>(a);
   const auto pb = reinterpret_cast<std::uintptr_t>(b);
@@ -165,6 +205,10 @@ void Layer::bind(std::span<const Vec3> rest_positions) {
   detail::require_vertex_count(rest_positions, vertex_count(), "rest positions");
   detail::require_finite(rest_positions, "rest positions");
   bind_data_ = tangent_space::bind(topology_, rest_positions);
+  // The anchors' surface-point copies serve inspection only (per-frame code uses the flat
+  // anchors): dropping them saves 24 bytes per vertex (docs/performance.md, memory).
+  std::vector<mesh::SurfacePoint>().swap(bind_data_.anchor_positive_points);
+  std::vector<mesh::SurfacePoint>().swap(bind_data_.anchor_negative_points);
   bound_ = true;
   cache_->clear_regions();  // they index the adjacency of the previous bind
 }
@@ -249,22 +293,35 @@ void Layer::evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3
   detail::require_finite(skinned, "skinned positions");
 
   // The interpolated offsets: at a key (or holding before the first / after the last) that
-  // key's own entries, otherwise the merge of the influencing keys into the leased scratch.
+  // key's own entries; between keys over the same vertices (a dense layer, or keys of one
+  // region) their weighted sum in parallel over those vertices; otherwise the merge of the
+  // influencing keys (KeyTrack::evaluate_into). Each is the same arithmetic: a vertex's terms
+  // summed in double in key order and rounded once.
   ScratchLease lease(*cache_);
   FrameScratch& scratch = *lease;
+  const uint32_t n = vertex_count();
   const spline::KeyTrack::Weights weights = track_.weights(frame, interpolation_);
-  const spline::SparseOffsets* interpolated = &scratch.offsets;
+  std::span<const uint32_t> targets;
+  std::span<const Vec3> values;
   if (weights.count == 1 && weights.terms[0].weight == 1.0) {
-    interpolated = &track_.keys()[weights.terms[0].key_index].offsets;
+    const spline::SparseOffsets& key = track_.keys()[weights.terms[0].key_index].offsets;
+    targets = key.vertices;
+    values = key.values;
+  } else if (weights.count > 0 && same_vertices(track_, weights, n)) {
+    const spline::SparseOffsets& first = track_.keys()[weights.terms[0].key_index].offsets;
+    scratch.offsets.values.resize(first.size());
+    weighted_sum(track_, weights, scratch.offsets.values);
+    targets = first.vertices;
+    values = scratch.offsets.values;
   } else {
     track_.evaluate_into(frame, interpolation_, scratch.offsets);
+    targets = scratch.offsets.vertices;
+    values = scratch.offsets.values;
   }
-  const spline::SparseOffsets& offsets = *interpolated;
-  const uint32_t n = vertex_count();
-  const bool every_vertex = offsets.size() == n;
+  const bool every_vertex = targets.size() == n;
   if (!in_place && !every_vertex)
     std::memcpy(displayed.data(), skinned.data(), skinned.size_bytes());
-  if (offsets.empty())
+  if (targets.empty())
     return;
 
   if (frame_path_ == FramePath::dense) {
@@ -274,12 +331,12 @@ void Layer::evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3
                                   scratch.tangent);
     const Frame* frames = scratch.frames.data();
     // Each entry writes only its own vertex: the result is the same with any partitioning.
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, offsets.size(), 4096),
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, targets.size(), 4096),
                       [&](const tbb::blocked_range<size_t>& range) {
                         for (size_t e = range.begin(); e != range.end(); ++e) {
-                          const uint32_t v = offsets.vertices[e];
-                          displayed[v] = skinned[v] + tangent_space::offset_to_world(
-                                                          frames[v], offsets.values[e]);
+                          const uint32_t v = targets[e];
+                          displayed[v] =
+                              skinned[v] + tangent_space::offset_to_world(frames[v], values[e]);
                         }
                       });
     return;
@@ -287,7 +344,6 @@ void Layer::evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3
 
   // The region of the offset vertices: cached per target set, so consecutive frames between
   // the same keys (and every frame of a dense layer) reuse it.
-  const std::span<const uint32_t> targets = offsets.vertices;
   std::shared_ptr<const CachedRegion> cached = cache_->find(relax_.iterations, targets, n);
   if (cached == nullptr) {
     auto built = std::make_shared<CachedRegion>();
@@ -301,8 +357,8 @@ void Layer::evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3
   }
 
   if (!in_place) {
-    tangent_space::add_offsets_at(topology_, bind_data_, relax_, cached->region, targets,
-                                  offsets.values, skinned, displayed, scratch.tangent);
+    tangent_space::add_offsets_at(topology_, bind_data_, relax_, cached->region, targets, values,
+                                  skinned, displayed, scratch.tangent);
     return;
   }
   // In place: the frames read skinned neighbours, so they are all built before any is moved.
@@ -315,7 +371,7 @@ void Layer::evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3
       [&](const tbb::blocked_range<size_t>& range) {
         for (size_t e = range.begin(); e != range.end(); ++e) {
           const uint32_t v = targets[e];
-          displayed[v] = skinned[v] + tangent_space::offset_to_world(frames[e], offsets.values[e]);
+          displayed[v] = skinned[v] + tangent_space::offset_to_world(frames[e], values[e]);
         }
       },
       tbb::static_partitioner());

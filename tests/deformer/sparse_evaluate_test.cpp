@@ -107,6 +107,39 @@ TEST(SparseEvaluate, EveryRelaxSettingAndADenseLayerGiveTheDenseBits) {
   expect_paths_agree(s.layer, s.bent, 18.0, "patch into dense");
 }
 
+// The definition, from the public API: skinned + M * interpolate(keys), M from frames().
+std::vector<Vec3> reference(const Layer& layer, double frame, const std::vector<Vec3>& skinned) {
+  std::vector<pa::tangent_space::Frame> frames(skinned.size());
+  layer.frames(skinned, frames);
+  const pa::spline::SparseOffsets offsets = layer.track().evaluate(frame, layer.interpolation());
+  std::vector<Vec3> out = skinned;
+  for (size_t e = 0; e < offsets.size(); ++e) {
+    const uint32_t v = offsets.vertices[e];
+    out[v] = skinned[v] + pa::tangent_space::offset_to_world(frames[v], offsets.values[e]);
+  }
+  return out;
+}
+
+TEST(SparseEvaluate, EvaluateIsSkinnedPlusFramesTimesTheInterpolatedKeys) {
+  // Keys over the same vertices (summed in parallel by the layer), keys of equal size over
+  // other vertices and keys of different sizes (merged), at keys and between them.
+  Scene s;
+  s.edit_block(0, 10, 3, 0, 3, 0.05f);
+  s.edit_block(10, 10, 3, 0, 3, -0.05f);
+  s.edit_block(20, 40, 3, 16, 3, 0.04f);
+  s.edit_block(30, 30, 4, 8, 5, 0.03f);
+  s.edit_block(40, 0, 60, 0, 32, 0.01f);
+  s.edit_block(50, 0, 60, 0, 32, -0.02f);
+  for (const Interpolation mode : {Interpolation::catmull_rom, Interpolation::linear}) {
+    s.layer.set_interpolation(mode);
+    for (const double frame : {0.0, 5.0, 10.0, 15.0, 22.5, 30.0, 35.0, 44.0, 47.5, 55.0}) {
+      std::vector<Vec3> out(s.bent.size());
+      s.layer.evaluate(frame, s.bent, out);
+      EXPECT_TRUE(same_bits(out, reference(s.layer, frame, s.bent))) << frame;
+    }
+  }
+}
+
 TEST(SparseEvaluate, OnlyTheOffsetVerticesMove) {
   Scene s;
   s.edit_block(0, 20, 3, 4, 3, 0.05f);
@@ -212,16 +245,17 @@ TEST(SparseEvaluate, MemoryUsageCountsBindDataScratchKeysAndHistory) {
   Scene s;
   const uint32_t n = s.mesh.topology.vertex_count;
   const Layer::MemoryUsage bound = s.layer.memory_usage();
-  // Lower bound by hand: per vertex two CSR offsets (4 B each), two anchors (24 B each), two
-  // surface points (12 B each), a fallback and an irregular flag (1 B each); per ring entry and
-  // per incident triangle 4 B. A 60 x 32 quad tube: 4 neighbours per vertex except the two end
-  // rings (3), 6 incident fan triangles except at the ends.
+  // By hand: per vertex two CSR offsets (4 B each, n + 1 of them), two anchors (24 B each), a
+  // fallback and an irregular flag (1 B each); per ring entry and per incident triangle 4 B. The
+  // anchors' surface-point copies are not kept. A 60 x 32 quad tube: 4 neighbours per vertex
+  // except on the two end rings (3); 6 incident fan triangles per vertex but at the ends.
   const auto& adjacency = s.layer.bind_data().adjacency;
+  EXPECT_TRUE(s.layer.bind_data().anchor_positive_points.empty());
   EXPECT_EQ(adjacency.neighbours.size(), 4u * n - 2u * 32u);
-  const size_t lower = size_t{n} * (4 + 4 + 24 + 24 + 12 + 12 + 1 + 1) +
+  const size_t exact = size_t{n} * (24 + 24 + 1 + 1) + 2 * 4 * (size_t{n} + 1) +
                        4 * (adjacency.neighbours.size() + adjacency.vertex_triangles.size());
-  EXPECT_GE(bound.bind_bytes, lower);
-  EXPECT_LE(bound.bind_bytes, 2 * lower);
+  EXPECT_GE(bound.bind_bytes, exact);
+  EXPECT_LE(bound.bind_bytes, exact + exact / 4);  // vector capacities may round up a little
   EXPECT_EQ(bound.key_bytes, 0u);
   EXPECT_EQ(bound.history_bytes, 0u);
 
