@@ -24,6 +24,8 @@ struct FrameRange {
 
 // A bound on one run's length (2^24 frames: eight days at 24 fps), so counts fit the caches.
 inline constexpr int64_t max_frame_count = int64_t{1} << 24;
+// The most output one run holds in memory before writing it (positions of every frame).
+inline constexpr uint64_t max_output_bytes = uint64_t{4} << 30;
 
 // Parses "A:B" (integers, A <= B, at most max_frame_count frames); throws
 // HostError(exit_bad_input) naming --frames otherwise.

@@ -1,7 +1,9 @@
 // Evaluating a frame range and writing PC2/MDD/OBJ outputs atomically.
 #include "frame_outputs.hpp"
 
+#include <cstdint>
 #include <cstdio>
+#include <string>
 #include <system_error>
 #include <vector>
 
@@ -60,6 +62,18 @@ uint32_t write_frames(const AnimatedScene& scene, const LayerHandle& layer, Fram
   if (!outputs.any_frames())
     return 0;
   const uint32_t n = scene.vertex_count();
+  // Outputs are held in memory until every frame is done (whole or not at all), so a range that
+  // would need more than the documented limit is refused before any work (docs/cli.md).
+  const uint64_t copies = ((outputs.pc2 || outputs.mdd) ? 1u : 0u) + (outputs.obj_dir ? 1u : 0u);
+  const uint64_t bytes = copies * uint64_t{range.count()} * n * sizeof(Vec3);
+  if (bytes > max_output_bytes) {
+    throw HostError(exit_bad_input,
+                    scene.source() + ": " + std::to_string(range.count()) + " frames of " +
+                        std::to_string(n) + " vertices need " + std::to_string(bytes >> 20) +
+                        " MiB of output, more than the limit of " +
+                        std::to_string(max_output_bytes >> 20) +
+                        " MiB; write a shorter range with --frames A:B (one job per range)");
+  }
   std::optional<io::CacheWriter> cache;
   if (outputs.pc2 || outputs.mdd)
     cache.emplace(n, range.first, scene.fps());

@@ -485,6 +485,18 @@ def degenerate_mesh_is_reported():
     check('fallback' not in quiet.stderr, '--quiet still reports: %s' % quiet.stderr)
 
 
+@case
+def oversized_output_is_refused_up_front():
+    """A range whose positions would exceed the in-memory output limit (4 GiB) is exit 2 at
+    once, with no output file and a message naming the scene and the way out (--frames)."""
+    out = tmp('huge.pc2')
+    path = write_json('huge_none.json', session([CAMERA]))
+    run = replay(ARM, path, '--pc2', out, '--frames', '0:999999', expect=2)
+    check('MiB of output' in run.stderr and '--frames' in run.stderr, 'message: %s' % run.stderr)
+    check('arm.gltf' in run.stderr, 'the message names the scene: %s' % run.stderr)
+    check(not os.path.exists(out), 'an output file was written')
+
+
 # ---------------------------------------------------------------- bad input
 
 
