@@ -1,6 +1,7 @@
 // Layer set-up and evaluation: displayed = skinned + M(frame) * interpolate(keys, frame), with
 // frames built only where the interpolated offsets are non-empty (docs/performance.md).
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <cstring>
 #include <memory>
@@ -190,7 +191,47 @@ class ScratchLease {
   std::unique_ptr<FrameScratch> scratch_;
 };
 
+// memcpy in parallel slices of a mesh-sized buffer (the copy of an empty or sparse layer): two
+// threads move more bytes per second than one.
+void copy_positions(std::span<const Vec3> from, std::span<Vec3> to) {
+  constexpr size_t slice = 65536;  // vertices (768 KiB)
+  if (from.size() <= slice) {
+    std::memcpy(to.data(), from.data(), from.size_bytes());
+    return;
+  }
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, from.size(), slice),
+      [&](const tbb::blocked_range<size_t>& range) {
+        std::memcpy(to.data() + range.begin(), from.data() + range.begin(),
+                    range.size() * sizeof(Vec3));
+      },
+      tbb::static_partitioner());
+}
+
 }  // namespace
+
+namespace detail {
+
+void require_finite_parallel(std::span<const Vec3> positions, const char* what) {
+  std::atomic<bool> bad{false};
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, positions.size(), 16384),
+      [&](const tbb::blocked_range<size_t>& range) {
+        if (!all_finite(positions, range.begin(), range.end()))
+          bad.store(true, std::memory_order_relaxed);
+      },
+      tbb::static_partitioner());
+  if (!bad.load())
+    return;
+  for (size_t v = 0; v < positions.size(); ++v) {
+    if (!is_finite(positions[v])) {
+      fail(LayerError::Kind::invalid_argument,
+           std::string(what) + ": vertex " + std::to_string(v) + " is not a finite position");
+    }
+  }
+}
+
+}  // namespace detail
 
 Layer::Layer(mesh::Topology topology)
     : topology_(std::move(topology)),
@@ -320,7 +361,7 @@ void Layer::evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3
   }
   const bool every_vertex = targets.size() == n;
   if (!in_place && !every_vertex)
-    std::memcpy(displayed.data(), skinned.data(), skinned.size_bytes());
+    copy_positions(skinned, displayed);
   if (targets.empty())
     return;
 

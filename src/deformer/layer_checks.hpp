@@ -2,6 +2,7 @@
 // wrong and where.
 #pragma once
 
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <span>
@@ -29,8 +30,31 @@ void require_vertex_count(std::span<T> values, uint32_t vertex_count, const char
   }
 }
 
-// Every position is finite; the message names the first vertex that is not.
+// Whether every coordinate of positions[begin, end) is finite: a float is inf or NaN exactly
+// when its exponent bits are all ones. Branch-free, so the compiler vectorises it.
+inline bool all_finite(std::span<const Vec3> positions, size_t begin, size_t end) {
+  static_assert(sizeof(Vec3) == 3 * sizeof(float));
+  const float* coordinates = &positions.data()->x;  // the positions' floats, x y z per vertex
+  uint32_t bad = 0;
+  for (size_t i = 3 * begin; i < 3 * end; ++i) {
+    bad |= static_cast<uint32_t>((std::bit_cast<uint32_t>(coordinates[i]) & 0x7f800000u) ==
+                                 0x7f800000u);
+  }
+  return bad == 0;
+}
+
+// Every position is finite; the message names the first vertex that is not. Meshes of more
+// than a few thousand vertices are checked in parallel (a yes/no answer: the same with any
+// partition); the first bad vertex is then looked up sequentially.
+void require_finite_parallel(std::span<const Vec3> positions, const char* what);
+
 inline void require_finite(std::span<const Vec3> positions, const char* what) {
+  if (positions.size() > 16384) {
+    require_finite_parallel(positions, what);
+    return;
+  }
+  if (all_finite(positions, 0, positions.size()))
+    return;
   for (size_t v = 0; v < positions.size(); ++v) {
     if (!is_finite(positions[v])) {
       fail(LayerError::Kind::invalid_argument,

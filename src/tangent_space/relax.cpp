@@ -24,9 +24,12 @@ constexpr uint32_t tabled_degrees = 32;
 struct StepTable {
   float step[tabled_degrees];
   float strength;
+  simd::Float3 splat4, splat6;  // the steps of degrees 4 and 6 in every lane
   explicit StepTable(float s) : strength(s) {
     for (uint32_t d = 0; d < tabled_degrees; ++d)
       step[d] = d == 0 ? 0.0f : s / static_cast<float>(d);
+    splat4 = simd::splat(step[4]);
+    splat6 = simd::splat(step[6]);
   }
   float of(uint32_t degree) const {
     return degree < tabled_degrees ? step[degree] : strength / static_cast<float>(degree);
@@ -45,14 +48,10 @@ template <bool Padded>
 inline void relax_vertex(const uint32_t* __restrict ring, const uint32_t* __restrict ring_end,
                          const Vec3* __restrict source, Vec3* __restrict target,
                          const StepTable& steps, simd::Float3 origin, uint32_t v) {
+  const auto degree = static_cast<uint32_t>(ring_end - ring);
   const simd::Float3 p = simd::load<Padded>(source + v);
   const simd::Float3 local = Padded ? p : p - origin;
-  if (ring == ring_end) {
-    simd::store(target + v, local);
-    return;
-  }
-  const auto degree = static_cast<uint32_t>(ring_end - ring);
-  // The degrees of regular triangle and quad meshes, unrolled; the sums are in ring order
+  // The degrees of regular triangle and quad meshes first, unrolled; the sums are in ring order
   // everywhere and start from +0 like the loop (so a ring of -0 differences sums to +0).
   const simd::Float3 zero = simd::zero();
   if (degree == 6) {
@@ -62,7 +61,7 @@ inline void relax_vertex(const uint32_t* __restrict ring, const uint32_t* __rest
                               (simd::load<Padded>(source + ring[3]) - p)) +
                              (simd::load<Padded>(source + ring[4]) - p)) +
                             (simd::load<Padded>(source + ring[5]) - p));
-    simd::store(target + v, local + simd::splat(steps.step[6]) * d);
+    simd::store(target + v, local + steps.splat6 * d);
     return;
   }
   if (degree == 4) {
@@ -70,7 +69,11 @@ inline void relax_vertex(const uint32_t* __restrict ring, const uint32_t* __rest
                               (simd::load<Padded>(source + ring[1]) - p)) +
                              (simd::load<Padded>(source + ring[2]) - p)) +
                             (simd::load<Padded>(source + ring[3]) - p));
-    simd::store(target + v, local + simd::splat(steps.step[4]) * d);
+    simd::store(target + v, local + steps.splat4 * d);
+    return;
+  }
+  if (degree == 0) {
+    simd::store(target + v, local);
     return;
   }
   // Two neighbours per step, still summed one after the other.

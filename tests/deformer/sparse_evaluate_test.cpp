@@ -4,7 +4,9 @@
 // the keys, and keep one and two threads identical. Also the layer's memory accounting.
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <numbers>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -238,6 +240,35 @@ TEST(SparseEvaluate, BitIdenticalWithOneAndTwoThreads) {
     tbb::task_arena(1).execute([&] { s.layer.evaluate(frame, s.bent, one); });
     tbb::task_arena(2).execute([&] { s.layer.evaluate(frame, s.bent, two); });
     EXPECT_TRUE(same_bits(one, two)) << frame;
+  }
+}
+
+TEST(SparseEvaluate, NonFiniteInputIsFoundOnLargeMeshesAndNamedByItsFirstVertex) {
+  // Above 16384 vertices the check runs in parallel slices: the message must still name the
+  // lowest bad vertex, whatever slice finds one first; extreme finite values pass.
+  const fx::TestMesh mesh = fx::make_tube(200, 120, 0.5f, 6.0f);
+  Layer layer(mesh.topology);
+  layer.bind(mesh.positions);
+  std::vector<Vec3> out(mesh.positions.size());
+  std::vector<Vec3> extreme = mesh.positions;
+  extreme[5].x = 3.4028235e38f;  // FLT_MAX
+  extreme[6].y = 1e-45f;         // the smallest denormal
+  extreme[7].z = -0.0f;
+  EXPECT_NO_THROW(layer.evaluate(0.0, extreme, out));
+  for (const float bad :
+       {std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
+        std::numeric_limits<float>::quiet_NaN()}) {
+    for (const int component : {0, 1, 2}) {
+      std::vector<Vec3> input = mesh.positions;
+      input[23000][component] = bad;
+      input[9000][component] = bad;  // in another slice: the one to name
+      try {
+        layer.evaluate(0.0, input, out);
+        ADD_FAILURE() << "not refused";
+      } catch (const pa::deformer::LayerError& e) {
+        EXPECT_NE(std::string(e.what()).find("vertex 9000 "), std::string::npos) << e.what();
+      }
+    }
   }
 }
 
