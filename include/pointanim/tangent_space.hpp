@@ -66,6 +66,11 @@ struct BindData {
 // std::bind for std::vector arguments.
 BindData bind(const mesh::Topology& topology, std::span<const Vec3> rest_positions);
 
+// The same; with_surface_points = false leaves anchor_positive_points / anchor_negative_points
+// empty (the per-frame code needs only the flat anchors: 24 bytes per vertex less).
+BindData bind(const mesh::Topology& topology, std::span<const Vec3> rest_positions,
+              bool with_surface_points);
+
 // An orthonormal right-handed frame; M = [x y z] maps tangent-space offsets to world space.
 struct Frame {
   Vec3 x{1, 0, 0};

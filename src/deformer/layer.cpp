@@ -245,11 +245,9 @@ Layer& Layer::operator=(Layer&& other) noexcept = default;
 void Layer::bind(std::span<const Vec3> rest_positions) {
   detail::require_vertex_count(rest_positions, vertex_count(), "rest positions");
   detail::require_finite(rest_positions, "rest positions");
-  bind_data_ = tangent_space::bind(topology_, rest_positions);
-  // The anchors' surface-point copies serve inspection only (per-frame code uses the flat
-  // anchors): dropping them saves 24 bytes per vertex (docs/performance.md, memory).
-  std::vector<mesh::SurfacePoint>().swap(bind_data_.anchor_positive_points);
-  std::vector<mesh::SurfacePoint>().swap(bind_data_.anchor_negative_points);
+  // Without the anchors' surface-point copies, which serve inspection only (per-frame code uses
+  // the flat anchors): 24 bytes per vertex less (docs/performance.md, memory).
+  bind_data_ = tangent_space::bind(topology_, rest_positions, false);
   bound_ = true;
   cache_->clear_regions();  // they index the adjacency of the previous bind
 }

@@ -1,6 +1,8 @@
 // CSR adjacency of a Topology; OpenMesh (bind time only) classifies boundary and non-manifold
 // vertices, the CSR arrays come straight from the polygons so that refused faces still count.
 #include <algorithm>
+#include <atomic>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -8,6 +10,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
+#include <glm/vec2.hpp>
 
 #include <pointanim/mesh.hpp>
 
@@ -83,6 +86,116 @@ void classify_vertices(const Topology& topology, Adjacency& adjacency) {
   }
 }
 
+// The classification classify_vertices would give, without building the half-edge mesh, for
+// the common case of a clean mesh: no polygon repeats a vertex, every directed edge belongs to
+// one polygon at most (so an edge to two, with opposite directions), and the polygons around
+// every vertex form one fan. OpenMesh then accepts every face, in any order; a vertex is
+// irregular exactly when it has no polygon or its fan is open (a boundary). Returns false,
+// leaving `adjacency` as it was, for any other mesh (the half-edge mesh decides then). Parallel
+// over polygons and vertices: a 1M-vertex mesh in tens of milliseconds instead of seconds.
+bool classify_clean(const Topology& topology, Adjacency& adjacency) {
+  const uint32_t n = topology.vertex_count;
+  const uint32_t polygons = topology.polygon_count();
+  const uint32_t* offsets = topology.polygon_offsets.data();
+  const uint32_t* corners = topology.polygon_indices.data();
+  std::atomic<bool> clean{true};
+  tbb::parallel_for(tbb::blocked_range<uint32_t>(0, polygons, 8192),
+                    [&](const tbb::blocked_range<uint32_t>& range) {
+                      for (uint32_t p = range.begin(); p != range.end(); ++p) {
+                        for (uint32_t i = offsets[p]; i < offsets[p + 1]; ++i) {
+                          for (uint32_t j = i + 1; j < offsets[p + 1]; ++j) {
+                            if (corners[i] == corners[j])
+                              clean.store(false, std::memory_order_relaxed);
+                          }
+                        }
+                      }
+                    });
+  if (!clean.load())
+    return false;
+
+  // Per vertex, the wedges of its polygons: (previous corner, next corner) in polygon order.
+  std::vector<uint32_t> wedge_offsets(size_t{n} + 1, 0);
+  for (size_t c = 0; c < topology.polygon_indices.size(); ++c)
+    ++wedge_offsets[corners[c] + size_t{1}];
+  for (uint32_t v = 0; v < n; ++v)
+    wedge_offsets[v + 1] += wedge_offsets[v];
+  // Fully written below: allocated without zeroing (a mesh-sized memset costs as much as the
+  // classification).
+  const auto wedges = std::make_unique_for_overwrite<glm::uvec2[]>(topology.polygon_indices.size());
+  {
+    std::vector<uint32_t> cursor(wedge_offsets.begin(), wedge_offsets.end() - 1);
+    for (uint32_t p = 0; p < polygons; ++p) {
+      const uint32_t begin = offsets[p], end = offsets[p + 1];
+      for (uint32_t c = begin; c < end; ++c) {
+        const uint32_t previous = corners[c == begin ? end - 1 : c - 1];
+        const uint32_t next = corners[c + 1 == end ? begin : c + 1];
+        wedges[cursor[corners[c]]++] = glm::uvec2(previous, next);
+      }
+    }
+  }
+  std::vector<uint8_t> irregular(n, 0);
+  tbb::parallel_for(tbb::blocked_range<uint32_t>(0, n, 8192),
+                    [&](const tbb::blocked_range<uint32_t>& range) {
+                      for (uint32_t v = range.begin(); v != range.end(); ++v) {
+                        const glm::uvec2* w = wedges.get() + wedge_offsets[v];
+                        const uint32_t count = wedge_offsets[v + 1] - wedge_offsets[v];
+                        if (count == 0) {
+                          irregular[v] = 1;  // no polygon
+                          continue;
+                        }
+                        // Each neighbour once as a previous and once as a next corner at most
+                        // (directed edges used once), and the wedges chained next -> previous into
+                        // one fan.
+                        uint32_t starts = 0, start = 0;
+                        for (uint32_t i = 0; i < count; ++i) {
+                          bool has_predecessor = false;
+                          for (uint32_t j = 0; j < count; ++j) {
+                            if (j != i && (w[j].x == w[i].x || w[j].y == w[i].y)) {
+                              clean.store(false, std::memory_order_relaxed);
+                              return;
+                            }
+                            has_predecessor |= w[j].y == w[i].x;
+                          }
+                          if (!has_predecessor) {
+                            ++starts;
+                            start = i;
+                          }
+                        }
+                        if (starts > 1) {
+                          clean.store(false, std::memory_order_relaxed);
+                          return;
+                        }
+                        uint32_t visited = 1;
+                        for (uint32_t i = start;;) {
+                          uint32_t next = count;
+                          for (uint32_t j = 0; j < count; ++j) {
+                            if (w[j].x == w[i].y)
+                              next = j;
+                          }
+                          if (next == count || next == start)
+                            break;
+                          i = next;
+                          ++visited;
+                        }
+                        if (visited != count) {
+                          clean.store(false, std::memory_order_relaxed);
+                          return;
+                        }
+                        irregular[v] = starts == 1 ? 1 : 0;  // an open fan lies on the boundary
+                      }
+                    });
+  if (!clean.load())
+    return false;
+  uint32_t boundary = 0;
+  for (uint32_t v = 0; v < n; ++v) {
+    boundary += irregular[v] != 0 && wedge_offsets[v + 1] > wedge_offsets[v] ? 1 : 0;
+  }
+  adjacency.irregular = std::move(irregular);
+  adjacency.boundary_vertex_count = boundary;
+  adjacency.non_manifold_count = 0;
+  return true;
+}
+
 // Exclusive prefix sum of counts[0..n) into offsets[0..n] (offsets[n] = total).
 void prefix_sum(const std::vector<uint32_t>& counts, std::vector<uint32_t>& offsets) {
   offsets.resize(counts.size() + 1);
@@ -122,7 +235,7 @@ void build_neighbours(const Topology& topology, Adjacency& adjacency) {
   });
   std::vector<uint32_t> raw_offsets;
   prefix_sum(counts, raw_offsets);
-  std::vector<uint32_t> raw(raw_offsets[n]);
+  const auto raw = std::make_unique_for_overwrite<uint32_t[]>(raw_offsets[n]);  // fully written
   std::vector<uint32_t> cursor(raw_offsets.begin(), raw_offsets.end() - 1);
   for_each_edge([&raw, &cursor](uint32_t a, uint32_t b) {
     raw[cursor[a]++] = b;
@@ -132,8 +245,8 @@ void build_neighbours(const Topology& topology, Adjacency& adjacency) {
   tbb::parallel_for(tbb::blocked_range<uint32_t>(0, n, 4096),
                     [&](const tbb::blocked_range<uint32_t>& range) {
                       for (uint32_t v = range.begin(); v != range.end(); ++v) {
-                        const auto first = raw.begin() + raw_offsets[v];
-                        const auto last = raw.begin() + raw_offsets[v + 1];
+                        uint32_t* const first = raw.get() + raw_offsets[v];
+                        uint32_t* const last = raw.get() + raw_offsets[v + 1];
                         std::sort(first, last);
                         counts[v] = static_cast<uint32_t>(std::unique(first, last) - first);
                       }
@@ -143,7 +256,7 @@ void build_neighbours(const Topology& topology, Adjacency& adjacency) {
   tbb::parallel_for(tbb::blocked_range<uint32_t>(0, n, 4096),
                     [&](const tbb::blocked_range<uint32_t>& range) {
                       for (uint32_t v = range.begin(); v != range.end(); ++v) {
-                        std::copy_n(raw.begin() + raw_offsets[v], counts[v],
+                        std::copy_n(raw.get() + raw_offsets[v], counts[v],
                                     adjacency.neighbours.begin() + adjacency.neighbour_offsets[v]);
                       }
                     });
@@ -216,7 +329,8 @@ Adjacency build_adjacency(const Topology& topology) {
   Adjacency adjacency;
   build_neighbours(topology, adjacency);
   build_incident_triangles(topology, adjacency);
-  classify_vertices(topology, adjacency);
+  if (!classify_clean(topology, adjacency))
+    classify_vertices(topology, adjacency);
   return adjacency;
 }
 

@@ -270,6 +270,11 @@ uint32_t central_vertex(std::span<const Vec3> positions) {
 }  // namespace
 
 BindData bind(const mesh::Topology& topology, std::span<const Vec3> rest_positions) {
+  return bind(topology, rest_positions, true);
+}
+
+BindData bind(const mesh::Topology& topology, std::span<const Vec3> rest_positions,
+              bool with_surface_points) {
   if (rest_positions.size() != topology.vertex_count) {
     throw std::invalid_argument("bind: " + std::to_string(rest_positions.size()) +
                                 " rest positions for a mesh of " +
@@ -293,8 +298,10 @@ BindData bind(const mesh::Topology& topology, std::span<const Vec3> rest_positio
   const uint32_t n = topology.vertex_count;
   data.anchor_positive.resize(n);
   data.anchor_negative.resize(n);
-  data.anchor_positive_points.resize(n);
-  data.anchor_negative_points.resize(n);
+  if (with_surface_points) {
+    data.anchor_positive_points.resize(n);
+    data.anchor_negative_points.resize(n);
+  }
   data.fallback.resize(n);
   const VertexBinder binder(topology, data.adjacency, rest_positions, normals);
   tbb::parallel_for(
@@ -302,8 +309,10 @@ BindData bind(const mesh::Topology& topology, std::span<const Vec3> rest_positio
       [&](const tbb::blocked_range<uint32_t>& range) {
         for (uint32_t v = range.begin(); v != range.end(); ++v) {
           const VertexAnchors anchors = binder.bind(v);
-          data.anchor_positive_points[v] = anchors.positive;
-          data.anchor_negative_points[v] = anchors.negative;
+          if (with_surface_points) {
+            data.anchor_positive_points[v] = anchors.positive;
+            data.anchor_negative_points[v] = anchors.negative;
+          }
           data.anchor_positive[v] = to_anchor(topology, anchors.positive, v);
           data.anchor_negative[v] = to_anchor(topology, anchors.negative, v);
           data.fallback[v] = anchors.fallback;

@@ -1,6 +1,7 @@
 // build_adjacency: CSR rings and incident triangles, boundary / non-manifold classification,
 // checked against hand counts on small meshes.
 #include <algorithm>
+#include <random>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -170,6 +171,77 @@ TEST(Adjacency, RepeatedCornerIsRefusedAndListedOnce) {
   // Fan (0, 1, 1), (0, 1, 2): vertex 1 is in both, each once.
   EXPECT_EQ(to_vector(adjacency.incident_triangles(1)), (Indices{0, 1}));
   EXPECT_EQ(to_vector(adjacency.incident_triangles(2)), (Indices{1}));
+}
+
+// `mesh` with its polygons in another order, and optionally a bowtie (two triangles sharing
+// only a vertex) appended as a separate component.
+Topology reordered(const Topology& mesh, uint32_t seed, bool with_bowtie) {
+  std::vector<uint32_t> order(mesh.polygon_count());
+  for (uint32_t p = 0; p < order.size(); ++p)
+    order[p] = p;
+  std::mt19937 random(seed);
+  std::shuffle(order.begin(), order.end(), random);
+  Indices sizes, indices;
+  for (const uint32_t p : order) {
+    sizes.push_back(mesh.polygon_offsets[p + 1] - mesh.polygon_offsets[p]);
+    for (uint32_t c = mesh.polygon_offsets[p]; c < mesh.polygon_offsets[p + 1]; ++c)
+      indices.push_back(mesh.polygon_indices[c]);
+  }
+  uint32_t n = mesh.vertex_count;
+  if (with_bowtie) {
+    sizes.insert(sizes.end(), {3, 3});
+    indices.insert(indices.end(), {n, n + 1, n + 2, n, n + 3, n + 4});
+    n += 5;
+  }
+  return make_topology(n, sizes, indices);
+}
+
+TEST(Adjacency, CleanMeshesClassifyAsTheHalfEdgeMeshDoesInAnyFaceOrder) {
+  // A clean mesh (no repeated corner, each directed edge in one polygon, one fan per vertex) is
+  // classified without OpenMesh. Appending a bowtie makes the mesh unclean, so OpenMesh
+  // classifies it: on the clean part both must agree, whatever order the faces come in.
+  const std::vector<test::TestMesh> meshes = {
+      test::make_tube(7, 9, 1.0f, 2.0f), test::make_tube(6, 5, 1.0f, 2.0f, test::Faces::triangles),
+      test::make_torus(9, 5, 2.0f, 0.5f), test::make_icosphere(2),
+      test::make_grid(6, 4, 1.0f, test::Faces::triangles)};
+  for (size_t m = 0; m < meshes.size(); ++m) {
+    for (const uint32_t seed : {1u, 2u, 3u}) {
+      const Topology clean = reordered(meshes[m].topology, seed, false);
+      const Topology with_bowtie = reordered(meshes[m].topology, seed, true);
+      const Adjacency fast = build_adjacency(clean);
+      const Adjacency half_edge = build_adjacency(with_bowtie);
+      expect_well_formed(clean, fast);
+      EXPECT_EQ(fast.non_manifold_count, 0u);
+      EXPECT_EQ(half_edge.non_manifold_count, 0u) << "mesh " << m << " seed " << seed;
+      // The bowtie's five vertices are all on its boundary (its centre also non-manifold).
+      EXPECT_EQ(fast.boundary_vertex_count + 5, half_edge.boundary_vertex_count)
+          << "mesh " << m << " seed " << seed;
+      for (uint32_t v = 0; v < clean.vertex_count; ++v) {
+        EXPECT_EQ(fast.irregular[v], half_edge.irregular[v])
+            << "mesh " << m << " seed " << seed << " vertex " << v;
+      }
+    }
+  }
+  // Hand counts: the grid's 2 (6 + 4) = 20 border vertices; the tube's two end rings.
+  EXPECT_EQ(build_adjacency(reordered(meshes[4].topology, 5, false)).boundary_vertex_count, 20u);
+  EXPECT_EQ(build_adjacency(reordered(meshes[0].topology, 5, false)).boundary_vertex_count, 18u);
+}
+
+TEST(Adjacency, AFlippedFaceIsNotCleanAndTheHalfEdgeMeshRefusesIt) {
+  // A quad grid with one cell's orientation reversed: its edges run the same way as its
+  // neighbours', so OpenMesh refuses one face (the flipped one comes last here).
+  test::TestMesh grid = test::make_grid(3, 3);
+  Indices sizes(9, 4);
+  Indices indices = grid.topology.polygon_indices;
+  std::reverse(indices.begin() + 4 * 8, indices.end());  // the last cell, (2, 2)
+  const Topology topology = make_topology(16, sizes, indices);
+  const Adjacency adjacency = build_adjacency(topology);
+  expect_well_formed(topology, adjacency);
+  EXPECT_EQ(adjacency.non_manifold_count, 1u);
+  // Its corners 10, 11, 14, 15 are irregular; 15 belongs to no accepted face.
+  for (const uint32_t v : {10u, 11u, 14u, 15u})
+    EXPECT_EQ(adjacency.irregular[v], 1) << v;
+  EXPECT_EQ(adjacency.irregular[5], 0);
 }
 
 TEST(Adjacency, RejectsHandBuiltTopologyWithBadIndex) {
