@@ -19,3 +19,7 @@ add_test(NAME PluginExports.OnlyTheCAbi
 # The picker half of the C ABI (pa_picker_*, pa_layer_apply_stroke), driven as a host does.
 pa_add_test(pa_plugin_picker_abi_test SOURCES picker_abi_test.cpp
             LIBS pointanim_plugin pa_headers pa_test_support)
+
+# pa_set_thread_count / pa_thread_count / pa_layer_memory (docs/performance.md).
+pa_add_test(pa_plugin_performance_abi_test SOURCES performance_abi_test.cpp
+            LIBS pointanim_plugin pa_headers pa_test_support TBB::tbb)
