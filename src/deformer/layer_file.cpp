@@ -195,6 +195,10 @@ void Layer::load_json(std::string_view text, const std::string& source_name) {
   } catch (const json::parse_error& e) {
     throw LayerError(LayerError::Kind::parse, source_name + ": not valid JSON (byte " +
                                                   std::to_string(e.byte) + "): " + e.what());
+  } catch (const json::exception& e) {
+    // The parser reports a number too large for a double (1e999) as out_of_range, not as a
+    // parse_error; it is still a damaged file, never a reason to terminate the host.
+    throw LayerError(LayerError::Kind::parse, source_name + ": not valid JSON: " + e.what());
   }
   read.object(document, "");
   if (read.string(read.member(document, "", "format"), "format") != kFormat) {

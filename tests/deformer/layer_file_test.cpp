@@ -235,6 +235,17 @@ TEST(DeformerLayerFile, ADamagedFileIsRefused) {
   EXPECT_EQ(e.kind(), LayerError::Kind::parse);
   EXPECT_NE(std::string(e.what()).find("nesting"), std::string::npos) << e.what();
 
+  // A number beyond double range (found by the layer fuzzer) is a damaged file, not a crash.
+  std::string overflowing = text;
+  const size_t first_offset = overflowing.find("\"offsets\":[[");
+  ASSERT_NE(first_offset, std::string::npos);
+  overflowing.insert(first_offset + 12, "0.10000e001490109536743164,");
+  e = refusal(target, overflowing);
+  EXPECT_EQ(e.kind(), LayerError::Kind::parse);
+  EXPECT_NE(std::string(e.what()).find("broken.json: not valid JSON"), std::string::npos)
+      << e.what();
+  EXPECT_EQ(target.to_json(), text);
+
   // Reformatting alone is not damage.
   target.load_json(json::parse(text).dump(4), "reformatted.json");
   EXPECT_EQ(target.to_json(), text);
