@@ -7,13 +7,15 @@
 #   3. the libFuzzer targets of tests/fuzz (clang, ASan+UBSan), each run for a bounded time on a
 #      copy of its seed corpus; any crash, leak, timeout or sanitizer report fails.
 # Usage: scripts/ci-sanitizers.sh [asan] [tsan] [fuzz]   (default: all three)
-# Environment: PA_FUZZ_SECONDS (per target, default 20), PA_SANITIZER_BUILD_ROOT (default: the
+# Environment: PA_FUZZ_SECONDS (per target, default 60), PA_FUZZ_SEED (default 1: a fixed seed
+# so that a CI failure can be replayed; 0 lets libFuzzer pick one), PA_SANITIZER_BUILD_ROOT (default: the
 # repository; trees build-asan, build-tsan, build-fuzz under it), PA_JOBS (default: nproc).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build_root=${PA_SANITIZER_BUILD_ROOT:-$root}
 jobs=${PA_JOBS:-$(nproc)}
-fuzz_seconds=${PA_FUZZ_SECONDS:-20}
+fuzz_seconds=${PA_FUZZ_SECONDS:-60}
+fuzz_seed=${PA_FUZZ_SEED:-1}
 stages=("$@")
 if ((${#stages[@]} == 0)); then stages=(asan tsan fuzz); fi
 
@@ -76,7 +78,7 @@ run_fuzz() {
     work=$(mktemp -d)
     cp "$root/tests/fuzz/corpus/$target/"* "$work/"
     log "fuzz: pa_fuzz_$target for ${fuzz_seconds}s"
-    if ! (cd "$work" && "$build/fuzz/pa_fuzz_$target" -max_total_time="$fuzz_seconds" \
+    if ! (cd "$work" && "$build/fuzz/pa_fuzz_$target" -max_total_time="$fuzz_seconds" -seed="$fuzz_seed" \
             -timeout=10 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
             -artifact_prefix="$build/fuzz/$target-" "$work" >"$build/fuzz/$target.log" 2>&1); then
       log "fuzz: pa_fuzz_$target FAILED (artifacts $build/fuzz/$target-*); its log:"
