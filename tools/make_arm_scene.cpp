@@ -15,7 +15,6 @@
 #include <cstring>
 #include <exception>
 #include <filesystem>
-#include <limits>
 #include <numbers>
 #include <optional>
 #include <string>
@@ -26,9 +25,11 @@
 #include <nlohmann/json.hpp>
 #include <pointanim/io.hpp>
 
+#include "gltf_writer.hpp"
+
 namespace {
 
-using nlohmann::ordered_json;
+using pa::tools::ordered_json;
 
 constexpr double arm_length = 2.0;
 constexpr double arm_radius = 0.25;
@@ -39,12 +40,6 @@ constexpr double blend_start = 0.8;  // forearm weight 0 here ...
 constexpr double blend_end = 1.2;    // ... and 1 here
 constexpr double duration = 2.0;
 constexpr int keys_per_animation = 25;  // every 1/12 s
-
-// glTF componentType and target constants.
-constexpr int gl_unsigned_short = 5123;
-constexpr int gl_float = 5126;
-constexpr int gl_array_buffer = 34962;
-constexpr int gl_element_array_buffer = 34963;
 
 struct ArmMesh {
   std::vector<glm::dvec3> positions;
@@ -121,50 +116,6 @@ std::array<float, 4> quaternion(glm::dvec3 axis, double angle) {
           static_cast<float>(axis.z * s), static_cast<float>(std::cos(angle / 2.0))};
 }
 
-// The packed buffer with one bufferView and one accessor per array.
-class BufferBuilder {
- public:
-  int add(const void* data, size_t bytes, int component_type, size_t count, const char* type,
-          std::optional<int> target, const std::vector<float>* values_for_bounds = nullptr,
-          int components = 0) {
-    while (buffer_.size() % 4 != 0)
-      buffer_.push_back(0);
-    ordered_json view = {{"buffer", 0}, {"byteOffset", buffer_.size()}, {"byteLength", bytes}};
-    if (target)
-      view["target"] = *target;
-    const auto* begin = static_cast<const uint8_t*>(data);
-    buffer_.insert(buffer_.end(), begin, begin + bytes);
-    views_.push_back(view);
-
-    ordered_json accessor = {{"bufferView", views_.size() - 1},
-                             {"componentType", component_type},
-                             {"count", count},
-                             {"type", type}};
-    if (values_for_bounds != nullptr) {
-      std::vector<float> low(static_cast<size_t>(components), std::numeric_limits<float>::max());
-      std::vector<float> high(static_cast<size_t>(components),
-                              std::numeric_limits<float>::lowest());
-      for (size_t i = 0; i < values_for_bounds->size(); ++i) {
-        const size_t c = i % static_cast<size_t>(components);
-        low[c] = std::min(low[c], (*values_for_bounds)[i]);
-        high[c] = std::max(high[c], (*values_for_bounds)[i]);
-      }
-      accessor["min"] = low;
-      accessor["max"] = high;
-    }
-    accessors_.push_back(accessor);
-    return static_cast<int>(accessors_.size() - 1);
-  }
-  const std::vector<uint8_t>& bytes() const { return buffer_; }
-  const ordered_json& views() const { return views_; }
-  const ordered_json& accessors() const { return accessors_; }
-
- private:
-  std::vector<uint8_t> buffer_;
-  ordered_json views_ = ordered_json::array();
-  ordered_json accessors_ = ordered_json::array();
-};
-
 std::string base64(const std::vector<uint8_t>& bytes) {
   static constexpr char alphabet[] =
       "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -206,7 +157,7 @@ const std::vector<AnimationSpec>& animation_specs() {
 }
 
 std::string make_gltf(const ArmMesh& mesh) {
-  BufferBuilder buffer;
+  pa::tools::BufferBuilder buffer;
   std::vector<float> positions;
   std::vector<uint16_t> joints;
   std::vector<float> weights;
@@ -218,16 +169,8 @@ std::string make_gltf(const ArmMesh& mesh) {
     const auto forearm = static_cast<float>(mesh.forearm_weight[v]);
     weights.insert(weights.end(), {1.0f - forearm, forearm, 0.0f, 0.0f});
   }
-  const size_t n = mesh.positions.size();
-  const int position_accessor = buffer.add(positions.data(), positions.size() * 4, gl_float, n,
-                                           "VEC3", gl_array_buffer, &positions, 3);
-  const int joints_accessor =
-      buffer.add(joints.data(), joints.size() * 2, gl_unsigned_short, n, "VEC4", gl_array_buffer);
-  const int weights_accessor =
-      buffer.add(weights.data(), weights.size() * 4, gl_float, n, "VEC4", gl_array_buffer);
-  const int index_accessor =
-      buffer.add(mesh.triangles.data(), mesh.triangles.size() * 2, gl_unsigned_short,
-                 mesh.triangles.size(), "SCALAR", gl_element_array_buffer);
+  const pa::tools::SkinnedMeshAccessors mesh_accessors =
+      pa::tools::add_skinned_mesh(buffer, positions, joints, weights, mesh.triangles);
 
   // Column-major inverse bind matrices: the upper arm binds at the origin, the forearm at x = 1.
   std::vector<float> inverse_bind(32, 0.0f);
@@ -236,57 +179,34 @@ std::string make_gltf(const ArmMesh& mesh) {
       inverse_bind[static_cast<size_t>(m * 16 + d * 5)] = 1.0f;
   }
   inverse_bind[16 + 12] = -static_cast<float>(elbow_x);
-  const int inverse_bind_accessor =
-      buffer.add(inverse_bind.data(), inverse_bind.size() * 4, gl_float, 2, "MAT4", std::nullopt);
+  const int inverse_bind_accessor = buffer.add_floats(inverse_bind, 16);
 
   std::vector<float> times;
   for (int k = 0; k < keys_per_animation; ++k)
     times.push_back(static_cast<float>(key_time(k)));
-  const int time_accessor = buffer.add(times.data(), times.size() * 4, gl_float, times.size(),
-                                       "SCALAR", std::nullopt, &times, 1);
+  const int time_accessor = buffer.add_floats(times, 1, std::nullopt, /*with_bounds=*/true);
 
   ordered_json animations = ordered_json::array();
   for (const AnimationSpec& spec : animation_specs()) {
-    ordered_json channels = ordered_json::array();
-    ordered_json samplers = ordered_json::array();
+    pa::tools::RotationAnimation animation(buffer, time_accessor);
     for (const RotationTrack& track : spec.tracks) {
       std::vector<float> rotations;
       for (int k = 0; k < keys_per_animation; ++k) {
         const auto q = quaternion(track.axis, eased_angle(track.degrees, key_time(k)));
         rotations.insert(rotations.end(), q.begin(), q.end());
       }
-      const int output = buffer.add(rotations.data(), rotations.size() * 4, gl_float,
-                                    keys_per_animation, "VEC4", std::nullopt);
-      channels.push_back(
-          {{"sampler", samplers.size()}, {"target", {{"node", track.node}, {"path", "rotation"}}}});
-      samplers.push_back(
-          {{"input", time_accessor}, {"output", output}, {"interpolation", "LINEAR"}});
+      animation.add_track(static_cast<size_t>(track.node), rotations);
     }
-    animations.push_back({{"name", spec.name}, {"channels", channels}, {"samplers", samplers}});
+    animations.push_back(animation.to_json(spec.name));
   }
 
-  ordered_json doc;
-  doc["asset"] = {{"version", "2.0"}, {"generator", "Point Animation pa_make_arm_scene"}};
-  doc["scene"] = 0;
-  doc["scenes"] = {{{"name", "arm"}, {"nodes", {0, 1}}}};
-  doc["nodes"] = {{{"name", "arm"}, {"mesh", 0}, {"skin", 0}},
-                  {{"name", "upper"}, {"children", {2}}},
-                  {{"name", "forearm"}, {"translation", {elbow_x, 0.0, 0.0}}}};
-  doc["meshes"] = {{{"name", "arm"},
-                    {"primitives",
-                     {{{"attributes",
-                        {{"POSITION", position_accessor},
-                         {"JOINTS_0", joints_accessor},
-                         {"WEIGHTS_0", weights_accessor}}},
-                       {"indices", index_accessor},
-                       {"mode", 4}}}}}};
-  doc["skins"] = {{{"name", "arm"},
-                   {"joints", {1, 2}},
-                   {"inverseBindMatrices", inverse_bind_accessor},
-                   {"skeleton", 1}}};
+  const ordered_json joint_nodes = {{{"name", "upper"}, {"children", {2}}},
+                                    {{"name", "forearm"}, {"translation", {elbow_x, 0.0, 0.0}}}};
+  ordered_json doc =
+      pa::tools::skinned_scene_document("Point Animation pa_make_arm_scene", "arm", joint_nodes,
+                                        mesh_accessors, inverse_bind_accessor);
   doc["animations"] = animations;
-  doc["accessors"] = buffer.accessors();
-  doc["bufferViews"] = buffer.views();
+  pa::tools::add_buffer_tables(doc, buffer);
   doc["buffers"] = {{{"byteLength", buffer.bytes().size()},
                      {"uri", "data:application/octet-stream;base64," + base64(buffer.bytes())}}};
   return doc.dump(1) + "\n";

@@ -34,15 +34,12 @@
 #include <nlohmann/json.hpp>
 #include <pointanim/io.hpp>
 
+#include "gltf_writer.hpp"
+
 namespace {
 
-using nlohmann::ordered_json;
+using pa::tools::ordered_json;
 
-constexpr int gl_unsigned_short = 5123;
-constexpr int gl_unsigned_int = 5125;
-constexpr int gl_float = 5126;
-constexpr int gl_array_buffer = 34962;
-constexpr int gl_element_array_buffer = 34963;
 constexpr double fps = 24.0;
 
 // A mesh to rig: positions, triangles, and the rig's axis (0 = x, 1 = y, 2 = z) and extent.
@@ -168,47 +165,6 @@ std::array<float, 4> bone_rotation(const RigAxes& axes, double x, double y, doub
           static_cast<float>(unit.w)};
 }
 
-class BufferBuilder {
- public:
-  int add(const void* data, size_t bytes, int component_type, size_t count, const char* type,
-          std::optional<int> target, const std::vector<float>* bounds = nullptr,
-          int components = 0) {
-    while (buffer_.size() % 4 != 0)
-      buffer_.push_back(0);
-    ordered_json view = {{"buffer", 0}, {"byteOffset", buffer_.size()}, {"byteLength", bytes}};
-    if (target)
-      view["target"] = *target;
-    const auto* begin = static_cast<const uint8_t*>(data);
-    buffer_.insert(buffer_.end(), begin, begin + bytes);
-    views_.push_back(view);
-    ordered_json accessor = {{"bufferView", views_.size() - 1},
-                             {"componentType", component_type},
-                             {"count", count},
-                             {"type", type}};
-    if (bounds != nullptr) {
-      std::vector<float> low(static_cast<size_t>(components), INFINITY);
-      std::vector<float> high(static_cast<size_t>(components), -INFINITY);
-      for (size_t i = 0; i < bounds->size(); ++i) {
-        const size_t c = i % static_cast<size_t>(components);
-        low[c] = std::min(low[c], (*bounds)[i]);
-        high[c] = std::max(high[c], (*bounds)[i]);
-      }
-      accessor["min"] = low;
-      accessor["max"] = high;
-    }
-    accessors_.push_back(accessor);
-    return static_cast<int>(accessors_.size() - 1);
-  }
-  std::vector<uint8_t>& bytes() { return buffer_; }
-  const ordered_json& views() const { return views_; }
-  const ordered_json& accessors() const { return accessors_; }
-
- private:
-  std::vector<uint8_t> buffer_;
-  ordered_json views_ = ordered_json::array();
-  ordered_json accessors_ = ordered_json::array();
-};
-
 void put_u32(std::vector<char>& out, uint32_t value) {
   for (int k = 0; k < 4; ++k)
     out.push_back(static_cast<char>((value >> (8 * k)) & 0xFF));
@@ -217,7 +173,7 @@ void put_u32(std::vector<char>& out, uint32_t value) {
 // The whole .glb: 12-byte header, a JSON chunk (padded with spaces) and a BIN chunk (zeros).
 std::vector<char> make_glb(const Mesh& mesh, uint32_t bones, uint32_t frames,
                            const std::string& name) {
-  BufferBuilder buffer;
+  pa::tools::BufferBuilder buffer;
   const size_t n = mesh.positions.size();
   std::vector<float> positions;
   positions.reserve(3 * n);
@@ -226,15 +182,8 @@ std::vector<char> make_glb(const Mesh& mesh, uint32_t bones, uint32_t frames,
   std::vector<uint16_t> joints;
   std::vector<float> weights;
   bone_weights(mesh, bones, joints, weights);
-  const int position_accessor = buffer.add(positions.data(), positions.size() * 4, gl_float, n,
-                                           "VEC3", gl_array_buffer, &positions, 3);
-  const int joints_accessor =
-      buffer.add(joints.data(), joints.size() * 2, gl_unsigned_short, n, "VEC4", gl_array_buffer);
-  const int weights_accessor =
-      buffer.add(weights.data(), weights.size() * 4, gl_float, n, "VEC4", gl_array_buffer);
-  const int index_accessor =
-      buffer.add(mesh.triangles.data(), mesh.triangles.size() * 4, gl_unsigned_int,
-                 mesh.triangles.size(), "SCALAR", gl_element_array_buffer);
+  const pa::tools::SkinnedMeshAccessors mesh_accessors =
+      pa::tools::add_skinned_mesh(buffer, positions, joints, weights, mesh.triangles);
 
   // Joint i rests at axis_low + i * L along the axis: its inverse bind matrix translates back.
   const RigAxes axes = rig_axes(mesh.axis);
@@ -260,16 +209,13 @@ std::vector<char> make_glb(const Mesh& mesh, uint32_t bones, uint32_t frames,
                          1};
     inverse_bind.insert(inverse_bind.end(), m, m + 16);
   }
-  const int inverse_bind_accessor = buffer.add(inverse_bind.data(), inverse_bind.size() * 4,
-                                               gl_float, bones, "MAT4", std::nullopt);
+  const int inverse_bind_accessor = buffer.add_floats(inverse_bind, 16);
 
   std::vector<float> times;
   for (uint32_t f = 0; f < frames; ++f)
     times.push_back(static_cast<float>(f / fps));
-  const int time_accessor = buffer.add(times.data(), times.size() * 4, gl_float, times.size(),
-                                       "SCALAR", std::nullopt, &times, 1);
-  ordered_json channels = ordered_json::array();
-  ordered_json samplers = ordered_json::array();
+  const int time_accessor = buffer.add_floats(times, 1, std::nullopt, /*with_bounds=*/true);
+  pa::tools::RotationAnimation animation(buffer, time_accessor);
   for (uint32_t i = 1; i < bones; ++i) {
     std::vector<float> rotations;
     for (uint32_t f = 0; f < frames; ++f) {
@@ -278,49 +224,26 @@ std::vector<char> make_glb(const Mesh& mesh, uint32_t bones, uint32_t frames,
           bone_rotation(axes, 0.9 * std::sin(phase + i), 0.4 * std::sin(2.0 * phase), 0.0);
       rotations.insert(rotations.end(), q.begin(), q.end());
     }
-    const int output =
-        buffer.add(rotations.data(), rotations.size() * 4, gl_float, frames, "VEC4", std::nullopt);
-    channels.push_back(
-        {{"sampler", samplers.size()}, {"target", {{"node", 1 + i}, {"path", "rotation"}}}});
-    samplers.push_back({{"input", time_accessor}, {"output", output}, {"interpolation", "LINEAR"}});
+    animation.add_track(1 + i, rotations);
   }
 
-  ordered_json nodes = ordered_json::array();
-  nodes.push_back({{"name", name}, {"mesh", 0}, {"skin", 0}});
-  std::vector<uint32_t> joint_nodes;
+  ordered_json joint_nodes = ordered_json::array();
   for (uint32_t i = 0; i < bones; ++i) {
     const glm::dvec3 offset = i == 0 ? axes.along * mesh.axis_low : axes.along * length;
     ordered_json node = {{"name", "B" + std::to_string(i)},
                          {"translation", {offset.x, offset.y, offset.z}}};
     if (i + 1 < bones)
       node["children"] = {2 + i};
-    nodes.push_back(node);
-    joint_nodes.push_back(1 + i);
+    joint_nodes.push_back(node);
   }
-  ordered_json doc;
-  doc["asset"] = {{"version", "2.0"}, {"generator", "Point Animation pa_make_bench_scene"}};
-  doc["scene"] = 0;
-  doc["scenes"] = {{{"name", name}, {"nodes", {0, 1}}}};
-  doc["nodes"] = nodes;
-  doc["meshes"] = {{{"name", name},
-                    {"primitives",
-                     {{{"attributes",
-                        {{"POSITION", position_accessor},
-                         {"JOINTS_0", joints_accessor},
-                         {"WEIGHTS_0", weights_accessor}}},
-                       {"indices", index_accessor},
-                       {"mode", 4}}}}}};
-  doc["skins"] = {{{"name", name},
-                   {"joints", joint_nodes},
-                   {"inverseBindMatrices", inverse_bind_accessor},
-                   {"skeleton", 1}}};
-  if (!channels.empty())
-    doc["animations"] = {{{"name", "bend"}, {"channels", channels}, {"samplers", samplers}}};
-  doc["accessors"] = buffer.accessors();
-  doc["bufferViews"] = buffer.views();
-  std::vector<uint8_t>& bin = buffer.bytes();
-  while (bin.size() % 4 != 0)
-    bin.push_back(0);
+  ordered_json doc =
+      pa::tools::skinned_scene_document("Point Animation pa_make_bench_scene", name, joint_nodes,
+                                        mesh_accessors, inverse_bind_accessor);
+  if (!animation.empty())
+    doc["animations"] = ordered_json::array({animation.to_json("bend")});
+  pa::tools::add_buffer_tables(doc, buffer);
+  buffer.pad_to_four_bytes();
+  const std::vector<uint8_t>& bin = buffer.bytes();
   doc["buffers"] = {{{"byteLength", bin.size()}}};
   std::string text = doc.dump();
   while (text.size() % 4 != 0)
