@@ -90,6 +90,11 @@ struct SceneStats {
   uint64_t seam_recoveries = 0;
 };
 
+// The words for an Embree error code (an RTCError, passed as int so that this header needs no
+// Embree include), e.g. "invalid argument". Shared with the host's ray caster (src/render) so
+// that both report an Embree failure the same way.
+const char* embree_error_name(int code);
+
 // One picker per mesh. Not thread safe: a host drives it from one thread.
 class Picker {
  public:

@@ -13,28 +13,10 @@
 
 #include <glm/geometric.hpp>
 
+#include <pointanim/picker.hpp>
+
 namespace pa::picker::detail {
 namespace {
-
-const char* error_name(RTCError code) {
-  switch (code) {
-    case RTC_ERROR_NONE:
-      return "no error";
-    case RTC_ERROR_UNKNOWN:
-      return "unknown error";
-    case RTC_ERROR_INVALID_ARGUMENT:
-      return "invalid argument";
-    case RTC_ERROR_INVALID_OPERATION:
-      return "invalid operation";
-    case RTC_ERROR_OUT_OF_MEMORY:
-      return "out of memory";
-    case RTC_ERROR_UNSUPPORTED_CPU:
-      return "unsupported CPU";
-    case RTC_ERROR_CANCELLED:
-      return "cancelled";
-  }
-  return "unrecognised error code";
-}
 
 void on_embree_error(void* user, RTCError /*code*/, const char* message) {
   *static_cast<std::string*>(user) = message != nullptr ? message : "";
@@ -62,7 +44,8 @@ TriangleBvh::TriangleBvh() {
   device_ = rtcNewDevice(nullptr);
   if (device_ == nullptr) {
     const RTCError code = rtcGetDeviceError(nullptr);
-    throw std::runtime_error(std::string("Embree: cannot create a device: ") + error_name(code));
+    throw std::runtime_error(std::string("Embree: cannot create a device: ") +
+                             embree_error_name(code));
   }
   rtcSetDeviceErrorFunction(device_, on_embree_error, &last_message_);
 }
@@ -78,7 +61,7 @@ void TriangleBvh::check(const char* what) const {
     return;
   if (code == RTC_ERROR_OUT_OF_MEMORY)
     throw std::bad_alloc();
-  std::string message = std::string("Embree: ") + error_name(code) + " while " + what;
+  std::string message = std::string("Embree: ") + embree_error_name(code) + " while " + what;
   if (!last_message_.empty())
     message += ": " + last_message_;
   throw std::runtime_error(message);

@@ -11,6 +11,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <pointanim/picker.hpp>
 #include <pointanim/render.hpp>
 
 #include "rays.hpp"
@@ -19,26 +20,6 @@
 namespace pa::render {
 
 namespace {
-
-const char* error_name(RTCError code) {
-  switch (code) {
-    case RTC_ERROR_NONE:
-      return "no error";
-    case RTC_ERROR_UNKNOWN:
-      return "unknown error";
-    case RTC_ERROR_INVALID_ARGUMENT:
-      return "invalid argument";
-    case RTC_ERROR_INVALID_OPERATION:
-      return "invalid operation";
-    case RTC_ERROR_OUT_OF_MEMORY:
-      return "out of memory";
-    case RTC_ERROR_UNSUPPORTED_CPU:
-      return "unsupported CPU";
-    case RTC_ERROR_CANCELLED:
-      return "cancelled";
-  }
-  return "unknown error";
-}
 
 // Releases an Embree object at scope exit.
 template <class T, void (*Release)(T)>
@@ -65,7 +46,8 @@ struct Raycaster::Device {
   void check(const char* what) const {
     const RTCError code = rtcGetDeviceError(device);
     if (code != RTC_ERROR_NONE)
-      throw std::runtime_error(std::string("Embree: ") + error_name(code) + " while " + what);
+      throw std::runtime_error(std::string("Embree: ") + picker::embree_error_name(code) +
+                               " while " + what);
   }
 };
 
@@ -73,7 +55,7 @@ Raycaster::Raycaster() : device_(std::make_unique<Device>()) {
   device_->device = rtcNewDevice(nullptr);
   if (device_->device == nullptr) {
     throw std::runtime_error(std::string("Embree: cannot create a device: ") +
-                             error_name(rtcGetDeviceError(nullptr)));
+                             picker::embree_error_name(rtcGetDeviceError(nullptr)));
   }
 }
 
