@@ -6,7 +6,6 @@
 // an edit, never a mix. ThreadSanitizer runs these tests in CI (scripts/ci-sanitizers.sh).
 #include <atomic>
 #include <cstdint>
-#include <cstring>
 #include <mutex>
 #include <shared_mutex>
 #include <thread>
@@ -16,6 +15,7 @@
 
 #include <pointanim/deformer.hpp>
 
+#include "layer_checks.hpp"
 #include "test_meshes.hpp"
 
 namespace {
@@ -23,6 +23,7 @@ namespace {
 using pa::deformer::Layer;
 using pa::deformer::WorldEdit;
 using Vec3 = glm::vec3;
+using pa::test::same_bits;
 
 constexpr unsigned kThreads = 4;
 
@@ -40,10 +41,6 @@ WorldEdit lift_edit(const std::vector<Vec3>& skinned, int frame, uint32_t first,
     edit.displayed.push_back(skinned[v] + Vec3(0.0f, lift, 0.0f));
   }
   return edit;
-}
-
-bool same_bits(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
 }
 
 struct Fixture {

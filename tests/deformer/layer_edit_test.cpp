@@ -1,7 +1,5 @@
 // Edits become keys through M(frame)^T; every commit is one undo step.
 #include <algorithm>
-#include <cstring>
-#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -10,6 +8,7 @@
 
 #include <pointanim/deformer.hpp>
 
+#include "layer_checks.hpp"
 #include "test_meshes.hpp"
 
 namespace {
@@ -20,20 +19,8 @@ using pa::deformer::Vec3;
 using pa::deformer::WorldEdit;
 using pa::spline::Interpolation;
 namespace fx = pa::test;
-
-bool same_bits(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
-}
-
-LayerError::Kind kind_of(const std::function<void()>& call) {
-  try {
-    call();
-  } catch (const LayerError& e) {
-    return e.kind();
-  }
-  ADD_FAILURE() << "no LayerError thrown";
-  return LayerError::Kind::parse;
-}
+using pa::test::kind_of;
+using pa::test::same_bits;
 
 struct Scene {
   fx::TestMesh mesh = fx::make_tube(8, 8, 1.0f, 7.0f);

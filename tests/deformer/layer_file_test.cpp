@@ -13,6 +13,7 @@
 
 #include <pointanim/deformer.hpp>
 
+#include "layer_checks.hpp"
 #include "test_meshes.hpp"
 
 namespace {
@@ -25,10 +26,7 @@ using pa::deformer::WorldEdit;
 using pa::spline::Interpolation;
 using pa::spline::SparseOffsets;
 namespace fx = pa::test;
-
-bool same_bits(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
-}
+using pa::test::same_bits;
 
 // The checksum as docs/layer-file.md defines it, computed independently here: FNV-1a 64 of the
 // compact dump (members sorted) of the document without "checksum", as 16 lowercase hex digits.

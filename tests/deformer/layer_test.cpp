@@ -1,8 +1,6 @@
 // Layer set-up and evaluation: displayed = skinned + M(frame) * interpolate(keys, frame).
 #include <algorithm>
 #include <atomic>
-#include <cstring>
-#include <functional>
 #include <limits>
 #include <span>
 #include <string>
@@ -14,6 +12,7 @@
 
 #include <pointanim/deformer.hpp>
 
+#include "layer_checks.hpp"
 #include "test_meshes.hpp"
 
 namespace {
@@ -25,20 +24,8 @@ using pa::deformer::WorldEdit;
 using pa::spline::Interpolation;
 using pa::tangent_space::Frame;
 namespace fx = pa::test;
-
-bool same_bits(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
-}
-
-LayerError::Kind kind_of(const std::function<void()>& call) {
-  try {
-    call();
-  } catch (const LayerError& e) {
-    return e.kind();
-  }
-  ADD_FAILURE() << "no LayerError thrown";
-  return LayerError::Kind::parse;
-}
+using pa::test::kind_of;
+using pa::test::same_bits;
 
 struct Bound {
   fx::TestMesh mesh = fx::make_tube(8, 8, 1.0f, 7.0f);

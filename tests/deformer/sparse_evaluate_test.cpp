@@ -14,6 +14,7 @@
 
 #include <pointanim/deformer.hpp>
 
+#include "layer_checks.hpp"
 #include "test_meshes.hpp"
 
 namespace {
@@ -24,12 +25,9 @@ using pa::deformer::WorldEdit;
 using FramePath = pa::deformer::Layer::FramePath;
 using pa::spline::Interpolation;
 namespace fx = pa::test;
+using pa::test::same_bits;
 
 constexpr float degree = std::numbers::pi_v<float> / 180.0f;
-
-bool same_bits(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
-}
 
 // Tube vertex (ring, segment) of a rings x 32 tube.
 uint32_t at(uint32_t ring, uint32_t segment) {
