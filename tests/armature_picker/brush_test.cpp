@@ -18,19 +18,7 @@ namespace {
 
 using test::GridMesh;
 using test::make_grid;
-
-// Looking straight down at the 5 x 5 unit grid's centre vertex (2, 2): fov 90 on 100 x 100
-// pixels, so on the plane z = 0 one world unit is 5 pixels and pixel (50, 50) is (2, 2, 0).
-Camera top_camera() {
-  Camera camera;
-  camera.eye = {2, 2, 10};
-  camera.target = {2, 2, 0};
-  camera.up = {0, 1, 0};
-  camera.fov_y_deg = 90.0;
-  camera.width = 100;
-  camera.height = 100;
-  return camera;
-}
+using test::top_camera;
 
 std::map<uint32_t, Vec3> by_vertex(const StrokeResult& result) {
   EXPECT_EQ(result.vertices.size(), result.displayed.size());

@@ -8,6 +8,8 @@
 
 #include <pointanim/picker.hpp>
 
+#include "grid_mesh.hpp"
+
 namespace pa::picker {
 namespace {
 
@@ -56,13 +58,7 @@ TEST(CameraRay, OriginIsTheEyeAndDirectionIsUnit) {
 // Looking down -z with fov 90 on a square viewport: r = +x, u = +y, t = 1, so pixel (x, y)
 // has direction (2x/w - 1, 1 - 2y/h, -1) normalised; the centre pixel is the view axis.
 TEST(CameraRay, HandComputedTopDownCamera) {
-  Camera camera;
-  camera.eye = {2, 2, 10};
-  camera.target = {2, 2, 0};
-  camera.up = {0, 1, 0};
-  camera.fov_y_deg = 90.0;
-  camera.width = 100;
-  camera.height = 100;
+  const Camera camera = test::top_camera();  // eye (2, 2, 10), target (2, 2, 0), 100 x 100
   expect_direction(camera_ray(camera, 50, 50), {0, 0, -1});
   const double n = std::sqrt(0.1 * 0.1 + 1.0);
   expect_direction(camera_ray(camera, 55, 50), {0.1 / n, 0, -1 / n});

@@ -3,12 +3,14 @@
 // (i+1,j+1) (i,j+1), so the fan triangles are (i,j)(i+1,j)(i+1,j+1) and (i,j)(i+1,j+1)(i,j+1):
 // the diagonal runs from (i,j) to (i+1,j+1) and every triangle faces +z. With `as_triangles`
 // the mesh is made of those triangles instead of quads (then the diagonals are edges too).
+// Also the camera the picker and brush tests look at such a grid with.
 #pragma once
 
 #include <cstdint>
 #include <vector>
 
 #include <pointanim/mesh.hpp>
+#include <pointanim/picker.hpp>
 
 #include "test_meshes.hpp"
 
@@ -33,6 +35,19 @@ inline GridMesh make_grid(uint32_t nx, uint32_t ny, float spacing = 1.0f,
   for (glm::vec3& p : grid.positions)
     p += origin;
   return grid;
+}
+
+// Looking straight down at the 5 x 5 unit grid's centre vertex (2, 2): fov 90 on 100 x 100
+// pixels, so on the plane z = 0 one world unit is 5 pixels and pixel (50, 50) is (2, 2, 0).
+inline Camera top_camera() {
+  Camera camera;
+  camera.eye = {2, 2, 10};
+  camera.target = {2, 2, 0};
+  camera.up = {0, 1, 0};
+  camera.fov_y_deg = 90.0;
+  camera.width = 100;
+  camera.height = 100;
+  return camera;
 }
 
 // Deterministic pseudo-random numbers in [0, 1) (no dependence on the standard library's

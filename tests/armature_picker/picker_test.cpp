@@ -18,17 +18,7 @@ namespace {
 
 using test::GridMesh;
 using test::make_grid;
-
-Camera top_camera() {
-  Camera camera;
-  camera.eye = {2, 2, 10};
-  camera.target = {2, 2, 0};
-  camera.up = {0, 1, 0};
-  camera.fov_y_deg = 90.0;
-  camera.width = 100;
-  camera.height = 100;
-  return camera;
-}
+using test::top_camera;
 
 Ray ray_towards(const DVec3& origin, const DVec3& target) {
   return Ray{origin, glm::normalize(target - origin)};
