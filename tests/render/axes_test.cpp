@@ -5,18 +5,12 @@
 
 #include <pointanim/render.hpp>
 
+#include "front_view.hpp"
+
 namespace pa::render {
 namespace {
 
-View front_view() {
-  View view;
-  view.camera.eye = {0.0, 0.0, 4.0};
-  view.camera.target = {0.0, 0.0, 0.0};
-  view.camera.fov_y_deg = 40.0;
-  view.width = 200;
-  view.height = 200;
-  return view;
-}
+using test::front_view;
 
 glm::uvec2 pixel_at(const View& view, Vec3 p) {
   const glm::dvec2 q = project(view, DVec3(p))->pixel;
@@ -24,7 +18,7 @@ glm::uvec2 pixel_at(const View& view, Vec3 p) {
 }
 
 TEST(RenderAxes, EachAxisInItsColourAlongItsDirection) {
-  const View view = front_view();
+  const View view = front_view(200, 200);
   const Rgb paper{128, 128, 128};
   Image image(view.width, view.height, paper);
   const std::vector<float> depth(200 * 200, std::numeric_limits<float>::infinity());
@@ -46,7 +40,7 @@ TEST(RenderAxes, EachAxisInItsColourAlongItsDirection) {
 }
 
 TEST(RenderAxes, HiddenPartsAreFaint) {
-  const View view = front_view();
+  const View view = front_view(200, 200);
   const Rgb paper{128, 128, 128};
   Image open(view.width, view.height, paper), covered(view.width, view.height, paper);
   const std::vector<float> far(200 * 200, std::numeric_limits<float>::infinity());

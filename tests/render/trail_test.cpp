@@ -3,18 +3,12 @@
 
 #include <pointanim/render.hpp>
 
+#include "front_view.hpp"
+
 namespace pa::render {
 namespace {
 
-View front_view() {
-  View view;
-  view.camera.eye = {0.0, 0.0, 4.0};
-  view.camera.target = {0.0, 0.0, 0.0};
-  view.camera.fov_y_deg = 40.0;
-  view.width = 320;
-  view.height = 180;
-  return view;
-}
+using test::front_view;
 
 // A vertex moving right along y = 0 (skinned) and along y = 0.3 with the layer, 11 frames.
 Trail sample_trail() {
@@ -35,7 +29,7 @@ glm::dvec2 pixel_of(const View& view, Vec3 p) {
 }
 
 TEST(RenderTrail, PathsAreDrawnWhereTheyProject) {
-  const View view = front_view();
+  const View view = front_view(320, 180);
   const Trail trail = sample_trail();
   const Rgb paper{128, 128, 128};
   Image image(view.width, view.height, paper);
@@ -60,9 +54,9 @@ TEST(RenderTrail, MismatchedArraysAreRefused) {
   Trail t = sample_trail();
   t.displayed.pop_back();
   Image image(10, 10);
-  EXPECT_THROW(draw_trail(image, front_view(), t), std::invalid_argument);
-  EXPECT_THROW(trail_svg(front_view(), t, Image()), std::invalid_argument);
-  EXPECT_THROW(draw_trail(image, front_view(), Trail{}), std::invalid_argument);
+  EXPECT_THROW(draw_trail(image, front_view(320, 180), t), std::invalid_argument);
+  EXPECT_THROW(trail_svg(front_view(320, 180), t, Image()), std::invalid_argument);
+  EXPECT_THROW(draw_trail(image, front_view(320, 180), Trail{}), std::invalid_argument);
 }
 
 std::vector<char> decode_base64(const std::string& text) {
@@ -84,7 +78,7 @@ std::vector<char> decode_base64(const std::string& text) {
 }
 
 TEST(RenderTrail, SvgHasThePathsInPixelsAndTheBackgroundAsPng) {
-  const View view = front_view();
+  const View view = front_view(320, 180);
   const Trail trail = sample_trail();
   Image background(view.width, view.height, {9, 99, 199});
   const std::string svg = trail_svg(view, trail, background);
@@ -111,7 +105,7 @@ TEST(RenderTrail, SvgHasThePathsInPixelsAndTheBackgroundAsPng) {
 }
 
 TEST(RenderTrail, PointsBehindTheEyeBreakThePath) {
-  const View view = front_view();
+  const View view = front_view(320, 180);
   Trail t = sample_trail();
   t.skinned[4] = {0.0f, 0.0f, 9.0f};  // behind the eye at z = 4
   const std::string svg = trail_svg(view, t, Image());
