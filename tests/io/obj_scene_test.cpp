@@ -4,6 +4,7 @@
 #include <pointanim/io.hpp>
 
 #include "gltf_builder.hpp"
+#include "quad_and_triangle.hpp"
 
 namespace pa::io {
 namespace {
@@ -31,13 +32,7 @@ TEST(ObjScene, ReadsVerticesAndPolygonsInEveryCornerForm) {
                                    "f 2/1 5 3 # comment after a face\n"
                                    "l 1 2\n");
   const Scene scene = load_scene(path);
-  EXPECT_TRUE(scene.is_static());
-  EXPECT_EQ(scene.source, path.string());
-  EXPECT_EQ(scene.vertex_count, 5u);
-  EXPECT_EQ(scene.rest_positions[4], Vec3(2.0f, 0.5f, -0.15f));
-  EXPECT_EQ(scene.polygon_sizes, (std::vector<uint32_t>{4, 3}));
-  EXPECT_EQ(scene.polygon_indices, (std::vector<uint32_t>{0, 1, 2, 3, 1, 4, 2}));
-  EXPECT_EQ(scene.triangle_count, 3u);  // the quad counts as 2
+  test::expect_quad_and_triangle(scene, path);
   EXPECT_EQ(scene.mesh_node, -1);
   std::vector<Vec3> out(5);
   skin(scene, std::nullopt, 0.0, out);

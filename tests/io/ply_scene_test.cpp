@@ -11,6 +11,7 @@
 #include <pointanim/io.hpp>
 
 #include "gltf_builder.hpp"
+#include "quad_and_triangle.hpp"
 
 namespace pa::io {
 namespace {
@@ -60,13 +61,7 @@ const std::string ascii_quad_and_triangle =
 TEST(PlyScene, ReadsAsciiPolygonsAndSkipsOtherData) {
   const auto path = write_ply("ascii", ascii_quad_and_triangle);
   const Scene scene = load_scene(path);
-  EXPECT_TRUE(scene.is_static());
-  EXPECT_EQ(scene.source, path.string());
-  EXPECT_EQ(scene.vertex_count, 5u);
-  EXPECT_EQ(scene.rest_positions[4], Vec3(2.0f, 0.5f, -0.15f));
-  EXPECT_EQ(scene.polygon_sizes, (std::vector<uint32_t>{4, 3}));
-  EXPECT_EQ(scene.polygon_indices, (std::vector<uint32_t>{0, 1, 2, 3, 1, 4, 2}));
-  EXPECT_EQ(scene.triangle_count, 3u);
+  test::expect_quad_and_triangle(scene, path);
 }
 
 // The same square in both byte orders, doubles and uint32 corners, with a list property on the
