@@ -231,14 +231,23 @@ class Library:
 
 
 class _Handle:
-    """Shared parts of Layer and Picker: the pointer, destruction and error messages."""
+    """Shared parts of Layer and Picker: creation on a mesh topology (pa_layer_create and
+    pa_picker_create take the same arguments), the pointer, destruction and error messages."""
 
+    _create_name = ""
     _destroy_name = ""
     _error_name = ""
 
-    def __init__(self, library, handle, vertex_count):
+    def __init__(self, library, vertex_count, polygon_sizes, polygon_indices):
+        sizes = np.ascontiguousarray(polygon_sizes, dtype=np.uint32)
+        indices = np.ascontiguousarray(polygon_indices, dtype=np.uint32)
+        out = ctypes.c_void_p()
+        status = getattr(library, self._create_name)(
+            vertex_count, _u32_ptr(sizes), len(sizes), _u32_ptr(indices), ctypes.byref(out)
+        )
+        library.check(status, self._create_name)
         self.lib = library
-        self.handle = handle
+        self.handle = out.value
         self.vertex_count = vertex_count
 
     def close(self):
@@ -259,26 +268,12 @@ class _Handle:
         self.lib.check(status, what, self.last_error)
 
 
-def _topology_arrays(polygon_sizes, polygon_indices):
-    sizes = np.ascontiguousarray(polygon_sizes, dtype=np.uint32)
-    indices = np.ascontiguousarray(polygon_indices, dtype=np.uint32)
-    return sizes, indices
-
-
 class Layer(_Handle):
     """A pa_layer: keys, bind data, evaluation and history."""
 
+    _create_name = "pa_layer_create"
     _destroy_name = "pa_layer_destroy"
     _error_name = "pa_layer_last_error"
-
-    def __init__(self, library, vertex_count, polygon_sizes, polygon_indices):
-        sizes, indices = _topology_arrays(polygon_sizes, polygon_indices)
-        out = ctypes.c_void_p()
-        status = library.pa_layer_create(
-            vertex_count, _u32_ptr(sizes), len(sizes), _u32_ptr(indices), ctypes.byref(out)
-        )
-        library.check(status, "pa_layer_create")
-        super().__init__(library, out.value, vertex_count)
 
     def bind(self, rest_xyz):
         rest = positions(rest_xyz, self.vertex_count, "pa_layer_bind")
@@ -451,17 +446,9 @@ class Layer(_Handle):
 class Picker(_Handle):
     """A pa_picker: the displayed mesh's BVH, the camera and the brush."""
 
+    _create_name = "pa_picker_create"
     _destroy_name = "pa_picker_destroy"
     _error_name = "pa_picker_last_error"
-
-    def __init__(self, library, vertex_count, polygon_sizes, polygon_indices):
-        sizes, indices = _topology_arrays(polygon_sizes, polygon_indices)
-        out = ctypes.c_void_p()
-        status = library.pa_picker_create(
-            vertex_count, _u32_ptr(sizes), len(sizes), _u32_ptr(indices), ctypes.byref(out)
-        )
-        library.check(status, "pa_picker_create")
-        super().__init__(library, out.value, vertex_count)
 
     def set_mesh(self, displayed_xyz, skinned_xyz):
         displayed = positions(displayed_xyz, self.vertex_count, "pa_picker_set_mesh")

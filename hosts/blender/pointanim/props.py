@@ -76,15 +76,23 @@ def _get_relax_iterations(self):
     return state.layer.relax()[0] if state is not None else 0
 
 
-def _set_relax_iterations(self, value):
+def _change_relax(self, iterations=None, strength=None):
+    """Sets one of the layer's two relax settings (the plugin takes both at once)."""
     from . import layers
 
     state = _layer_state(self)
     if state is None:
         return
-    _, strength = state.layer.relax()
-    state.layer.set_relax(value, strength)
+    old_iterations, old_strength = state.layer.relax()
+    state.layer.set_relax(
+        old_iterations if iterations is None else iterations,
+        old_strength if strength is None else strength,
+    )
     layers.commit(self.id_data, state)
+
+
+def _set_relax_iterations(self, value):
+    _change_relax(self, iterations=value)
 
 
 def _get_relax_strength(self):
@@ -93,14 +101,7 @@ def _get_relax_strength(self):
 
 
 def _set_relax_strength(self, value):
-    from . import layers
-
-    state = _layer_state(self)
-    if state is None:
-        return
-    iterations, _ = state.layer.relax()
-    state.layer.set_relax(iterations, value)
-    layers.commit(self.id_data, state)
+    _change_relax(self, strength=value)
 
 
 class PointAnimObjectSettings(bpy.types.PropertyGroup):
