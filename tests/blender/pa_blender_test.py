@@ -89,6 +89,19 @@ def import_gltf(path):
     return obj
 
 
+def layered_scene(path=ARM_SCENE, session=None):
+    """The set-up most add-on tests start from: the add-on enabled in a new empty file, the
+    glTF scene at `path` imported and a layer added on its mesh, then `session` replayed into
+    the layer when given. Returns (the add-on module, the layered source object)."""
+    addon = enable_addon()
+    empty_scene()
+    source = import_gltf(path)
+    bpy.ops.pointanim.add_layer()
+    if session is not None:
+        bpy.ops.pointanim.replay_session(filepath=session)
+    return addon, source
+
+
 def to_gltf(blender_xyz):
     b = np.asarray(blender_xyz, dtype=np.float64)
     return np.stack([b[..., 0], b[..., 2], -b[..., 1]], axis=-1)

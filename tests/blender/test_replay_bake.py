@@ -63,12 +63,8 @@ class ReplayAndBakeMatchTheHost:
 
     @classmethod
     def setUpClass(cls):
-        cls.addon = t.enable_addon()
-        t.empty_scene()
-        cls.source = t.import_gltf(cls.SCENE)
-        bpy.ops.pointanim.add_layer()
+        cls.addon, cls.source = t.layered_scene(cls.SCENE, cls.SESSION)
         cls.output = cls.source.pointanim.output
-        bpy.ops.pointanim.replay_session(filepath=cls.SESSION)
         cls.blender_pc2 = t.work(cls.__name__ + ".blender.pc2")
         bpy.ops.pointanim.bake_pc2(
             filepath=cls.blender_pc2, frame_start=FRAMES[0], frame_end=FRAMES[1]

@@ -20,12 +20,8 @@ def shown(output, frame):
 
 class SavedInsideTheBlend(t.unittest.TestCase):
     def setUp(self):
-        self.addon = t.enable_addon()
-        t.empty_scene()
-        self.source = t.import_gltf(t.ARM_SCENE)
+        self.addon, self.source = t.layered_scene(session=t.ARM_SESSION)
         self.name = self.source.name
-        bpy.ops.pointanim.add_layer()
-        bpy.ops.pointanim.replay_session(filepath=t.ARM_SESSION)
         self.source.pointanim.interpolation = "linear"  # a setting that must survive too
 
     def test_reopened_file_has_the_layer_and_evaluates_the_same(self):

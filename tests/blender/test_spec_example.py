@@ -36,11 +36,7 @@ def load(path):
 class WorkedExample(t.unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        cls.addon = t.enable_addon()
-        t.empty_scene()
-        cls.source = t.import_gltf(SCENE)
-        bpy.ops.pointanim.add_layer()
-        bpy.ops.pointanim.replay_session(filepath=SESSION)
+        cls.addon, cls.source = t.layered_scene(SCENE, SESSION)
         cls.expected = load(EXPECTED)
         cls.session = load(SESSION)
 

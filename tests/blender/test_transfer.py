@@ -30,12 +30,8 @@ def edit_mesh(obj, change):
 
 class Transfer(t.unittest.TestCase):
     def setUp(self):
-        self.addon = t.enable_addon()
-        t.empty_scene()
-        self.source = t.import_gltf(t.ARM_SCENE)
+        self.addon, self.source = t.layered_scene(session=t.ARM_SESSION)
         self.name = self.source.name
-        bpy.ops.pointanim.add_layer()
-        bpy.ops.pointanim.replay_session(filepath=t.ARM_SESSION)
         bpy.context.scene.frame_set(FRAME)
         self.before = t.evaluated_positions(self.source.pointanim.output)
 

@@ -32,11 +32,8 @@ def event(kind, value, x, y):
 
 class ViewportStrokes(t.unittest.TestCase):
     def setUp(self):
-        self.addon = t.enable_addon()
-        t.empty_scene()
-        self.source = t.import_gltf(t.ARM_SCENE)
+        self.addon, self.source = t.layered_scene()
         self.name = self.source.name
-        bpy.ops.pointanim.add_layer()
         bpy.context.scene.frame_set(FRAME)
         self.window, self.area, self.region, self.rv3d = t.view3d_region()
         self.brush = bpy.context.scene.pointanim_brush
