@@ -24,3 +24,7 @@ add_subdirectory(blender)
 add_subdirectory(sessions)
 add_subdirectory(concurrency)
 add_subdirectory(transfer)
+# The fuzz targets replayed over their seed corpora (a PA_FUZZ tree builds them for libFuzzer).
+if(NOT PA_FUZZ)
+  add_subdirectory(fuzz)
+endif()
