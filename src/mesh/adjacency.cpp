@@ -93,6 +93,23 @@ void classify_vertices(const Topology& topology, Adjacency& adjacency) {
 // irregular exactly when it has no polygon or its fan is open (a boundary). Returns false,
 // leaving `adjacency` as it was, for any other mesh (the half-edge mesh decides then). Parallel
 // over polygons and vertices: a 1M-vertex mesh in tens of milliseconds instead of seconds.
+// A copy of [first, last) in freshly advised storage (advise_huge_pages).
+std::vector<uint32_t> advised_copy(std::vector<uint32_t>::const_iterator first,
+                                   std::vector<uint32_t>::const_iterator last) {
+  std::vector<uint32_t> copy;
+  copy.reserve(static_cast<size_t>(last - first));
+  advise_huge_pages(copy.data(), copy.capacity() * sizeof(uint32_t));
+  copy.assign(first, last);
+  return copy;
+}
+
+// `size` zeros in freshly advised storage.
+std::vector<uint32_t> advised_zeros(size_t size) {
+  std::vector<uint32_t> zeros;
+  resize_advised(zeros, size);
+  return zeros;
+}
+
 bool classify_clean(const Topology& topology, Adjacency& adjacency) {
   const uint32_t n = topology.vertex_count;
   const uint32_t polygons = topology.polygon_count();
@@ -114,7 +131,7 @@ bool classify_clean(const Topology& topology, Adjacency& adjacency) {
     return false;
 
   // Per vertex, the wedges of its polygons: (previous corner, next corner) in polygon order.
-  std::vector<uint32_t> wedge_offsets(size_t{n} + 1, 0);
+  std::vector<uint32_t> wedge_offsets = advised_zeros(size_t{n} + 1);
   for (size_t c = 0; c < topology.polygon_indices.size(); ++c)
     ++wedge_offsets[corners[c] + size_t{1}];
   for (uint32_t v = 0; v < n; ++v)
@@ -122,8 +139,9 @@ bool classify_clean(const Topology& topology, Adjacency& adjacency) {
   // Fully written below: allocated without zeroing (a mesh-sized memset costs as much as the
   // classification).
   const auto wedges = std::make_unique_for_overwrite<glm::uvec2[]>(topology.polygon_indices.size());
+  advise_huge_pages(wedges.get(), topology.polygon_indices.size() * sizeof(glm::uvec2));
   {
-    std::vector<uint32_t> cursor(wedge_offsets.begin(), wedge_offsets.end() - 1);
+    std::vector<uint32_t> cursor = advised_copy(wedge_offsets.begin(), wedge_offsets.end() - 1);
     for (uint32_t p = 0; p < polygons; ++p) {
       const uint32_t begin = offsets[p], end = offsets[p + 1];
       for (uint32_t c = begin; c < end; ++c) {
@@ -198,7 +216,7 @@ bool classify_clean(const Topology& topology, Adjacency& adjacency) {
 
 // Exclusive prefix sum of counts[0..n) into offsets[0..n] (offsets[n] = total).
 void prefix_sum(const std::vector<uint32_t>& counts, std::vector<uint32_t>& offsets) {
-  offsets.resize(counts.size() + 1);
+  resize_advised(offsets, counts.size() + 1);
   uint64_t total = 0;
   for (size_t i = 0; i < counts.size(); ++i) {
     offsets[i] = static_cast<uint32_t>(total);
@@ -215,7 +233,7 @@ void prefix_sum(const std::vector<uint32_t>& counts, std::vector<uint32_t>& offs
 // diagonals; sorted and made unique per vertex.
 void build_neighbours(const Topology& topology, Adjacency& adjacency) {
   const uint32_t n = topology.vertex_count;
-  std::vector<uint32_t> counts(n, 0);
+  std::vector<uint32_t> counts = advised_zeros(n);
   auto for_each_edge = [&topology](auto&& visit) {
     for (uint32_t p = 0; p < topology.polygon_count(); ++p) {
       const uint32_t begin = topology.polygon_offsets[p];
@@ -236,7 +254,8 @@ void build_neighbours(const Topology& topology, Adjacency& adjacency) {
   std::vector<uint32_t> raw_offsets;
   prefix_sum(counts, raw_offsets);
   const auto raw = std::make_unique_for_overwrite<uint32_t[]>(raw_offsets[n]);  // fully written
-  std::vector<uint32_t> cursor(raw_offsets.begin(), raw_offsets.end() - 1);
+  advise_huge_pages(raw.get(), size_t{raw_offsets[n]} * sizeof(uint32_t));
+  std::vector<uint32_t> cursor = advised_copy(raw_offsets.begin(), raw_offsets.end() - 1);
   for_each_edge([&raw, &cursor](uint32_t a, uint32_t b) {
     raw[cursor[a]++] = b;
     raw[cursor[b]++] = a;
@@ -252,7 +271,7 @@ void build_neighbours(const Topology& topology, Adjacency& adjacency) {
                       }
                     });
   prefix_sum(counts, adjacency.neighbour_offsets);
-  adjacency.neighbours.resize(adjacency.neighbour_offsets[n]);
+  resize_advised(adjacency.neighbours, adjacency.neighbour_offsets[n]);
   tbb::parallel_for(tbb::blocked_range<uint32_t>(0, n, 4096),
                     [&](const tbb::blocked_range<uint32_t>& range) {
                       for (uint32_t v = range.begin(); v != range.end(); ++v) {
@@ -267,7 +286,7 @@ void build_neighbours(const Topology& topology, Adjacency& adjacency) {
 void build_incident_triangles(const Topology& topology, Adjacency& adjacency) {
   const uint32_t n = topology.vertex_count;
   const auto triangle_count = static_cast<uint32_t>(topology.triangles.size());
-  std::vector<uint32_t> counts(n, 0);
+  std::vector<uint32_t> counts = advised_zeros(n);
   auto for_each_corner = [&topology, triangle_count](auto&& visit) {
     for (uint32_t t = 0; t < triangle_count; ++t) {
       const glm::uvec3 tri = topology.triangles[t];
@@ -282,9 +301,9 @@ void build_incident_triangles(const Topology& topology, Adjacency& adjacency) {
   };
   for_each_corner([&counts](uint32_t v, uint32_t) { ++counts[v]; });
   prefix_sum(counts, adjacency.triangle_offsets);
-  adjacency.vertex_triangles.resize(adjacency.triangle_offsets[n]);
-  std::vector<uint32_t> cursor(adjacency.triangle_offsets.begin(),
-                               adjacency.triangle_offsets.end() - 1);
+  resize_advised(adjacency.vertex_triangles, adjacency.triangle_offsets[n]);
+  std::vector<uint32_t> cursor =
+      advised_copy(adjacency.triangle_offsets.begin(), adjacency.triangle_offsets.end() - 1);
   for_each_corner([&](uint32_t v, uint32_t t) { adjacency.vertex_triangles[cursor[v]++] = t; });
 }
 

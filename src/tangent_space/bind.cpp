@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -118,8 +119,8 @@ struct VertexAnchors {
 class VertexBinder {
  public:
   VertexBinder(const mesh::Topology& topology, const mesh::Adjacency& adjacency,
-               std::span<const Vec3> rest, std::span<const Vec3> normals)
-      : topology_(topology), adjacency_(adjacency), rest_(rest), normals_(normals) {}
+               std::span<const Vec3> rest)
+      : topology_(topology), adjacency_(adjacency), rest_(rest) {}
 
   VertexAnchors bind(uint32_t v) const {
     const auto triangles = adjacency_.incident_triangles(v);
@@ -127,7 +128,9 @@ class VertexBinder {
       return VertexAnchors{
           {mesh::no_triangle, 0, 0}, {mesh::no_triangle, 0, 0}, Fallback::no_triangles};
     }
-    const Vec3 n = normals_[v];
+    // The function mesh::vertex_normals calls per vertex (the same bits), computed here rather
+    // than stored: a mesh-sized array less to allocate and fill at bind.
+    const Vec3 n = mesh::vertex_normal(topology_, adjacency_, rest_.data(), v);
     if (n == Vec3(0.0f)) {
       return neighbour_edge(v);
     }
@@ -145,8 +148,13 @@ class VertexBinder {
       axes[k] = axis - n[k] * n;
       lengths[k] = glm::length(axes[k]);
     }
-    std::stable_sort(order.begin(), order.end(),
-                     [&](int a, int b) { return lengths[a] > lengths[b]; });
+    // A stable sort of three (an insertion sort moving only past strictly shorter axes), the
+    // order std::stable_sort gives, without the temporary buffer it allocates on every call.
+    for (int i = 1; i < 3; ++i) {
+      for (int j = i; j > 0 && lengths[order[j]] > lengths[order[j - 1]]; --j) {
+        std::swap(order[j], order[j - 1]);
+      }
+    }
     for (int attempt = 0; attempt < 3; ++attempt) {
       const int k = order[attempt];
       if (!(lengths[k] >= shortest_axis)) {
@@ -155,8 +163,8 @@ class VertexBinder {
       const Vec3 t1 = axes[k] / lengths[k];
       const Vec3 t2 = glm::cross(n, t1);
       VertexAnchors anchors;
-      const Vec2 positive = closest_on_ring(v, t1, t2, Vec2(ring_radius, 0.0f), anchors.positive);
-      const Vec2 negative = closest_on_ring(v, t1, t2, Vec2(-ring_radius, 0.0f), anchors.negative);
+      Vec2 positive, negative;
+      closest_on_ring(v, t1, t2, ring_radius, anchors, positive, negative);
       if (glm::length(positive - negative) > coincide_tolerance * ring_radius) {
         anchors.fallback = attempt == 0 ? Fallback::none : Fallback::other_axis;
         return anchors;
@@ -186,26 +194,34 @@ class VertexBinder {
     return {glm::dot(d, t1), glm::dot(d, t2)};
   }
 
-  // The closest point to `target` on v's flattened incident triangles (first triangle wins a
-  // tie); returns it in 2D and stores it as a surface point.
-  Vec2 closest_on_ring(uint32_t v, Vec3 t1, Vec3 t2, Vec2 target, mesh::SurfacePoint& point) const {
-    Closest best;
-    uint32_t best_triangle = mesh::no_triangle;
-    Vec2 best_point(0.0f);
+  // The closest points to (radius, 0) and (-radius, 0) on v's flattened incident triangles
+  // (first triangle wins a tie), in 2D and as surface points. Both searches in one walk: each
+  // corner is flattened once for the two (the same values either way).
+  void closest_on_ring(uint32_t v, Vec3 t1, Vec3 t2, float radius, VertexAnchors& anchors,
+                       Vec2& positive, Vec2& negative) const {
+    const Vec2 targets[2] = {Vec2(radius, 0.0f), Vec2(-radius, 0.0f)};
+    Closest best[2];
+    uint32_t best_triangle[2] = {mesh::no_triangle, mesh::no_triangle};
+    Vec2 best_point[2] = {Vec2(0.0f), Vec2(0.0f)};
     for (const uint32_t t : adjacency_.incident_triangles(v)) {
       const glm::uvec3 tri = topology_.triangles[t];
       const Vec2 a = flatten(v, tri.x, t1, t2);
       const Vec2 b = flatten(v, tri.y, t1, t2);
       const Vec2 c = flatten(v, tri.z, t1, t2);
-      const Closest closest = closest_on_triangle(a, b, c, target);
-      if (closest.distance2 < best.distance2) {
-        best = closest;
-        best_triangle = t;
-        best_point = closest.weights[0] * a + closest.weights[1] * b + closest.weights[2] * c;
+      for (int side = 0; side < 2; ++side) {
+        const Closest closest = closest_on_triangle(a, b, c, targets[side]);
+        if (closest.distance2 < best[side].distance2) {
+          best[side] = closest;
+          best_triangle[side] = t;
+          best_point[side] =
+              closest.weights[0] * a + closest.weights[1] * b + closest.weights[2] * c;
+        }
       }
     }
-    point = to_surface_point(best_triangle, best.weights);
-    return best_point;
+    anchors.positive = to_surface_point(best_triangle[0], best[0].weights);
+    anchors.negative = to_surface_point(best_triangle[1], best[1].weights);
+    positive = best_point[0];
+    negative = best_point[1];
   }
 
   // Fallback anchors: the first neighbour whose rest position differs from v's (else the
@@ -241,7 +257,6 @@ class VertexBinder {
   const mesh::Topology& topology_;
   const mesh::Adjacency& adjacency_;
   std::span<const Vec3> rest_;
-  std::span<const Vec3> normals_;
 };
 
 // The vertex nearest the centre of the bounding box (the first of equals); 0 for no vertices.
@@ -292,18 +307,16 @@ BindData bind(const mesh::Topology& topology, std::span<const Vec3> rest_positio
   data.triangle_count = static_cast<uint32_t>(topology.triangles.size());
   data.adjacency = mesh::build_adjacency(topology);
   data.origin_vertex = central_vertex(rest_positions);
-  std::vector<Vec3> normals(topology.vertex_count);
-  mesh::vertex_normals(topology, data.adjacency, rest_positions, normals);
 
   const uint32_t n = topology.vertex_count;
-  data.anchor_positive.resize(n);
-  data.anchor_negative.resize(n);
+  mesh::resize_advised(data.anchor_positive, n);
+  mesh::resize_advised(data.anchor_negative, n);
   if (with_surface_points) {
     data.anchor_positive_points.resize(n);
     data.anchor_negative_points.resize(n);
   }
   data.fallback.resize(n);
-  const VertexBinder binder(topology, data.adjacency, rest_positions, normals);
+  const VertexBinder binder(topology, data.adjacency, rest_positions);
   tbb::parallel_for(
       tbb::blocked_range<uint32_t>(0, n, 1024),
       [&](const tbb::blocked_range<uint32_t>& range) {
