@@ -67,7 +67,8 @@ class Layer {
   // displayed = skinned + M(frame) * interpolated offset, for every vertex. Const and safe to
   // call from several threads at once (each call uses its own scratch). Only the vertices with
   // an entry in the influencing keys get frames, relaxed on their region (tangent_space::Region,
-  // cached per set of those vertices); the rest is a copy.
+  // cached per set of those vertices); the rest is a copy. A non-finite skinned position is
+  // an error found during that copy: `displayed` may then hold part of it.
   void evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3> displayed) const;
 
   // Where evaluate and apply_edit get their frames: `sparse` (the default) builds only the

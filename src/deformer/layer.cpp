@@ -191,21 +191,35 @@ class ScratchLease {
   std::unique_ptr<FrameScratch> scratch_;
 };
 
-// memcpy in parallel slices of a mesh-sized buffer (the copy of an empty or sparse layer): two
-// threads move more bytes per second than one.
-void copy_positions(std::span<const Vec3> from, std::span<Vec3> to) {
+// to = from, checking that every position is finite on the way (the copy of an empty or sparse
+// layer): one read of the mesh-sized input instead of a check and a copy each reading it. Blocks
+// stay in L1 between their check and their copy; parallel slices above 64k vertices (two threads
+// move more bytes per second than one). Throws naming the first non-finite vertex; `to` then
+// holds part of the copy.
+void copy_checked(std::span<const Vec3> from, std::span<Vec3> to, const char* what) {
   constexpr size_t slice = 65536;  // vertices (768 KiB)
+  constexpr size_t block = 1024;   // vertices (12 KiB)
+  std::atomic<bool> bad{false};
+  auto copy_range = [&](size_t begin, size_t end) {
+    bool finite = true;
+    for (size_t b = begin; b < end; b += block) {
+      const size_t e = std::min(b + block, end);
+      finite &= detail::all_finite(from, b, e);
+      std::memcpy(to.data() + b, from.data() + b, (e - b) * sizeof(Vec3));
+    }
+    if (!finite)
+      bad.store(true, std::memory_order_relaxed);
+  };
   if (from.size() <= slice) {
-    std::memcpy(to.data(), from.data(), from.size_bytes());
-    return;
+    copy_range(0, from.size());
+  } else {
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, from.size(), slice),
+        [&](const tbb::blocked_range<size_t>& range) { copy_range(range.begin(), range.end()); },
+        tbb::static_partitioner());
   }
-  tbb::parallel_for(
-      tbb::blocked_range<size_t>(0, from.size(), slice),
-      [&](const tbb::blocked_range<size_t>& range) {
-        std::memcpy(to.data() + range.begin(), from.data() + range.begin(),
-                    range.size() * sizeof(Vec3));
-      },
-      tbb::static_partitioner());
+  if (bad.load())
+    detail::fail_on_first_non_finite(from, what);
 }
 
 }  // namespace
@@ -221,14 +235,8 @@ void require_finite_parallel(std::span<const Vec3> positions, const char* what) 
           bad.store(true, std::memory_order_relaxed);
       },
       tbb::static_partitioner());
-  if (!bad.load())
-    return;
-  for (size_t v = 0; v < positions.size(); ++v) {
-    if (!is_finite(positions[v])) {
-      fail(LayerError::Kind::invalid_argument,
-           std::string(what) + ": vertex " + std::to_string(v) + " is not a finite position");
-    }
-  }
+  if (bad.load())
+    fail_on_first_non_finite(positions, what);
 }
 
 }  // namespace detail
@@ -329,7 +337,6 @@ void Layer::evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3
     fail(LayerError::Kind::invalid_argument,
          "displayed and skinned buffers overlap without being the same buffer");
   }
-  detail::require_finite(skinned, "skinned positions");
 
   // The interpolated offsets: at a key (or holding before the first / after the last) that
   // key's own entries; between keys over the same vertices (a dense layer, or keys of one
@@ -357,9 +364,12 @@ void Layer::evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3
     targets = scratch.offsets.vertices;
     values = scratch.offsets.values;
   }
+  // The input check, fused with the copy of the vertices without offsets when there is one.
   const bool every_vertex = targets.size() == n;
   if (!in_place && !every_vertex)
-    copy_positions(skinned, displayed);
+    copy_checked(skinned, displayed, "skinned positions");
+  else
+    detail::require_finite(skinned, "skinned positions");
   if (targets.empty())
     return;
 

@@ -43,6 +43,17 @@ inline bool all_finite(std::span<const Vec3> positions, size_t begin, size_t end
   return bad == 0;
 }
 
+// Throws for the first vertex of `positions` that is not finite (call it once one is known not
+// to be); returns if there is none.
+inline void fail_on_first_non_finite(std::span<const Vec3> positions, const char* what) {
+  for (size_t v = 0; v < positions.size(); ++v) {
+    if (!is_finite(positions[v])) {
+      fail(LayerError::Kind::invalid_argument,
+           std::string(what) + ": vertex " + std::to_string(v) + " is not a finite position");
+    }
+  }
+}
+
 // Every position is finite; the message names the first vertex that is not. Meshes of more
 // than a few thousand vertices are checked in parallel (a yes/no answer: the same with any
 // partition); the first bad vertex is then looked up sequentially.
@@ -53,14 +64,8 @@ inline void require_finite(std::span<const Vec3> positions, const char* what) {
     require_finite_parallel(positions, what);
     return;
   }
-  if (all_finite(positions, 0, positions.size()))
-    return;
-  for (size_t v = 0; v < positions.size(); ++v) {
-    if (!is_finite(positions[v])) {
-      fail(LayerError::Kind::invalid_argument,
-           std::string(what) + ": vertex " + std::to_string(v) + " is not a finite position");
-    }
-  }
+  if (!all_finite(positions, 0, positions.size()))
+    fail_on_first_non_finite(positions, what);
 }
 
 inline void require_finite_frame(double frame) {

@@ -293,15 +293,17 @@ void check_region_inputs(const mesh::Topology& topology, const BindData& bind_da
   detail::check_bind_data(topology, bind_data, caller);
   check_size(deformed.size(), n, caller, "deformed positions");
   check_relax(relax, caller);
+  const detail::TargetScan scan = detail::scan_targets(targets, n);
   if (region.vertex_count != n || region.triangle_count != topology.triangles.size() ||
       region.iterations != relax.iterations || region.pass_dense.size() != relax.iterations ||
       region.pass_offsets.size() != size_t{relax.iterations} + 1 ||
-      region.target_count != targets.size() ||
-      region.target_checksum != detail::target_checksum(targets)) {
+      region.target_count != targets.size() || region.target_checksum != scan.checksum) {
     throw std::invalid_argument(std::string(caller) +
                                 ": the region was built for other targets, relax iterations or "
                                 "mesh (build_region with these)");
   }
+  if (scan.valid)
+    return;
   for (size_t i = 0; i < targets.size(); ++i) {
     if (targets[i] >= n || (i > 0 && targets[i] <= targets[i - 1])) {
       throw std::invalid_argument(std::string(caller) + ": target " + std::to_string(i) +
