@@ -45,9 +45,11 @@ inline Float3 zero() {
 inline Float3 load_padded(const Vec3* p) {
   return {_mm_loadu_ps(&p->x)};
 }
-// Loads exactly the 12 bytes of p (lane 3 is 0).
+// Loads exactly the 12 bytes of p (lane 3 is 0). x and y come in through _mm_loadl_epi64, whose
+// operand type is declared unaligned; _mm_load_sd dereferences a double*, which is undefined
+// behaviour (and a UBSan report) for a Vec3 that is only 4-byte aligned. Both are one movq.
 inline Float3 load_exact(const Vec3* p) {
-  const __m128 xy = _mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(&p->x)));
+  const __m128 xy = _mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(&p->x)));
   return {_mm_movelh_ps(xy, _mm_load_ss(&p->z))};
 }
 inline Vec3 to_vec3(Float3 a) {
