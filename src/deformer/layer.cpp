@@ -2,11 +2,16 @@
 // frames built only where the interpolated offsets are non-empty (docs/performance.md).
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <cstdint>
 #include <cstring>
 #include <memory>
 #include <mutex>
 #include <vector>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -191,23 +196,44 @@ class ScratchLease {
   std::unique_ptr<FrameScratch> scratch_;
 };
 
+// to[0, count) = from[0, count) (floats), returning whether all were finite: one load and one
+// store per four floats, the exponent test on the loaded register (a float is inf or NaN exactly
+// when its exponent bits are all ones). About half the time of a check loop and a memcpy.
+bool copy_finite_floats(const float* __restrict from, float* __restrict to, size_t count) {
+  size_t i = 0;
+  uint32_t bad = 0;
+#if defined(__SSE2__)
+  const __m128i exponent = _mm_set1_epi32(0x7f800000);
+  __m128i any = _mm_setzero_si128();
+  for (; i + 8 <= count; i += 8) {
+    const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(from + i));
+    const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(from + i + 4));
+    any = _mm_or_si128(any, _mm_or_si128(_mm_cmpeq_epi32(_mm_and_si128(a, exponent), exponent),
+                                         _mm_cmpeq_epi32(_mm_and_si128(b, exponent), exponent)));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(to + i), a);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(to + i + 4), b);
+  }
+  bad = static_cast<uint32_t>(_mm_movemask_epi8(any) != 0);
+#endif
+  for (; i < count; ++i) {
+    bad |= static_cast<uint32_t>((std::bit_cast<uint32_t>(from[i]) & 0x7f800000u) == 0x7f800000u);
+    to[i] = from[i];
+  }
+  return bad == 0;
+}
+
 // to = from, checking that every position is finite on the way (the copy of an empty or sparse
-// layer): one read of the mesh-sized input instead of a check and a copy each reading it. Blocks
-// stay in L1 between their check and their copy; parallel slices above 64k vertices (two threads
-// move more bytes per second than one). Throws naming the first non-finite vertex; `to` then
-// holds part of the copy.
+// layer): one read of the mesh-sized input instead of a check and a copy each reading it;
+// parallel slices above 64k vertices (two threads move more bytes per second than one). Throws
+// naming the first non-finite vertex; `to` then holds part of the copy.
 void copy_checked(std::span<const Vec3> from, std::span<Vec3> to, const char* what) {
+  static_assert(sizeof(Vec3) == 3 * sizeof(float));
   constexpr size_t slice = 65536;  // vertices (768 KiB)
-  constexpr size_t block = 1024;   // vertices (12 KiB)
+  const float* source = &from.data()->x;
+  float* target = &to.data()->x;
   std::atomic<bool> bad{false};
   auto copy_range = [&](size_t begin, size_t end) {
-    bool finite = true;
-    for (size_t b = begin; b < end; b += block) {
-      const size_t e = std::min(b + block, end);
-      finite &= detail::all_finite(from, b, e);
-      std::memcpy(to.data() + b, from.data() + b, (e - b) * sizeof(Vec3));
-    }
-    if (!finite)
+    if (!copy_finite_floats(source + 3 * begin, target + 3 * begin, 3 * (end - begin)))
       bad.store(true, std::memory_order_relaxed);
   };
   if (from.size() <= slice) {
