@@ -140,7 +140,8 @@ PA_API pa_status pa_layer_set_interpolation(pa_layer* layer, pa_interpolation mo
 PA_API pa_status pa_layer_get_interpolation(const pa_layer* layer, pa_interpolation* out_mode);
 
 /* displayed = skinned + M(frame) * interpolated offset (3 * vertex_count floats each; the two
- * buffers may be the same). `frame` may be fractional. */
+ * buffers may be the same). `frame` may be fractional. A non-finite skinned position is refused
+ * while the untouched vertices are copied: displayed may then hold part of that copy. */
 PA_API pa_status pa_layer_evaluate(const pa_layer* layer, double frame, const float* skinned_xyz,
                                    float* displayed_xyz);
 /* The tangent frames at this skinned pose: 9 floats per vertex, x then y then z axis. */
