@@ -12,11 +12,13 @@
 #include <iostream>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <vector>
 
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 #include <pointanim/io.hpp>
+#include <pointanim/render.hpp>
 
 #include "animated_scene.hpp"
 #include "host_error.hpp"
@@ -184,27 +186,9 @@ EditedRegion grow_region(const EdgeGraph& graph, uint32_t n, uint32_t seed, uint
   return region;
 }
 
-// A camera looking at `target` along the rest mesh's thinnest axis (from its + side), far enough
+// A view looking at `target` along the rest mesh's thinnest axis (from its + side), far enough
 // to see the whole mesh, with the longest axis up: a side view of a tube or a standing figure.
-struct BenchCamera {
-  glm::dvec3 eye, target, up;
-  double fov_y_deg = 40.0;
-  uint32_t width = 1280, height = 720;
-
-  // The pixel whose ray (click-session-v1 "Camera and rays") passes through `world`.
-  std::array<double, 2> pixel_of(const glm::dvec3& world) const {
-    const glm::dvec3 f = glm::normalize(target - eye);
-    const glm::dvec3 r = glm::normalize(glm::cross(f, up));
-    const glm::dvec3 u = glm::cross(r, f);
-    const glm::dvec3 d = world - eye;
-    const double depth = glm::dot(d, f);
-    const double t = std::tan(fov_y_deg * 3.14159265358979323846 / 360.0);
-    const double aspect = static_cast<double>(width) / height;
-    return {(glm::dot(d, r) / depth / (t * aspect) + 1.0) * width / 2.0,
-            (1.0 - glm::dot(d, u) / depth / t) * height / 2.0};
-  }
-};
-BenchCamera camera_for(const Bounds& rest, const Bounds& now) {
+render::View camera_for(const Bounds& rest, const Bounds& now) {
   const glm::dvec3 extent = rest.high - rest.low;
   int thin = 0, longest = 0;
   for (int k = 1; k < 3; ++k) {
@@ -215,14 +199,26 @@ BenchCamera camera_for(const Bounds& rest, const Bounds& now) {
   }
   if (longest == thin)
     longest = (thin + 1) % 3;
-  BenchCamera camera;
-  glm::dvec3 view(0.0), up(0.0);
-  view[thin] = 1.0;
+  glm::dvec3 direction(0.0), up(0.0);
+  direction[thin] = 1.0;
   up[longest] = 1.0;
-  camera.target = now.centre();
-  camera.eye = now.centre() + view * std::max(2.0 * now.diagonal(), 1e-3);
-  camera.up = up;
-  return camera;
+  render::View view;
+  view.camera.target = now.centre();
+  view.camera.eye = now.centre() + direction * std::max(2.0 * now.diagonal(), 1e-3);
+  view.camera.up = up;
+  view.camera.fov_y_deg = 40.0;
+  view.width = 1280;
+  view.height = 720;
+  return view;
+}
+
+// Points the picker with `view` and returns the pixel whose ray passes through `probe`; a point
+// behind the eye gives a pixel outside the viewport (a miss).
+glm::dvec2 aim_at(const PickerHandle& picker, const render::View& view, const glm::dvec3& probe) {
+  picker.set_camera(view.camera.eye, view.camera.target, view.camera.up, view.camera.fov_y_deg,
+                    view.width, view.height, "camera");
+  const std::optional<render::Projected> projected = render::project(view, probe);
+  return projected ? projected->pixel : glm::dvec2(-1.0);
 }
 
 void check_options(const BenchOptions& options) {
@@ -381,13 +377,8 @@ int BenchCommand::run(const GlobalOptions& global) const {
       if (pass == 0)
         checksum.add(displayed);
 
-      const BenchCamera camera = camera_for(rest_bounds, bounds_of(displayed));
-      const double eye[3] = {camera.eye.x, camera.eye.y, camera.eye.z};
-      const double target[3] = {camera.target.x, camera.target.y, camera.target.z};
-      const double up[3] = {camera.up.x, camera.up.y, camera.up.z};
-      picker.check(api.pa_picker_set_camera(picker.get(), eye, target, up, camera.fov_y_deg,
-                                            camera.width, camera.height),
-                   "camera");
+      const glm::dvec2 pixel = aim_at(picker, camera_for(rest_bounds, bounds_of(displayed)),
+                                      glm::dvec3(displayed[probe]));
       start = Clock::now();
       picker.check(
           api.pa_picker_set_mesh(picker.get(), const_floats(displayed), const_floats(skinned)),
@@ -399,7 +390,6 @@ int BenchCommand::run(const GlobalOptions& global) const {
         built = true;
       }
 
-      const auto pixel = camera.pixel_of(glm::dvec3(displayed[probe]));
       int hit = 0;
       pa_surface_point point{};
       start = Clock::now();
@@ -421,17 +411,11 @@ int BenchCommand::run(const GlobalOptions& global) const {
     const auto frame = static_cast<int32_t>(range.first + int64_t{s} * frame_count / stroke_frames);
     scene.skin_into(frame, skinned);
     layer.evaluate(frame, skinned, displayed, "evaluate");
-    const BenchCamera camera = camera_for(rest_bounds, bounds_of(displayed));
-    const double eye[3] = {camera.eye.x, camera.eye.y, camera.eye.z};
-    const double target[3] = {camera.target.x, camera.target.y, camera.target.z};
-    const double up[3] = {camera.up.x, camera.up.y, camera.up.z};
-    picker.check(api.pa_picker_set_camera(picker.get(), eye, target, up, camera.fov_y_deg,
-                                          camera.width, camera.height),
-                 "camera");
+    const glm::dvec2 pixel =
+        aim_at(picker, camera_for(rest_bounds, bounds_of(displayed)), glm::dvec3(displayed[probe]));
     picker.check(
         api.pa_picker_set_mesh(picker.get(), const_floats(displayed), const_floats(skinned)),
         "refit");
-    const auto pixel = camera.pixel_of(glm::dvec3(displayed[probe]));
     int hit = 0;
     pa_surface_point point{};
     const Clock::time_point start = Clock::now();

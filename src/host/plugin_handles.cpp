@@ -117,4 +117,14 @@ void PickerHandle::check(pa_status status, const std::string& context) const {
     fail(status, context, api_.pa_picker_last_error(picker_));
 }
 
+void PickerHandle::set_camera(const glm::dvec3& eye, const glm::dvec3& target, const glm::dvec3& up,
+                              double fov_y_deg, uint32_t width, uint32_t height,
+                              const std::string& context) const {
+  const double eye_xyz[3] = {eye.x, eye.y, eye.z};
+  const double target_xyz[3] = {target.x, target.y, target.z};
+  const double up_xyz[3] = {up.x, up.y, up.z};
+  check(api_.pa_picker_set_camera(picker_, eye_xyz, target_xyz, up_xyz, fov_y_deg, width, height),
+        context);
+}
+
 }  // namespace pa::host

@@ -98,12 +98,8 @@ class Replayer {
   }
 
   void handle(const io::CameraEvent& e) {
-    const double eye[3] = {e.eye.x, e.eye.y, e.eye.z};
-    const double target[3] = {e.target.x, e.target.y, e.target.z};
-    const double up[3] = {e.up.x, e.up.y, e.up.z};
-    picker_.check(api_.pa_picker_set_camera(picker_.get(), eye, target, up, e.fov_y_deg,
-                                            session_.width, session_.height),
-                  context_);
+    picker_.set_camera(e.eye, e.target, e.up, e.fov_y_deg, session_.width, session_.height,
+                       context_);
     has_camera_ = true;
   }
 
