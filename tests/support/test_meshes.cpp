@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -193,6 +194,16 @@ std::vector<Vec3> rigid_transform(std::span<const Vec3> positions, const glm::ma
   std::vector<Vec3> out(positions.size());
   for (size_t i = 0; i < positions.size(); ++i) {
     out[i] = Vec3(r * glm::dvec3(positions[i]) + t);
+  }
+  return out;
+}
+
+std::vector<Vec3> jitter(std::span<const Vec3> positions, float amount, uint32_t seed) {
+  std::mt19937 random(seed);
+  auto unit = [&random] { return static_cast<float>(random()) / 4294967296.0f * 2.0f - 1.0f; };
+  std::vector<Vec3> out(positions.begin(), positions.end());
+  for (Vec3& p : out) {
+    p += amount * Vec3(unit(), unit(), unit());
   }
   return out;
 }

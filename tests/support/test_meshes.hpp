@@ -51,6 +51,9 @@ glm::mat3 rotation(Vec3 axis, float angle_radians);
 std::vector<Vec3> rigid_transform(std::span<const Vec3> positions, const glm::mat3& rotation,
                                   Vec3 translation);
 
+// Positions moved by a reproducible random offset of up to `amount` per coordinate.
+std::vector<Vec3> jitter(std::span<const Vec3> positions, float amount, uint32_t seed);
+
 // An elbow like two-bone linear blend skinning: bone 0 stays put, bone 1 rotates by `angle`
 // about the axis parallel to +Z through (elbow_x, 0, 0); a vertex at rest x gets
 // (1 - w) * p + w * R(angle) * p with w = smoothstep over [elbow_x - blend_width / 2,

@@ -75,17 +75,6 @@ float max_axis_change(std::span<const Frame> before, std::span<const Frame> afte
   return worst;
 }
 
-// Positions moved by a reproducible random offset of up to `amount` per coordinate.
-std::vector<Vec3> jitter(std::span<const Vec3> positions, float amount, uint32_t seed) {
-  std::mt19937 random(seed);
-  auto unit = [&random] { return static_cast<float>(random()) / 4294967296.0f * 2.0f - 1.0f; };
-  std::vector<Vec3> out(positions.begin(), positions.end());
-  for (Vec3& p : out) {
-    p += amount * Vec3(unit(), unit(), unit());
-  }
-  return out;
-}
-
 const test::Bend elbow{3.0f, 0.0f, 1.0f};  // tube of length 6 bent at its middle
 
 test::TestMesh arm() {
@@ -99,10 +88,11 @@ TEST(Frames, OrthonormalAndRightHandedOnEveryVertexOfSeveralMeshes) {
                                         test::make_tube(20, 16, 0.5f, 3.0f, test::Faces::triangles),
                                         test::make_torus(32, 12, 2.0f, 0.6f),
                                         test::make_icosphere(3)};
-  meshes.back().positions = jitter(meshes.back().positions, 0.02f, 7);
+  meshes.back().positions = test::jitter(meshes.back().positions, 0.02f, 7);
   for (const test::TestMesh& mesh : meshes) {
     const BindData data = tangent_space::bind(mesh.topology, mesh.positions);
-    std::vector<std::vector<Vec3>> poses = {mesh.positions, jitter(mesh.positions, 0.05f, 11)};
+    std::vector<std::vector<Vec3>> poses = {mesh.positions,
+                                            test::jitter(mesh.positions, 0.05f, 11)};
     test::Bend bend = elbow;
     bend.elbow_x = 1.5f;
     bend.angle = 100.0f * degree;
@@ -173,7 +163,7 @@ TEST(Frames, OneRelaxPassMatchesAHandComputedPyramid) {
 
 TEST(Frames, WithoutRelaxZIsTheAreaWeightedVertexNormal) {
   test::TestMesh sphere = test::make_icosphere(3);
-  sphere.positions = jitter(sphere.positions, 0.03f, 3);
+  sphere.positions = test::jitter(sphere.positions, 0.03f, 3);
   const BindData data = tangent_space::bind(sphere.topology, sphere.positions);
   std::vector<Vec3> normals(sphere.positions.size());
   mesh::vertex_normals(sphere.topology, data.adjacency, sphere.positions, normals);
@@ -195,7 +185,7 @@ TEST(Frames, RigidMotionRotatesEveryFrame) {
   test::TestMesh bent = arm();
   const std::vector<Vec3> bent_pose = test::bend_positions(bent.positions, bend);
   test::TestMesh sphere = test::make_icosphere(3, 1.5f);
-  const std::vector<Vec3> rough_sphere = jitter(sphere.positions, 0.03f, 5);
+  const std::vector<Vec3> rough_sphere = test::jitter(sphere.positions, 0.03f, 5);
   const test::TestMesh torus = test::make_torus(40, 16, 2.0f, 0.7f);
 
   const glm::mat3 rotation = test::rotation(Vec3(0.3f, -1.0f, 0.5f), 2.0f);
@@ -285,7 +275,7 @@ TEST(Frames, BitIdenticalWithOneAndTwoThreads) {
   const BindData data = tangent_space::bind(tube.topology, tube.positions);
   test::Bend bend = elbow;
   bend.angle = 150.0f * degree;
-  std::vector<Vec3> pose = jitter(test::bend_positions(tube.positions, bend), 0.01f, 9);
+  std::vector<Vec3> pose = test::jitter(test::bend_positions(tube.positions, bend), 0.01f, 9);
   pose[100] = pose[101];  // a zero-length edge and a few fallbacks too
   Evaluation one, two;
   tbb::task_arena(1).execute([&] { one = evaluate(tube.topology, data, pose); });
@@ -301,7 +291,7 @@ TEST(Frames, ReusedScratchAllocatesNothingAndGivesTheSameFrames) {
   const BindData data = tangent_space::bind(tube.topology, tube.positions);
   std::vector<Frame> first(tube.positions.size()), second(tube.positions.size());
   Scratch scratch;
-  const std::vector<Vec3> pose = jitter(tube.positions, 0.02f, 1);
+  const std::vector<Vec3> pose = test::jitter(tube.positions, 0.02f, 1);
   compute_frames(tube.topology, data, {}, pose, first, scratch);
   const Vec3* relaxed = scratch.relaxed.data();
   const Vec3* next = scratch.relaxed_next.data();

@@ -21,16 +21,6 @@ namespace {
 
 constexpr float degree = std::numbers::pi_v<float> / 180.0f;
 
-std::vector<Vec3> jitter(std::span<const Vec3> positions, float amount, uint32_t seed) {
-  std::mt19937 random(seed);
-  auto unit = [&random] { return static_cast<float>(random()) / 4294967296.0f * 2.0f - 1.0f; };
-  std::vector<Vec3> out(positions.begin(), positions.end());
-  for (Vec3& p : out) {
-    p += amount * Vec3(unit(), unit(), unit());
-  }
-  return out;
-}
-
 std::vector<Frame> dense_frames(const mesh::Topology& topology, const BindData& data,
                                 const RelaxSettings& relax, std::span<const Vec3> pose) {
   std::vector<Frame> frames(topology.vertex_count);
@@ -97,19 +87,19 @@ TEST(Region, SparseFramesAreTheDenseFramesBitForBit) {
   expect_sparse_equals_dense(tube, test::bend_positions(tube.positions, {3.0f, 120 * degree, 1}),
                              "bent quad tube");
   const test::TestMesh triangles = test::make_tube(30, 16, 0.5f, 3.0f, test::Faces::triangles);
-  expect_sparse_equals_dense(triangles, jitter(triangles.positions, 0.05f, 3),
+  expect_sparse_equals_dense(triangles, test::jitter(triangles.positions, 0.05f, 3),
                              "jittered triangle tube");
   const test::TestMesh grid = test::make_grid(25, 20, 0.25f);  // boundaries
-  expect_sparse_equals_dense(grid, jitter(grid.positions, 0.05f, 4), "jittered grid");
+  expect_sparse_equals_dense(grid, test::jitter(grid.positions, 0.05f, 4), "jittered grid");
   const test::TestMesh sphere = test::make_icosphere(3);
-  expect_sparse_equals_dense(sphere, jitter(sphere.positions, 0.02f, 8), "icosphere");
+  expect_sparse_equals_dense(sphere, test::jitter(sphere.positions, 0.02f, 8), "icosphere");
 }
 
 TEST(Region, FallbackFramesAreTheDenseOnesToo) {
   // Collapsed patches: zero normals (deformed-normal, edge and axis fallbacks) and coinciding
   // anchors next to ordinary vertices, so the sparse path takes every fallback branch.
   const test::TestMesh grid = test::make_grid(20, 20, 0.25f, test::Faces::triangles);
-  std::vector<Vec3> pose = jitter(grid.positions, 0.01f, 2);
+  std::vector<Vec3> pose = test::jitter(grid.positions, 0.01f, 2);
   for (uint32_t j = 8; j < 12; ++j) {
     for (uint32_t i = 8; i < 12; ++i) {
       pose[j * 21 + i] = pose[10 * 21 + 10];
@@ -132,7 +122,7 @@ TEST(Region, BitIdenticalWithOneAndTwoThreads) {
   const test::TestMesh tube = test::make_tube(200, 64, 0.5f, 6.0f, test::Faces::triangles);
   const BindData data = tangent_space::bind(tube.topology, tube.positions);
   const std::vector<Vec3> pose =
-      jitter(test::bend_positions(tube.positions, {3.0f, 150 * degree, 1}), 0.01f, 9);
+      test::jitter(test::bend_positions(tube.positions, {3.0f, 150 * degree, 1}), 0.01f, 9);
   std::vector<uint32_t> targets;
   for (uint32_t v = 3000; v < 9000; v += 2) {
     targets.push_back(v);
