@@ -132,12 +132,24 @@ struct Region {
   // refuses other targets).
   uint32_t target_count = 0;
   uint64_t target_checksum = 0;
-  // Pass p (0 = first) relaxes pass_vertices[pass_offsets[p] .. pass_offsets[p + 1]), ascending,
-  // or every vertex when pass_dense[p] is 1 (then its range is empty).
+  // Consecutive vertex indices [begin, end): a region is stored as runs because meshes number
+  // their vertices coherently (strips, rings), so a pass reads a few runs and streams its
+  // adjacency like a full pass instead of reading an index per vertex.
+  struct Run {
+    uint32_t begin = 0;
+    uint32_t end = 0;
+  };
+  // Pass p (0 = first) relaxes the vertices of pass_runs[pass_offsets[p] .. pass_offsets[p + 1]),
+  // ascending and disjoint, each at most max_run_length long; or every vertex when pass_dense[p]
+  // is 1 (then its range is empty).
   std::vector<uint32_t> pass_offsets;
-  std::vector<uint32_t> pass_vertices;
+  std::vector<Run> pass_runs;
   std::vector<uint8_t> pass_dense;
+  // Longer runs are split so that a pass's runs can be shared among threads evenly.
+  static constexpr uint32_t max_run_length = 1024;
 
+  // The vertices pass p relaxes, ascending (empty for a dense pass): for inspection and tests.
+  std::vector<uint32_t> pass_vertices(uint32_t pass) const;
   // Vertex updates of all passes together (a dense pass counts every vertex): the relax cost.
   uint64_t relaxed_vertex_updates() const;
   // Heap bytes the region holds.

@@ -37,17 +37,35 @@ void check_targets(const mesh::Topology& topology, std::span<const uint32_t> tar
 
 }  // namespace
 
+std::vector<uint32_t> Region::pass_vertices(uint32_t pass) const {
+  std::vector<uint32_t> vertices;
+  if (pass + size_t{1} >= pass_offsets.size()) {
+    return vertices;
+  }
+  for (uint32_t r = pass_offsets[pass]; r < pass_offsets[pass + 1]; ++r) {
+    for (uint32_t v = pass_runs[r].begin; v < pass_runs[r].end; ++v) {
+      vertices.push_back(v);
+    }
+  }
+  return vertices;
+}
+
 uint64_t Region::relaxed_vertex_updates() const {
   uint64_t total = 0;
   for (size_t pass = 0; pass < pass_dense.size(); ++pass) {
-    total += pass_dense[pass] != 0 ? uint64_t{vertex_count}
-                                   : uint64_t{pass_offsets[pass + 1] - pass_offsets[pass]};
+    if (pass_dense[pass] != 0) {
+      total += vertex_count;
+      continue;
+    }
+    for (uint32_t r = pass_offsets[pass]; r < pass_offsets[pass + 1]; ++r) {
+      total += pass_runs[r].end - pass_runs[r].begin;
+    }
   }
   return total;
 }
 
 size_t Region::bytes() const {
-  return pass_offsets.capacity() * sizeof(uint32_t) + pass_vertices.capacity() * sizeof(uint32_t) +
+  return pass_offsets.capacity() * sizeof(uint32_t) + pass_runs.capacity() * sizeof(Run) +
          pass_dense.capacity() * sizeof(uint8_t);
 }
 
@@ -130,20 +148,28 @@ Region build_region(const mesh::Topology& topology, const BindData& bind_data, u
     for (const uint32_t v : reached) {
       count += level[v] <= deepest ? 1 : 0;
     }
-    // (A list that would outgrow 32-bit offsets is a dense pass too.)
+    // (Runs that would outgrow 32-bit offsets make a dense pass too.)
     if (static_cast<double>(count) > dense_pass_fraction * static_cast<double>(n) ||
-        region.pass_vertices.size() + count > UINT32_MAX) {
+        region.pass_runs.size() + count > UINT32_MAX) {
       region.pass_dense[pass] = 1;
     } else {
+      const size_t first_run = region.pass_runs.size();
       for (const uint32_t v : reached) {
-        if (level[v] <= deepest) {
-          region.pass_vertices.push_back(v);
+        if (level[v] > deepest) {
+          continue;
+        }
+        Region::Run* last =
+            region.pass_runs.size() > first_run ? &region.pass_runs.back() : nullptr;
+        if (last != nullptr && last->end == v && v - last->begin < Region::max_run_length) {
+          last->end = v + 1;
+        } else {
+          region.pass_runs.push_back(Region::Run{v, v + 1});
         }
       }
     }
-    region.pass_offsets.push_back(static_cast<uint32_t>(region.pass_vertices.size()));
+    region.pass_offsets.push_back(static_cast<uint32_t>(region.pass_runs.size()));
   }
-  region.pass_vertices.shrink_to_fit();
+  region.pass_runs.shrink_to_fit();
   return region;
 }
 

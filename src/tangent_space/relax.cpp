@@ -17,6 +17,7 @@ namespace pa::tangent_space {
 namespace {
 
 constexpr uint32_t relax_grain = 8192;
+constexpr uint32_t relax_run_grain = 8;  // runs of at most Region::max_run_length vertices
 
 // strength / degree for the common degrees, computed once per pass set: the same division the
 // loop would do per vertex, so the same bits.
@@ -102,24 +103,24 @@ void relax_range(const uint32_t* __restrict offsets, const uint32_t* __restrict 
 }
 
 template <bool Padded>
-void relax_list(const uint32_t* __restrict offsets, const uint32_t* __restrict neighbours,
+void relax_runs(const uint32_t* __restrict offsets, const uint32_t* __restrict neighbours,
                 const Vec3* __restrict source, Vec3* __restrict target, const StepTable& steps,
-                simd::Float3 origin, const uint32_t* __restrict vertices, uint32_t begin,
+                simd::Float3 origin, const Region::Run* __restrict runs, uint32_t begin,
                 uint32_t end) {
-  for (uint32_t i = begin; i < end; ++i) {
-    const uint32_t v = vertices[i];
-    relax_vertex<Padded>(neighbours + offsets[v], neighbours + offsets[v + 1], source, target,
-                         steps, origin, v);
+  for (uint32_t r = begin; r < end; ++r) {
+    relax_range<Padded>(offsets, neighbours, source, target, steps, origin, runs[r].begin,
+                        runs[r].end);
   }
 }
 
-// One pass over every vertex or over a list, reading the caller's positions (exact loads) or a
-// padded scratch buffer.
+// One pass over every vertex or over a region's runs, reading the caller's positions (exact
+// loads) or a padded scratch buffer. Every vertex is written once from the previous pass only,
+// so any split gives the same bits.
 template <bool Padded>
 void relax_pass(const uint32_t* offsets, const uint32_t* neighbours, const Vec3* source,
                 Vec3* target, const StepTable& steps, simd::Float3 origin, uint32_t n,
-                const uint32_t* list, uint32_t list_begin, uint32_t list_end) {
-  if (list == nullptr) {
+                const Region::Run* runs, uint32_t run_begin, uint32_t run_end) {
+  if (runs == nullptr) {
     tbb::parallel_for(
         tbb::blocked_range<uint32_t>(0, n, relax_grain),
         [=, &steps](const tbb::blocked_range<uint32_t>& range) {
@@ -129,9 +130,9 @@ void relax_pass(const uint32_t* offsets, const uint32_t* neighbours, const Vec3*
         tbb::static_partitioner());
   } else {
     tbb::parallel_for(
-        tbb::blocked_range<uint32_t>(list_begin, list_end, relax_grain),
+        tbb::blocked_range<uint32_t>(run_begin, run_end, relax_run_grain),
         [=, &steps](const tbb::blocked_range<uint32_t>& range) {
-          relax_list<Padded>(offsets, neighbours, source, target, steps, origin, list,
+          relax_runs<Padded>(offsets, neighbours, source, target, steps, origin, runs,
                              range.begin(), range.end());
         },
         tbb::static_partitioner());
@@ -171,7 +172,7 @@ std::span<const Vec3> relax_positions(const mesh::Adjacency& adjacency, const Re
   simd::Float3 origin = simd::from_vec3(local_origin(origin_vertex, deformed));
   for (uint32_t pass = 0; pass < relax.iterations; ++pass) {
     const bool dense = region == nullptr || region->pass_dense[pass] != 0;
-    const uint32_t* list = dense ? nullptr : region->pass_vertices.data();
+    const Region::Run* list = dense ? nullptr : region->pass_runs.data();
     const uint32_t list_begin = dense ? 0 : region->pass_offsets[pass];
     const uint32_t list_end = dense ? 0 : region->pass_offsets[pass + 1];
     if (pass == 0) {

@@ -189,19 +189,23 @@ TEST(Region, GrowsWithTheEditNotWithTheMesh) {
   ASSERT_EQ(large.pass_dense.size(), 10u);
   for (uint32_t pass = 0; pass < 10; ++pass) {
     EXPECT_EQ(large.pass_dense[pass], 0);
-    const auto begin = large.pass_vertices.begin() + large.pass_offsets[pass];
-    const auto end = large.pass_vertices.begin() + large.pass_offsets[pass + 1];
-    EXPECT_TRUE(std::is_sorted(begin, end));
+    const std::vector<uint32_t> vertices = large.pass_vertices(pass);
+    EXPECT_TRUE(std::is_sorted(vertices.begin(), vertices.end()));
     if (pass + 1 < 10) {
-      const auto next_end = large.pass_vertices.begin() + large.pass_offsets[pass + 2];
-      EXPECT_TRUE(std::includes(begin, end, end, next_end)) << "pass " << pass;
-      EXPECT_GT(end - begin, next_end - end);  // each earlier pass reads one ring more
+      const std::vector<uint32_t> next = large.pass_vertices(pass + 1);
+      EXPECT_TRUE(std::includes(vertices.begin(), vertices.end(), next.begin(), next.end()))
+          << "pass " << pass;
+      EXPECT_GT(vertices.size(), next.size());  // each earlier pass reads one ring more
     }
   }
   // On a quad grid one edge ring adds the four axis neighbours: a diamond. The last pass holds
   // the two triangle rings of the centre, each earlier pass a diamond one step larger, so the
   // first pass (9 steps more) is at least the diamond of radius 9 (2*9*10 + 1 = 181 vertices).
-  EXPECT_GE(large.pass_offsets[1] - large.pass_offsets[0], 181u);
+  EXPECT_GE(large.pass_vertices(0).size(), 181u);
+  // Stored as runs of consecutive indices: a diamond of radius 9 or more on a grid numbered row
+  // by row is one run per row it crosses (19 rows or more), never one run per vertex.
+  EXPECT_GE(large.pass_offsets[1] - large.pass_offsets[0], 19u);
+  EXPECT_LT(large.pass_offsets[1] - large.pass_offsets[0], 40u);
   EXPECT_LT(large.relaxed_vertex_updates(), 10u * 1000u);  // of 906,010 for dense passes
   // Every vertex a target: every pass dense, no lists.
   const test::TestMesh grid = test::make_grid(10, 10);
@@ -211,7 +215,7 @@ TEST(Region, GrowsWithTheEditNotWithTheMesh) {
     all[v] = v;
   }
   const Region dense = build_region(grid.topology, data, 4, all);
-  EXPECT_EQ(dense.pass_vertices.size(), 0u);
+  EXPECT_EQ(dense.pass_runs.size(), 0u);
   EXPECT_EQ(std::count(dense.pass_dense.begin(), dense.pass_dense.end(), 1), 4);
   EXPECT_EQ(dense.relaxed_vertex_updates(), 4u * 121u);
   // No relax: no passes at all.
@@ -227,10 +231,7 @@ TEST(Region, EveryPassHoldsWhatTheNextOneAndTheFramesRead) {
   const std::vector<uint32_t> targets = {10 * 81 + 70, 40 * 81 + 40, 40 * 81 + 41};
   const uint32_t k = 6;
   const Region region = build_region(grid.topology, data, k, targets);
-  auto pass = [&](uint32_t p) {
-    return std::vector<uint32_t>(region.pass_vertices.begin() + region.pass_offsets[p],
-                                 region.pass_vertices.begin() + region.pass_offsets[p + 1]);
-  };
+  auto pass = [&](uint32_t p) { return region.pass_vertices(p); };
   auto corners_around = [&](const std::vector<uint32_t>& vertices) {
     std::vector<uint32_t> out;
     for (const uint32_t v : vertices) {
@@ -269,6 +270,52 @@ TEST(Region, EveryPassHoldsWhatTheNextOneAndTheFramesRead) {
     EXPECT_TRUE(std::includes(written.begin(), written.end(), read.begin(), read.end()))
         << "pass " << p;
   }
+}
+
+TEST(Region, PassesAreAscendingDisjointRunsOfBoundedLength) {
+  // A wide grid numbered row by row: the rows a pass covers follow one another in index order,
+  // one long stretch of consecutive vertices that must be split into runs of at most
+  // max_run_length (so threads can share a pass), and the frames stay the dense ones.
+  const uint32_t columns = 1500;
+  const uint32_t rows = 20;
+  const test::TestMesh grid = test::make_grid(columns, rows, 0.01f, test::Faces::triangles);
+  const std::vector<Vec3> pose = test::jitter(grid.positions, 0.002f, 11);
+  const BindData data = tangent_space::bind(grid.topology, grid.positions);
+  std::vector<uint32_t> targets;
+  for (uint32_t c = 0; c <= columns; ++c) {
+    targets.push_back(10 * (columns + 1) + c);  // row 10, whole
+  }
+  const RelaxSettings relax{3, 0.5f};
+  const Region region = build_region(grid.topology, data, relax.iterations, targets);
+  ASSERT_EQ(region.pass_dense, std::vector<uint8_t>(3, 0));
+  size_t split_runs = 0;
+  for (uint32_t p = 0; p < 3; ++p) {
+    uint32_t previous_end = 0;
+    uint64_t covered = 0;
+    for (uint32_t r = region.pass_offsets[p]; r < region.pass_offsets[p + 1]; ++r) {
+      const Region::Run run = region.pass_runs[r];
+      EXPECT_LT(run.begin, run.end);
+      EXPECT_LE(run.end - run.begin, Region::max_run_length);
+      EXPECT_GE(run.begin, previous_end) << "pass " << p << " run " << r;
+      split_runs += run.begin == previous_end && r > region.pass_offsets[p] ? 1 : 0;
+      previous_end = run.end;
+      covered += run.end - run.begin;
+    }
+    EXPECT_EQ(covered, region.pass_vertices(p).size());
+  }
+  // The last pass holds rows 8 to 12 (two triangle rings around row 10): 5 x 1501 consecutive
+  // vertices, so at least 7 runs of which 6 continue the previous one.
+  EXPECT_GE(region.pass_offsets[3] - region.pass_offsets[2], 7u);
+  EXPECT_GT(split_runs, 0u);
+  const std::vector<Frame> dense = dense_frames(grid.topology, data, relax, pose);
+  std::vector<Frame> sparse(targets.size());
+  Scratch scratch;
+  compute_frames_at(grid.topology, data, relax, region, targets, pose, sparse, scratch);
+  size_t mismatches = 0;
+  for (size_t i = 0; i < targets.size(); ++i) {
+    mismatches += same_bits(sparse[i], dense[targets[i]]) ? 0 : 1;
+  }
+  EXPECT_EQ(mismatches, 0u);
 }
 
 TEST(Region, ReusedScratchAllocatesNothing) {
