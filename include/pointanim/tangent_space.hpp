@@ -43,6 +43,19 @@ enum class Fallback : uint8_t {
   other_axis = 3,       // the longest flattened axis gave coinciding anchors, a shorter one did not
 };
 
+// Consecutive vertex indices [begin, end) that a relax pass computes together. Meshes number
+// their vertices coherently (rings, strips), so a pass over runs streams its adjacency instead of
+// reading an index per vertex. `degree` is the ring size every vertex of the run has when that is
+// 4 or 6 (the regular quad and triangle cases, relaxed without reading per-vertex ring offsets),
+// else 0 (mixed degrees, read per vertex). Runs are at most max_run_length long, so that threads
+// can share a pass's runs evenly.
+struct VertexRun {
+  uint32_t begin = 0;
+  uint32_t end = 0;
+  uint32_t degree = 0;
+};
+inline constexpr uint32_t max_run_length = 1024;
+
 // Everything bound once per topology + rest pose.
 struct BindData {
   uint32_t vertex_count = 0;
@@ -58,6 +71,8 @@ struct BindData {
   std::vector<mesh::SurfacePoint> anchor_negative_points;
   std::vector<Fallback> fallback;
   uint32_t fallback_count = 0;  // vertices whose fallback != none
+  // Every vertex as runs, ascending (what a relax pass over the whole mesh walks).
+  std::vector<VertexRun> relax_runs;
 };
 
 // Binds the rest mesh: builds the adjacency and both anchors per vertex. Throws
@@ -132,21 +147,12 @@ struct Region {
   // refuses other targets).
   uint32_t target_count = 0;
   uint64_t target_checksum = 0;
-  // Consecutive vertex indices [begin, end): a region is stored as runs because meshes number
-  // their vertices coherently (strips, rings), so a pass reads a few runs and streams its
-  // adjacency like a full pass instead of reading an index per vertex.
-  struct Run {
-    uint32_t begin = 0;
-    uint32_t end = 0;
-  };
   // Pass p (0 = first) relaxes the vertices of pass_runs[pass_offsets[p] .. pass_offsets[p + 1]),
-  // ascending and disjoint, each at most max_run_length long; or every vertex when pass_dense[p]
-  // is 1 (then its range is empty).
+  // ascending and disjoint (VertexRun); or every vertex when pass_dense[p] is 1 (then its range
+  // is empty).
   std::vector<uint32_t> pass_offsets;
-  std::vector<Run> pass_runs;
+  std::vector<VertexRun> pass_runs;
   std::vector<uint8_t> pass_dense;
-  // Longer runs are split so that a pass's runs can be shared among threads evenly.
-  static constexpr uint32_t max_run_length = 1024;
 
   // The vertices pass p relaxes, ascending (empty for a dense pass): for inspection and tests.
   std::vector<uint32_t> pass_vertices(uint32_t pass) const;

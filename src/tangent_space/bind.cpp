@@ -16,6 +16,8 @@
 
 #include <pointanim/tangent_space.hpp>
 
+#include "runs.hpp"
+
 namespace pa::tangent_space {
 
 namespace {
@@ -334,6 +336,10 @@ BindData bind(const mesh::Topology& topology, std::span<const Vec3> rest_positio
       tbb::static_partitioner());
   data.fallback_count = static_cast<uint32_t>(
       n - std::count(data.fallback.begin(), data.fallback.end(), Fallback::none));
+  for (uint32_t v = 0; v < n; ++v) {
+    detail::append_run_vertex(data.adjacency, data.relax_runs, 0, v);
+  }
+  data.relax_runs.shrink_to_fit();
   return data;
 }
 

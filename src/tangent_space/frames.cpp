@@ -338,8 +338,8 @@ FrameStats for_each_target_frame(const mesh::Topology& topology, const BindData&
     scratch.relaxed.resize(n + size_t{1});  // one spare element: see relax.hpp
     scratch.relaxed_next.resize(n + size_t{1});
   }
-  const std::span<const Vec3> relaxed = relax_positions(
-      bind_data.adjacency, relax, bind_data.origin_vertex, &region, deformed, scratch);
+  const std::span<const Vec3> relaxed =
+      relax_positions(bind_data, relax, &region, deformed, scratch);
   const FrameBuilder builder(topology, bind_data, relax.iterations > 0, deformed, relaxed);
   SharedCounts shared;
   const uint32_t* vertices = targets.data();
@@ -367,7 +367,8 @@ void check_bind_data(const mesh::Topology& topology, const BindData& bind_data,
       bind_data.anchor_positive.size() != n || bind_data.anchor_negative.size() != n ||
       bind_data.fallback.size() != n ||
       bind_data.adjacency.neighbour_offsets.size() != n + size_t{1} ||
-      bind_data.adjacency.triangle_offsets.size() != n + size_t{1}) {
+      bind_data.adjacency.triangle_offsets.size() != n + size_t{1} ||
+      (n > 0 && (bind_data.relax_runs.empty() || bind_data.relax_runs.back().end != n))) {
     throw std::invalid_argument(
         std::string(caller) + ": bind data of " + std::to_string(bind_data.vertex_count) +
         " vertices and " + std::to_string(bind_data.triangle_count) + " triangles for a mesh of " +
@@ -388,8 +389,8 @@ FrameStats compute_frames(const mesh::Topology& topology, const BindData& bind_d
     scratch.relaxed.resize(n + size_t{1});  // one spare element: see relax.hpp
     scratch.relaxed_next.resize(n + size_t{1});
   }
-  const std::span<const Vec3> relaxed = relax_positions(
-      bind_data.adjacency, relax, bind_data.origin_vertex, nullptr, deformed, scratch);
+  const std::span<const Vec3> relaxed =
+      relax_positions(bind_data, relax, nullptr, deformed, scratch);
   const FrameBuilder builder(topology, bind_data, relax.iterations > 0, deformed, relaxed);
   SharedCounts shared;
   Frame* out = frames.data();
@@ -463,7 +464,8 @@ size_t bind_data_bytes(const BindData& bind_data) {
          (bind_data.anchor_positive_points.capacity() +
           bind_data.anchor_negative_points.capacity()) *
              sizeof(mesh::SurfacePoint) +
-         bind_data.fallback.capacity() * sizeof(Fallback);
+         bind_data.fallback.capacity() * sizeof(Fallback) +
+         bind_data.relax_runs.capacity() * sizeof(VertexRun);
 }
 
 size_t scratch_bytes(const Scratch& scratch) {

@@ -9,6 +9,7 @@
 #include <pointanim/tangent_space.hpp>
 
 #include "region_checks.hpp"
+#include "runs.hpp"
 
 namespace pa::tangent_space {
 
@@ -65,7 +66,7 @@ uint64_t Region::relaxed_vertex_updates() const {
 }
 
 size_t Region::bytes() const {
-  return pass_offsets.capacity() * sizeof(uint32_t) + pass_runs.capacity() * sizeof(Run) +
+  return pass_offsets.capacity() * sizeof(uint32_t) + pass_runs.capacity() * sizeof(VertexRun) +
          pass_dense.capacity() * sizeof(uint8_t);
 }
 
@@ -155,15 +156,8 @@ Region build_region(const mesh::Topology& topology, const BindData& bind_data, u
     } else {
       const size_t first_run = region.pass_runs.size();
       for (const uint32_t v : reached) {
-        if (level[v] > deepest) {
-          continue;
-        }
-        Region::Run* last =
-            region.pass_runs.size() > first_run ? &region.pass_runs.back() : nullptr;
-        if (last != nullptr && last->end == v && v - last->begin < Region::max_run_length) {
-          last->end = v + 1;
-        } else {
-          region.pass_runs.push_back(Region::Run{v, v + 1});
+        if (level[v] <= deepest) {
+          detail::append_run_vertex(adjacency, region.pass_runs, first_run, v);
         }
       }
     }

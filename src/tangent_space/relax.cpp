@@ -16,8 +16,7 @@ namespace pa::tangent_space {
 
 namespace {
 
-constexpr uint32_t relax_grain = 8192;
-constexpr uint32_t relax_run_grain = 8;  // runs of at most Region::max_run_length vertices
+constexpr uint32_t relax_run_grain = 8;  // runs of at most max_run_length vertices
 
 // strength / degree for the common degrees, computed once per pass set: the same division the
 // loop would do per vertex, so the same bits.
@@ -37,6 +36,18 @@ struct StepTable {
   }
 };
 
+// The sum over a ring of Degree neighbours of (q - p), in ring order from +0 (so a ring of -0
+// differences sums to +0): the degrees of regular triangle and quad meshes, unrolled.
+template <bool Padded, uint32_t Degree>
+inline simd::Float3 ring_sum(const uint32_t* __restrict ring, const Vec3* __restrict source,
+                             simd::Float3 p) {
+  simd::Float3 d = simd::zero();
+  for (uint32_t k = 0; k < Degree; ++k) {
+    d = d + (simd::load<Padded>(source + ring[k]) - p);
+  }
+  return d;
+}
+
 // One vertex of one pass, its ring being [ring, ring_end). Sums differences q - p rather than
 // positions so that a far-away mesh (large coordinates) keeps the precision of its edge lengths.
 // Four lanes at once (simd.hpp): per coordinate the same operations, in the same order, as the
@@ -52,25 +63,12 @@ inline void relax_vertex(const uint32_t* __restrict ring, const uint32_t* __rest
   const auto degree = static_cast<uint32_t>(ring_end - ring);
   const simd::Float3 p = simd::load<Padded>(source + v);
   const simd::Float3 local = Padded ? p : p - origin;
-  // The degrees of regular triangle and quad meshes first, unrolled; the sums are in ring order
-  // everywhere and start from +0 like the loop (so a ring of -0 differences sums to +0).
-  const simd::Float3 zero = simd::zero();
   if (degree == 6) {
-    const simd::Float3 d = ((((((zero + (simd::load<Padded>(source + ring[0]) - p)) +
-                                (simd::load<Padded>(source + ring[1]) - p)) +
-                               (simd::load<Padded>(source + ring[2]) - p)) +
-                              (simd::load<Padded>(source + ring[3]) - p)) +
-                             (simd::load<Padded>(source + ring[4]) - p)) +
-                            (simd::load<Padded>(source + ring[5]) - p));
-    simd::store(target + v, local + steps.splat6 * d);
+    simd::store(target + v, local + steps.splat6 * ring_sum<Padded, 6>(ring, source, p));
     return;
   }
   if (degree == 4) {
-    const simd::Float3 d = ((((zero + (simd::load<Padded>(source + ring[0]) - p)) +
-                              (simd::load<Padded>(source + ring[1]) - p)) +
-                             (simd::load<Padded>(source + ring[2]) - p)) +
-                            (simd::load<Padded>(source + ring[3]) - p));
-    simd::store(target + v, local + steps.splat4 * d);
+    simd::store(target + v, local + steps.splat4 * ring_sum<Padded, 4>(ring, source, p));
     return;
   }
   if (degree == 0) {
@@ -78,7 +76,7 @@ inline void relax_vertex(const uint32_t* __restrict ring, const uint32_t* __rest
     return;
   }
   // Two neighbours per step, still summed one after the other.
-  simd::Float3 d = zero;
+  simd::Float3 d = simd::zero();
   for (; ring_end - ring >= 2; ring += 2) {
     const simd::Float3 q0 = simd::load<Padded>(source + ring[0]);
     const simd::Float3 q1 = simd::load<Padded>(source + ring[1]);
@@ -90,53 +88,56 @@ inline void relax_vertex(const uint32_t* __restrict ring, const uint32_t* __rest
   simd::store(target + v, local + simd::splat(steps.of(degree)) * d);
 }
 
-template <bool Padded>
-void relax_range(const uint32_t* __restrict offsets, const uint32_t* __restrict neighbours,
-                 const Vec3* __restrict source, Vec3* __restrict target, const StepTable& steps,
-                 simd::Float3 origin, uint32_t begin, uint32_t end) {
-  const uint32_t* ring = neighbours + offsets[begin];
-  for (uint32_t v = begin; v < end; ++v) {
-    const uint32_t* ring_end = neighbours + offsets[v + 1];
-    relax_vertex<Padded>(ring, ring_end, source, target, steps, origin, v);
-    ring = ring_end;
+// A run whose vertices all have Degree neighbours: their rings follow one another in the CSR, so
+// the loop reads no ring offsets (the same arithmetic as relax_vertex).
+template <bool Padded, uint32_t Degree>
+void relax_uniform_run(const uint32_t* __restrict ring, const Vec3* __restrict source,
+                       Vec3* __restrict target, simd::Float3 step, simd::Float3 origin,
+                       uint32_t begin, uint32_t end) {
+  for (uint32_t v = begin; v < end; ++v, ring += Degree) {
+    const simd::Float3 p = simd::load<Padded>(source + v);
+    const simd::Float3 local = Padded ? p : p - origin;
+    simd::store(target + v, local + step * ring_sum<Padded, Degree>(ring, source, p));
   }
 }
 
 template <bool Padded>
 void relax_runs(const uint32_t* __restrict offsets, const uint32_t* __restrict neighbours,
                 const Vec3* __restrict source, Vec3* __restrict target, const StepTable& steps,
-                simd::Float3 origin, const Region::Run* __restrict runs, uint32_t begin,
+                simd::Float3 origin, const VertexRun* __restrict runs, uint32_t begin,
                 uint32_t end) {
   for (uint32_t r = begin; r < end; ++r) {
-    relax_range<Padded>(offsets, neighbours, source, target, steps, origin, runs[r].begin,
-                        runs[r].end);
+    const VertexRun run = runs[r];
+    const uint32_t* ring = neighbours + offsets[run.begin];
+    if (run.degree == 6) {
+      relax_uniform_run<Padded, 6>(ring, source, target, steps.splat6, origin, run.begin, run.end);
+    } else if (run.degree == 4) {
+      relax_uniform_run<Padded, 4>(ring, source, target, steps.splat4, origin, run.begin, run.end);
+    } else {
+      for (uint32_t v = run.begin; v < run.end; ++v) {
+        const uint32_t* ring_end = neighbours + offsets[v + 1];
+        relax_vertex<Padded>(ring, ring_end, source, target, steps, origin, v);
+        ring = ring_end;
+      }
+    }
   }
 }
 
-// One pass over every vertex or over a region's runs, reading the caller's positions (exact
-// loads) or a padded scratch buffer. Every vertex is written once from the previous pass only,
-// so any split gives the same bits.
+// One pass over runs of vertices (the whole mesh's or a region pass's), reading the caller's
+// positions (exact loads) or a padded scratch buffer. Every vertex is written once from the
+// previous pass only, so any split gives the same bits.
 template <bool Padded>
 void relax_pass(const uint32_t* offsets, const uint32_t* neighbours, const Vec3* source,
-                Vec3* target, const StepTable& steps, simd::Float3 origin, uint32_t n,
-                const Region::Run* runs, uint32_t run_begin, uint32_t run_end) {
-  if (runs == nullptr) {
-    tbb::parallel_for(
-        tbb::blocked_range<uint32_t>(0, n, relax_grain),
-        [=, &steps](const tbb::blocked_range<uint32_t>& range) {
-          relax_range<Padded>(offsets, neighbours, source, target, steps, origin, range.begin(),
-                              range.end());
-        },
-        tbb::static_partitioner());
-  } else {
-    tbb::parallel_for(
-        tbb::blocked_range<uint32_t>(run_begin, run_end, relax_run_grain),
-        [=, &steps](const tbb::blocked_range<uint32_t>& range) {
-          relax_runs<Padded>(offsets, neighbours, source, target, steps, origin, runs,
-                             range.begin(), range.end());
-        },
-        tbb::static_partitioner());
-  }
+                Vec3* target, const StepTable& steps, simd::Float3 origin,
+                std::span<const VertexRun> runs) {
+  const VertexRun* first = runs.data();
+  tbb::parallel_for(
+      tbb::blocked_range<uint32_t>(0, static_cast<uint32_t>(runs.size()), relax_run_grain),
+      [=, &steps](const tbb::blocked_range<uint32_t>& range) {
+        relax_runs<Padded>(offsets, neighbours, source, target, steps, origin, first, range.begin(),
+                           range.end());
+      },
+      tbb::static_partitioner());
 }
 
 Vec3 local_origin(uint32_t origin_vertex, std::span<const Vec3> deformed) {
@@ -156,31 +157,31 @@ Vec3 local_origin(uint32_t origin_vertex, std::span<const Vec3> deformed) {
 
 }  // namespace
 
-std::span<const Vec3> relax_positions(const mesh::Adjacency& adjacency, const RelaxSettings& relax,
-                                      uint32_t origin_vertex, const Region* region,
-                                      std::span<const Vec3> deformed, Scratch& scratch) {
+std::span<const Vec3> relax_positions(const BindData& bind_data, const RelaxSettings& relax,
+                                      const Region* region, std::span<const Vec3> deformed,
+                                      Scratch& scratch) {
   if (relax.iterations == 0) {
     return deformed;
   }
   const auto n = static_cast<uint32_t>(deformed.size());
-  const uint32_t* offsets = adjacency.neighbour_offsets.data();
-  const uint32_t* neighbours = adjacency.neighbours.data();
+  const uint32_t* offsets = bind_data.adjacency.neighbour_offsets.data();
+  const uint32_t* neighbours = bind_data.adjacency.neighbours.data();
   const Vec3* source = deformed.data();
   Vec3* target = scratch.relaxed.data();
   Vec3* spare = scratch.relaxed_next.data();
   const StepTable steps(relax.strength);
-  simd::Float3 origin = simd::from_vec3(local_origin(origin_vertex, deformed));
+  simd::Float3 origin = simd::from_vec3(local_origin(bind_data.origin_vertex, deformed));
   for (uint32_t pass = 0; pass < relax.iterations; ++pass) {
     const bool dense = region == nullptr || region->pass_dense[pass] != 0;
-    const Region::Run* list = dense ? nullptr : region->pass_runs.data();
-    const uint32_t list_begin = dense ? 0 : region->pass_offsets[pass];
-    const uint32_t list_end = dense ? 0 : region->pass_offsets[pass + 1];
+    const std::span<const VertexRun> runs =
+        dense ? std::span<const VertexRun>(bind_data.relax_runs)
+              : std::span<const VertexRun>(region->pass_runs)
+                    .subspan(region->pass_offsets[pass],
+                             region->pass_offsets[pass + 1] - region->pass_offsets[pass]);
     if (pass == 0) {
-      relax_pass<false>(offsets, neighbours, source, target, steps, origin, n, list, list_begin,
-                        list_end);
+      relax_pass<false>(offsets, neighbours, source, target, steps, origin, runs);
     } else {
-      relax_pass<true>(offsets, neighbours, source, target, steps, origin, n, list, list_begin,
-                       list_end);
+      relax_pass<true>(offsets, neighbours, source, target, steps, origin, runs);
     }
     source = target;
     std::swap(target, spare);

@@ -11,14 +11,14 @@ namespace pa::tangent_space {
 // `deformed` through scratch.relaxed / relaxed_next (sized by the caller to one more element
 // than there are vertices: the four-lane loads of the last vertex read into it) and returns the
 // result; with 0 iterations, `deformed` itself. Vertices without neighbours stay fixed.
-// The relaxed copy is stored relative to the deformed position of `origin_vertex` (or of the
-// first vertex with a finite position when that one is not finite): a local origin near the
+// The relaxed copy is stored relative to the deformed position of bind_data.origin_vertex (or of
+// the first vertex with a finite position when that one is not finite): a local origin near the
 // middle of the mesh, so a mesh far from the world origin keeps the precision of its edges.
 // Callers only ever use differences of relaxed positions.
 // With a region, pass p computes only the region's vertices of that pass (the result is valid
 // on the region's last pass, the same bits as without a region); null means every vertex.
-std::span<const Vec3> relax_positions(const mesh::Adjacency& adjacency, const RelaxSettings& relax,
-                                      uint32_t origin_vertex, const Region* region,
-                                      std::span<const Vec3> deformed, Scratch& scratch);
+std::span<const Vec3> relax_positions(const BindData& bind_data, const RelaxSettings& relax,
+                                      const Region* region, std::span<const Vec3> deformed,
+                                      Scratch& scratch);
 
 }  // namespace pa::tangent_space

@@ -47,6 +47,43 @@ void expect_consistent_anchors(const mesh::Topology& topology, const BindData& d
   }
 }
 
+// The runs a full relax pass walks: every vertex once, ascending, in runs of at most
+// max_run_length whose degree is the ring size of each of their vertices when that is 4 or 6,
+// and 0 (read per vertex) otherwise.
+void expect_relax_runs_cover_the_mesh(const BindData& data) {
+  const mesh::Adjacency& adjacency = data.adjacency;
+  uint32_t next = 0;
+  size_t uniform = 0;
+  for (const VertexRun& run : data.relax_runs) {
+    ASSERT_EQ(run.begin, next);
+    ASSERT_LT(run.begin, run.end);
+    EXPECT_LE(run.end - run.begin, max_run_length);
+    for (uint32_t v = run.begin; v < run.end; ++v) {
+      const auto degree = static_cast<uint32_t>(adjacency.ring(v).size());
+      EXPECT_EQ(run.degree, degree == 4 || degree == 6 ? degree : 0u) << "vertex " << v;
+    }
+    uniform += run.degree != 0 ? run.end - run.begin : 0;
+    next = run.end;
+  }
+  EXPECT_EQ(next, data.vertex_count);
+  EXPECT_GT(uniform, 0u);
+}
+
+TEST(Bind, RelaxRunsCoverEveryVertexWithTheirRingSize) {
+  // A quad grid (inner degree 4, borders 2 and 3), a triangle tube (inner degree 6) and an
+  // icosphere (degrees 5 and 6, mixed along the index order).
+  const test::TestMesh grid = test::make_grid(40, 30, 0.1f);
+  expect_relax_runs_cover_the_mesh(tangent_space::bind(grid.topology, grid.positions));
+  const test::TestMesh tube = test::make_tube(1200, 3, 0.5f, 4.0f, test::Faces::triangles);
+  const BindData tube_data = tangent_space::bind(tube.topology, tube.positions);
+  expect_relax_runs_cover_the_mesh(tube_data);
+  // 3600 vertices, nearly all of degree 6 and numbered ring by ring: long runs, split at the
+  // maximum length.
+  EXPECT_LT(tube_data.relax_runs.size(), 20u);
+  const test::TestMesh sphere = test::make_icosphere(3);
+  expect_relax_runs_cover_the_mesh(tangent_space::bind(sphere.topology, sphere.positions));
+}
+
 TEST(Bind, FlatGridAnchorsLieOppositeAlongTheLongestAxis) {
   // Normal +Z: world x and y flatten to length 1 (tie: x), so E+- = v +- L x with L = cell.
   const test::TestMesh grid = test::make_grid(6, 5, 0.5f);

@@ -275,7 +275,8 @@ TEST(Region, EveryPassHoldsWhatTheNextOneAndTheFramesRead) {
 TEST(Region, PassesAreAscendingDisjointRunsOfBoundedLength) {
   // A wide grid numbered row by row: the rows a pass covers follow one another in index order,
   // one long stretch of consecutive vertices that must be split into runs of at most
-  // max_run_length (so threads can share a pass), and the frames stay the dense ones.
+  // max_run_length (so threads can share a pass) and where the ring size changes (the border
+  // vertices), and the frames stay the dense ones.
   const uint32_t columns = 1500;
   const uint32_t rows = 20;
   const test::TestMesh grid = test::make_grid(columns, rows, 0.01f, test::Faces::triangles);
@@ -293,9 +294,13 @@ TEST(Region, PassesAreAscendingDisjointRunsOfBoundedLength) {
     uint32_t previous_end = 0;
     uint64_t covered = 0;
     for (uint32_t r = region.pass_offsets[p]; r < region.pass_offsets[p + 1]; ++r) {
-      const Region::Run run = region.pass_runs[r];
+      const VertexRun run = region.pass_runs[r];
       EXPECT_LT(run.begin, run.end);
-      EXPECT_LE(run.end - run.begin, Region::max_run_length);
+      EXPECT_LE(run.end - run.begin, max_run_length);
+      for (uint32_t v = run.begin; v < run.end; ++v) {
+        const auto ring_size = static_cast<uint32_t>(data.adjacency.ring(v).size());
+        EXPECT_EQ(run.degree, ring_size == 4 || ring_size == 6 ? ring_size : 0u) << "vertex " << v;
+      }
       EXPECT_GE(run.begin, previous_end) << "pass " << p << " run " << r;
       split_runs += run.begin == previous_end && r > region.pass_offsets[p] ? 1 : 0;
       previous_end = run.end;
