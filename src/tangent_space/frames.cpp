@@ -99,22 +99,32 @@ class FrameBuilder {
         deformed_(deformed.data()),
         relaxed_(relaxed.data()) {}
 
-  void build(uint32_t begin, uint32_t end, Frame* frames, Counts& counts) const {
-    for (uint32_t v = begin; v < end; ++v) {
-      frames[v] = to_frame(axes(v, counts));
+  // Calls visit(i, axes of vertex_of(i)) for i in [begin, end). The relaxed copy lives in the
+  // padded scratch buffers, without relax it is the caller's positions: the choice is made once
+  // per range, so the per-vertex code is inlined into the loop for each kind of load.
+  template <class VertexOf, class Visit>
+  void for_each(uint32_t begin, uint32_t end, const VertexOf& vertex_of, const Visit& visit,
+                Counts& counts) const {
+    if (relaxed_differs_) {
+      for (uint32_t i = begin; i < end; ++i)
+        visit(i, axes_of<true>(vertex_of(i), counts));
+    } else {
+      for (uint32_t i = begin; i < end; ++i)
+        visit(i, axes_of<false>(vertex_of(i), counts));
     }
   }
 
-  // The frame of one vertex: it reads the relaxed copy only on the corners of v's incident
-  // triangles and, in the edge-normal fallback, of its neighbours' (what a Region provides).
-  Axes axes(uint32_t v, Counts& counts) const {
-    // The relaxed copy lives in the padded scratch buffers; without relax it is the caller's.
-    return relaxed_differs_ ? axes_of<true>(v, counts) : axes_of<false>(v, counts);
+  void build(uint32_t begin, uint32_t end, Frame* frames, Counts& counts) const {
+    for_each(
+        begin, end, [](uint32_t v) { return v; },
+        [frames](uint32_t v, const Axes& axes) { frames[v] = to_frame(axes); }, counts);
   }
 
  private:
+  // The frame of one vertex: it reads the relaxed copy only on the corners of v's incident
+  // triangles and, in the edge-normal fallback, of its neighbours' (what a Region provides).
   template <bool Padded>
-  Axes axes_of(uint32_t v, Counts& counts) const {
+  [[gnu::always_inline]] Axes axes_of(uint32_t v, Counts& counts) const {
     if (bind_.fallback[v] == Fallback::no_triangles) {
       ++counts.isolated;
       return Axes{simd::from_vec3(Vec3(1, 0, 0)), simd::from_vec3(Vec3(0, 1, 0)),
@@ -167,7 +177,7 @@ class FrameBuilder {
   }
 
   // z when the relaxed normal vanished: the unrelaxed normal, then two neighbour edges, then +Z.
-  Vec3 fallback_normal(uint32_t v, Counts& counts) const {
+  [[gnu::noinline]] Vec3 fallback_normal(uint32_t v, Counts& counts) const {
     if (relaxed_differs_) {
       const Vec3 z = mesh::vertex_normal(topology_, adjacency_, deformed_, v);
       if (z != Vec3(0.0f)) {
@@ -221,7 +231,7 @@ class FrameBuilder {
 
   // x when the anchors gave none: the edge to the first neighbour, then the world axis least
   // aligned with z (ties: x before y before z), each made orthogonal to z.
-  Vec3 fallback_x(uint32_t v, Vec3 z, Counts& counts) const {
+  [[gnu::noinline]] Vec3 fallback_x(uint32_t v, Vec3 z, Counts& counts) const {
     const auto ring = adjacency_.ring(v);
     if (!ring.empty()) {
       const Vec3 x = orthonormal_part(relaxed_[ring.front()] - relaxed_[v], z);
@@ -347,9 +357,9 @@ FrameStats for_each_target_frame(const mesh::Topology& topology, const BindData&
       tbb::blocked_range<uint32_t>(0, static_cast<uint32_t>(targets.size()), frame_grain),
       [&](const tbb::blocked_range<uint32_t>& range) {
         Counts counts;
-        for (uint32_t i = range.begin(); i != range.end(); ++i) {
-          visit(i, builder.axes(vertices[i], counts));
-        }
+        builder.for_each(
+            range.begin(), range.end(), [vertices](uint32_t i) { return vertices[i]; }, visit,
+            counts);
         shared.add(counts);
       },
       tbb::static_partitioner());
