@@ -43,17 +43,21 @@ enum class Fallback : uint8_t {
   other_axis = 3,       // the longest flattened axis gave coinciding anchors, a shorter one did not
 };
 
-// Consecutive vertex indices [begin, end) that a relax pass computes together. Meshes number
+// Vertices a relax pass computes together: consecutive indices [begin, end). Meshes number
 // their vertices coherently (rings, strips), so a pass over runs streams its adjacency instead of
 // reading an index per vertex. `degree` is the ring size every vertex of the run has when that is
 // 4 or 6 (the regular quad and triangle cases, relaxed without reading per-vertex ring offsets),
 // else 0 (mixed degrees, read per vertex). Runs are at most max_run_length long, so that threads
-// can share a pass's runs evenly.
+// can share a pass's runs evenly. A region also has list runs (degree == list_run): vertices
+// too scattered for runs of their own, [begin, end) then indexing Region::pass_list.
 struct VertexRun {
   uint32_t begin = 0;
   uint32_t end = 0;
   uint32_t degree = 0;
+
+  bool operator==(const VertexRun&) const = default;
 };
+inline constexpr uint32_t list_run = 0xFFFFFFFFu;
 inline constexpr uint32_t max_run_length = 1024;
 
 // Everything bound once per topology + rest pose.
@@ -149,9 +153,10 @@ struct Region {
   uint64_t target_checksum = 0;
   // Pass p (0 = first) relaxes the vertices of pass_runs[pass_offsets[p] .. pass_offsets[p + 1]),
   // ascending and disjoint (VertexRun); or every vertex when pass_dense[p] is 1 (then its range
-  // is empty).
+  // is empty). pass_list holds the vertices of the list runs, ascending within each.
   std::vector<uint32_t> pass_offsets;
   std::vector<VertexRun> pass_runs;
+  std::vector<uint32_t> pass_list;
   std::vector<uint8_t> pass_dense;
 
   // The vertices pass p relaxes, ascending (empty for a dense pass): for inspection and tests.

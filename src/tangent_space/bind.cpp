@@ -336,9 +336,11 @@ BindData bind(const mesh::Topology& topology, std::span<const Vec3> rest_positio
       tbb::static_partitioner());
   data.fallback_count = static_cast<uint32_t>(
       n - std::count(data.fallback.begin(), data.fallback.end(), Fallback::none));
+  detail::RunBuilder runs(data.relax_runs);
   for (uint32_t v = 0; v < n; ++v) {
-    detail::append_run_vertex(data.adjacency, data.relax_runs, 0, v);
+    runs.append(v, detail::RunBuilder::run_degree(data.adjacency, v));
   }
+  runs.finish();
   data.relax_runs.shrink_to_fit();
   return data;
 }

@@ -44,8 +44,9 @@ std::vector<uint32_t> Region::pass_vertices(uint32_t pass) const {
     return vertices;
   }
   for (uint32_t r = pass_offsets[pass]; r < pass_offsets[pass + 1]; ++r) {
-    for (uint32_t v = pass_runs[r].begin; v < pass_runs[r].end; ++v) {
-      vertices.push_back(v);
+    const VertexRun run = pass_runs[r];
+    for (uint32_t i = run.begin; i < run.end; ++i) {
+      vertices.push_back(run.degree == list_run ? pass_list[i] : i);
     }
   }
   return vertices;
@@ -66,8 +67,8 @@ uint64_t Region::relaxed_vertex_updates() const {
 }
 
 size_t Region::bytes() const {
-  return pass_offsets.capacity() * sizeof(uint32_t) + pass_runs.capacity() * sizeof(VertexRun) +
-         pass_dense.capacity() * sizeof(uint8_t);
+  return (pass_offsets.capacity() + pass_list.capacity()) * sizeof(uint32_t) +
+         pass_runs.capacity() * sizeof(VertexRun) + pass_dense.capacity() * sizeof(uint8_t);
 }
 
 Region build_region(const mesh::Topology& topology, const BindData& bind_data, uint32_t iterations,
@@ -140,30 +141,42 @@ Region build_region(const mesh::Topology& topology, const BindData& bind_data, u
     frontier_begin = frontier_end;
   }
   std::sort(reached.begin(), reached.end());
+  // Per reached vertex (in index order) its level and run degree, read once: every pass below
+  // filters the same sequence.
+  std::vector<uint32_t> reached_level(reached.size());
+  std::vector<uint8_t> reached_degree(reached.size());
+  std::vector<size_t> at_level(iterations, 0);
+  for (size_t i = 0; i < reached.size(); ++i) {
+    reached_level[i] = level[reached[i]];
+    reached_degree[i] = static_cast<uint8_t>(detail::RunBuilder::run_degree(adjacency, reached[i]));
+    ++at_level[reached_level[i]];
+  }
 
   // Pass p (of k) computes the vertices of level <= k - 1 - p.
   region.pass_dense.assign(iterations, 0);
+  size_t count = reached.size();  // of level <= deepest, for the first pass every vertex
   for (uint32_t pass = 0; pass < iterations; ++pass) {
     const uint32_t deepest = iterations - 1 - pass;
-    size_t count = 0;
-    for (const uint32_t v : reached) {
-      count += level[v] <= deepest ? 1 : 0;
+    if (pass > 0) {
+      count -= at_level[deepest + 1];
     }
     // (Runs that would outgrow 32-bit offsets make a dense pass too.)
     if (static_cast<double>(count) > dense_pass_fraction * static_cast<double>(n) ||
         region.pass_runs.size() + count > UINT32_MAX) {
       region.pass_dense[pass] = 1;
     } else {
-      const size_t first_run = region.pass_runs.size();
-      for (const uint32_t v : reached) {
-        if (level[v] <= deepest) {
-          detail::append_run_vertex(adjacency, region.pass_runs, first_run, v);
+      detail::RunBuilder runs(region.pass_runs, &region.pass_list);
+      for (size_t i = 0; i < reached.size(); ++i) {
+        if (reached_level[i] <= deepest) {
+          runs.append(reached[i], reached_degree[i]);
         }
       }
+      runs.finish();
     }
     region.pass_offsets.push_back(static_cast<uint32_t>(region.pass_runs.size()));
   }
   region.pass_runs.shrink_to_fit();
+  region.pass_list.shrink_to_fit();
   return region;
 }
 

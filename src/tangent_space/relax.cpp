@@ -104,10 +104,18 @@ void relax_uniform_run(const uint32_t* __restrict ring, const Vec3* __restrict s
 template <bool Padded>
 void relax_runs(const uint32_t* __restrict offsets, const uint32_t* __restrict neighbours,
                 const Vec3* __restrict source, Vec3* __restrict target, const StepTable& steps,
-                simd::Float3 origin, const VertexRun* __restrict runs, uint32_t begin,
-                uint32_t end) {
+                simd::Float3 origin, const VertexRun* __restrict runs,
+                const uint32_t* __restrict list, uint32_t begin, uint32_t end) {
   for (uint32_t r = begin; r < end; ++r) {
     const VertexRun run = runs[r];
+    if (run.degree == list_run) {
+      for (uint32_t i = run.begin; i < run.end; ++i) {
+        const uint32_t v = list[i];
+        relax_vertex<Padded>(neighbours + offsets[v], neighbours + offsets[v + 1], source, target,
+                             steps, origin, v);
+      }
+      continue;
+    }
     const uint32_t* ring = neighbours + offsets[run.begin];
     if (run.degree == 6) {
       relax_uniform_run<Padded, 6>(ring, source, target, steps.splat6, origin, run.begin, run.end);
@@ -123,19 +131,19 @@ void relax_runs(const uint32_t* __restrict offsets, const uint32_t* __restrict n
   }
 }
 
-// One pass over runs of vertices (the whole mesh's or a region pass's), reading the caller's
-// positions (exact loads) or a padded scratch buffer. Every vertex is written once from the
-// previous pass only, so any split gives the same bits.
+// One pass over runs of vertices (the whole mesh's or a region pass's, whose list runs index
+// `list`), reading the caller's positions (exact loads) or a padded scratch buffer. Every vertex
+// is written once from the previous pass only, so any split gives the same bits.
 template <bool Padded>
 void relax_pass(const uint32_t* offsets, const uint32_t* neighbours, const Vec3* source,
                 Vec3* target, const StepTable& steps, simd::Float3 origin,
-                std::span<const VertexRun> runs) {
+                std::span<const VertexRun> runs, const uint32_t* list) {
   const VertexRun* first = runs.data();
   tbb::parallel_for(
       tbb::blocked_range<uint32_t>(0, static_cast<uint32_t>(runs.size()), relax_run_grain),
       [=, &steps](const tbb::blocked_range<uint32_t>& range) {
-        relax_runs<Padded>(offsets, neighbours, source, target, steps, origin, first, range.begin(),
-                           range.end());
+        relax_runs<Padded>(offsets, neighbours, source, target, steps, origin, first, list,
+                           range.begin(), range.end());
       },
       tbb::static_partitioner());
 }
@@ -178,10 +186,11 @@ std::span<const Vec3> relax_positions(const BindData& bind_data, const RelaxSett
               : std::span<const VertexRun>(region->pass_runs)
                     .subspan(region->pass_offsets[pass],
                              region->pass_offsets[pass + 1] - region->pass_offsets[pass]);
+    const uint32_t* list = dense ? nullptr : region->pass_list.data();
     if (pass == 0) {
-      relax_pass<false>(offsets, neighbours, source, target, steps, origin, runs);
+      relax_pass<false>(offsets, neighbours, source, target, steps, origin, runs, list);
     } else {
-      relax_pass<true>(offsets, neighbours, source, target, steps, origin, runs);
+      relax_pass<true>(offsets, neighbours, source, target, steps, origin, runs, list);
     }
     source = target;
     std::swap(target, spare);

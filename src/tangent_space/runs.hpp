@@ -1,7 +1,8 @@
-// Private to tangent_space: appending vertices to a list of VertexRun (bind's runs of the whole
-// mesh, build_region's runs of each pass) with the same rules everywhere.
+// Private to tangent_space: building lists of VertexRun (bind's runs of the whole mesh,
+// build_region's runs of each pass) with the same rules everywhere.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -9,26 +10,110 @@
 
 namespace pa::tangent_space::detail {
 
-// The run degree of v: its ring size when that is 4 or 6, else 0.
-inline uint32_t run_degree(const mesh::Adjacency& adjacency, uint32_t v) {
-  const uint32_t degree = adjacency.neighbour_offsets[v + 1] - adjacency.neighbour_offsets[v];
-  return degree == 4 || degree == 6 ? degree : 0;
-}
+// Appends ascending vertices as runs to the end of `runs`. Consecutive vertices share a run; a
+// stretch of at least min_uniform_length consecutive vertices of one ring size 4 or 6 becomes a
+// run of that degree, anything else a mixed run (degree 0). Short stretches stay mixed because
+// a pass pays a little per run (and a mispredicted branch when degrees alternate). With a list,
+// mixed runs shorter than min_run_length go to it instead, gathered into list runs: on meshes
+// numbered without order, runs of one or two vertices would cost more than they save. The run
+// being built is kept aside and stored when the next one starts or at finish().
+class RunBuilder {
+ public:
+  static constexpr uint32_t min_uniform_length = 16;
+  static constexpr uint32_t min_run_length = 4;
 
-// Appends v (greater than every vertex already in runs[first_run..]) to runs[first_run..]: it
-// extends the last run when it follows it directly with the same run degree and the run is
-// shorter than max_run_length, else starts a new one.
-inline void append_run_vertex(const mesh::Adjacency& adjacency, std::vector<VertexRun>& runs,
-                              size_t first_run, uint32_t v) {
-  const uint32_t degree = run_degree(adjacency, v);
-  if (runs.size() > first_run) {
-    VertexRun& last = runs.back();
-    if (last.end == v && last.degree == degree && v - last.begin < max_run_length) {
-      last.end = v + 1;
+  explicit RunBuilder(std::vector<VertexRun>& runs, std::vector<uint32_t>* list = nullptr)
+      : runs_(runs), list_(list), first_run_(runs.size()) {}
+
+  // The run degree of v: its ring size when that is 4 or 6 (the degrees with a fixed-stride
+  // loop), else 0.
+  static uint32_t run_degree(const mesh::Adjacency& adjacency, uint32_t v) {
+    const uint32_t degree = adjacency.neighbour_offsets[v + 1] - adjacency.neighbour_offsets[v];
+    return degree == 4 || degree == 6 ? degree : 0;
+  }
+
+  // Appends v, greater than every vertex appended so far, of run degree `degree` (run_degree).
+  void append(uint32_t v, uint32_t degree) {
+    if (open_ && current_.end == v) {
+      stretch_length_ = degree == stretch_degree_ ? stretch_length_ + 1 : 1;
+      stretch_degree_ = degree;
+      const bool full = current_.end - current_.begin >= max_run_length;
+      if (current_.degree != 0) {
+        if (current_.degree == degree && !full) {
+          current_.end = v + 1;
+          return;
+        }
+        // A uniform run ends: a full one goes on with the same degree, else a mixed run starts.
+        start(VertexRun{v, v + 1, current_.degree == degree ? degree : 0});
+      } else if (full) {
+        start(VertexRun{v, v + 1, 0});
+      } else {
+        current_.end = v + 1;
+      }
+      promote_stretch();
       return;
     }
+    stretch_length_ = 1;
+    stretch_degree_ = degree;
+    start(VertexRun{v, v + 1, 0});
+    promote_stretch();
   }
-  runs.push_back(VertexRun{v, v + 1, degree});
-}
+
+  // Stores the last run; call it once, after the last vertex.
+  void finish() {
+    if (open_)
+      store(current_);
+    open_ = false;
+  }
+
+ private:
+  void start(VertexRun run) {
+    if (open_)
+      store(current_);
+    current_ = run;
+    open_ = true;
+  }
+
+  // A short mixed run goes to the list, joining the list run before it when there is one (list
+  // runs index the list, so theirs are consecutive too); any other run is stored as it is.
+  void store(VertexRun run) {
+    if (list_ == nullptr || run.degree != 0 || run.end - run.begin >= min_run_length) {
+      runs_.push_back(run);
+      return;
+    }
+    const auto list_begin = static_cast<uint32_t>(list_->size());
+    for (uint32_t v = run.begin; v < run.end; ++v)
+      list_->push_back(v);
+    const auto list_end = static_cast<uint32_t>(list_->size());
+    if (runs_.size() > first_run_ && runs_.back().degree == list_run &&
+        runs_.back().end == list_begin && list_end - runs_.back().begin <= max_run_length) {
+      runs_.back().end = list_end;
+    } else {
+      runs_.push_back(VertexRun{list_begin, list_end, list_run});
+    }
+  }
+
+  // A mixed run whose last min_uniform_length vertices share a ring size of 4 or 6 gives them
+  // up to a new uniform run (the stretch may have begun in the previous run: only this run's
+  // part of it moves).
+  void promote_stretch() {
+    if (current_.degree != 0 || stretch_degree_ == 0 || stretch_length_ < min_uniform_length)
+      return;
+    const uint32_t stretch_begin = std::max(current_.begin, current_.end - min_uniform_length);
+    if (stretch_begin > current_.begin) {
+      runs_.push_back(VertexRun{current_.begin, stretch_begin, 0});  // long enough for a run
+      current_.begin = stretch_begin;
+    }
+    current_.degree = stretch_degree_;
+  }
+
+  std::vector<VertexRun>& runs_;
+  std::vector<uint32_t>* list_;
+  size_t first_run_;
+  VertexRun current_;
+  bool open_ = false;
+  uint32_t stretch_degree_ = 0;
+  uint32_t stretch_length_ = 0;
+};
 
 }  // namespace pa::tangent_space::detail

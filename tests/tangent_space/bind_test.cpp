@@ -8,6 +8,7 @@
 
 #include <pointanim/tangent_space.hpp>
 
+#include "run_checks.hpp"
 #include "test_meshes.hpp"
 
 namespace pa::tangent_space {
@@ -47,36 +48,27 @@ void expect_consistent_anchors(const mesh::Topology& topology, const BindData& d
   }
 }
 
-// The runs a full relax pass walks: every vertex once, ascending, in runs of at most
-// max_run_length whose degree is the ring size of each of their vertices when that is 4 or 6,
-// and 0 (read per vertex) otherwise.
-void expect_relax_runs_cover_the_mesh(const BindData& data) {
-  const mesh::Adjacency& adjacency = data.adjacency;
+// The runs a full relax pass walks: every vertex once, ascending, as valid runs
+// (run_checks.hpp); returns how many vertices are in runs of degree 4 or 6.
+size_t expect_relax_runs_cover_the_mesh(const BindData& data) {
   uint32_t next = 0;
-  size_t uniform = 0;
   for (const VertexRun& run : data.relax_runs) {
-    ASSERT_EQ(run.begin, next);
-    ASSERT_LT(run.begin, run.end);
-    EXPECT_LE(run.end - run.begin, max_run_length);
-    for (uint32_t v = run.begin; v < run.end; ++v) {
-      const auto degree = static_cast<uint32_t>(adjacency.ring(v).size());
-      EXPECT_EQ(run.degree, degree == 4 || degree == 6 ? degree : 0u) << "vertex " << v;
-    }
-    uniform += run.degree != 0 ? run.end - run.begin : 0;
+    EXPECT_EQ(run.begin, next);
     next = run.end;
   }
   EXPECT_EQ(next, data.vertex_count);
-  EXPECT_GT(uniform, 0u);
+  return test::expect_valid_runs(data.adjacency, data.relax_runs);
 }
 
 TEST(Bind, RelaxRunsCoverEveryVertexWithTheirRingSize) {
   // A quad grid (inner degree 4, borders 2 and 3), a triangle tube (inner degree 6) and an
   // icosphere (degrees 5 and 6, mixed along the index order).
   const test::TestMesh grid = test::make_grid(40, 30, 0.1f);
-  expect_relax_runs_cover_the_mesh(tangent_space::bind(grid.topology, grid.positions));
+  EXPECT_GT(expect_relax_runs_cover_the_mesh(tangent_space::bind(grid.topology, grid.positions)),
+            39u * 29u / 2);
   const test::TestMesh tube = test::make_tube(1200, 3, 0.5f, 4.0f, test::Faces::triangles);
   const BindData tube_data = tangent_space::bind(tube.topology, tube.positions);
-  expect_relax_runs_cover_the_mesh(tube_data);
+  EXPECT_GT(expect_relax_runs_cover_the_mesh(tube_data), 3000u);
   // 3600 vertices, nearly all of degree 6 and numbered ring by ring: long runs, split at the
   // maximum length.
   EXPECT_LT(tube_data.relax_runs.size(), 20u);

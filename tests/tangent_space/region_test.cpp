@@ -14,6 +14,7 @@
 #include <pointanim/tangent_space.hpp>
 
 #include "allocation_counter.hpp"
+#include "run_checks.hpp"
 #include "test_meshes.hpp"
 
 namespace pa::tangent_space {
@@ -294,19 +295,19 @@ TEST(Region, PassesAreAscendingDisjointRunsOfBoundedLength) {
     uint32_t previous_end = 0;
     uint64_t covered = 0;
     for (uint32_t r = region.pass_offsets[p]; r < region.pass_offsets[p + 1]; ++r) {
+      // (Order, bounds and ring sizes: expect_valid_runs below.)
       const VertexRun run = region.pass_runs[r];
-      EXPECT_LT(run.begin, run.end);
-      EXPECT_LE(run.end - run.begin, max_run_length);
-      for (uint32_t v = run.begin; v < run.end; ++v) {
-        const auto ring_size = static_cast<uint32_t>(data.adjacency.ring(v).size());
-        EXPECT_EQ(run.degree, ring_size == 4 || ring_size == 6 ? ring_size : 0u) << "vertex " << v;
-      }
-      EXPECT_GE(run.begin, previous_end) << "pass " << p << " run " << r;
+      covered += run.end - run.begin;
+      if (run.degree == list_run)
+        continue;
       split_runs += run.begin == previous_end && r > region.pass_offsets[p] ? 1 : 0;
       previous_end = run.end;
-      covered += run.end - run.begin;
     }
     EXPECT_EQ(covered, region.pass_vertices(p).size());
+    const std::span<const VertexRun> pass_runs(
+        region.pass_runs.data() + region.pass_offsets[p],
+        region.pass_runs.data() + region.pass_offsets[p + 1]);
+    EXPECT_GT(test::expect_valid_runs(data.adjacency, pass_runs, region.pass_list), covered / 2);
   }
   // The last pass holds rows 8 to 12 (two triangle rings around row 10): 5 x 1501 consecutive
   // vertices, so at least 7 runs of which 6 continue the previous one.
