@@ -3,6 +3,7 @@
 // vertices a pass computes (a region's pass gives its vertices the same bits as a full pass).
 #include "relax.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
@@ -16,7 +17,7 @@ namespace pa::tangent_space {
 
 namespace {
 
-constexpr uint32_t relax_run_grain = 8;  // runs of at most max_run_length vertices
+constexpr uint32_t relax_grain = 8192;  // vertices per chunk of a pass
 
 // strength / degree for the common degrees, computed once per pass set: the same division the
 // loop would do per vertex, so the same bits.
@@ -137,10 +138,21 @@ void relax_runs(const uint32_t* __restrict offsets, const uint32_t* __restrict n
 template <bool Padded>
 void relax_pass(const uint32_t* offsets, const uint32_t* neighbours, const Vec3* source,
                 Vec3* target, const StepTable& steps, simd::Float3 origin,
-                std::span<const VertexRun> runs, const uint32_t* list) {
+                std::span<const VertexRun> runs, const uint32_t* list, uint64_t updates) {
   const VertexRun* first = runs.data();
+  const auto run_count = static_cast<uint32_t>(runs.size());
+  // A small pass (an edit's region) runs on the calling thread: splitting it would cost more in
+  // waking and joining a worker than it saves. A large one is split into chunks of about
+  // relax_grain vertices.
+  if (updates < 2 * uint64_t{relax_grain}) {
+    relax_runs<Padded>(offsets, neighbours, source, target, steps, origin, first, list, 0,
+                       run_count);
+    return;
+  }
+  const auto grain =
+      static_cast<uint32_t>(std::max<uint64_t>(1, uint64_t{run_count} * relax_grain / updates));
   tbb::parallel_for(
-      tbb::blocked_range<uint32_t>(0, static_cast<uint32_t>(runs.size()), relax_run_grain),
+      tbb::blocked_range<uint32_t>(0, run_count, grain),
       [=, &steps](const tbb::blocked_range<uint32_t>& range) {
         relax_runs<Padded>(offsets, neighbours, source, target, steps, origin, first, list,
                            range.begin(), range.end());
@@ -187,10 +199,16 @@ std::span<const Vec3> relax_positions(const BindData& bind_data, const RelaxSett
                     .subspan(region->pass_offsets[pass],
                              region->pass_offsets[pass + 1] - region->pass_offsets[pass]);
     const uint32_t* list = dense ? nullptr : region->pass_list.data();
+    uint64_t updates = n;
+    if (!dense) {
+      updates = 0;
+      for (const VertexRun& run : runs)
+        updates += run.end - run.begin;
+    }
     if (pass == 0) {
-      relax_pass<false>(offsets, neighbours, source, target, steps, origin, runs, list);
+      relax_pass<false>(offsets, neighbours, source, target, steps, origin, runs, list, updates);
     } else {
-      relax_pass<true>(offsets, neighbours, source, target, steps, origin, runs, list);
+      relax_pass<true>(offsets, neighbours, source, target, steps, origin, runs, list, updates);
     }
     source = target;
     std::swap(target, spare);
