@@ -144,7 +144,7 @@ void relax_pass(const uint32_t* offsets, const uint32_t* neighbours, const Vec3*
   // A small pass (an edit's region) runs on the calling thread: splitting it would cost more in
   // waking and joining a worker than it saves. A large one is split into chunks of about
   // relax_grain vertices.
-  if (updates < 2 * uint64_t{relax_grain}) {
+  if (updates <= relax_grain) {
     relax_runs<Padded>(offsets, neighbours, source, target, steps, origin, first, list, 0,
                        run_count);
     return;
