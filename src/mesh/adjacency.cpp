@@ -86,13 +86,6 @@ void classify_vertices(const Topology& topology, Adjacency& adjacency) {
   }
 }
 
-// The classification classify_vertices would give, without building the half-edge mesh, for
-// the common case of a clean mesh: no polygon repeats a vertex, every directed edge belongs to
-// one polygon at most (so an edge to two, with opposite directions), and the polygons around
-// every vertex form one fan. OpenMesh then accepts every face, in any order; a vertex is
-// irregular exactly when it has no polygon or its fan is open (a boundary). Returns false,
-// leaving `adjacency` as it was, for any other mesh (the half-edge mesh decides then). Parallel
-// over polygons and vertices: a 1M-vertex mesh in tens of milliseconds instead of seconds.
 // A copy of [first, last) in freshly advised storage (advise_huge_pages).
 std::vector<uint32_t> advised_copy(std::vector<uint32_t>::const_iterator first,
                                    std::vector<uint32_t>::const_iterator last) {
@@ -110,6 +103,13 @@ std::vector<uint32_t> advised_zeros(size_t size) {
   return zeros;
 }
 
+// The classification classify_vertices would give, without building the half-edge mesh, for
+// the common case of a clean mesh: no polygon repeats a vertex, every directed edge belongs to
+// one polygon at most (so an edge to two, with opposite directions), and the polygons around
+// every vertex form one fan. OpenMesh then accepts every face, in any order; a vertex is
+// irregular exactly when it has no polygon or its fan is open (a boundary). Returns false,
+// leaving `adjacency` as it was, for any other mesh (the half-edge mesh decides then). Parallel
+// over polygons and vertices: a 1M-vertex mesh in tens of milliseconds instead of seconds.
 bool classify_clean(const Topology& topology, Adjacency& adjacency) {
   const uint32_t n = topology.vertex_count;
   const uint32_t polygons = topology.polygon_count();
