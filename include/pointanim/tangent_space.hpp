@@ -161,7 +161,9 @@ struct Region {
 
   // The vertices pass p relaxes, ascending (empty for a dense pass): for inspection and tests.
   std::vector<uint32_t> pass_vertices(uint32_t pass) const;
-  // Vertex updates of all passes together (a dense pass counts every vertex): the relax cost.
+  // Vertex updates of pass p (a dense pass counts every vertex).
+  uint64_t pass_updates(uint32_t pass) const;
+  // Vertex updates of all passes together: the relax cost.
   uint64_t relaxed_vertex_updates() const;
   // Heap bytes the region holds.
   size_t bytes() const;

@@ -52,16 +52,21 @@ std::vector<uint32_t> Region::pass_vertices(uint32_t pass) const {
   return vertices;
 }
 
+uint64_t Region::pass_updates(uint32_t pass) const {
+  if (pass_dense[pass] != 0) {
+    return vertex_count;
+  }
+  uint64_t total = 0;
+  for (uint32_t r = pass_offsets[pass]; r < pass_offsets[pass + 1]; ++r) {
+    total += pass_runs[r].end - pass_runs[r].begin;
+  }
+  return total;
+}
+
 uint64_t Region::relaxed_vertex_updates() const {
   uint64_t total = 0;
-  for (size_t pass = 0; pass < pass_dense.size(); ++pass) {
-    if (pass_dense[pass] != 0) {
-      total += vertex_count;
-      continue;
-    }
-    for (uint32_t r = pass_offsets[pass]; r < pass_offsets[pass + 1]; ++r) {
-      total += pass_runs[r].end - pass_runs[r].begin;
-    }
+  for (uint32_t pass = 0; pass < pass_dense.size(); ++pass) {
+    total += pass_updates(pass);
   }
   return total;
 }
@@ -160,9 +165,9 @@ Region build_region(const mesh::Topology& topology, const BindData& bind_data, u
     if (pass > 0) {
       count -= at_level[deepest + 1];
     }
-    // (Runs that would outgrow 32-bit offsets make a dense pass too.)
+    // (Runs or a list that would outgrow 32-bit offsets make a dense pass too.)
     if (static_cast<double>(count) > dense_pass_fraction * static_cast<double>(n) ||
-        region.pass_runs.size() + count > UINT32_MAX) {
+        std::max(region.pass_runs.size(), region.pass_list.size()) + count > UINT32_MAX) {
       region.pass_dense[pass] = 1;
     } else {
       detail::RunBuilder runs(region.pass_runs, &region.pass_list);

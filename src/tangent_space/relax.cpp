@@ -199,12 +199,7 @@ std::span<const Vec3> relax_positions(const BindData& bind_data, const RelaxSett
                     .subspan(region->pass_offsets[pass],
                              region->pass_offsets[pass + 1] - region->pass_offsets[pass]);
     const uint32_t* list = dense ? nullptr : region->pass_list.data();
-    uint64_t updates = n;
-    if (!dense) {
-      updates = 0;
-      for (const VertexRun& run : runs)
-        updates += run.end - run.begin;
-    }
+    const uint64_t updates = region == nullptr ? n : region->pass_updates(pass);
     if (pass == 0) {
       relax_pass<false>(offsets, neighbours, source, target, steps, origin, runs, list, updates);
     } else {
