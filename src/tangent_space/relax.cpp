@@ -4,7 +4,10 @@
 #include "relax.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <utility>
 
 #include <tbb/blocked_range.h>
@@ -12,6 +15,13 @@
 #include <tbb/partitioner.h>
 
 #include "simd.hpp"
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define PA_RELAX_WIDE 1
+#else
+#define PA_RELAX_WIDE 0
+#endif
 
 namespace pa::tangent_space {
 
@@ -102,11 +112,64 @@ void relax_uniform_run(const uint32_t* __restrict ring, const Vec3* __restrict s
   }
 }
 
+#if PA_RELAX_WIDE
+// relax_uniform_run<true, Degree> two vertices at a time, v in the low and v + 1 in the high half
+// of each 8-lane register (AVX2, chosen at run time): every lane sees the same operations in the
+// same order as in the four-lane loop, and no fused multiply-add is enabled, so the same bits.
+// Returns the first vertex left for the four-lane loop (the last one of an odd run).
+template <uint32_t Degree>
+__attribute__((target("avx2"))) uint32_t relax_uniform_pairs(const uint32_t* __restrict ring,
+                                                             const Vec3* __restrict source,
+                                                             Vec3* __restrict target, float step,
+                                                             uint32_t begin, uint32_t end) {
+  const __m256 steps = _mm256_set1_ps(step);
+  // The 24 bytes of v and v + 1 spread into the two halves, and packed back the same way.
+  const __m256i spread = _mm256_setr_epi32(0, 1, 2, 2, 3, 4, 5, 5);
+  const __m256i pack = _mm256_setr_epi32(0, 1, 2, 4, 5, 6, 6, 6);
+  uint32_t v = begin;
+  for (; end - v >= 2; v += 2, ring += 2 * Degree) {
+    // 32 bytes from v: v + 2 <= n, and the buffer has one spare element after n - 1.
+    const __m256 p = _mm256_permutevar8x32_ps(_mm256_loadu_ps(&source[v].x), spread);
+    __m256 d = _mm256_setzero_ps();
+    for (uint32_t k = 0; k < Degree; ++k) {
+      const __m256 q = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(&source[ring[k]].x)),
+                                            _mm_loadu_ps(&source[ring[Degree + k]].x), 1);
+      d = _mm256_add_ps(d, _mm256_sub_ps(q, p));
+    }
+    const __m256 relaxed =
+        _mm256_permutevar8x32_ps(_mm256_add_ps(p, _mm256_mul_ps(steps, d)), pack);
+    // Exactly the 24 bytes of v and v + 1: the neighbouring vertices may be another thread's.
+    _mm_storeu_ps(&target[v].x, _mm256_castps256_ps128(relaxed));
+    _mm_storel_pi(reinterpret_cast<__m64*>(&target[v + 1].y), _mm256_extractf128_ps(relaxed, 1));
+  }
+  return v;
+}
+#endif
+
+// A uniform run of a padded pass through the wide loop when it is enabled, the rest (or all of
+// it) through the four-lane one.
+template <bool Padded, uint32_t Degree>
+void relax_uniform(const uint32_t* __restrict ring, const Vec3* __restrict source,
+                   Vec3* __restrict target, simd::Float3 step, float scalar_step,
+                   simd::Float3 origin, uint32_t begin, uint32_t end, bool wide) {
+#if PA_RELAX_WIDE
+  if (Padded && wide) {
+    const uint32_t rest = relax_uniform_pairs<Degree>(ring, source, target, scalar_step, begin, end);
+    ring += (rest - begin) * Degree;
+    begin = rest;
+  }
+#else
+  (void)scalar_step;
+  (void)wide;
+#endif
+  relax_uniform_run<Padded, Degree>(ring, source, target, step, origin, begin, end);
+}
+
 template <bool Padded>
 void relax_runs(const uint32_t* __restrict offsets, const uint32_t* __restrict neighbours,
                 const Vec3* __restrict source, Vec3* __restrict target, const StepTable& steps,
                 simd::Float3 origin, const VertexRun* __restrict runs,
-                const uint32_t* __restrict list, uint32_t begin, uint32_t end) {
+                const uint32_t* __restrict list, uint32_t begin, uint32_t end, bool wide) {
   for (uint32_t r = begin; r < end; ++r) {
     const VertexRun run = runs[r];
     if (run.degree == list_run) {
@@ -119,9 +182,11 @@ void relax_runs(const uint32_t* __restrict offsets, const uint32_t* __restrict n
     }
     const uint32_t* ring = neighbours + offsets[run.begin];
     if (run.degree == 6) {
-      relax_uniform_run<Padded, 6>(ring, source, target, steps.splat6, origin, run.begin, run.end);
+      relax_uniform<Padded, 6>(ring, source, target, steps.splat6, steps.step[6], origin, run.begin,
+                               run.end, wide);
     } else if (run.degree == 4) {
-      relax_uniform_run<Padded, 4>(ring, source, target, steps.splat4, origin, run.begin, run.end);
+      relax_uniform<Padded, 4>(ring, source, target, steps.splat4, steps.step[4], origin, run.begin,
+                               run.end, wide);
     } else {
       for (uint32_t v = run.begin; v < run.end; ++v) {
         const uint32_t* ring_end = neighbours + offsets[v + 1];
@@ -138,7 +203,8 @@ void relax_runs(const uint32_t* __restrict offsets, const uint32_t* __restrict n
 template <bool Padded>
 void relax_pass(const uint32_t* offsets, const uint32_t* neighbours, const Vec3* source,
                 Vec3* target, const StepTable& steps, simd::Float3 origin,
-                std::span<const VertexRun> runs, const uint32_t* list, uint64_t updates) {
+                std::span<const VertexRun> runs, const uint32_t* list, uint64_t updates,
+                bool wide) {
   const VertexRun* first = runs.data();
   const auto run_count = static_cast<uint32_t>(runs.size());
   // A small pass (an edit's region) runs on the calling thread: splitting it would cost more in
@@ -146,7 +212,7 @@ void relax_pass(const uint32_t* offsets, const uint32_t* neighbours, const Vec3*
   // relax_grain vertices.
   if (updates <= relax_grain) {
     relax_runs<Padded>(offsets, neighbours, source, target, steps, origin, first, list, 0,
-                       run_count);
+                       run_count, wide);
     return;
   }
   const auto grain =
@@ -155,7 +221,7 @@ void relax_pass(const uint32_t* offsets, const uint32_t* neighbours, const Vec3*
       tbb::blocked_range<uint32_t>(0, run_count, grain),
       [=, &steps](const tbb::blocked_range<uint32_t>& range) {
         relax_runs<Padded>(offsets, neighbours, source, target, steps, origin, first, list,
-                           range.begin(), range.end());
+                           range.begin(), range.end(), wide);
       },
       tbb::static_partitioner());
 }
@@ -175,7 +241,40 @@ Vec3 local_origin(uint32_t origin_vertex, std::span<const Vec3> deformed) {
   return Vec3(0.0f);
 }
 
+// Whether the wide loop may run: the processor (and its operating system) has AVX2, and
+// POINTANIM_SIMD is not "sse2" (a way to compare the two loops in one build).
+bool wide_relax_supported() {
+#if PA_RELAX_WIDE
+  const char* choice = std::getenv("POINTANIM_SIMD");
+  if (choice != nullptr && std::strcmp(choice, "sse2") == 0) {
+    return false;
+  }
+  return __builtin_cpu_supports("avx2") != 0;
+#else
+  return false;
+#endif
+}
+
+std::atomic<bool>& wide_relax_switch() {
+  static std::atomic<bool> enabled{wide_relax_supported()};
+  return enabled;
+}
+
 }  // namespace
+
+namespace detail {
+
+bool wide_relax_enabled() {
+  return wide_relax_switch().load(std::memory_order_relaxed);
+}
+
+bool enable_wide_relax(bool enabled) {
+  const bool granted = enabled && wide_relax_supported();
+  wide_relax_switch().store(granted, std::memory_order_relaxed);
+  return granted;
+}
+
+}  // namespace detail
 
 std::span<const Vec3> relax_positions(const BindData& bind_data, const RelaxSettings& relax,
                                       const Region* region, std::span<const Vec3> deformed,
@@ -190,6 +289,7 @@ std::span<const Vec3> relax_positions(const BindData& bind_data, const RelaxSett
   Vec3* target = scratch.relaxed.data();
   Vec3* spare = scratch.relaxed_next.data();
   const StepTable steps(relax.strength);
+  const bool wide = detail::wide_relax_enabled();
   simd::Float3 origin = simd::from_vec3(local_origin(bind_data.origin_vertex, deformed));
   for (uint32_t pass = 0; pass < relax.iterations; ++pass) {
     const bool dense = region == nullptr || region->pass_dense[pass] != 0;
@@ -201,9 +301,11 @@ std::span<const Vec3> relax_positions(const BindData& bind_data, const RelaxSett
     const uint32_t* list = dense ? nullptr : region->pass_list.data();
     const uint64_t updates = region == nullptr ? n : region->pass_updates(pass);
     if (pass == 0) {
-      relax_pass<false>(offsets, neighbours, source, target, steps, origin, runs, list, updates);
+      relax_pass<false>(offsets, neighbours, source, target, steps, origin, runs, list, updates,
+                        false);
     } else {
-      relax_pass<true>(offsets, neighbours, source, target, steps, origin, runs, list, updates);
+      relax_pass<true>(offsets, neighbours, source, target, steps, origin, runs, list, updates,
+                       wide);
     }
     source = target;
     std::swap(target, spare);

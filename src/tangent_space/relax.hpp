@@ -21,4 +21,15 @@ std::span<const Vec3> relax_positions(const BindData& bind_data, const RelaxSett
                                       const Region* region, std::span<const Vec3> deformed,
                                       Scratch& scratch);
 
+namespace detail {
+
+// Whether relax_positions runs its uniform runs two vertices per instruction (AVX2). Both loops
+// give the same bits; the switch exists so that tests and benchmarks can compare them.
+bool wide_relax_enabled();
+
+// Turns the two-vertex loop on (where the processor has it) or off; returns whether it is on.
+bool enable_wide_relax(bool enabled);
+
+}  // namespace detail
+
 }  // namespace pa::tangent_space

@@ -11,6 +11,7 @@
 
 #include <pointanim/tangent_space.hpp>
 
+#include "relax.hpp"
 #include "test_meshes.hpp"
 
 namespace pa::tangent_space {
@@ -119,6 +120,63 @@ TEST(SimdFrames, RelaxNormalsAndAnchorsAreTheScalarFormulasBitForBit) {
     EXPECT_EQ(z_mismatches, 0u) << relax.iterations << " iterations";
     EXPECT_EQ(x_mismatches, 0u) << relax.iterations << " iterations";
   }
+}
+
+// Restores the relax loop choice a test changed.
+class WideRelaxChoice {
+ public:
+  WideRelaxChoice() : saved_(detail::wide_relax_enabled()) {}
+  ~WideRelaxChoice() { detail::enable_wide_relax(saved_); }
+  WideRelaxChoice(const WideRelaxChoice&) = delete;
+  WideRelaxChoice& operator=(const WideRelaxChoice&) = delete;
+
+ private:
+  bool saved_;
+};
+
+TEST(SimdRelax, TwoVertexAndFourLaneLoopsAreTheScalarFormulaBitForBit) {
+  // Tubes of 41 rings of 23 and 24 segments: uniform runs of odd and even length (the two-vertex loop leaves
+  // the last vertex of an odd run to the four-lane one), degree 6 inside and 4 on the end rings.
+  const WideRelaxChoice restore;
+  bool odd_run = false, even_run = false;
+  for (const uint32_t segments : {23u, 24u}) {
+    const test::TestMesh tube = test::make_tube(41, segments, 0.5f, 3.0f, test::Faces::triangles);
+    const BindData data = tangent_space::bind(tube.topology, tube.positions);
+    for (const VertexRun& run : data.relax_runs) {
+      if (run.degree == 6) {
+        odd_run |= (run.end - run.begin) % 2 == 1;
+        even_run |= (run.end - run.begin) % 2 == 0;
+      }
+    }
+    std::mt19937 random(segments);
+    std::vector<Vec3> pose = tube.positions;
+    for (Vec3& p : pose) {
+      p = 3.0f * p + Vec3(-40.0f, 7.0f, 900.0f) +
+          0.05f * Vec3(static_cast<float>(random() % 1000) / 1000.0f,
+                       static_cast<float>(random() % 1000) / 1000.0f,
+                       static_cast<float>(random() % 1000) / 1000.0f);
+    }
+    const RelaxSettings relax{10, 0.7f};
+    const std::vector<Vec3> expected = scalar_relax(data, relax, pose);
+    for (const bool wide : {false, true}) {
+      const bool granted = detail::enable_wide_relax(wide);
+      if (wide && !granted) {
+        GTEST_SKIP() << "this processor has no AVX2: only the four-lane loop was compared";
+      }
+      Scratch scratch;
+      scratch.relaxed.resize(pose.size() + 1);
+      scratch.relaxed_next.resize(pose.size() + 1);
+      const std::span<const Vec3> relaxed =
+          relax_positions(data, relax, nullptr, pose, scratch);
+      ASSERT_EQ(relaxed.size(), expected.size());
+      size_t mismatches = 0;
+      for (size_t v = 0; v < expected.size(); ++v) {
+        mismatches += same_bits(relaxed[v], expected[v]) ? 0 : 1;
+      }
+      EXPECT_EQ(mismatches, 0u) << segments << " segments, wide loop " << wide;
+    }
+  }
+  EXPECT_TRUE(odd_run && even_run) << "the tubes should have degree-6 runs of both parities";
 }
 
 TEST(SimdFrames, TinyAndHugeMeshesNormaliseLikeTheScalarCode) {
