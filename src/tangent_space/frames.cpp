@@ -15,6 +15,7 @@
 #include "region_checks.hpp"
 #include "relax.hpp"
 #include "simd.hpp"
+#include "simd_wide.hpp"
 
 namespace pa::tangent_space {
 
@@ -96,6 +97,7 @@ class FrameBuilder {
         bind_(bind),
         adjacency_(bind.adjacency),
         relaxed_differs_(relaxed_differs),
+        wide_(relaxed_differs && detail::wide_simd_enabled()),
         deformed_(deformed.data()),
         relaxed_(relaxed.data()) {}
 
@@ -106,7 +108,22 @@ class FrameBuilder {
   void for_each(uint32_t begin, uint32_t end, const VertexOf& vertex_of, const Visit& visit,
                 Counts& counts) const {
     if (relaxed_differs_) {
-      for (uint32_t i = begin; i < end; ++i)
+      uint32_t i = begin;
+#if PA_WIDE_SIMD
+      // Two vertices at a time where both take the common path, else each on its own.
+      for (; wide_ && end - i >= 2; i += 2) {
+        const uint32_t v0 = vertex_of(i), v1 = vertex_of(i + 1);
+        Axes a0, a1;
+        if (pair_axes(v0, v1, a0, a1)) {
+          visit(i, a0);
+          visit(i + 1, a1);
+        } else {
+          visit(i, axes_of<true>(v0, counts));
+          visit(i + 1, axes_of<true>(v1, counts));
+        }
+      }
+#endif
+      for (; i < end; ++i)
         visit(i, axes_of<true>(vertex_of(i), counts));
     } else {
       for (uint32_t i = begin; i < end; ++i)
@@ -145,6 +162,72 @@ class FrameBuilder {
     }
     return Axes{x, simd::cross(z, x), z};
   }
+
+#if PA_WIDE_SIMD
+  // axes_of<true> of v0 and v1 at once, one in each half of the AVX2 registers (the same
+  // operations per half, so the same bits), when both have triangles, the same number of them,
+  // and neither normal nor x needs a fallback or a rescaling: then true. Otherwise false, having
+  // counted nothing: the caller builds each frame with axes_of.
+  PA_WIDE_SIMD_TARGET bool pair_axes(uint32_t v0, uint32_t v1, Axes& a0, Axes& a1) const {
+    const uint32_t* offsets = adjacency_.triangle_offsets.data();
+    const uint32_t count = offsets[v0 + 1] - offsets[v0];
+    if (count == 0 || offsets[v1 + 1] - offsets[v1] != count ||
+        bind_.fallback[v0] == Fallback::no_triangles ||
+        bind_.fallback[v1] == Fallback::no_triangles) {
+      return false;  // (the world axes)
+    }
+    const glm::uvec3* triangles = topology_.triangles.data();
+    const uint32_t* incident0 = adjacency_.vertex_triangles.data() + offsets[v0];
+    const uint32_t* incident1 = adjacency_.vertex_triangles.data() + offsets[v1];
+    const Vec3* p = relaxed_;
+    wide::Float3x2 sum = wide::zero();
+    for (uint32_t k = 0; k < count; ++k) {
+      const glm::uvec3 t0 = triangles[incident0[k]];
+      const glm::uvec3 t1 = triangles[incident1[k]];
+      const wide::Float3x2 a = wide::load_padded(p + t0.x, p + t1.x);
+      sum = sum + wide::cross_zxy(wide::load_padded(p + t0.y, p + t1.y) - a,
+                                  wide::load_padded(p + t0.z, p + t1.z) - a);
+    }
+    wide::Float3x2 z = wide::yzx(sum);
+    if (!wide::normalize_common(z)) {
+      return false;
+    }
+    const wide::Float3x2 origin = wide::load_padded(p + v0, p + v1);
+    const Anchor& plus0 = bind_.anchor_positive[v0];
+    const Anchor& plus1 = bind_.anchor_positive[v1];
+    const Anchor& minus0 = bind_.anchor_negative[v0];
+    const Anchor& minus1 = bind_.anchor_negative[v1];
+    const wide::Float3x2 d =
+        anchor_offset_pair(plus0, plus1, origin) - anchor_offset_pair(minus0, minus1, origin);
+    // orthonormal_part: d minus its z part, refused where the scalar form or the zero and
+    // fallback branches would be taken.
+    wide::Float3x2 x = d - wide::broadcast_first(wide::dot(d, z)) * z;
+    if (!wide::both_finite(d) || !wide::both_finite(x)) {
+      return false;
+    }
+    const __m256 limit = _mm256_mul_ps(_mm256_set1_ps(parallel_tolerance), wide::max_abs(d).v);
+    if (!wide::both_first(_mm256_cmp_ps(wide::max_abs(x).v, limit, _CMP_GT_OQ)) ||
+        !wide::normalize_common(x)) {
+      return false;
+    }
+    const wide::Float3x2 y = wide::cross(z, x);
+    a0 = Axes{wide::low(x), wide::low(y), wide::low(z)};
+    a1 = Axes{wide::high(x), wide::high(y), wide::high(z)};
+    return true;
+  }
+
+  // anchor_offset of two vertices' anchors, relative to their own origins.
+  PA_WIDE_SIMD_TARGET wide::Float3x2 anchor_offset_pair(const Anchor& first, const Anchor& second,
+                                                        wide::Float3x2 origin) const {
+    const Vec3* p = relaxed_;
+    return wide::splat(first.weights[0], second.weights[0]) *
+               (wide::load_padded(p + first.vertices[0], p + second.vertices[0]) - origin) +
+           wide::splat(first.weights[1], second.weights[1]) *
+               (wide::load_padded(p + first.vertices[1], p + second.vertices[1]) - origin) +
+           wide::splat(first.weights[2], second.weights[2]) *
+               (wide::load_padded(p + first.vertices[2], p + second.vertices[2]) - origin);
+  }
+#endif
 
   // mesh::vertex_normal of the relaxed copy, four lanes wide: the same crosses summed in the
   // same (ascending triangle) order, so the same bits. The crosses are summed before their final
@@ -257,6 +340,7 @@ class FrameBuilder {
   const BindData& bind_;
   const mesh::Adjacency& adjacency_;
   bool relaxed_differs_;
+  bool wide_;  // pair_axes may run (relaxed copy in padded buffers, AVX2 enabled)
   const Vec3* deformed_;
   const Vec3* relaxed_;
 };

@@ -15,13 +15,7 @@
 #include <tbb/partitioner.h>
 
 #include "simd.hpp"
-
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#include <immintrin.h>
-#define PA_RELAX_WIDE 1
-#else
-#define PA_RELAX_WIDE 0
-#endif
+#include "simd_wide.hpp"
 
 namespace pa::tangent_space {
 
@@ -112,16 +106,16 @@ void relax_uniform_run(const uint32_t* __restrict ring, const Vec3* __restrict s
   }
 }
 
-#if PA_RELAX_WIDE
+#if PA_WIDE_SIMD
 // relax_uniform_run<true, Degree> two vertices at a time, v in the low and v + 1 in the high half
 // of each 8-lane register (AVX2, chosen at run time): every lane sees the same operations in the
 // same order as in the four-lane loop, and no fused multiply-add is enabled, so the same bits.
 // Returns the first vertex left for the four-lane loop (the last one of an odd run).
 template <uint32_t Degree>
-__attribute__((target("avx2"))) uint32_t relax_uniform_pairs(const uint32_t* __restrict ring,
-                                                             const Vec3* __restrict source,
-                                                             Vec3* __restrict target, float step,
-                                                             uint32_t begin, uint32_t end) {
+PA_WIDE_SIMD_TARGET uint32_t relax_uniform_pairs(const uint32_t* __restrict ring,
+                                                 const Vec3* __restrict source,
+                                                 Vec3* __restrict target, float step,
+                                                 uint32_t begin, uint32_t end) {
   const __m256 steps = _mm256_set1_ps(step);
   // The 24 bytes of v and v + 1 spread into the two halves, and packed back the same way.
   const __m256i spread = _mm256_setr_epi32(0, 1, 2, 2, 3, 4, 5, 5);
@@ -132,8 +126,7 @@ __attribute__((target("avx2"))) uint32_t relax_uniform_pairs(const uint32_t* __r
     const __m256 p = _mm256_permutevar8x32_ps(_mm256_loadu_ps(&source[v].x), spread);
     __m256 d = _mm256_setzero_ps();
     for (uint32_t k = 0; k < Degree; ++k) {
-      const __m256 q = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(&source[ring[k]].x)),
-                                            _mm_loadu_ps(&source[ring[Degree + k]].x), 1);
+      const __m256 q = wide::load_padded(source + ring[k], source + ring[Degree + k]).v;
       d = _mm256_add_ps(d, _mm256_sub_ps(q, p));
     }
     const __m256 relaxed =
@@ -152,9 +145,10 @@ template <bool Padded, uint32_t Degree>
 void relax_uniform(const uint32_t* __restrict ring, const Vec3* __restrict source,
                    Vec3* __restrict target, simd::Float3 step, float scalar_step,
                    simd::Float3 origin, uint32_t begin, uint32_t end, bool wide) {
-#if PA_RELAX_WIDE
+#if PA_WIDE_SIMD
   if (Padded && wide) {
-    const uint32_t rest = relax_uniform_pairs<Degree>(ring, source, target, scalar_step, begin, end);
+    const uint32_t rest =
+        relax_uniform_pairs<Degree>(ring, source, target, scalar_step, begin, end);
     ring += (rest - begin) * Degree;
     begin = rest;
   }
@@ -241,10 +235,10 @@ Vec3 local_origin(uint32_t origin_vertex, std::span<const Vec3> deformed) {
   return Vec3(0.0f);
 }
 
-// Whether the wide loop may run: the processor (and its operating system) has AVX2, and
-// POINTANIM_SIMD is not "sse2" (a way to compare the two loops in one build).
-bool wide_relax_supported() {
-#if PA_RELAX_WIDE
+// Whether the two-vertex loops may run: the processor (and its operating system) has AVX2, and
+// POINTANIM_SIMD is not "sse2" (a way to compare them with the four-lane loops in one build).
+bool wide_simd_supported() {
+#if PA_WIDE_SIMD
   const char* choice = std::getenv("POINTANIM_SIMD");
   if (choice != nullptr && std::strcmp(choice, "sse2") == 0) {
     return false;
@@ -255,8 +249,8 @@ bool wide_relax_supported() {
 #endif
 }
 
-std::atomic<bool>& wide_relax_switch() {
-  static std::atomic<bool> enabled{wide_relax_supported()};
+std::atomic<bool>& wide_simd_switch() {
+  static std::atomic<bool> enabled{wide_simd_supported()};
   return enabled;
 }
 
@@ -264,13 +258,13 @@ std::atomic<bool>& wide_relax_switch() {
 
 namespace detail {
 
-bool wide_relax_enabled() {
-  return wide_relax_switch().load(std::memory_order_relaxed);
+bool wide_simd_enabled() {
+  return wide_simd_switch().load(std::memory_order_relaxed);
 }
 
-bool enable_wide_relax(bool enabled) {
-  const bool granted = enabled && wide_relax_supported();
-  wide_relax_switch().store(granted, std::memory_order_relaxed);
+bool enable_wide_simd(bool enabled) {
+  const bool granted = enabled && wide_simd_supported();
+  wide_simd_switch().store(granted, std::memory_order_relaxed);
   return granted;
 }
 
@@ -289,7 +283,7 @@ std::span<const Vec3> relax_positions(const BindData& bind_data, const RelaxSett
   Vec3* target = scratch.relaxed.data();
   Vec3* spare = scratch.relaxed_next.data();
   const StepTable steps(relax.strength);
-  const bool wide = detail::wide_relax_enabled();
+  const bool wide = detail::wide_simd_enabled();
   simd::Float3 origin = simd::from_vec3(local_origin(bind_data.origin_vertex, deformed));
   for (uint32_t pass = 0; pass < relax.iterations; ++pass) {
     const bool dense = region == nullptr || region->pass_dense[pass] != 0;

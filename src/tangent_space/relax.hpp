@@ -23,12 +23,14 @@ std::span<const Vec3> relax_positions(const BindData& bind_data, const RelaxSett
 
 namespace detail {
 
-// Whether relax_positions runs its uniform runs two vertices per instruction (AVX2). Both loops
-// give the same bits; the switch exists so that tests and benchmarks can compare them.
-bool wide_relax_enabled();
+// Whether the relax and the frames run two vertices per instruction (AVX2, simd_wide.hpp) where
+// they can. Both forms give the same bits; the switch exists so that tests and benchmarks can
+// compare them.
+bool wide_simd_enabled();
 
-// Turns the two-vertex loop on (where the processor has it) or off; returns whether it is on.
-bool enable_wide_relax(bool enabled);
+// Turns the two-vertex loops on (where the processor has them) or off; returns whether they are
+// on.
+bool enable_wide_simd(bool enabled);
 
 }  // namespace detail
 

@@ -4,6 +4,7 @@
 // normals that need the tiny/huge rescaling of normalize_or_zero.
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -125,8 +126,8 @@ TEST(SimdFrames, RelaxNormalsAndAnchorsAreTheScalarFormulasBitForBit) {
 // Restores the relax loop choice a test changed.
 class WideRelaxChoice {
  public:
-  WideRelaxChoice() : saved_(detail::wide_relax_enabled()) {}
-  ~WideRelaxChoice() { detail::enable_wide_relax(saved_); }
+  WideRelaxChoice() : saved_(detail::wide_simd_enabled()) {}
+  ~WideRelaxChoice() { detail::enable_wide_simd(saved_); }
   WideRelaxChoice(const WideRelaxChoice&) = delete;
   WideRelaxChoice& operator=(const WideRelaxChoice&) = delete;
 
@@ -135,8 +136,9 @@ class WideRelaxChoice {
 };
 
 TEST(SimdRelax, TwoVertexAndFourLaneLoopsAreTheScalarFormulaBitForBit) {
-  // Tubes of 41 rings of 23 and 24 segments: uniform runs of odd and even length (the two-vertex loop leaves
-  // the last vertex of an odd run to the four-lane one), degree 6 inside and 4 on the end rings.
+  // Tubes of 41 rings of 23 and 24 segments: uniform runs of odd and even length (the two-vertex
+  // loop leaves the last vertex of an odd run to the four-lane one), degree 6 inside and 4 on the
+  // end rings.
   const WideRelaxChoice restore;
   bool odd_run = false, even_run = false;
   for (const uint32_t segments : {23u, 24u}) {
@@ -159,15 +161,14 @@ TEST(SimdRelax, TwoVertexAndFourLaneLoopsAreTheScalarFormulaBitForBit) {
     const RelaxSettings relax{10, 0.7f};
     const std::vector<Vec3> expected = scalar_relax(data, relax, pose);
     for (const bool wide : {false, true}) {
-      const bool granted = detail::enable_wide_relax(wide);
+      const bool granted = detail::enable_wide_simd(wide);
       if (wide && !granted) {
         GTEST_SKIP() << "this processor has no AVX2: only the four-lane loop was compared";
       }
       Scratch scratch;
       scratch.relaxed.resize(pose.size() + 1);
       scratch.relaxed_next.resize(pose.size() + 1);
-      const std::span<const Vec3> relaxed =
-          relax_positions(data, relax, nullptr, pose, scratch);
+      const std::span<const Vec3> relaxed = relax_positions(data, relax, nullptr, pose, scratch);
       ASSERT_EQ(relaxed.size(), expected.size());
       size_t mismatches = 0;
       for (size_t v = 0; v < expected.size(); ++v) {
@@ -177,6 +178,76 @@ TEST(SimdRelax, TwoVertexAndFourLaneLoopsAreTheScalarFormulaBitForBit) {
     }
   }
   EXPECT_TRUE(odd_run && even_run) << "the tubes should have degree-6 runs of both parities";
+}
+
+bool same_bits(const Frame& a, const Frame& b) {
+  return std::memcmp(&a, &b, sizeof(Frame)) == 0;
+}
+
+bool same_counts(const FrameStats& a, const FrameStats& b) {
+  return a.zero_normal == b.zero_normal && a.normal_from_deformed == b.normal_from_deformed &&
+         a.normal_from_edges == b.normal_from_edges && a.normal_from_axis == b.normal_from_axis &&
+         a.degenerate_x == b.degenerate_x && a.x_from_edge == b.x_from_edge &&
+         a.x_from_perpendicular == b.x_from_perpendicular && a.isolated == b.isolated;
+}
+
+TEST(SimdFrames, TwoVertexAndFourLaneFramesAreTheSameBitsAndCounts) {
+  // The two-vertex frames take only the common path and hand every other pair to the four-lane
+  // code: poses with collapsed patches (zero normals), coinciding anchors, non-finite positions,
+  // tiny and huge scales (the rescaled normalisation) and mixed triangle counts (the fan) must
+  // come out the same either way, fallback counts included.
+  const WideRelaxChoice restore;
+  const test::TestMesh mesh = mixed_mesh();
+  const BindData data = tangent_space::bind(mesh.topology, mesh.positions);
+  std::mt19937 random(9);
+  std::vector<std::vector<Vec3>> poses;
+  std::vector<Vec3> jittered = mesh.positions;
+  for (Vec3& p : jittered) {
+    p += 0.02f * Vec3(static_cast<float>(random() % 1000) / 1000.0f,
+                      static_cast<float>(random() % 1000) / 1000.0f,
+                      static_cast<float>(random() % 1000) / 1000.0f);
+  }
+  poses.push_back(jittered);
+  std::vector<Vec3> collapsed = jittered;
+  for (uint32_t v = 30; v < 90; ++v) {
+    collapsed[v] = collapsed[30];  // a patch shrunk to a point
+  }
+  poses.push_back(collapsed);
+  std::vector<Vec3> broken = jittered;
+  broken[50].z = std::numeric_limits<float>::quiet_NaN();
+  broken[140].x = std::numeric_limits<float>::infinity();
+  poses.push_back(broken);
+  for (const float scale : {1e-19f, 1e19f}) {
+    std::vector<Vec3> scaled = jittered;
+    for (Vec3& p : scaled) {
+      p *= scale;
+    }
+    poses.push_back(scaled);
+  }
+  bool any_fallback = false;
+  for (size_t pose = 0; pose < poses.size(); ++pose) {
+    for (const RelaxSettings relax : {RelaxSettings{1, 0.5f}, RelaxSettings{}}) {
+      std::vector<Frame> expected(poses[pose].size()), frames(poses[pose].size());
+      Scratch scratch;
+      detail::enable_wide_simd(false);
+      const FrameStats expected_stats =
+          compute_frames(mesh.topology, data, relax, poses[pose], expected, scratch);
+      if (!detail::enable_wide_simd(true)) {
+        GTEST_SKIP() << "this processor has no AVX2: nothing to compare";
+      }
+      const FrameStats stats =
+          compute_frames(mesh.topology, data, relax, poses[pose], frames, scratch);
+      any_fallback |= expected_stats.fallback_total() > 0;
+      size_t mismatches = 0;
+      for (size_t v = 0; v < frames.size(); ++v) {
+        mismatches += same_bits(frames[v], expected[v]) ? 0 : 1;
+      }
+      EXPECT_EQ(mismatches, 0u) << "pose " << pose << ", " << relax.iterations << " iterations";
+      EXPECT_TRUE(same_counts(stats, expected_stats))
+          << "pose " << pose << ", " << relax.iterations << " iterations";
+    }
+  }
+  EXPECT_TRUE(any_fallback) << "the degenerate poses should reach the fallbacks";
 }
 
 TEST(SimdFrames, TinyAndHugeMeshesNormaliseLikeTheScalarCode) {
