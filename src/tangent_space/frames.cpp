@@ -1,5 +1,6 @@
 // Per-frame tangent frames: relax a copy, area-weighted normals of it, anchors evaluated on
 // it, x made orthogonal to z, y = z x x; every degenerate case has a defined, counted fallback.
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <stdexcept>
@@ -165,14 +166,14 @@ class FrameBuilder {
 
 #if PA_WIDE_SIMD
   // axes_of<true> of v0 and v1 at once, one in each half of the AVX2 registers (the same
-  // operations per half, so the same bits), when both have triangles, the same number of them,
-  // and neither normal nor x needs a fallback or a rescaling: then true. Otherwise false, having
-  // counted nothing: the caller builds each frame with axes_of.
+  // operations per half, so the same bits), when both have triangles and neither normal nor x
+  // needs a fallback or a rescaling: then true. Otherwise false, having counted nothing: the
+  // caller builds each frame with axes_of.
   PA_WIDE_SIMD_TARGET bool pair_axes(uint32_t v0, uint32_t v1, Axes& a0, Axes& a1) const {
     const uint32_t* offsets = adjacency_.triangle_offsets.data();
-    const uint32_t count = offsets[v0 + 1] - offsets[v0];
-    if (count == 0 || offsets[v1 + 1] - offsets[v1] != count ||
-        bind_.fallback[v0] == Fallback::no_triangles ||
+    const uint32_t count0 = offsets[v0 + 1] - offsets[v0];
+    const uint32_t count1 = offsets[v1 + 1] - offsets[v1];
+    if (count0 == 0 || count1 == 0 || bind_.fallback[v0] == Fallback::no_triangles ||
         bind_.fallback[v1] == Fallback::no_triangles) {
       return false;  // (the world axes)
     }
@@ -181,12 +182,21 @@ class FrameBuilder {
     const uint32_t* incident1 = adjacency_.vertex_triangles.data() + offsets[v1];
     const Vec3* p = relaxed_;
     wide::Float3x2 sum = wide::zero();
-    for (uint32_t k = 0; k < count; ++k) {
+    const uint32_t common = std::min(count0, count1);
+    for (uint32_t k = 0; k < common; ++k) {
       const glm::uvec3 t0 = triangles[incident0[k]];
       const glm::uvec3 t1 = triangles[incident1[k]];
       const wide::Float3x2 a = wide::load_padded(p + t0.x, p + t1.x);
       sum = sum + wide::cross_zxy(wide::load_padded(p + t0.y, p + t1.y) - a,
                                   wide::load_padded(p + t0.z, p + t1.z) - a);
+    }
+    // The longer fan's remaining terms, +0 in the other half: a sum that starts at +0 is never
+    // -0, and x + 0 is x, so the shorter sum keeps its bits.
+    for (uint32_t k = common; k < count0; ++k) {
+      sum = sum + wide::join(triangle_term(triangles[incident0[k]]), simd::zero());
+    }
+    for (uint32_t k = common; k < count1; ++k) {
+      sum = sum + wide::join(simd::zero(), triangle_term(triangles[incident1[k]]));
     }
     wide::Float3x2 z = wide::yzx(sum);
     if (!wide::normalize_common(z)) {
@@ -214,6 +224,13 @@ class FrameBuilder {
     a0 = Axes{wide::low(x), wide::low(y), wide::low(z)};
     a1 = Axes{wide::high(x), wide::high(y), wide::high(z)};
     return true;
+  }
+
+  // The term relaxed_normal<true> adds for one triangle.
+  simd::Float3 triangle_term(glm::uvec3 tri) const {
+    const simd::Float3 a = simd::load_padded(relaxed_ + tri.x);
+    return simd::cross_zxy(simd::load_padded(relaxed_ + tri.y) - a,
+                           simd::load_padded(relaxed_ + tri.z) - a);
   }
 
   // anchor_offset of two vertices' anchors, relative to their own origins.

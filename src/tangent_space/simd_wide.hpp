@@ -46,6 +46,10 @@ PA_WIDE_SIMD_TARGET inline Float3x2 load_padded(const Vec3* p, const Vec3* q) {
   return {
       _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(&p->x)), _mm_loadu_ps(&q->x), 1)};
 }
+// a in the low half, b in the high half.
+PA_WIDE_SIMD_TARGET inline Float3x2 join(simd::Float3 a, simd::Float3 b) {
+  return {_mm256_insertf128_ps(_mm256_castps128_ps256(a.v), b.v, 1)};
+}
 PA_WIDE_SIMD_TARGET inline simd::Float3 low(Float3x2 a) {
   return {_mm256_castps256_ps128(a.v)};
 }

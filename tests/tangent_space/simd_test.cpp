@@ -2,6 +2,7 @@
 // scalar formulas of docs/tangent-space.md, written out here one coordinate at a time: the same
 // bits for every degree (the unrolled 4 and 6 and the general loop), far from the origin, and for
 // normals that need the tiny/huge rescaling of normalize_or_zero.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -191,63 +192,98 @@ bool same_counts(const FrameStats& a, const FrameStats& b) {
          a.x_from_perpendicular == b.x_from_perpendicular && a.isolated == b.isolated;
 }
 
+// The mesh with its vertices renumbered in random order (triangles kept): consecutive vertices
+// then have unrelated fans of unequal sizes.
+test::TestMesh shuffled(const test::TestMesh& mesh, uint32_t seed) {
+  const uint32_t n = mesh.topology.vertex_count;
+  std::vector<uint32_t> new_index(n);
+  for (uint32_t v = 0; v < n; ++v) {
+    new_index[v] = v;
+  }
+  std::mt19937 random(seed);
+  std::shuffle(new_index.begin(), new_index.end(), random);
+  std::vector<uint32_t> sizes, indices;
+  for (const glm::uvec3& t : mesh.topology.triangles) {
+    sizes.push_back(3);
+    indices.insert(indices.end(), {new_index[t.x], new_index[t.y], new_index[t.z]});
+  }
+  test::TestMesh out;
+  out.topology = mesh::make_topology(n, sizes, indices);
+  out.positions.resize(n);
+  for (uint32_t v = 0; v < n; ++v) {
+    out.positions[new_index[v]] = mesh.positions[v];
+  }
+  return out;
+}
+
 TEST(SimdFrames, TwoVertexAndFourLaneFramesAreTheSameBitsAndCounts) {
   // The two-vertex frames take only the common path and hand every other pair to the four-lane
-  // code: poses with collapsed patches (zero normals), coinciding anchors, non-finite positions,
-  // tiny and huge scales (the rescaled normalisation) and mixed triangle counts (the fan) must
-  // come out the same either way, fallback counts included.
+  // code: poses with collapsed patches (zero normals), non-finite positions, tiny and huge scales
+  // (the rescaled normalisation), and pairs whose fans differ in size either way round (the fan,
+  // the icosphere's valence-5 vertices, a random vertex order) must come out the same either way,
+  // fallback counts included.
   const WideRelaxChoice restore;
-  const test::TestMesh mesh = mixed_mesh();
-  const BindData data = tangent_space::bind(mesh.topology, mesh.positions);
-  std::mt19937 random(9);
-  std::vector<std::vector<Vec3>> poses;
-  std::vector<Vec3> jittered = mesh.positions;
-  for (Vec3& p : jittered) {
-    p += 0.02f * Vec3(static_cast<float>(random() % 1000) / 1000.0f,
-                      static_cast<float>(random() % 1000) / 1000.0f,
-                      static_cast<float>(random() % 1000) / 1000.0f);
-  }
-  poses.push_back(jittered);
-  std::vector<Vec3> collapsed = jittered;
-  for (uint32_t v = 30; v < 90; ++v) {
-    collapsed[v] = collapsed[30];  // a patch shrunk to a point
-  }
-  poses.push_back(collapsed);
-  std::vector<Vec3> broken = jittered;
-  broken[50].z = std::numeric_limits<float>::quiet_NaN();
-  broken[140].x = std::numeric_limits<float>::infinity();
-  poses.push_back(broken);
-  for (const float scale : {1e-19f, 1e19f}) {
-    std::vector<Vec3> scaled = jittered;
-    for (Vec3& p : scaled) {
-      p *= scale;
+  bool any_fallback = false, first_longer = false, second_longer = false;
+  for (const test::TestMesh& mesh :
+       {mixed_mesh(), test::make_icosphere(3), shuffled(mixed_mesh(), 4)}) {
+    const BindData data = tangent_space::bind(mesh.topology, mesh.positions);
+    const std::vector<uint32_t>& fans = data.adjacency.triangle_offsets;
+    for (uint32_t v = 0; v + 1 < mesh.topology.vertex_count; v += 2) {
+      first_longer |= fans[v + 1] - fans[v] > fans[v + 2] - fans[v + 1];
+      second_longer |= fans[v + 1] - fans[v] < fans[v + 2] - fans[v + 1];
     }
-    poses.push_back(scaled);
-  }
-  bool any_fallback = false;
-  for (size_t pose = 0; pose < poses.size(); ++pose) {
-    for (const RelaxSettings relax : {RelaxSettings{1, 0.5f}, RelaxSettings{}}) {
-      std::vector<Frame> expected(poses[pose].size()), frames(poses[pose].size());
-      Scratch scratch;
-      detail::enable_wide_simd(false);
-      const FrameStats expected_stats =
-          compute_frames(mesh.topology, data, relax, poses[pose], expected, scratch);
-      if (!detail::enable_wide_simd(true)) {
-        GTEST_SKIP() << "this processor has no AVX2: nothing to compare";
+    std::mt19937 random(9);
+    std::vector<std::vector<Vec3>> poses;
+    std::vector<Vec3> jittered = mesh.positions;
+    for (Vec3& p : jittered) {
+      p += 0.02f * Vec3(static_cast<float>(random() % 1000) / 1000.0f,
+                        static_cast<float>(random() % 1000) / 1000.0f,
+                        static_cast<float>(random() % 1000) / 1000.0f);
+    }
+    poses.push_back(jittered);
+    std::vector<Vec3> collapsed = jittered;
+    for (uint32_t v = 30; v < 90; ++v) {
+      collapsed[v] = collapsed[30];  // a patch shrunk to a point
+    }
+    poses.push_back(collapsed);
+    std::vector<Vec3> broken = jittered;
+    broken[50].z = std::numeric_limits<float>::quiet_NaN();
+    broken[140].x = std::numeric_limits<float>::infinity();
+    poses.push_back(broken);
+    for (const float scale : {1e-19f, 1e19f}) {
+      std::vector<Vec3> scaled = jittered;
+      for (Vec3& p : scaled) {
+        p *= scale;
       }
-      const FrameStats stats =
-          compute_frames(mesh.topology, data, relax, poses[pose], frames, scratch);
-      any_fallback |= expected_stats.fallback_total() > 0;
-      size_t mismatches = 0;
-      for (size_t v = 0; v < frames.size(); ++v) {
-        mismatches += same_bits(frames[v], expected[v]) ? 0 : 1;
+      poses.push_back(scaled);
+    }
+    for (size_t pose = 0; pose < poses.size(); ++pose) {
+      for (const RelaxSettings relax : {RelaxSettings{1, 0.5f}, RelaxSettings{}}) {
+        std::vector<Frame> expected(poses[pose].size()), frames(poses[pose].size());
+        Scratch scratch;
+        detail::enable_wide_simd(false);
+        const FrameStats expected_stats =
+            compute_frames(mesh.topology, data, relax, poses[pose], expected, scratch);
+        if (!detail::enable_wide_simd(true)) {
+          GTEST_SKIP() << "this processor has no AVX2: nothing to compare";
+        }
+        const FrameStats stats =
+            compute_frames(mesh.topology, data, relax, poses[pose], frames, scratch);
+        any_fallback |= expected_stats.fallback_total() > 0;
+        size_t mismatches = 0;
+        for (size_t v = 0; v < frames.size(); ++v) {
+          mismatches += same_bits(frames[v], expected[v]) ? 0 : 1;
+        }
+        const auto vertices = mesh.topology.vertex_count;
+        EXPECT_EQ(mismatches, 0u) << vertices << " vertices, pose " << pose << ", "
+                                  << relax.iterations << " iterations";
+        EXPECT_TRUE(same_counts(stats, expected_stats))
+            << vertices << " vertices, pose " << pose << ", " << relax.iterations << " iterations";
       }
-      EXPECT_EQ(mismatches, 0u) << "pose " << pose << ", " << relax.iterations << " iterations";
-      EXPECT_TRUE(same_counts(stats, expected_stats))
-          << "pose " << pose << ", " << relax.iterations << " iterations";
     }
   }
   EXPECT_TRUE(any_fallback) << "the degenerate poses should reach the fallbacks";
+  EXPECT_TRUE(first_longer && second_longer) << "pairs of unequal fans, both ways round";
 }
 
 TEST(SimdFrames, TinyAndHugeMeshesNormaliseLikeTheScalarCode) {
