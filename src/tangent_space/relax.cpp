@@ -243,6 +243,7 @@ bool wide_simd_supported() {
   if (choice != nullptr && std::strcmp(choice, "sse2") == 0) {
     return false;
   }
+  __builtin_cpu_init();  // (a no-op once the runtime's constructor has run)
   return __builtin_cpu_supports("avx2") != 0;
 #else
   return false;
