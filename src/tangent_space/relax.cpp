@@ -107,30 +107,59 @@ void relax_uniform_run(const uint32_t* __restrict ring, const Vec3* __restrict s
 }
 
 #if PA_WIDE_SIMD
-// relax_uniform_run<true, Degree> two vertices at a time, v in the low and v + 1 in the high half
-// of each 8-lane register (AVX2, chosen at run time): every lane sees the same operations in the
-// same order as in the four-lane loop, and no fused multiply-add is enabled, so the same bits.
-// Returns the first vertex left for the four-lane loop (the last one of an odd run).
+// Whether the 2 * Degree ring entries of a pair of vertices name `vertex`.
 template <uint32_t Degree>
+PA_WIDE_SIMD_TARGET bool pair_ring_holds(const uint32_t* ring, uint32_t vertex) {
+  static_assert(Degree == 4 || Degree == 6);
+  const __m256i wanted = _mm256_set1_epi32(static_cast<int>(vertex));
+  const __m256i first =
+      _mm256_cmpeq_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(ring)), wanted);
+  if constexpr (Degree == 6) {
+    const __m128i rest =
+        _mm_cmpeq_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(ring + 8)),
+                        _mm256_castsi256_si128(wanted));
+    return !_mm256_testz_si256(first, first) || !_mm_testz_si128(rest, rest);
+  } else {
+    return !_mm256_testz_si256(first, first);
+  }
+}
+
+// relax_uniform_run<Padded, Degree> two vertices at a time, v in the low and v + 1 in the high
+// half of each 8-lane register (AVX2, chosen at run time): every lane sees the same operations in
+// the same order as in the four-lane loop, and no fused multiply-add is enabled, so the same bits.
+// Every position is read with 16-byte loads (lane 3 is never used). The first pass (Padded =
+// false) reads the caller's positions, which have no spare element after the last vertex: a pair
+// whose ring holds that vertex goes through the four-lane loop's exact loads, and the pairs stop
+// two vertices before it. Returns the first vertex left for the four-lane loop.
+template <bool Padded, uint32_t Degree>
 PA_WIDE_SIMD_TARGET uint32_t relax_uniform_pairs(const uint32_t* __restrict ring,
                                                  const Vec3* __restrict source,
                                                  Vec3* __restrict target, float step,
-                                                 uint32_t begin, uint32_t end) {
+                                                 simd::Float3 origin, uint32_t begin, uint32_t end,
+                                                 uint32_t last_vertex) {
   const __m256 steps = _mm256_set1_ps(step);
+  const __m256 origins = wide::join(origin, origin).v;
   // The 24 bytes of v and v + 1 spread into the two halves, and packed back the same way.
   const __m256i spread = _mm256_setr_epi32(0, 1, 2, 2, 3, 4, 5, 5);
   const __m256i pack = _mm256_setr_epi32(0, 1, 2, 4, 5, 6, 6, 6);
   uint32_t v = begin;
-  for (; end - v >= 2; v += 2, ring += 2 * Degree) {
-    // 32 bytes from v: v + 2 <= n, and the buffer has one spare element after n - 1.
+  // 32 bytes from v: v + 2 <= n when padded (one spare element after n - 1), else
+  // v + 2 <= last_vertex (ending 4 bytes before the caller's buffer does).
+  for (; end - v >= 2 && (Padded || v + 2 <= last_vertex); v += 2, ring += 2 * Degree) {
+    if (!Padded && pair_ring_holds<Degree>(ring, last_vertex)) {
+      relax_uniform_run<false, Degree>(ring, source, target, simd::splat(step), origin, v, v + 2);
+      continue;
+    }
     const __m256 p = _mm256_permutevar8x32_ps(_mm256_loadu_ps(&source[v].x), spread);
     __m256 d = _mm256_setzero_ps();
     for (uint32_t k = 0; k < Degree; ++k) {
       const __m256 q = wide::load_padded(source + ring[k], source + ring[Degree + k]).v;
       d = _mm256_add_ps(d, _mm256_sub_ps(q, p));
     }
+    // (The first pass's positions relative to the local origin; later passes have none.)
+    const __m256 local = Padded ? p : _mm256_sub_ps(p, origins);
     const __m256 relaxed =
-        _mm256_permutevar8x32_ps(_mm256_add_ps(p, _mm256_mul_ps(steps, d)), pack);
+        _mm256_permutevar8x32_ps(_mm256_add_ps(local, _mm256_mul_ps(steps, d)), pack);
     // Exactly the 24 bytes of v and v + 1: the neighbouring vertices may be another thread's.
     _mm_storeu_ps(&target[v].x, _mm256_castps256_ps128(relaxed));
     _mm_storel_pi(reinterpret_cast<__m64*>(&target[v + 1].y), _mm256_extractf128_ps(relaxed, 1));
@@ -139,22 +168,24 @@ PA_WIDE_SIMD_TARGET uint32_t relax_uniform_pairs(const uint32_t* __restrict ring
 }
 #endif
 
-// A uniform run of a padded pass through the wide loop when it is enabled, the rest (or all of
-// it) through the four-lane one.
+// A uniform run through the wide loop when it is enabled, the rest (or all of it) through the
+// four-lane one. last_vertex: the mesh's last vertex (n - 1).
 template <bool Padded, uint32_t Degree>
 void relax_uniform(const uint32_t* __restrict ring, const Vec3* __restrict source,
                    Vec3* __restrict target, simd::Float3 step, float scalar_step,
-                   simd::Float3 origin, uint32_t begin, uint32_t end, bool wide) {
+                   simd::Float3 origin, uint32_t begin, uint32_t end, bool wide,
+                   uint32_t last_vertex) {
 #if PA_WIDE_SIMD
-  if (Padded && wide) {
-    const uint32_t rest =
-        relax_uniform_pairs<Degree>(ring, source, target, scalar_step, begin, end);
+  if (wide) {
+    const uint32_t rest = relax_uniform_pairs<Padded, Degree>(ring, source, target, scalar_step,
+                                                              origin, begin, end, last_vertex);
     ring += (rest - begin) * Degree;
     begin = rest;
   }
 #else
   (void)scalar_step;
   (void)wide;
+  (void)last_vertex;
 #endif
   relax_uniform_run<Padded, Degree>(ring, source, target, step, origin, begin, end);
 }
@@ -163,7 +194,8 @@ template <bool Padded>
 void relax_runs(const uint32_t* __restrict offsets, const uint32_t* __restrict neighbours,
                 const Vec3* __restrict source, Vec3* __restrict target, const StepTable& steps,
                 simd::Float3 origin, const VertexRun* __restrict runs,
-                const uint32_t* __restrict list, uint32_t begin, uint32_t end, bool wide) {
+                const uint32_t* __restrict list, uint32_t begin, uint32_t end, bool wide,
+                uint32_t last_vertex) {
   for (uint32_t r = begin; r < end; ++r) {
     const VertexRun run = runs[r];
     if (run.degree == list_run) {
@@ -177,10 +209,10 @@ void relax_runs(const uint32_t* __restrict offsets, const uint32_t* __restrict n
     const uint32_t* ring = neighbours + offsets[run.begin];
     if (run.degree == 6) {
       relax_uniform<Padded, 6>(ring, source, target, steps.splat6, steps.step[6], origin, run.begin,
-                               run.end, wide);
+                               run.end, wide, last_vertex);
     } else if (run.degree == 4) {
       relax_uniform<Padded, 4>(ring, source, target, steps.splat4, steps.step[4], origin, run.begin,
-                               run.end, wide);
+                               run.end, wide, last_vertex);
     } else {
       for (uint32_t v = run.begin; v < run.end; ++v) {
         const uint32_t* ring_end = neighbours + offsets[v + 1];
@@ -197,8 +229,8 @@ void relax_runs(const uint32_t* __restrict offsets, const uint32_t* __restrict n
 template <bool Padded>
 void relax_pass(const uint32_t* offsets, const uint32_t* neighbours, const Vec3* source,
                 Vec3* target, const StepTable& steps, simd::Float3 origin,
-                std::span<const VertexRun> runs, const uint32_t* list, uint64_t updates,
-                bool wide) {
+                std::span<const VertexRun> runs, const uint32_t* list, uint64_t updates, bool wide,
+                uint32_t last_vertex) {
   const VertexRun* first = runs.data();
   const auto run_count = static_cast<uint32_t>(runs.size());
   // A small pass (an edit's region) runs on the calling thread: splitting it would cost more in
@@ -206,7 +238,7 @@ void relax_pass(const uint32_t* offsets, const uint32_t* neighbours, const Vec3*
   // relax_grain vertices.
   if (updates <= relax_grain) {
     relax_runs<Padded>(offsets, neighbours, source, target, steps, origin, first, list, 0,
-                       run_count, wide);
+                       run_count, wide, last_vertex);
     return;
   }
   const auto grain =
@@ -215,7 +247,7 @@ void relax_pass(const uint32_t* offsets, const uint32_t* neighbours, const Vec3*
       tbb::blocked_range<uint32_t>(0, run_count, grain),
       [=, &steps](const tbb::blocked_range<uint32_t>& range) {
         relax_runs<Padded>(offsets, neighbours, source, target, steps, origin, first, list,
-                           range.begin(), range.end(), wide);
+                           range.begin(), range.end(), wide, last_vertex);
       },
       tbb::static_partitioner());
 }
@@ -297,10 +329,10 @@ std::span<const Vec3> relax_positions(const BindData& bind_data, const RelaxSett
     const uint64_t updates = region == nullptr ? n : region->pass_updates(pass);
     if (pass == 0) {
       relax_pass<false>(offsets, neighbours, source, target, steps, origin, runs, list, updates,
-                        false);
+                        wide, n - 1);
     } else {
       relax_pass<true>(offsets, neighbours, source, target, steps, origin, runs, list, updates,
-                       wide);
+                       wide, n - 1);
     }
     source = target;
     std::swap(target, spare);

@@ -124,6 +124,35 @@ TEST(SimdFrames, RelaxNormalsAndAnchorsAreTheScalarFormulasBitForBit) {
   }
 }
 
+// The mesh with vertex v renumbered new_index[v] (triangles kept).
+test::TestMesh renumbered(const test::TestMesh& mesh, const std::vector<uint32_t>& new_index) {
+  const uint32_t n = mesh.topology.vertex_count;
+  std::vector<uint32_t> sizes, indices;
+  for (const glm::uvec3& t : mesh.topology.triangles) {
+    sizes.push_back(3);
+    indices.insert(indices.end(), {new_index[t.x], new_index[t.y], new_index[t.z]});
+  }
+  test::TestMesh out;
+  out.topology = mesh::make_topology(n, sizes, indices);
+  out.positions.resize(n);
+  for (uint32_t v = 0; v < n; ++v) {
+    out.positions[new_index[v]] = mesh.positions[v];
+  }
+  return out;
+}
+
+// The mesh in random vertex order: consecutive vertices then have unrelated fans of unequal
+// sizes.
+test::TestMesh shuffled(const test::TestMesh& mesh, uint32_t seed) {
+  std::vector<uint32_t> new_index(mesh.topology.vertex_count);
+  for (uint32_t v = 0; v < new_index.size(); ++v) {
+    new_index[v] = v;
+  }
+  std::mt19937 random(seed);
+  std::shuffle(new_index.begin(), new_index.end(), random);
+  return renumbered(mesh, new_index);
+}
+
 // Restores the relax loop choice a test changed.
 class WideRelaxChoice {
  public:
@@ -136,14 +165,32 @@ class WideRelaxChoice {
   bool saved_;
 };
 
+// A tube whose last vertex has swapped numbers with one 11 places before it, on the same end
+// ring: the last two vertices are no longer neighbours, and (the ring being one run of an even
+// 24 vertices) they are a pair of the two-vertex loop.
+test::TestMesh tube_with_last_vertex_moved() {
+  const test::TestMesh tube = test::make_tube(41, 24, 0.5f, 3.0f, test::Faces::triangles);
+  const uint32_t n = tube.topology.vertex_count;
+  std::vector<uint32_t> new_index(n);
+  for (uint32_t v = 0; v < n; ++v) {
+    new_index[v] = v;
+  }
+  std::swap(new_index[n - 1], new_index[n - 12]);
+  return renumbered(tube, new_index);
+}
+
 TEST(SimdRelax, TwoVertexAndFourLaneLoopsAreTheScalarFormulaBitForBit) {
   // Tubes of 41 rings of 23 and 24 segments: uniform runs of odd and even length (the two-vertex
   // loop leaves the last vertex of an odd run to the four-lane one), degree 6 inside and 4 on the
-  // end rings.
+  // end rings. The first pass reads the caller's positions, which end with the last vertex: the
+  // pairs whose rings hold it, and the pair of the last two vertices when they are not
+  // neighbours (the third tube), must not read past it (ASan checks the exact-size `pose`).
   const WideRelaxChoice restore;
   bool odd_run = false, even_run = false;
-  for (const uint32_t segments : {23u, 24u}) {
-    const test::TestMesh tube = test::make_tube(41, segments, 0.5f, 3.0f, test::Faces::triangles);
+  for (const test::TestMesh& tube : {test::make_tube(41, 23, 0.5f, 3.0f, test::Faces::triangles),
+                                     test::make_tube(41, 24, 0.5f, 3.0f, test::Faces::triangles),
+                                     tube_with_last_vertex_moved()}) {
+    const auto vertices = static_cast<uint32_t>(tube.positions.size());  // (names the case)
     const BindData data = tangent_space::bind(tube.topology, tube.positions);
     for (const VertexRun& run : data.relax_runs) {
       if (run.degree == 6) {
@@ -151,7 +198,7 @@ TEST(SimdRelax, TwoVertexAndFourLaneLoopsAreTheScalarFormulaBitForBit) {
         even_run |= (run.end - run.begin) % 2 == 0;
       }
     }
-    std::mt19937 random(segments);
+    std::mt19937 random(vertices);
     std::vector<Vec3> pose = tube.positions;
     for (Vec3& p : pose) {
       p = 3.0f * p + Vec3(-40.0f, 7.0f, 900.0f) +
@@ -175,7 +222,7 @@ TEST(SimdRelax, TwoVertexAndFourLaneLoopsAreTheScalarFormulaBitForBit) {
       for (size_t v = 0; v < expected.size(); ++v) {
         mismatches += same_bits(relaxed[v], expected[v]) ? 0 : 1;
       }
-      EXPECT_EQ(mismatches, 0u) << segments << " segments, wide loop " << wide;
+      EXPECT_EQ(mismatches, 0u) << vertices << " vertices, wide loop " << wide;
     }
   }
   EXPECT_TRUE(odd_run && even_run) << "the tubes should have degree-6 runs of both parities";
@@ -190,30 +237,6 @@ bool same_counts(const FrameStats& a, const FrameStats& b) {
          a.normal_from_edges == b.normal_from_edges && a.normal_from_axis == b.normal_from_axis &&
          a.degenerate_x == b.degenerate_x && a.x_from_edge == b.x_from_edge &&
          a.x_from_perpendicular == b.x_from_perpendicular && a.isolated == b.isolated;
-}
-
-// The mesh with its vertices renumbered in random order (triangles kept): consecutive vertices
-// then have unrelated fans of unequal sizes.
-test::TestMesh shuffled(const test::TestMesh& mesh, uint32_t seed) {
-  const uint32_t n = mesh.topology.vertex_count;
-  std::vector<uint32_t> new_index(n);
-  for (uint32_t v = 0; v < n; ++v) {
-    new_index[v] = v;
-  }
-  std::mt19937 random(seed);
-  std::shuffle(new_index.begin(), new_index.end(), random);
-  std::vector<uint32_t> sizes, indices;
-  for (const glm::uvec3& t : mesh.topology.triangles) {
-    sizes.push_back(3);
-    indices.insert(indices.end(), {new_index[t.x], new_index[t.y], new_index[t.z]});
-  }
-  test::TestMesh out;
-  out.topology = mesh::make_topology(n, sizes, indices);
-  out.positions.resize(n);
-  for (uint32_t v = 0; v < n; ++v) {
-    out.positions[new_index[v]] = mesh.positions[v];
-  }
-  return out;
 }
 
 TEST(SimdFrames, TwoVertexAndFourLaneFramesAreTheSameBitsAndCounts) {
