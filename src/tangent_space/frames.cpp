@@ -193,10 +193,10 @@ class FrameBuilder {
     // The longer fan's remaining terms, +0 in the other half: a sum that starts at +0 is never
     // -0, and x + 0 is x, so the shorter sum keeps its bits.
     for (uint32_t k = common; k < count0; ++k) {
-      sum = sum + wide::join(triangle_term(triangles[incident0[k]]), simd::zero());
+      sum = sum + wide::join(triangle_term<true>(triangles[incident0[k]]), simd::zero());
     }
     for (uint32_t k = common; k < count1; ++k) {
-      sum = sum + wide::join(simd::zero(), triangle_term(triangles[incident1[k]]));
+      sum = sum + wide::join(simd::zero(), triangle_term<true>(triangles[incident1[k]]));
     }
     wide::Float3x2 z = wide::yzx(sum);
     if (!wide::normalize_common(z)) {
@@ -226,13 +226,6 @@ class FrameBuilder {
     return true;
   }
 
-  // The term relaxed_normal<true> adds for one triangle.
-  simd::Float3 triangle_term(glm::uvec3 tri) const {
-    const simd::Float3 a = simd::load_padded(relaxed_ + tri.x);
-    return simd::cross_zxy(simd::load_padded(relaxed_ + tri.y) - a,
-                           simd::load_padded(relaxed_ + tri.z) - a);
-  }
-
   // anchor_offset of two vertices' anchors, relative to their own origins.
   PA_WIDE_SIMD_TARGET wide::Float3x2 anchor_offset_pair(const Anchor& first, const Anchor& second,
                                                         wide::Float3x2 origin) const {
@@ -246,6 +239,15 @@ class FrameBuilder {
   }
 #endif
 
+  // The term relaxed_normal adds for one triangle: its cross product before the final lane
+  // rotation.
+  template <bool Padded>
+  simd::Float3 triangle_term(glm::uvec3 tri) const {
+    const simd::Float3 a = simd::load<Padded>(relaxed_ + tri.x);
+    return simd::cross_zxy(simd::load<Padded>(relaxed_ + tri.y) - a,
+                           simd::load<Padded>(relaxed_ + tri.z) - a);
+  }
+
   // mesh::vertex_normal of the relaxed copy, four lanes wide: the same crosses summed in the
   // same (ascending triangle) order, so the same bits. The crosses are summed before their final
   // lane rotation (simd::cross_zxy), which is applied once to the sum.
@@ -257,10 +259,7 @@ class FrameBuilder {
     const uint32_t* const end = incident + adjacency_.triangle_offsets[v + 1];
     simd::Float3 sum = simd::zero();
     for (; k != end; ++k) {
-      const glm::uvec3 tri = triangles[*k];
-      const simd::Float3 a = simd::load<Padded>(relaxed_ + tri.x);
-      sum = sum + simd::cross_zxy(simd::load<Padded>(relaxed_ + tri.y) - a,
-                                  simd::load<Padded>(relaxed_ + tri.z) - a);
+      sum = sum + triangle_term<Padded>(triangles[*k]);
     }
     return simd::normalize_or_zero(simd::yzx(sum));
   }
