@@ -199,8 +199,10 @@ void relax_runs(const uint32_t* __restrict offsets, const uint32_t* __restrict n
   for (uint32_t r = begin; r < end; ++r) {
     const VertexRun run = runs[r];
     if (run.degree == list_run) {
+      // List runs exist only in a region's passes, which always pass Region::pass_list: `list`
+      // is null only for the bind data's runs, which have none.
       for (uint32_t i = run.begin; i < run.end; ++i) {
-        const uint32_t v = list[i];
+        const uint32_t v = list[i];  // NOLINT(clang-analyzer-core.NullDereference)
         relax_vertex<Padded>(neighbours + offsets[v], neighbours + offsets[v + 1], source, target,
                              steps, origin, v);
       }
