@@ -39,6 +39,12 @@ struct StepTable {
   float of(uint32_t degree) const {
     return degree < tabled_degrees ? step[degree] : strength / static_cast<float>(degree);
   }
+  // The step of a uniform run's degree in every lane.
+  template <uint32_t Degree>
+  simd::Float3 splat_of() const {
+    static_assert(Degree == 4 || Degree == 6);
+    return Degree == 6 ? splat6 : splat4;
+  }
 };
 
 // The sum over a ring of Degree neighbours of (q - p), in ring order from +0 (so a ring of -0
@@ -172,22 +178,21 @@ PA_WIDE_SIMD_TARGET uint32_t relax_uniform_pairs(const uint32_t* __restrict ring
 // four-lane one. last_vertex: the mesh's last vertex (n - 1).
 template <bool Padded, uint32_t Degree>
 void relax_uniform(const uint32_t* __restrict ring, const Vec3* __restrict source,
-                   Vec3* __restrict target, simd::Float3 step, float scalar_step,
-                   simd::Float3 origin, uint32_t begin, uint32_t end, bool wide,
-                   uint32_t last_vertex) {
+                   Vec3* __restrict target, const StepTable& steps, simd::Float3 origin,
+                   uint32_t begin, uint32_t end, bool wide, uint32_t last_vertex) {
 #if PA_WIDE_SIMD
   if (wide) {
-    const uint32_t rest = relax_uniform_pairs<Padded, Degree>(ring, source, target, scalar_step,
-                                                              origin, begin, end, last_vertex);
+    const uint32_t rest = relax_uniform_pairs<Padded, Degree>(
+        ring, source, target, steps.step[Degree], origin, begin, end, last_vertex);
     ring += (rest - begin) * Degree;
     begin = rest;
   }
 #else
-  (void)scalar_step;
   (void)wide;
   (void)last_vertex;
 #endif
-  relax_uniform_run<Padded, Degree>(ring, source, target, step, origin, begin, end);
+  relax_uniform_run<Padded, Degree>(ring, source, target, steps.splat_of<Degree>(), origin, begin,
+                                    end);
 }
 
 template <bool Padded>
@@ -210,11 +215,11 @@ void relax_runs(const uint32_t* __restrict offsets, const uint32_t* __restrict n
     }
     const uint32_t* ring = neighbours + offsets[run.begin];
     if (run.degree == 6) {
-      relax_uniform<Padded, 6>(ring, source, target, steps.splat6, steps.step[6], origin, run.begin,
-                               run.end, wide, last_vertex);
+      relax_uniform<Padded, 6>(ring, source, target, steps, origin, run.begin, run.end, wide,
+                               last_vertex);
     } else if (run.degree == 4) {
-      relax_uniform<Padded, 4>(ring, source, target, steps.splat4, steps.step[4], origin, run.begin,
-                               run.end, wide, last_vertex);
+      relax_uniform<Padded, 4>(ring, source, target, steps, origin, run.begin, run.end, wide,
+                               last_vertex);
     } else {
       for (uint32_t v = run.begin; v < run.end; ++v) {
         const uint32_t* ring_end = neighbours + offsets[v + 1];
