@@ -9,6 +9,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <glm/vec3.hpp>
@@ -40,6 +41,14 @@ struct WorldEdit {
   std::vector<Vec3> displayed;     // same length as vertices
 };
 
+// How a layer builds its frames (docs/tangent-space.md): `guarded` (welds, small pieces kept,
+// the fold guard: the default) or `thesis` (the thesis's relaxed two-anchor frames alone, what
+// layer files of version 1 were made with).
+enum class FrameMethod : uint8_t { guarded, thesis };
+// "guarded" / "thesis"; nullopt for anything else.
+std::optional<FrameMethod> parse_frame_method(std::string_view name);
+const char* frame_method_name(FrameMethod method);
+
 class Layer {
  public:
   // A layer on this topology, not yet bound.
@@ -52,8 +61,20 @@ class Layer {
   uint32_t vertex_count() const { return topology_.vertex_count; }
   uint64_t fingerprint() const { return fingerprint_; }
 
-  // Binds to the rest positions (vertex_count of them): adjacency and anchors. Keys are kept.
+  // Binds to the rest positions (vertex_count of them): welds, adjacency, anchors and the fold
+  // guard. Keys are kept. The layer keeps a copy of the rest positions for later rebinds.
   void bind(std::span<const Vec3> rest_positions);
+
+  // What moves together (one key per vertex, e.g. a hash of its skin joints and weights; empty:
+  // position alone): vertices weld where rest positions and keys are equal. Rebinds when bound.
+  // Throws LayerError(invalid_argument) for a size other than 0 or vertex_count.
+  void set_weld_keys(std::span<const uint64_t> keys);
+  // Chooses the frame method; rebinds when bound. Keys are kept as they are (their offsets are
+  // read in the new frames).
+  void set_frame_method(FrameMethod method);
+  FrameMethod frame_method() const { return frame_method_; }
+  // Vertices that take another vertex's frame and offsets (welded to a lower index).
+  uint32_t welded_vertex_count() const { return bind_data_.welded_vertex_count; }
   bool is_bound() const { return bound_; }
   // The bind data, without the anchors' surface-point copies (anchor_*_points are empty: the
   // layer keeps only the flat anchors it evaluates).
@@ -130,6 +151,9 @@ class Layer {
     std::optional<spline::SparseOffsets> after;
   };
   void apply_state(int32_t frame, const std::optional<spline::SparseOffsets>& state);
+  void rebind();
+  // Every vertex of a weld group gets the mean of the group's edited offsets.
+  void weld_offsets(spline::SparseOffsets& edited) const;
   void commit(HistoryStep step);
   // The frames of `vertices` (strictly ascending) at this skinned pose, into out[i].
   void frames_of(std::span<const uint32_t> vertices, std::span<const Vec3> skinned,
@@ -139,6 +163,14 @@ class Layer {
   uint64_t fingerprint_ = 0;
   bool bound_ = false;
   tangent_space::BindData bind_data_;
+  std::vector<Vec3> rest_;
+  std::vector<uint64_t> weld_keys_;
+  FrameMethod frame_method_ = FrameMethod::guarded;
+  // Weld groups of two or more vertices: group_members[group_offsets[g] .. [g + 1]), and per
+  // vertex its group (no_group when alone).
+  std::vector<uint32_t> group_offsets_;
+  std::vector<uint32_t> group_members_;
+  std::vector<uint32_t> group_of_;
   tangent_space::RelaxSettings relax_;
   spline::Interpolation interpolation_ = spline::Interpolation::catmull_rom;
   spline::KeyTrack track_;

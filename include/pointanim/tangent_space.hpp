@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -60,6 +61,40 @@ struct VertexRun {
 inline constexpr uint32_t list_run = 0xFFFFFFFFu;
 inline constexpr uint32_t max_run_length = 1024;
 
+namespace detail {
+// The fold guard's bind-time data (clusters, patches, rest frames): private to the module
+// (src/tangent_space/patch_field.hpp).
+struct PatchField;
+}  // namespace detail
+
+// A piece (connected part of the welded mesh) with fewer vertices than this is not relaxed: ten
+// passes would shrink it into rounding noise (a lone triangle by 0.25^10).
+inline constexpr uint32_t small_piece_vertices = 64;
+
+// How bind models the surface (docs/tangent-space.md, "Welds, small pieces and the fold guard").
+// The defaults are the current method; legacy() is the thesis's method alone, which layer files
+// of version 1 were made with.
+struct BindOptions {
+  bool with_surface_points = true;  // fill BindData::anchor_*_points (inspection only)
+  // Vertices with bitwise equal rest positions (and equal weld keys) are one surface point.
+  bool weld = true;
+  // Empty, or one key per vertex saying what moves together (e.g. a hash of the skin's joints and
+  // weights): only vertices with equal keys weld. Empty: position alone decides.
+  std::span<const uint64_t> weld_keys;
+  bool keep_small_pieces = true;  // pieces below small_piece_vertices are not relaxed
+  // Frames are held near the rotation of a wider patch where the relaxed surface folds.
+  bool fold_guard = true;
+  RelaxSettings rest_relax;  // the relax the fold guard's rest frames are built with
+
+  static BindOptions legacy() {
+    BindOptions options;
+    options.weld = false;
+    options.keep_small_pieces = false;
+    options.fold_guard = false;
+    return options;
+  }
+};
+
 // Everything bound once per topology + rest pose.
 struct BindData {
   uint32_t vertex_count = 0;
@@ -77,6 +112,23 @@ struct BindData {
   uint32_t fallback_count = 0;  // vertices whose fallback != none
   // Every vertex as runs, ascending (what a relax pass over the whole mesh walks).
   std::vector<VertexRun> relax_runs;
+
+  // Weld: weld_representative[v] is the lowest index of v's weld group (v itself when alone);
+  // empty when no two vertices weld. welded_topology is the topology with every corner replaced
+  // by its representative (null without welds): adjacency, anchors and frames are of it, and a
+  // vertex that is not its own representative takes its representative's frame.
+  std::vector<uint32_t> weld_representative;
+  uint32_t welded_vertex_count = 0;  // vertices that are not their own representative
+  std::shared_ptr<const mesh::Topology> welded_topology;
+  uint32_t small_piece_vertex_count = 0;  // vertices of pieces left unrelaxed (their rings empty)
+  // The fold guard (null when bound without it).
+  std::shared_ptr<const detail::PatchField> patch_field;
+  RelaxSettings rest_relax;  // what the fold guard's rest frames were built with
+
+  // The vertex whose frame v takes (its weld representative).
+  uint32_t frame_vertex(uint32_t v) const {
+    return weld_representative.empty() ? v : weld_representative[v];
+  }
 };
 
 // Binds the rest mesh: builds the adjacency and both anchors per vertex. Throws
@@ -89,6 +141,11 @@ BindData bind(const mesh::Topology& topology, std::span<const Vec3> rest_positio
 // empty (the per-frame code needs only the flat anchors: 24 bytes per vertex less).
 BindData bind(const mesh::Topology& topology, std::span<const Vec3> rest_positions,
               bool with_surface_points);
+
+// The same with every option (weld keys must be empty or one per vertex, else
+// std::invalid_argument).
+BindData bind(const mesh::Topology& topology, std::span<const Vec3> rest_positions,
+              const BindOptions& options);
 
 // An orthonormal right-handed frame; M = [x y z] maps tangent-space offsets to world space.
 struct Frame {
@@ -108,6 +165,10 @@ struct FrameStats {
   uint32_t x_from_edge = 0;           //   the edge to the first neighbour, made orthogonal to z
   uint32_t x_from_perpendicular = 0;  //   the world axis least aligned with z, made orthogonal
   uint32_t isolated = 0;              // vertices without triangles: the world axes
+  // Fold guard (not fallbacks): frames turned toward the patch rotation because the local frame
+  // left it by more than the guard's inner angle, of which `guard_replaced` by the patch frame.
+  uint32_t guard_turned = 0;
+  uint32_t guard_replaced = 0;
 
   uint32_t fallback_total() const { return zero_normal + degenerate_x + isolated; }
 };
@@ -122,6 +183,8 @@ inline Vec3 offset_to_world(const Frame& m, Vec3 offset) {
 struct Scratch {
   std::vector<Vec3> relaxed;
   std::vector<Vec3> relaxed_next;
+  std::vector<double> cluster_sums;     // fold guard: per cluster 9 + 3 sums
+  std::vector<float> cluster_rotations;  // fold guard: per cluster a quaternion, w = 2 if invalid
 };
 
 // Builds the frame of every vertex from the deformed positions: relax a copy, area-weighted
@@ -158,6 +221,10 @@ struct Region {
   std::vector<VertexRun> pass_runs;
   std::vector<uint32_t> pass_list;
   std::vector<uint8_t> pass_dense;
+  // Fold guard: the clusters whose rotations the targets blend, and those whose sums these
+  // rotations read, ascending (empty without a guard).
+  std::vector<uint32_t> guard_clusters;
+  std::vector<uint32_t> guard_sum_clusters;
 
   // The vertices pass p relaxes, ascending (empty for a dense pass): for inspection and tests.
   std::vector<uint32_t> pass_vertices(uint32_t pass) const;

@@ -7,6 +7,8 @@
 #include <cstring>
 #include <memory>
 #include <mutex>
+#include <optional>
+#include <string_view>
 #include <vector>
 
 #if defined(__SSE2__)
@@ -276,14 +278,85 @@ Layer::~Layer() = default;
 Layer::Layer(Layer&& other) noexcept = default;
 Layer& Layer::operator=(Layer&& other) noexcept = default;
 
+std::optional<FrameMethod> parse_frame_method(std::string_view name) {
+  if (name == "guarded")
+    return FrameMethod::guarded;
+  if (name == "thesis")
+    return FrameMethod::thesis;
+  return std::nullopt;
+}
+
+const char* frame_method_name(FrameMethod method) {
+  return method == FrameMethod::thesis ? "thesis" : "guarded";
+}
+
 void Layer::bind(std::span<const Vec3> rest_positions) {
   detail::require_vertex_count(rest_positions, vertex_count(), "rest positions");
   detail::require_finite(rest_positions, "rest positions");
+  rest_.assign(rest_positions.begin(), rest_positions.end());
+  bound_ = true;
+  rebind();
+}
+
+void Layer::rebind() {
+  if (!bound_)
+    return;
+  tangent_space::BindOptions options = frame_method_ == FrameMethod::thesis
+                                           ? tangent_space::BindOptions::legacy()
+                                           : tangent_space::BindOptions{};
   // Without the anchors' surface-point copies, which serve inspection only (per-frame code uses
   // the flat anchors): 24 bytes per vertex less (docs/performance.md, memory).
-  bind_data_ = tangent_space::bind(topology_, rest_positions, false);
-  bound_ = true;
+  options.with_surface_points = false;
+  options.weld_keys = weld_keys_;
+  options.rest_relax = relax_;
+  bind_data_ = tangent_space::bind(topology_, rest_, options);
   cache_->clear_regions();  // they index the adjacency of the previous bind
+
+  constexpr uint32_t no_group = 0xFFFFFFFFu;
+  group_offsets_.assign(1, 0u);
+  group_members_.clear();
+  group_of_.clear();
+  const std::vector<uint32_t>& representative = bind_data_.weld_representative;
+  if (representative.empty())
+    return;
+  const uint32_t n = vertex_count();
+  std::vector<uint32_t> size(n, 0);
+  for (uint32_t v = 0; v < n; ++v)
+    ++size[representative[v]];
+  group_of_.assign(n, no_group);
+  std::vector<uint32_t> group_of_representative(n, no_group);
+  for (uint32_t v = 0; v < n; ++v) {
+    const uint32_t r = representative[v];
+    if (size[r] < 2)
+      continue;
+    if (group_of_representative[r] == no_group) {
+      group_of_representative[r] = static_cast<uint32_t>(group_offsets_.size() - 1);
+      group_offsets_.push_back(group_offsets_.back() + size[r]);
+    }
+    group_of_[v] = group_of_representative[r];
+  }
+  group_members_.resize(group_offsets_.back());
+  std::vector<uint32_t> fill(group_offsets_.begin(), group_offsets_.end() - 1);
+  for (uint32_t v = 0; v < n; ++v)
+    if (group_of_[v] != no_group)
+      group_members_[fill[group_of_[v]]++] = v;  // ascending within each group
+}
+
+void Layer::set_weld_keys(std::span<const uint64_t> keys) {
+  if (!keys.empty() && keys.size() != vertex_count()) {
+    fail(LayerError::Kind::invalid_argument,
+         std::to_string(keys.size()) + " weld keys for a mesh of " +
+             std::to_string(vertex_count()) + " vertices");
+  }
+  weld_keys_.assign(keys.begin(), keys.end());
+  rebind();
+}
+
+void Layer::set_frame_method(FrameMethod method) {
+  if (method == frame_method_)
+    return;
+  frame_method_ = method;
+  rebind();
 }
 
 void Layer::set_relax(tangent_space::RelaxSettings relax) {
@@ -296,7 +369,11 @@ void Layer::set_relax(tangent_space::RelaxSettings relax) {
     fail(LayerError::Kind::invalid_argument,
          "relax strength " + std::to_string(relax.strength) + " is not in [0, 1]");
   }
+  const bool changed = relax.iterations != relax_.iterations || relax.strength != relax_.strength;
   relax_ = relax;
+  // The fold guard's rest frames are built with the relax: a new relax rebinds.
+  if (changed && bind_data_.patch_field)
+    rebind();
 }
 
 tangent_space::FrameStats Layer::frames(std::span<const Vec3> skinned,

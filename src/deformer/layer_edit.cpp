@@ -97,6 +97,8 @@ void Layer::apply_edit(const WorldEdit& edit, std::span<const Vec3> skinned) {
     edited.values.push_back(Vec3(glm::dot(m.x, delta), glm::dot(m.y, delta), glm::dot(m.z, delta)));
   }
 
+  weld_offsets(edited);
+
   HistoryStep step{edit.frame, std::nullopt, std::nullopt};
   if (const spline::Key* key = track_.find_key(edit.frame))
     step.before = key->offsets;
@@ -106,6 +108,54 @@ void Layer::apply_edit(const WorldEdit& edit, std::span<const Vec3> skinned) {
       step.before ? *step.before : track_.evaluate(edit.frame, interpolation_);
   step.after = overlay(base, edited);
   commit(std::move(step));
+}
+
+void Layer::weld_offsets(SparseOffsets& edited) const {
+  if (group_of_.empty())
+    return;
+  constexpr uint32_t no_group = 0xFFFFFFFFu;
+  // Per touched group: the mean of its edited members (in double, ascending vertex order).
+  std::vector<std::pair<uint32_t, glm::dvec3>> sums;  // (group, sum) in order of first touch
+  std::vector<uint32_t> counts;
+  std::vector<uint32_t> slot_of_group;
+  bool any = false;
+  for (const uint32_t v : edited.vertices)
+    any = any || group_of_[v] != no_group;
+  if (!any)
+    return;
+  slot_of_group.assign(group_offsets_.size() - 1, no_group);
+  for (size_t i = 0; i < edited.size(); ++i) {
+    const uint32_t g = group_of_[edited.vertices[i]];
+    if (g == no_group)
+      continue;
+    if (slot_of_group[g] == no_group) {
+      slot_of_group[g] = static_cast<uint32_t>(sums.size());
+      sums.emplace_back(g, glm::dvec3(0.0));
+      counts.push_back(0);
+    }
+    sums[slot_of_group[g]].second += glm::dvec3(edited.values[i]);
+    ++counts[slot_of_group[g]];
+  }
+  SparseOffsets group_values;
+  for (size_t s = 0; s < sums.size(); ++s) {
+    const uint32_t g = sums[s].first;
+    const Vec3 mean(sums[s].second / static_cast<double>(counts[s]));
+    for (uint32_t k = group_offsets_[g]; k < group_offsets_[g + 1]; ++k) {
+      group_values.vertices.push_back(group_members_[k]);
+      group_values.values.push_back(mean);
+    }
+  }
+  std::vector<uint32_t> order(group_values.size());
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+    return group_values.vertices[a] < group_values.vertices[b];
+  });
+  SparseOffsets sorted;
+  for (const uint32_t i : order) {
+    sorted.vertices.push_back(group_values.vertices[i]);
+    sorted.values.push_back(group_values.values[i]);
+  }
+  edited = overlay(edited, sorted);
 }
 
 void Layer::delete_key(int32_t frame) {

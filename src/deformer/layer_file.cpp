@@ -17,7 +17,10 @@ namespace {
 using nlohmann::json;
 
 constexpr const char* kFormat = "pointanim-layer";
-constexpr int kVersion = 1;
+constexpr int kVersion = 2;
+// Version 1 files hold offsets in the thesis's frames alone (no weld, no fold guard): they load
+// with that frame method, so they show what they showed when they were saved.
+constexpr int kThesisFramesVersion = 1;
 constexpr int kMaxDepth = 64;  // a layer file nests 5 levels; unknown members may add a few
 
 // 64-bit FNV-1a of a byte string.
@@ -158,6 +161,7 @@ std::string Layer::to_json() const {
       {"interpolation", std::string(spline::interpolation_name(interpolation_))},
       {"relax",
        {{"iterations", relax_.iterations}, {"strength", static_cast<double>(relax_.strength)}}},
+      {"frames", std::string(frame_method_name(frame_method_))},
       {"keys", keys}};
   const std::string checksum = content_checksum(document);
 
@@ -166,7 +170,8 @@ std::string Layer::to_json() const {
   // bit for bit.
   std::string text = "{\n";
   for (const char* name :
-       {"format", "version", "vertex_count", "topology_fingerprint", "interpolation", "relax"}) {
+       {"format", "version", "vertex_count", "topology_fingerprint", "interpolation", "relax",
+        "frames"}) {
     text += "  \"" + std::string(name) + "\": " + document[name].dump() + ",\n";
   }
   text += "  \"keys\": [";
@@ -206,8 +211,9 @@ void Layer::load_json(std::string_view text, const std::string& source_name) {
   }
   const int64_t version = read.integer(read.member(document, "", "version"), "version", 0,
                                        std::numeric_limits<int32_t>::max());
-  if (version != kVersion) {
+  if (version != kVersion && version != kThesisFramesVersion) {
     read.fail("version", "unsupported version " + std::to_string(version) + " (this build reads " +
+                             std::to_string(kThesisFramesVersion) + " and " +
                              std::to_string(kVersion) + ")");
   }
 
@@ -249,6 +255,17 @@ void Layer::load_json(std::string_view text, const std::string& source_name) {
   relax.strength = read.number(read.member(relax_json, "relax", "strength"), "relax.strength");
   if (!(relax.strength >= 0.0f && relax.strength <= 1.0f)) {
     read.fail("relax.strength", "must be in [0, 1]");
+  }
+
+  FrameMethod method = FrameMethod::thesis;
+  if (version == kVersion) {
+    const std::string method_name = read.string(read.member(document, "", "frames"), "frames");
+    const std::optional<FrameMethod> parsed = parse_frame_method(method_name);
+    if (!parsed) {
+      read.fail("frames", "unknown frame method \"" + method_name +
+                              "\" (expected \"guarded\" or \"thesis\")");
+    }
+    method = *parsed;
   }
 
   spline::KeyTrack track;
@@ -306,6 +323,12 @@ void Layer::load_json(std::string_view text, const std::string& source_name) {
   relax_ = relax;
   undo_stack_.clear();
   redo_stack_.clear();
+  // A rebind for another frame method or relax can only fail on memory; the keys are in place.
+  if (method != frame_method_ || (bound_ && bind_data_.rest_relax.iterations != relax_.iterations) ||
+      (bound_ && bind_data_.rest_relax.strength != relax_.strength)) {
+    frame_method_ = method;
+    rebind();
+  }
 }
 
 }  // namespace pa::deformer

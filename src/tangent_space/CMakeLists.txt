@@ -1,4 +1,5 @@
-add_library(pa_tangent_space STATIC bind.cpp relax.cpp region.cpp frames.cpp)
+add_library(pa_tangent_space STATIC bind.cpp relax.cpp region.cpp frames.cpp weld.cpp
+    patch_field.cpp)
     target_link_libraries(pa_tangent_space PUBLIC pa_headers pa_mesh PRIVATE pa_warnings TBB::tbb)
 # Same bits as mesh::vertex_normals and across builds: no fused multiply-add contraction.
 target_compile_options(pa_tangent_space PRIVATE -ffp-contract=off)

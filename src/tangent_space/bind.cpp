@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -16,7 +18,9 @@
 
 #include <pointanim/tangent_space.hpp>
 
+#include "patch_field.hpp"
 #include "runs.hpp"
+#include "weld.hpp"
 
 namespace pa::tangent_space {
 
@@ -287,11 +291,18 @@ uint32_t central_vertex(std::span<const Vec3> positions) {
 }  // namespace
 
 BindData bind(const mesh::Topology& topology, std::span<const Vec3> rest_positions) {
-  return bind(topology, rest_positions, true);
+  return bind(topology, rest_positions, BindOptions{});
 }
 
 BindData bind(const mesh::Topology& topology, std::span<const Vec3> rest_positions,
               bool with_surface_points) {
+  BindOptions options;
+  options.with_surface_points = with_surface_points;
+  return bind(topology, rest_positions, options);
+}
+
+BindData bind(const mesh::Topology& topology, std::span<const Vec3> rest_positions,
+              const BindOptions& options) {
   if (rest_positions.size() != topology.vertex_count) {
     throw std::invalid_argument("bind: " + std::to_string(rest_positions.size()) +
                                 " rest positions for a mesh of " +
@@ -304,10 +315,34 @@ BindData bind(const mesh::Topology& topology, std::span<const Vec3> rest_positio
                                   " is not finite");
     }
   }
+  if (!options.weld_keys.empty() && options.weld_keys.size() != topology.vertex_count) {
+    throw std::invalid_argument("bind: " + std::to_string(options.weld_keys.size()) +
+                                " weld keys for a mesh of " +
+                                std::to_string(topology.vertex_count) + " vertices");
+  }
+  if (!(options.rest_relax.strength >= 0.0f && options.rest_relax.strength <= 1.0f) ||
+      options.rest_relax.iterations > max_relax_iterations) {
+    throw std::invalid_argument("bind: rest relax settings out of range");
+  }
+  const bool with_surface_points = options.with_surface_points;
   BindData data;
   data.vertex_count = topology.vertex_count;
   data.triangle_count = static_cast<uint32_t>(topology.triangles.size());
-  data.adjacency = mesh::build_adjacency(topology);
+  data.rest_relax = options.rest_relax;
+  if (options.weld) {
+    data.weld_representative = detail::weld_representatives(rest_positions, options.weld_keys);
+    for (uint32_t v = 0; v < data.weld_representative.size(); ++v)
+      data.welded_vertex_count += data.weld_representative[v] != v ? 1u : 0u;
+    if (data.welded_vertex_count == 0) {
+      data.weld_representative.clear();
+    } else {
+      data.welded_topology = std::make_shared<const mesh::Topology>(
+          detail::welded_topology(topology, data.weld_representative));
+    }
+  }
+  const mesh::Topology& frame_topology =
+      data.welded_topology ? *data.welded_topology : topology;
+  data.adjacency = mesh::build_adjacency(frame_topology);
   data.origin_vertex = central_vertex(rest_positions);
 
   const uint32_t n = topology.vertex_count;
@@ -318,30 +353,58 @@ BindData bind(const mesh::Topology& topology, std::span<const Vec3> rest_positio
     data.anchor_negative_points.resize(n);
   }
   data.fallback.resize(n);
-  const VertexBinder binder(topology, data.adjacency, rest_positions);
+  const VertexBinder binder(frame_topology, data.adjacency, rest_positions);
   tbb::parallel_for(
       tbb::blocked_range<uint32_t>(0, n, 1024),
       [&](const tbb::blocked_range<uint32_t>& range) {
         for (uint32_t v = range.begin(); v != range.end(); ++v) {
+          if (data.frame_vertex(v) != v) {
+            // Takes its representative's frame; its own anchors are never read.
+            data.anchor_positive[v] = to_anchor(
+                frame_topology, mesh::SurfacePoint{mesh::no_triangle, 0.0f, 0.0f}, v);
+            data.anchor_negative[v] = data.anchor_positive[v];
+            data.fallback[v] = Fallback::none;
+            continue;
+          }
           const VertexAnchors anchors = binder.bind(v);
           if (with_surface_points) {
             data.anchor_positive_points[v] = anchors.positive;
             data.anchor_negative_points[v] = anchors.negative;
           }
-          data.anchor_positive[v] = to_anchor(topology, anchors.positive, v);
-          data.anchor_negative[v] = to_anchor(topology, anchors.negative, v);
+          data.anchor_positive[v] = to_anchor(frame_topology, anchors.positive, v);
+          data.anchor_negative[v] = to_anchor(frame_topology, anchors.negative, v);
           data.fallback[v] = anchors.fallback;
         }
       },
       tbb::static_partitioner());
+  if (with_surface_points && !data.weld_representative.empty()) {
+    for (uint32_t v = 0; v < n; ++v) {
+      data.anchor_positive_points[v] = data.anchor_positive_points[data.frame_vertex(v)];
+      data.anchor_negative_points[v] = data.anchor_negative_points[data.frame_vertex(v)];
+    }
+  }
   data.fallback_count = static_cast<uint32_t>(
       n - std::count(data.fallback.begin(), data.fallback.end(), Fallback::none));
+  // The guard's clusters need the true rings of small pieces too.
+  std::optional<mesh::Adjacency> full_adjacency;
+  if (options.fold_guard && options.keep_small_pieces)
+    full_adjacency = data.adjacency;
+  if (options.keep_small_pieces)
+    data.small_piece_vertex_count = detail::unlink_small_pieces(data.adjacency);
   detail::RunBuilder runs(data.relax_runs);
   for (uint32_t v = 0; v < n; ++v) {
     runs.append(v, detail::RunBuilder::run_degree(data.adjacency, v));
   }
   runs.finish();
   data.relax_runs.shrink_to_fit();
+  if (options.fold_guard && n > 0) {
+    std::vector<Frame> rest_frames(n);
+    Scratch scratch;
+    compute_frames(topology, data, options.rest_relax, rest_positions, rest_frames, scratch);
+    data.patch_field = std::make_shared<const detail::PatchField>(detail::build_patch_field(
+        frame_topology, full_adjacency ? *full_adjacency : data.adjacency, data, rest_positions,
+        rest_frames));
+  }
   return data;
 }
 

@@ -13,6 +13,7 @@
 
 #include <pointanim/tangent_space.hpp>
 
+#include "patch_field.hpp"
 #include "region_checks.hpp"
 #include "relax.hpp"
 #include "simd.hpp"
@@ -62,6 +63,8 @@ struct Counts {
   uint32_t x_from_edge = 0;
   uint32_t x_from_perpendicular = 0;
   uint32_t isolated = 0;
+  uint32_t guard_turned = 0;
+  uint32_t guard_replaced = 0;
 };
 
 struct SharedCounts {
@@ -71,6 +74,8 @@ struct SharedCounts {
   std::atomic<uint32_t> x_from_edge{0};
   std::atomic<uint32_t> x_from_perpendicular{0};
   std::atomic<uint32_t> isolated{0};
+  std::atomic<uint32_t> guard_turned{0};
+  std::atomic<uint32_t> guard_replaced{0};
 
   void add(const Counts& c) {
     normal_from_deformed.fetch_add(c.normal_from_deformed, std::memory_order_relaxed);
@@ -79,6 +84,8 @@ struct SharedCounts {
     x_from_edge.fetch_add(c.x_from_edge, std::memory_order_relaxed);
     x_from_perpendicular.fetch_add(c.x_from_perpendicular, std::memory_order_relaxed);
     isolated.fetch_add(c.isolated, std::memory_order_relaxed);
+    guard_turned.fetch_add(c.guard_turned, std::memory_order_relaxed);
+    guard_replaced.fetch_add(c.guard_replaced, std::memory_order_relaxed);
   }
 };
 
@@ -92,9 +99,14 @@ inline Frame to_frame(const Axes& axes) {
 
 class FrameBuilder {
  public:
+  // `topology` is the one the frames are built on (detail::frame_topology); `rotations` the
+  // clusters' rotations of this frame when the bind has a fold guard.
   FrameBuilder(const mesh::Topology& topology, const BindData& bind, bool relaxed_differs,
-               std::span<const Vec3> deformed, std::span<const Vec3> relaxed)
+               std::span<const Vec3> deformed, std::span<const Vec3> relaxed,
+               const float* rotations)
       : topology_(topology),
+        field_(rotations != nullptr ? bind.patch_field.get() : nullptr),
+        rotations_(rotations),
         bind_(bind),
         adjacency_(bind.adjacency),
         relaxed_differs_(relaxed_differs),
@@ -108,6 +120,44 @@ class FrameBuilder {
   template <class VertexOf, class Visit>
   void for_each(uint32_t begin, uint32_t end, const VertexOf& vertex_of, const Visit& visit,
                 Counts& counts) const {
+    if (field_ == nullptr) {
+      for_each_local(begin, end, vertex_of, visit, counts);
+      return;
+    }
+    for_each_local(
+        begin, end, vertex_of,
+        [&](uint32_t i, const Axes& axes) {
+          Frame frame = to_frame(axes);
+          switch (detail::guard_frame(*field_, rotations_, vertex_of(i), frame)) {
+            case detail::GuardAction::kept:
+              visit(i, axes);
+              return;
+            case detail::GuardAction::turned:
+              ++counts.guard_turned;
+              break;
+            case detail::GuardAction::replaced:
+              ++counts.guard_turned;
+              ++counts.guard_replaced;
+              break;
+          }
+          visit(i, Axes{simd::from_vec3(frame.x), simd::from_vec3(frame.y),
+                        simd::from_vec3(frame.z)});
+        },
+        counts);
+  }
+
+  void build(uint32_t begin, uint32_t end, Frame* frames, Counts& counts) const {
+    const BindData& bind = bind_;
+    for_each(
+        begin, end, [&bind](uint32_t v) { return bind.frame_vertex(v); },
+        [frames](uint32_t v, const Axes& axes) { frames[v] = to_frame(axes); }, counts);
+  }
+
+ private:
+  // for_each without the guard: the frames of the relaxed surface.
+  template <class VertexOf, class Visit>
+  void for_each_local(uint32_t begin, uint32_t end, const VertexOf& vertex_of, const Visit& visit,
+                      Counts& counts) const {
     if (relaxed_differs_) {
       uint32_t i = begin;
 #if PA_WIDE_SIMD
@@ -132,13 +182,6 @@ class FrameBuilder {
     }
   }
 
-  void build(uint32_t begin, uint32_t end, Frame* frames, Counts& counts) const {
-    for_each(
-        begin, end, [](uint32_t v) { return v; },
-        [frames](uint32_t v, const Axes& axes) { frames[v] = to_frame(axes); }, counts);
-  }
-
- private:
   // The frame of one vertex: it reads the relaxed copy only on the corners of v's incident
   // triangles and, in the edge-normal fallback, of its neighbours' (what a Region provides).
   template <bool Padded>
@@ -353,6 +396,8 @@ class FrameBuilder {
   }
 
   const mesh::Topology& topology_;
+  const detail::PatchField* field_;
+  const float* rotations_;
   const BindData& bind_;
   const mesh::Adjacency& adjacency_;
   bool relaxed_differs_;
@@ -433,7 +478,24 @@ FrameStats to_stats(const SharedCounts& shared) {
   stats.x_from_perpendicular = shared.x_from_perpendicular.load();
   stats.degenerate_x = stats.x_from_edge + stats.x_from_perpendicular;
   stats.isolated = shared.isolated.load();
+  stats.guard_turned = shared.guard_turned.load();
+  stats.guard_replaced = shared.guard_replaced.load();
   return stats;
+}
+
+// The clusters' rotations of this frame (those a region needs, or all), or null without a guard.
+const float* prepare_guard(const BindData& bind_data, const Region* region,
+                           std::span<const Vec3> deformed, Scratch& scratch) {
+  const detail::PatchField* field = bind_data.patch_field.get();
+  if (field == nullptr || field->cluster_count == 0) {
+    return nullptr;
+  }
+  scratch.cluster_sums.resize(detail::sums_per_cluster * field->cluster_count);
+  scratch.cluster_rotations.resize(4 * size_t{field->cluster_count});
+  detail::compute_cluster_rotations(*field, deformed,
+                                    region ? &region->guard_sum_clusters : nullptr,
+                                    region ? &region->guard_clusters : nullptr, scratch);
+  return scratch.cluster_rotations.data();
 }
 
 // Relaxes what `region` needs, then calls visit(i, axes of targets[i]) for every target, in
@@ -450,7 +512,9 @@ FrameStats for_each_target_frame(const mesh::Topology& topology, const BindData&
   }
   const std::span<const Vec3> relaxed =
       relax_positions(bind_data, relax, &region, deformed, scratch);
-  const FrameBuilder builder(topology, bind_data, relax.iterations > 0, deformed, relaxed);
+  const float* rotations = prepare_guard(bind_data, &region, deformed, scratch);
+  const FrameBuilder builder(detail::frame_topology(topology, bind_data), bind_data,
+                             relax.iterations > 0, deformed, relaxed, rotations);
   SharedCounts shared;
   const uint32_t* vertices = targets.data();
   tbb::parallel_for(
@@ -458,8 +522,9 @@ FrameStats for_each_target_frame(const mesh::Topology& topology, const BindData&
       [&](const tbb::blocked_range<uint32_t>& range) {
         Counts counts;
         builder.for_each(
-            range.begin(), range.end(), [vertices](uint32_t i) { return vertices[i]; }, visit,
-            counts);
+            range.begin(), range.end(),
+            [vertices, &bind_data](uint32_t i) { return bind_data.frame_vertex(vertices[i]); },
+            visit, counts);
         shared.add(counts);
       },
       tbb::static_partitioner());
@@ -501,7 +566,9 @@ FrameStats compute_frames(const mesh::Topology& topology, const BindData& bind_d
   }
   const std::span<const Vec3> relaxed =
       relax_positions(bind_data, relax, nullptr, deformed, scratch);
-  const FrameBuilder builder(topology, bind_data, relax.iterations > 0, deformed, relaxed);
+  const float* rotations = prepare_guard(bind_data, nullptr, deformed, scratch);
+  const FrameBuilder builder(detail::frame_topology(topology, bind_data), bind_data,
+                             relax.iterations > 0, deformed, relaxed, rotations);
   SharedCounts shared;
   Frame* out = frames.data();
   tbb::parallel_for(
@@ -575,11 +642,19 @@ size_t bind_data_bytes(const BindData& bind_data) {
           bind_data.anchor_negative_points.capacity()) *
              sizeof(mesh::SurfacePoint) +
          bind_data.fallback.capacity() * sizeof(Fallback) +
-         bind_data.relax_runs.capacity() * sizeof(VertexRun);
+         bind_data.relax_runs.capacity() * sizeof(VertexRun) +
+         bind_data.weld_representative.capacity() * sizeof(uint32_t) +
+         (bind_data.welded_topology
+              ? bind_data.welded_topology->triangles.capacity() * sizeof(glm::uvec3) +
+                    bind_data.welded_topology->polygon_indices.capacity() * sizeof(uint32_t)
+              : 0) +
+         (bind_data.patch_field ? bind_data.patch_field->bytes() : 0);
 }
 
 size_t scratch_bytes(const Scratch& scratch) {
-  return (scratch.relaxed.capacity() + scratch.relaxed_next.capacity()) * sizeof(Vec3);
+  return (scratch.relaxed.capacity() + scratch.relaxed_next.capacity()) * sizeof(Vec3) +
+         scratch.cluster_sums.capacity() * sizeof(double) +
+         scratch.cluster_rotations.capacity() * sizeof(float);
 }
 
 }  // namespace pa::tangent_space

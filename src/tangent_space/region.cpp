@@ -8,6 +8,7 @@
 
 #include <pointanim/tangent_space.hpp>
 
+#include "patch_field.hpp"
 #include "region_checks.hpp"
 #include "runs.hpp"
 
@@ -34,6 +35,27 @@ void check_targets(const mesh::Topology& topology, std::span<const uint32_t> tar
                                   " after " + std::to_string(targets[i - 1]) + ")");
     }
   }
+}
+
+// The clusters the targets' frames blend (and the clusters whose sums their patches read).
+void add_guard_clusters(const detail::PatchField& field, const BindData& bind_data,
+                        std::span<const uint32_t> targets, Region& region) {
+  std::vector<uint8_t> blended(field.cluster_count, 0), summed(field.cluster_count, 0);
+  for (const uint32_t t : targets) {
+    const uint32_t v = bind_data.frame_vertex(t);
+    for (uint32_t k = field.blend_offsets[v]; k < field.blend_offsets[v + 1]; ++k)
+      blended[field.blend_clusters[k]] = 1;
+  }
+  for (uint32_t c = 0; c < field.cluster_count; ++c) {
+    if (blended[c] == 0)
+      continue;
+    region.guard_clusters.push_back(c);
+    for (uint32_t k = field.patch_offsets[c]; k < field.patch_offsets[c + 1]; ++k)
+      summed[field.patch_clusters[k]] = 1;
+  }
+  for (uint32_t c = 0; c < field.cluster_count; ++c)
+    if (summed[c] != 0)
+      region.guard_sum_clusters.push_back(c);
 }
 
 }  // namespace
@@ -72,7 +94,9 @@ uint64_t Region::relaxed_vertex_updates() const {
 }
 
 size_t Region::bytes() const {
-  return (pass_offsets.capacity() + pass_list.capacity()) * sizeof(uint32_t) +
+  return (pass_offsets.capacity() + pass_list.capacity() + guard_clusters.capacity() +
+          guard_sum_clusters.capacity()) *
+             sizeof(uint32_t) +
          pass_runs.capacity() * sizeof(VertexRun) + pass_dense.capacity() * sizeof(uint8_t);
 }
 
@@ -87,6 +111,7 @@ Region build_region(const mesh::Topology& topology, const BindData& bind_data, u
   check_targets(topology, targets);
   const uint32_t n = topology.vertex_count;
   const mesh::Adjacency& adjacency = bind_data.adjacency;
+  const mesh::Topology& frame_topology = detail::frame_topology(topology, bind_data);
 
   Region region;
   region.vertex_count = n;
@@ -95,6 +120,9 @@ Region build_region(const mesh::Topology& topology, const BindData& bind_data, u
   region.target_count = static_cast<uint32_t>(targets.size());
   region.target_checksum = detail::target_checksum(targets);
   region.pass_offsets.assign(1, 0u);
+  if (const detail::PatchField* field = bind_data.patch_field.get()) {
+    add_guard_clusters(*field, bind_data, targets, region);
+  }
   if (iterations == 0) {
     return region;  // frames read the deformed positions themselves
   }
@@ -118,13 +146,13 @@ Region build_region(const mesh::Topology& topology, const BindData& bind_data, u
   // The relaxed positions frames read: the corners of the targets' incident triangles (normal,
   // anchors, first-neighbour edge) and of their neighbours' (the edge-normal fallback's sign).
   for (const uint32_t v : targets) {
-    reach(v, 0);
+    reach(bind_data.frame_vertex(v), 0);
   }
   for (int ring = 0; ring < 2; ++ring) {
     const size_t end = reached.size();
     for (size_t i = 0; i < end; ++i) {
       for (const uint32_t t : adjacency.incident_triangles(reached[i])) {
-        const glm::uvec3 tri = topology.triangles[t];
+        const glm::uvec3 tri = frame_topology.triangles[t];
         reach(tri.x, 0);
         reach(tri.y, 0);
         reach(tri.z, 0);

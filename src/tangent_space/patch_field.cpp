@@ -1,0 +1,532 @@
+// The fold guard: clusters and patches at bind, a rotation per cluster every frame (the best-fit
+// rotation of its patch), and the rule that keeps each frame near its blended patch rotation.
+#include "patch_field.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <numbers>
+#include <queue>
+#include <utility>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+#include <glm/geometric.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/mat3x3.hpp>
+
+namespace pa::tangent_space::detail {
+
+namespace {
+
+// Seeds are chosen so that none lies within this many edges of another: clusters are about
+// that wide (20-40 vertices on regular meshes).
+constexpr uint32_t seed_spacing_edges = 3;
+// A cluster's patch reaches this many cluster spacings (centroid to neighbouring centroid): wide
+// enough to hold the rigid parts on both sides of a pleat, narrow enough to stay on one limb.
+constexpr double patch_reach = 2.5;
+constexpr uint32_t max_blend_clusters = 4;
+constexpr uint32_t cluster_grain = 256;
+
+constexpr uint32_t unreached = 0xFFFFFFFFu;
+// A cluster whose rigid-fit residual is this fraction of its rest spread weighs half.
+constexpr double rigid_residual = 0.005;
+
+double det3(double a, double b, double c, double d, double e, double f, double g, double h,
+            double i) {
+  return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g);
+}
+
+// Determinant of the 3x3 minor of a without row r and column c.
+double minor4(const double a[4][4], int r, int c) {
+  double m[9];
+  int k = 0;
+  for (int i = 0; i < 4; ++i) {
+    if (i == r)
+      continue;
+    for (int j = 0; j < 4; ++j) {
+      if (j == c)
+        continue;
+      m[k++] = a[i][j];
+    }
+  }
+  return det3(m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8]);
+}
+
+float smoothstep01(float t) {
+  t = std::clamp(t, 0.0f, 1.0f);
+  return t * t * (3.0f - 2.0f * t);
+}
+
+}  // namespace
+
+namespace {
+
+// Horn's symmetric 4x4 matrix of a cross-covariance.
+void horn_matrix(const double m[3][3], double n[4][4]) {
+  const double sxx = m[0][0], sxy = m[0][1], sxz = m[0][2];
+  const double syx = m[1][0], syy = m[1][1], syz = m[1][2];
+  const double szx = m[2][0], szy = m[2][1], szz = m[2][2];
+  const double rows[4][4] = {
+      {sxx + syy + szz, syz - szy, szx - sxz, sxy - syx},
+      {syz - szy, sxx - syy - szz, sxy + syx, szx + sxz},
+      {szx - sxz, sxy + syx, -sxx + syy - szz, syz + szy},
+      {sxy - syx, szx + sxz, syz + szy, -sxx - syy + szz},
+  };
+  std::copy(&rows[0][0], &rows[0][0] + 16, &n[0][0]);
+}
+
+// The largest eigenvalue of Horn's matrix n and the Frobenius bound it was found from (Newton
+// on the characteristic polynomial, as QCP does); bound 0 when n is zero.
+double largest_eigenvalue(const double n[4][4], double& bound) {
+  double n2[4][4] = {};
+  double trace2 = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    for (int j = 0; j < 4; ++j) {
+      double s = 0.0;
+      for (int k = 0; k < 4; ++k)
+        s += n[i][k] * n[k][j];
+      n2[i][j] = s;
+    }
+    trace2 += n2[i][i];
+  }
+  double trace3 = 0.0;
+  for (int i = 0; i < 4; ++i)
+    for (int k = 0; k < 4; ++k)
+      trace3 += n2[i][k] * n[k][i];
+  double det = 0.0;
+  for (int c = 0; c < 4; ++c)
+    det += ((c % 2 == 0) ? 1.0 : -1.0) * n[0][c] * minor4(n, 0, c);
+  const double c2 = -0.5 * trace2;
+  const double c1 = -trace3 / 3.0;
+  const double c0 = det;
+  bound = std::sqrt(trace2);  // the Frobenius norm bounds the largest eigenvalue
+  if (!(bound > 0.0) || !std::isfinite(bound)) {
+    bound = 0.0;
+    return 0.0;
+  }
+  // Newton from above the largest root of a polynomial whose roots are all real descends to it
+  // monotonically.
+  double lambda = bound;
+  for (int iteration = 0; iteration < 80; ++iteration) {
+    const double l2 = lambda * lambda;
+    const double p = l2 * l2 + c2 * l2 + c1 * lambda + c0;
+    const double dp = 4.0 * l2 * lambda + 2.0 * c2 * lambda + c1;
+    if (!(dp > 0.0)) {
+      break;
+    }
+    const double step = p / dp;
+    lambda -= step;
+    if (std::fabs(step) <= 1e-14 * bound) {
+      break;
+    }
+  }
+  return lambda;
+}
+
+}  // namespace
+
+bool fit_rotation(const double m[3][3], glm::dquat& out) {
+  double n[4][4];
+  horn_matrix(m, n);
+  double bound = 0.0;
+  const double lambda = largest_eigenvalue(n, bound);
+  if (!(bound > 0.0)) {
+    return false;
+  }
+  // The eigenvector: any row of the adjugate of N - lambda I (rank one); the longest is the most
+  // accurate.
+  double a[4][4];
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j)
+      a[i][j] = n[i][j] - (i == j ? lambda : 0.0);
+  double best[4] = {0, 0, 0, 0};
+  double best_norm = 0.0;
+  for (int r = 0; r < 4; ++r) {
+    double v[4];
+    double norm = 0.0;
+    for (int c = 0; c < 4; ++c) {
+      v[c] = (((r + c) % 2 == 0) ? 1.0 : -1.0) * minor4(a, r, c);
+      norm += v[c] * v[c];
+    }
+    if (norm > best_norm) {
+      best_norm = norm;
+      std::copy(v, v + 4, best);
+    }
+  }
+  const double scale = bound * bound * bound;
+  if (!(std::sqrt(best_norm) > 1e-9 * scale) || !std::isfinite(best_norm)) {
+    return false;
+  }
+  const double inv = 1.0 / std::sqrt(best_norm);
+  out = glm::dquat(best[0] * inv, best[1] * inv, best[2] * inv, best[3] * inv);
+  return true;
+}
+
+size_t PatchField::bytes() const {
+  return (member_offsets.capacity() + members.capacity() + patch_offsets.capacity() +
+          patch_clusters.capacity() + blend_offsets.capacity() + blend_clusters.capacity()) *
+             sizeof(uint32_t) +
+         member_rest.capacity() * sizeof(Vec3) +
+         (patch_weights.capacity() + blend_weights.capacity()) * sizeof(float) +
+         patch_shift.capacity() * sizeof(glm::dvec3) + rest_frame.capacity() * sizeof(glm::quat);
+}
+
+PatchField build_patch_field(const mesh::Topology& frame_topology, const mesh::Adjacency& adjacency,
+                             const BindData& bind_data, std::span<const Vec3> rest,
+                             std::span<const Frame> rest_frames) {
+  const uint32_t n = frame_topology.vertex_count;
+  PatchField field;
+  field.vertex_count = n;
+  auto active = [&](uint32_t v) {
+    return bind_data.frame_vertex(v) == v && !adjacency.incident_triangles(v).empty();
+  };
+
+  // Seeds: in index order, a vertex with no seed within seed_spacing_edges edges.
+  std::vector<uint32_t> seed_distance(n, unreached);
+  std::vector<uint32_t> seeds;
+  std::vector<uint32_t> frontier, next;
+  for (uint32_t v = 0; v < n; ++v) {
+    if (!active(v) || seed_distance[v] != unreached)
+      continue;
+    seeds.push_back(v);
+    seed_distance[v] = 0;
+    frontier.assign(1, v);
+    for (uint32_t hop = 1; hop <= seed_spacing_edges && !frontier.empty(); ++hop) {
+      next.clear();
+      for (const uint32_t u : frontier) {
+        for (const uint32_t w : adjacency.ring(u)) {
+          if (seed_distance[w] == unreached || seed_distance[w] > hop) {
+            if (seed_distance[w] == unreached || seed_distance[w] > hop) {
+              seed_distance[w] = hop;
+              next.push_back(w);
+            }
+          }
+        }
+      }
+      std::swap(frontier, next);
+    }
+  }
+  // Clusters: every active vertex joins the seed that reaches it first (breadth first from all
+  // seeds at once, in seed order).
+  std::vector<uint32_t> cluster_of(n, unreached);
+  std::vector<uint32_t> queue;
+  queue.reserve(n);
+  for (uint32_t c = 0; c < seeds.size(); ++c) {
+    cluster_of[seeds[c]] = c;
+    queue.push_back(seeds[c]);
+  }
+  for (size_t head = 0; head < queue.size(); ++head) {
+    const uint32_t u = queue[head];
+    for (const uint32_t w : adjacency.ring(u)) {
+      if (cluster_of[w] == unreached && active(w)) {
+        cluster_of[w] = cluster_of[u];
+        queue.push_back(w);
+      }
+    }
+  }
+  const auto clusters = static_cast<uint32_t>(seeds.size());
+  field.cluster_count = clusters;
+  field.member_offsets.assign(clusters + size_t{1}, 0u);
+  for (uint32_t v = 0; v < n; ++v)
+    if (cluster_of[v] != unreached)
+      ++field.member_offsets[cluster_of[v] + 1];
+  for (uint32_t c = 0; c < clusters; ++c)
+    field.member_offsets[c + 1] += field.member_offsets[c];
+  field.members.resize(field.member_offsets[clusters]);
+  {
+    std::vector<uint32_t> fill(field.member_offsets.begin(), field.member_offsets.end() - 1);
+    for (uint32_t v = 0; v < n; ++v)
+      if (cluster_of[v] != unreached)
+        field.members[fill[cluster_of[v]]++] = v;
+  }
+  std::vector<glm::dvec3> centroid(clusters, glm::dvec3(0.0));
+  field.member_rest.resize(field.members.size());
+  for (uint32_t c = 0; c < clusters; ++c) {
+    glm::dvec3 sum(0.0);
+    const uint32_t begin = field.member_offsets[c], end = field.member_offsets[c + 1];
+    for (uint32_t k = begin; k < end; ++k)
+      sum += glm::dvec3(rest[field.members[k]]);
+    centroid[c] = sum / static_cast<double>(end - begin);
+    double spread = 0.0;
+    for (uint32_t k = begin; k < end; ++k) {
+      field.member_rest[k] = Vec3(glm::dvec3(rest[field.members[k]]) - centroid[c]);
+      spread += glm::dot(glm::dvec3(field.member_rest[k]), glm::dvec3(field.member_rest[k]));
+    }
+    field.rest_spread.push_back(spread);
+  }
+
+  // Cluster graph: clusters joined by a mesh edge, with the distance of their centroids.
+  std::vector<std::vector<uint32_t>> linked(clusters);
+  for (uint32_t v = 0; v < n; ++v) {
+    if (cluster_of[v] == unreached)
+      continue;
+    for (const uint32_t w : adjacency.ring(v)) {
+      if (cluster_of[w] != unreached && cluster_of[w] != cluster_of[v])
+        linked[cluster_of[v]].push_back(cluster_of[w]);
+    }
+  }
+  std::vector<double> spacing(clusters, 0.0);
+  for (uint32_t c = 0; c < clusters; ++c) {
+    std::sort(linked[c].begin(), linked[c].end());
+    linked[c].erase(std::unique(linked[c].begin(), linked[c].end()), linked[c].end());
+    double total = 0.0;
+    for (const uint32_t d : linked[c])
+      total += glm::length(centroid[d] - centroid[c]);
+    spacing[c] = linked[c].empty() ? 0.0 : total / static_cast<double>(linked[c].size());
+  }
+
+  // Patches: the clusters within patch_reach spacings along the cluster graph (Dijkstra).
+  field.patch_offsets.assign(1, 0u);
+  std::vector<double> distance(clusters, INFINITY);
+  std::vector<uint32_t> touched;
+  for (uint32_t c = 0; c < clusters; ++c) {
+    const double radius = patch_reach * spacing[c];
+    std::vector<std::pair<uint32_t, double>> found;  // (cluster, distance), c first
+    using Entry = std::pair<double, uint32_t>;
+    std::priority_queue<Entry, std::vector<Entry>, std::greater<>> heap;
+    distance[c] = 0.0;
+    touched.assign(1, c);
+    heap.emplace(0.0, c);
+    while (!heap.empty()) {
+      const auto [d, u] = heap.top();
+      heap.pop();
+      if (d > distance[u])
+        continue;
+      found.emplace_back(u, d);
+      for (const uint32_t w : linked[u]) {
+        const double through = d + glm::length(centroid[w] - centroid[u]);
+        if (through < radius && through < distance[w]) {
+          if (distance[w] == INFINITY)
+            touched.push_back(w);
+          distance[w] = through;
+          heap.emplace(through, w);
+        }
+      }
+    }
+    for (const uint32_t t : touched)
+      distance[t] = INFINITY;
+    std::sort(found.begin() + 1, found.end());  // c first, then ascending cluster index
+    glm::dvec3 weighted(0.0);
+    double mass = 0.0;
+    std::vector<float> weights(found.size());
+    for (size_t k = 0; k < found.size(); ++k) {
+      const double t = radius > 0.0 ? found[k].second / radius : 0.0;
+      const double w = (1.0 - t * t) * (1.0 - t * t);
+      weights[k] = static_cast<float>(w);
+      const uint32_t d = found[k].first;
+      const double count = field.member_offsets[d + 1] - field.member_offsets[d];
+      weighted += static_cast<double>(weights[k]) * count * centroid[d];
+      mass += static_cast<double>(weights[k]) * count;
+    }
+    const glm::dvec3 patch_centre = weighted / mass;
+    for (size_t k = 0; k < found.size(); ++k) {
+      field.patch_clusters.push_back(found[k].first);
+      field.patch_weights.push_back(weights[k]);
+      field.patch_shift.push_back(centroid[found[k].first] - patch_centre);
+    }
+    field.patch_offsets.push_back(static_cast<uint32_t>(field.patch_clusters.size()));
+  }
+
+  // Blends: a vertex's own cluster and its neighbours' clusters, nearer centroids weighing more.
+  field.blend_offsets.assign(1, 0u);
+  field.rest_frame.assign(n, glm::quat(1, 0, 0, 0));
+  std::vector<std::pair<float, uint32_t>> candidates;
+  for (uint32_t v = 0; v < n; ++v) {
+    if (cluster_of[v] != unreached) {
+      const uint32_t own = cluster_of[v];
+      candidates.clear();
+      const double soft = 0.25 * (spacing[own] > 0.0 ? spacing[own] : 1.0);
+      auto weight_of = [&](uint32_t c) {
+        const double d = glm::length(glm::dvec3(rest[v]) - centroid[c]);
+        return static_cast<float>(1.0 / (d * d + soft * soft));
+      };
+      for (const uint32_t w : adjacency.ring(v)) {
+        const uint32_t c = cluster_of[w];
+        if (c == unreached || c == own)
+          continue;
+        if (std::none_of(candidates.begin(), candidates.end(),
+                         [c](const auto& e) { return e.second == c; }))
+          candidates.emplace_back(weight_of(c), c);
+      }
+      std::sort(candidates.begin(), candidates.end(),
+                [](const auto& a, const auto& b) {
+                  return a.first != b.first ? a.first > b.first : a.second < b.second;
+                });
+      if (candidates.size() > max_blend_clusters - 1)
+        candidates.resize(max_blend_clusters - 1);
+      field.blend_clusters.push_back(own);
+      field.blend_weights.push_back(weight_of(own));
+      for (const auto& [w, c] : candidates) {
+        field.blend_clusters.push_back(c);
+        field.blend_weights.push_back(w);
+      }
+      const Frame& f = rest_frames[v];
+      field.rest_frame[v] = glm::quat_cast(glm::mat3(f.x, f.y, f.z));
+    }
+    field.blend_offsets.push_back(static_cast<uint32_t>(field.blend_clusters.size()));
+  }
+  return field;
+}
+
+void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> deformed,
+                               const std::vector<uint32_t>* sum_clusters,
+                               const std::vector<uint32_t>* rotated_clusters, Scratch& scratch) {
+  double* sums = scratch.cluster_sums.data();
+  float* rotations = scratch.cluster_rotations.data();
+  const Vec3* q = deformed.data();
+  auto origin_of = [&](uint32_t c) { return q[field.members[field.member_offsets[c]]]; };
+  auto sum_cluster = [&](uint32_t c) {
+    double m[sums_per_cluster] = {};
+    const Vec3 o = origin_of(c);
+    for (uint32_t k = field.member_offsets[c]; k < field.member_offsets[c + 1]; ++k) {
+      const Vec3 b = q[field.members[k]] - o;
+      const Vec3 a = field.member_rest[k];
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+          m[3 * i + j] += static_cast<double>(a[i]) * static_cast<double>(b[j]);
+      m[9] += b.x;
+      m[10] += b.y;
+      m[11] += b.z;
+      m[12] += static_cast<double>(glm::dot(b, b));
+    }
+    // How far the cluster is from moving rigidly: the residual of its own best rotation relative
+    // to its rest spread (0 when rigid). Stretched or collapsed clusters (a linear blend zone, a
+    // pleat) then weigh little in every patch, whose rotation the rigid parts around decide.
+    double own[3][3];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        own[i][j] = m[3 * i + j];
+    double n4[4][4];
+    horn_matrix(own, n4);
+    double bound = 0.0;
+    const double lambda = largest_eigenvalue(n4, bound);
+    const double count = field.member_offsets[c + 1] - field.member_offsets[c];
+    const double moved_spread =
+        m[12] - (m[9] * m[9] + m[10] * m[10] + m[11] * m[11]) / count;
+    const double rest_spread = field.rest_spread[c];
+    const double residual =
+        rest_spread > 0.0 ? std::max(0.0, rest_spread + moved_spread - 2.0 * lambda) / rest_spread
+                          : 0.0;
+    const double ratio = residual / rigid_residual;
+    m[13] = 1.0 / (1.0 + ratio * ratio);
+    glm::dquat r;
+    if (fit_rotation(own, r)) {
+      m[14] = r.w;
+      m[15] = r.x;
+      m[16] = r.y;
+      m[17] = r.z;
+    } else {
+      m[13] = 0.0;  // no rotation: weighs nothing
+      m[14] = 1.0;
+    }
+    std::copy(m, m + sums_per_cluster, sums + sums_per_cluster * size_t{c});
+  };
+  // A cluster's patch rotation: the weighted mean of its patch's own rotations (quaternions
+  // on the side of the weightiest one), each weighted by distance and rigidity. Averaging
+  // rotations rather than fitting the union of points keeps a bend's halves in proportion: two
+  // rigid halves 170 degrees apart average to 85, where one fit of both would be decided by
+  // which half holds a few more points.
+  auto rotate_cluster = [&](uint32_t c) {
+    const uint32_t begin = field.patch_offsets[c], end = field.patch_offsets[c + 1];
+    uint32_t heaviest = begin;
+    double heaviest_weight = -1.0;
+    for (uint32_t k = begin; k < end; ++k) {
+      const double w = field.patch_weights[k] * sums[sums_per_cluster * size_t{field.patch_clusters[k]} + 13];
+      if (w > heaviest_weight) {
+        heaviest_weight = w;
+        heaviest = k;
+      }
+    }
+    const double* ref = sums + sums_per_cluster * size_t{field.patch_clusters[heaviest]} + 14;
+    double sum[4] = {0, 0, 0, 0};
+    for (uint32_t k = begin; k < end; ++k) {
+      const double* s = sums + sums_per_cluster * size_t{field.patch_clusters[k]};
+      double w = field.patch_weights[k] * s[13];
+      if (s[14] * ref[0] + s[15] * ref[1] + s[16] * ref[2] + s[17] * ref[3] < 0.0)
+        w = -w;
+      for (int i = 0; i < 4; ++i)
+        sum[i] += w * s[14 + i];
+    }
+    const double length =
+        std::sqrt(sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2] + sum[3] * sum[3]);
+    float* out = rotations + 4 * size_t{c};
+    if (length > 1e-12 && std::isfinite(length)) {
+      for (int i = 0; i < 4; ++i)
+        out[i] = static_cast<float>(sum[i] / length);
+    } else {
+      out[0] = 2.0f;  // no rotation: left out of every blend
+      out[1] = out[2] = out[3] = 0.0f;
+    }
+  };
+  auto run = [](const std::vector<uint32_t>* list, uint32_t all, const auto& body) {
+    const uint32_t count = list ? static_cast<uint32_t>(list->size()) : all;
+    tbb::parallel_for(
+        tbb::blocked_range<uint32_t>(0, count, cluster_grain),
+        [&](const tbb::blocked_range<uint32_t>& range) {
+          for (uint32_t i = range.begin(); i != range.end(); ++i)
+            body(list ? (*list)[i] : i);
+        },
+        tbb::static_partitioner());
+  };
+  run(sum_clusters, field.cluster_count, sum_cluster);
+  run(rotated_clusters, field.cluster_count, rotate_cluster);
+}
+
+GuardAction guard_frame(const PatchField& field, const float* rotations, uint32_t v,
+                        Frame& frame) {
+  const uint32_t begin = field.blend_offsets[v], end = field.blend_offsets[v + 1];
+  glm::quat sum(0, 0, 0, 0);
+  glm::quat reference(0, 0, 0, 0);
+  bool have_reference = false;
+  for (uint32_t k = begin; k < end; ++k) {
+    const float* r = rotations + 4 * size_t{field.blend_clusters[k]};
+    if (r[0] > 1.5f)
+      continue;
+    const glm::quat q(r[0], r[1], r[2], r[3]);
+    if (!have_reference) {
+      reference = q;
+      have_reference = true;
+    }
+    const float w = glm::dot(q, reference) < 0.0f ? -field.blend_weights[k] : field.blend_weights[k];
+    sum = sum + q * w;
+  }
+  const float length = std::sqrt(glm::dot(sum, sum));
+  if (!have_reference || !(length > 1e-6f)) {
+    return GuardAction::kept;
+  }
+  const glm::quat patch = (sum * (1.0f / length)) * field.rest_frame[v];
+  const glm::mat3 p = glm::mat3_cast(patch);
+  const Vec3 px = p[0], py = p[1], pz = p[2];
+  const float cos_angle =
+      0.5f * (glm::dot(px, frame.x) + glm::dot(py, frame.y) + glm::dot(pz, frame.z) - 1.0f);
+  constexpr float degree = std::numbers::pi_v<float> / 180.0f;
+  static const float cos_inner = std::cos(guard_inner_degrees * degree);
+  static const float cos_outer = std::cos(guard_outer_degrees * degree);
+  if (cos_angle >= cos_inner) {
+    return GuardAction::kept;
+  }
+  if (cos_angle <= cos_outer) {
+    const Vec3 z = mesh::normalize_or_zero(pz);
+    const Vec3 x = mesh::normalize_or_zero(px - glm::dot(px, z) * z);
+    frame = Frame{x, glm::cross(z, x), z};
+    return GuardAction::replaced;
+  }
+  // The rotation from the patch frame to the frame, as an axis and angle, its angle shrunk from
+  // a to a (1 - smoothstep): continuous in the frame, the patch frame at the outer angle.
+  const Vec3 axis_sum = glm::cross(px, frame.x) + glm::cross(py, frame.y) + glm::cross(pz, frame.z);
+  const Vec3 axis = mesh::normalize_or_zero(axis_sum);
+  const float angle = std::acos(std::clamp(cos_angle, -1.0f, 1.0f));
+  const float t = (angle / degree - guard_inner_degrees) /
+                  (guard_outer_degrees - guard_inner_degrees);
+  const float kept_angle = angle * (1.0f - smoothstep01(t));
+  const glm::quat turn = glm::angleAxis(kept_angle, axis);
+  const Vec3 z = mesh::normalize_or_zero(turn * pz);
+  const Vec3 rx = turn * px;
+  const Vec3 x = mesh::normalize_or_zero(rx - glm::dot(rx, z) * z);
+  frame = Frame{x, glm::cross(z, x), z};
+  return GuardAction::turned;
+}
+
+}  // namespace pa::tangent_space::detail

@@ -1,0 +1,85 @@
+// The fold guard (private to the module): a rotation field fitted every frame on patches wider
+// than a fold, and the rule that holds each vertex's frame near it (docs/tangent-space.md).
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <glm/gtc/quaternion.hpp>
+#include <glm/vec3.hpp>
+
+#include <pointanim/tangent_space.hpp>
+
+namespace pa::tangent_space::detail {
+
+inline constexpr uint32_t no_cluster = 0xFFFFFFFFu;
+// Per cluster per frame: the cross-covariance (9), the moved sum (3), the moved sum of squares,
+// the cluster's rigidity weight and its own best rotation (w, x, y, z).
+inline constexpr size_t sums_per_cluster = 18;
+
+// Guard angles (degrees): a frame within `guard_inner_degrees` of its patch frame is kept as the
+// relaxed surface gives it; beyond, it is turned back toward the patch frame, fully from
+// `guard_outer_degrees` on, so that it never leaves the patch frame by more than about 12.7
+// degrees (a frame that folded with the surface cannot pull the offset with it).
+inline constexpr float guard_inner_degrees = 10.0f;
+inline constexpr float guard_outer_degrees = 30.0f;
+
+// Bind-time data: clusters of nearby (welded) vertices, each with a patch of nearby clusters,
+// and for every vertex the clusters its rotation blends and its rest frame.
+struct PatchField {
+  uint32_t vertex_count = 0;
+  uint32_t cluster_count = 0;
+  // Cluster c holds members[member_offsets[c] .. [c + 1]) ascending; member_rest[k] is the rest
+  // position of members[k] relative to its cluster's rest centroid.
+  std::vector<uint32_t> member_offsets;
+  std::vector<uint32_t> members;
+  std::vector<Vec3> member_rest;
+  std::vector<double> rest_spread;  // per cluster: sum of |member_rest|^2
+  // Patch of cluster c: patch_clusters[patch_offsets[c] .. [c + 1]) (c itself first), with a
+  // weight and the cluster's rest centroid relative to the patch's weighted rest centroid.
+  std::vector<uint32_t> patch_offsets;
+  std::vector<uint32_t> patch_clusters;
+  std::vector<float> patch_weights;
+  std::vector<glm::dvec3> patch_shift;
+  // Per vertex: blend_clusters/weights[blend_offsets[v] .. [v + 1]) (its own cluster first;
+  // empty for a vertex that takes another's frame or has no triangle) and its rest frame.
+  std::vector<uint32_t> blend_offsets;
+  std::vector<uint32_t> blend_clusters;
+  std::vector<float> blend_weights;
+  std::vector<glm::quat> rest_frame;
+
+  size_t bytes() const;
+};
+
+// Builds the field on the welded topology of a bind and its full adjacency (small pieces' rings
+// not emptied) from the rest positions and the frames compute_frames gives at rest.
+PatchField build_patch_field(const mesh::Topology& frame_topology, const mesh::Adjacency& adjacency,
+                             const BindData& bind_data, std::span<const Vec3> rest,
+                             std::span<const Frame> rest_frames);
+
+// The topology a bind's frames are built on: its welded topology, or the caller's.
+inline const mesh::Topology& frame_topology(const mesh::Topology& topology,
+                                            const BindData& bind_data) {
+  return bind_data.welded_topology ? *bind_data.welded_topology : topology;
+}
+
+// Per-frame: the sums of `clusters` (all when null) and then the rotations of `rotated` (all when
+// null) into the scratch (sized by the caller: cluster_sums sums_per_cluster per cluster,
+// rotations 4).
+void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> deformed,
+                               const std::vector<uint32_t>* sum_clusters,
+                               const std::vector<uint32_t>* rotated_clusters, Scratch& scratch);
+
+// What the guard did to one frame.
+enum class GuardAction : uint8_t { kept, turned, replaced };
+
+// Holds `frame` (the relaxed-surface frame of vertex v) near v's patch frame.
+GuardAction guard_frame(const PatchField& field, const float* rotations, uint32_t v, Frame& frame);
+
+// The rotation (rest to deformed) of a weighted point cloud's cross-covariance
+// M = sum rest_i deformed_i^T (Horn's quaternion, largest eigenvector found as QCP does); false
+// when the cloud does not determine one.
+bool fit_rotation(const double m[3][3], glm::dquat& out);
+
+}  // namespace pa::tangent_space::detail
