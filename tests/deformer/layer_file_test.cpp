@@ -85,7 +85,8 @@ TEST(DeformerLayerFile, DocumentHasTheDocumentedShape) {
   Saved s;
   const json document = json::parse(s.layer.to_json());
   EXPECT_EQ(document["format"], "pointanim-layer");
-  EXPECT_EQ(document["version"], 1);
+  EXPECT_EQ(document["version"], 2);
+  EXPECT_EQ(document["frames"], "guarded");
   EXPECT_EQ(document["vertex_count"], 64);
   char fingerprint[17];
   std::snprintf(fingerprint, sizeof fingerprint, "%016llx",
@@ -260,7 +261,8 @@ TEST(DeformerLayerFile, MalformedDocumentsNameTheJsonPath) {
   };
   const std::vector<Case> cases = {
       {"format", [](json& d) { d["format"] = "pointanim-session"; }, "broken.json: format"},
-      {"version", [](json& d) { d["version"] = 2; }, "unsupported version 2"},
+      {"version", [](json& d) { d["version"] = 3; }, "unsupported version 3"},
+      {"frames", [](json& d) { d["frames"] = "relaxed"; }, "unknown frame method"},
       {"interpolation", [](json& d) { d["interpolation"] = "cubic"; }, "interpolation: unknown"},
       {"relax strength", [](json& d) { d["relax"]["strength"] = 1.5; }, "relax.strength"},
       {"relax iterations", [](json& d) { d["relax"]["iterations"] = -1; }, "relax.iterations"},

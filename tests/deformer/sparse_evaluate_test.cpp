@@ -273,7 +273,11 @@ TEST(SparseEvaluate, NonFiniteInputIsFoundOnLargeMeshesAndNamedByItsFirstVertex)
 TEST(SparseEvaluate, MemoryUsageCountsBindDataScratchKeysAndHistory) {
   Scene s;
   const uint32_t n = s.mesh.topology.vertex_count;
+  // The fold guard's clusters, patches and rest frames come on top of the thesis's bind data.
+  const size_t guarded_bytes = s.layer.memory_usage().bind_bytes;
+  s.layer.set_frame_method(pa::deformer::FrameMethod::thesis);
   const Layer::MemoryUsage bound = s.layer.memory_usage();
+  EXPECT_GT(guarded_bytes, bound.bind_bytes + size_t{n} * 16);  // at least a rest frame each
   // By hand: per vertex two CSR offsets (4 B each, n + 1 of them), two anchors (24 B each), a
   // fallback and an irregular flag (1 B each); per ring entry and per incident triangle 4 B. The
   // anchors' surface-point copies are not kept. A 60 x 32 quad tube: 4 neighbours per vertex

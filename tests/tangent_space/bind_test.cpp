@@ -14,6 +14,16 @@
 namespace pa::tangent_space {
 namespace {
 
+// These tests pin down the thesis's frame machinery (anchors, relax, fallbacks) on small hand-made
+// meshes: they bind without welds, small-piece pinning or the fold guard, which
+// tests/tangent_space/guard_test.cpp covers.
+tangent_space::BindOptions thesis_options(bool with_surface_points = true) {
+  tangent_space::BindOptions options = tangent_space::BindOptions::legacy();
+  options.with_surface_points = with_surface_points;
+  return options;
+}
+
+
 Vec3 evaluate(const Anchor& anchor, std::span<const Vec3> positions) {
   return anchor.weights[0] * positions[anchor.vertices[0]] +
          anchor.weights[1] * positions[anchor.vertices[1]] +
@@ -64,22 +74,22 @@ TEST(Bind, RelaxRunsCoverEveryVertexWithTheirRingSize) {
   // A quad grid (inner degree 4, borders 2 and 3), a triangle tube (inner degree 6) and an
   // icosphere (degrees 5 and 6, mixed along the index order).
   const test::TestMesh grid = test::make_grid(40, 30, 0.1f);
-  EXPECT_GT(expect_relax_runs_cover_the_mesh(tangent_space::bind(grid.topology, grid.positions)),
+  EXPECT_GT(expect_relax_runs_cover_the_mesh(tangent_space::bind(grid.topology, grid.positions, thesis_options())),
             39u * 29u / 2);
   const test::TestMesh tube = test::make_tube(1200, 3, 0.5f, 4.0f, test::Faces::triangles);
-  const BindData tube_data = tangent_space::bind(tube.topology, tube.positions);
+  const BindData tube_data = tangent_space::bind(tube.topology, tube.positions, thesis_options());
   EXPECT_GT(expect_relax_runs_cover_the_mesh(tube_data), 3000u);
   // 3600 vertices, nearly all of degree 6 and numbered ring by ring: long runs, split at the
   // maximum length.
   EXPECT_LT(tube_data.relax_runs.size(), 20u);
   const test::TestMesh sphere = test::make_icosphere(3);
-  expect_relax_runs_cover_the_mesh(tangent_space::bind(sphere.topology, sphere.positions));
+  expect_relax_runs_cover_the_mesh(tangent_space::bind(sphere.topology, sphere.positions, thesis_options()));
 }
 
 TEST(Bind, FlatGridAnchorsLieOppositeAlongTheLongestAxis) {
   // Normal +Z: world x and y flatten to length 1 (tie: x), so E+- = v +- L x with L = cell.
   const test::TestMesh grid = test::make_grid(6, 5, 0.5f);
-  const BindData data = tangent_space::bind(grid.topology, grid.positions);
+  const BindData data = tangent_space::bind(grid.topology, grid.positions, thesis_options());
   expect_consistent_anchors(grid.topology, data, grid.positions);
   EXPECT_EQ(data.fallback_count, 0u);
   for (uint32_t v = 0; v < grid.topology.vertex_count; ++v) {
@@ -104,7 +114,7 @@ TEST(Bind, TiltedTriangleGridAnchorsFollowTheFlattenedAxis) {
   const test::TestMesh flat = test::make_grid(8, 8, 0.5f, test::Faces::triangles);
   const std::vector<Vec3> tilted = test::rigid_transform(
       flat.positions, test::rotation(Vec3(0, 0, 1), -std::numbers::pi_v<float> / 6), Vec3(0.0f));
-  const BindData data = tangent_space::bind(flat.topology, tilted);
+  const BindData data = tangent_space::bind(flat.topology, tilted, thesis_options());
   expect_consistent_anchors(flat.topology, data, tilted);
   EXPECT_EQ(data.fallback_count, 0u);
   const mesh::Adjacency& adjacency = data.adjacency;
@@ -131,7 +141,7 @@ TEST(Bind, SlopedPlaneUsesTheLongestFlattenedAxis) {
   const test::TestMesh flat = test::make_grid(4, 4, 1.0f);
   const std::vector<Vec3> sloped = test::rigid_transform(
       flat.positions, test::rotation(Vec3(1, 0, 0), std::numbers::pi_v<float> / 3), Vec3(0.0f));
-  const BindData data = tangent_space::bind(flat.topology, sloped);
+  const BindData data = tangent_space::bind(flat.topology, sloped, thesis_options());
   const uint32_t centre = 2 * 5 + 2;
   const Vec3 plus = evaluate(data.anchor_positive[centre], sloped) - sloped[centre];
   EXPECT_NEAR(plus.x, 1.0f, 1e-6f);
@@ -141,7 +151,7 @@ TEST(Bind, SlopedPlaneUsesTheLongestFlattenedAxis) {
   for (const Vec3 p : flat.positions) {
     wall.emplace_back(0.0f, p.x, p.y);
   }
-  const BindData wall_data = tangent_space::bind(flat.topology, wall);
+  const BindData wall_data = tangent_space::bind(flat.topology, wall, thesis_options());
   const Vec3 wall_plus = evaluate(wall_data.anchor_positive[centre], wall) - wall[centre];
   EXPECT_NEAR(wall_plus.y, 1.0f, 1e-6f);
   EXPECT_NEAR(glm::length(wall_plus), 1.0f, 1e-6f);
@@ -152,7 +162,7 @@ TEST(Bind, ClosedAndCurvedMeshesNeedNoFallback) {
        {test::make_tube(12, 16, 0.5f, 3.0f),
         test::make_tube(12, 16, 0.5f, 3.0f, test::Faces::triangles),
         test::make_torus(24, 12, 2.0f, 0.5f), test::make_icosphere(3)}) {
-    const BindData data = tangent_space::bind(mesh.topology, mesh.positions);
+    const BindData data = tangent_space::bind(mesh.topology, mesh.positions, thesis_options());
     expect_consistent_anchors(mesh.topology, data, mesh.positions);
     EXPECT_EQ(data.fallback_count, 0u);
     for (uint32_t v = 0; v < mesh.topology.vertex_count; ++v) {
@@ -168,7 +178,7 @@ TEST(Bind, IsolatedVertexFallsBackToNoTriangles) {
   const std::vector<uint32_t> indices = {0, 1, 2, 3};
   const mesh::Topology topology = mesh::make_topology(5, sizes, indices);
   const std::vector<Vec3> positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {5, 5, 5}};
-  const BindData data = tangent_space::bind(topology, positions);
+  const BindData data = tangent_space::bind(topology, positions, thesis_options());
   expect_consistent_anchors(topology, data, positions);
   EXPECT_EQ(data.fallback[4], Fallback::no_triangles);
   EXPECT_EQ(data.fallback_count, 1u);
@@ -183,7 +193,7 @@ TEST(Bind, ZeroAreaRingFallsBackToANeighbourEdge) {
       mesh::make_triangle_topology(6, std::vector<uint32_t>{0, 1, 2, 3, 4, 5});
   const std::vector<Vec3> positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0},
                                        {2, 0, 0}, {3, 0, 0}, {4, 0, 0}};
-  const BindData data = tangent_space::bind(topology, positions);
+  const BindData data = tangent_space::bind(topology, positions, thesis_options());
   expect_consistent_anchors(topology, data, positions);
   EXPECT_EQ(data.fallback_count, 3u);
   for (uint32_t v = 3; v < 6; ++v) {
@@ -198,7 +208,7 @@ TEST(Bind, CoincidentNeighbourIsSkippedForTheFallbackEdge) {
   // vertex 0 at a different position is 2, not 1.
   const mesh::Topology topology = mesh::make_triangle_topology(3, std::vector<uint32_t>{0, 1, 2});
   const std::vector<Vec3> positions = {{1, 1, 1}, {1, 1, 1}, {2, 1, 1}};
-  const BindData data = tangent_space::bind(topology, positions);
+  const BindData data = tangent_space::bind(topology, positions, thesis_options());
   EXPECT_EQ(data.fallback_count, 3u);
   EXPECT_EQ(evaluate(data.anchor_positive[0], positions), positions[2]);
   EXPECT_EQ(evaluate(data.anchor_negative[0], positions), positions[0]);
@@ -209,7 +219,7 @@ TEST(Bind, SliverRingTriesTheNextAxis) {
   // the same spot (2e-6 apart), so the anchors coincide; along y they are 1 apart.
   const mesh::Topology topology = mesh::make_triangle_topology(3, std::vector<uint32_t>{0, 1, 2});
   const std::vector<Vec3> positions = {{0, 0, 0}, {0.001f, 1, 0}, {-0.001f, 1, 0}};
-  const BindData data = tangent_space::bind(topology, positions);
+  const BindData data = tangent_space::bind(topology, positions, thesis_options());
   expect_consistent_anchors(topology, data, positions);
   EXPECT_EQ(data.fallback[0], Fallback::other_axis);
   const Vec3 plus = evaluate(data.anchor_positive[0], positions);
@@ -219,12 +229,12 @@ TEST(Bind, SliverRingTriesTheNextAxis) {
 
 TEST(Bind, RejectsWrongSizeAndNonFinitePositions) {
   const test::TestMesh grid = test::make_grid(2, 2);
-  EXPECT_THROW(tangent_space::bind(grid.topology, std::span(grid.positions).first(8)),
+  EXPECT_THROW(tangent_space::bind(grid.topology, std::span(grid.positions).first(8), thesis_options()),
                std::invalid_argument);
   std::vector<Vec3> broken = grid.positions;
   broken[7].y = std::nanf("");
   try {
-    tangent_space::bind(grid.topology, broken);
+    tangent_space::bind(grid.topology, broken, thesis_options());
     ADD_FAILURE() << "no exception";
   } catch (const std::invalid_argument& error) {
     EXPECT_NE(std::string(error.what()).find("vertex 7"), std::string::npos) << error.what();

@@ -24,6 +24,16 @@
 namespace pa::tangent_space {
 namespace {
 
+// These tests pin down the thesis's frame machinery (anchors, relax, fallbacks) on small hand-made
+// meshes: they bind without welds, small-piece pinning or the fold guard, which
+// tests/tangent_space/guard_test.cpp covers.
+tangent_space::BindOptions thesis_options(bool with_surface_points = true) {
+  tangent_space::BindOptions options = tangent_space::BindOptions::legacy();
+  options.with_surface_points = with_surface_points;
+  return options;
+}
+
+
 constexpr float pi = std::numbers::pi_v<float>;
 constexpr float degree = pi / 180.0f;
 
@@ -90,7 +100,7 @@ TEST(Frames, OrthonormalAndRightHandedOnEveryVertexOfSeveralMeshes) {
                                         test::make_icosphere(3)};
   meshes.back().positions = test::jitter(meshes.back().positions, 0.02f, 7);
   for (const test::TestMesh& mesh : meshes) {
-    const BindData data = tangent_space::bind(mesh.topology, mesh.positions);
+    const BindData data = tangent_space::bind(mesh.topology, mesh.positions, thesis_options());
     std::vector<std::vector<Vec3>> poses = {mesh.positions,
                                             test::jitter(mesh.positions, 0.05f, 11)};
     test::Bend bend = elbow;
@@ -111,7 +121,7 @@ TEST(Frames, FlatGridFramesAreTheWorldAxes) {
   // grid is its own relaxed copy away from the border (the 1-ring mean is the vertex), so with
   // the default relax the same holds more than 10 rings in.
   const test::TestMesh grid = test::make_grid(30, 30, 0.5f);
-  const BindData data = tangent_space::bind(grid.topology, grid.positions);
+  const BindData data = tangent_space::bind(grid.topology, grid.positions, thesis_options());
   for (const RelaxSettings relax : {RelaxSettings{0, 0.5f}, RelaxSettings{}}) {
     const Evaluation result = evaluate(grid.topology, data, grid.positions, relax);
     EXPECT_EQ(result.stats.fallback_total(), 0u);
@@ -130,7 +140,7 @@ TEST(Frames, FlatGridFramesAreTheWorldAxes) {
 TEST(Frames, TubeFramesRunAlongTheAxisWithOutwardNormals) {
   // Radial normals flatten the tube axis X to length 1, longer than Y or Z: x runs along +X.
   const test::TestMesh tube = test::make_tube(20, 16, 0.5f, 3.0f);
-  const BindData data = tangent_space::bind(tube.topology, tube.positions);
+  const BindData data = tangent_space::bind(tube.topology, tube.positions, thesis_options());
   for (const RelaxSettings relax : {RelaxSettings{}, RelaxSettings{0, 0.5f}}) {
     const Evaluation result = evaluate(tube.topology, data, tube.positions, relax);
     for (uint32_t v = 16; v < 19 * 16; ++v) {  // rings 1..18
@@ -149,7 +159,7 @@ TEST(Frames, OneRelaxPassMatchesAHandComputedPyramid) {
   const mesh::Topology topology =
       mesh::make_triangle_topology(5, std::vector<uint32_t>{0, 1, 2, 0, 2, 3, 0, 3, 4, 0, 4, 1});
   const std::vector<Vec3> positions = {{0, 0, 1}, {1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}};
-  const BindData data = tangent_space::bind(topology, positions);
+  const BindData data = tangent_space::bind(topology, positions, thesis_options());
   const Evaluation relaxed = evaluate(topology, data, positions, {1, 0.5f});
   const Vec3 expected = Vec3(2, 0, 3) / std::sqrt(13.0f);
   EXPECT_NEAR(relaxed.frames[1].z.x, expected.x, 1e-6f);
@@ -164,7 +174,7 @@ TEST(Frames, OneRelaxPassMatchesAHandComputedPyramid) {
 TEST(Frames, WithoutRelaxZIsTheAreaWeightedVertexNormal) {
   test::TestMesh sphere = test::make_icosphere(3);
   sphere.positions = test::jitter(sphere.positions, 0.03f, 3);
-  const BindData data = tangent_space::bind(sphere.topology, sphere.positions);
+  const BindData data = tangent_space::bind(sphere.topology, sphere.positions, thesis_options());
   std::vector<Vec3> normals(sphere.positions.size());
   mesh::vertex_normals(sphere.topology, data.adjacency, sphere.positions, normals);
   const Evaluation result = evaluate(sphere.topology, data, sphere.positions, {0, 0.5f});
@@ -196,7 +206,7 @@ TEST(Frames, RigidMotionRotatesEveryFrame) {
   };
   for (const Case& c :
        {Case{&bent, bent_pose}, Case{&sphere, rough_sphere}, Case{&torus, torus.positions}}) {
-    const BindData data = tangent_space::bind(c.mesh->topology, c.mesh->positions);
+    const BindData data = tangent_space::bind(c.mesh->topology, c.mesh->positions, thesis_options());
     const std::vector<Vec3> moved = test::rigid_transform(c.pose, rotation, translation);
     const Evaluation here = evaluate(c.mesh->topology, data, c.pose);
     const Evaluation there = evaluate(c.mesh->topology, data, moved);
@@ -216,7 +226,7 @@ TEST(Frames, ChangeContinuouslyWhileATubeBends) {
   // A soft elbow (blend zone two radii long) bent 1 degree a step up to 90, short of where the
   // linear blend itself starts to fold the inner skin.
   const test::TestMesh tube = arm();
-  const BindData data = tangent_space::bind(tube.topology, tube.positions);
+  const BindData data = tangent_space::bind(tube.topology, tube.positions, thesis_options());
   test::Bend bend = elbow;
   bend.blend_width = 2.0f;
   Evaluation previous = evaluate(tube.topology, data, tube.positions);
@@ -253,7 +263,7 @@ TEST(Frames, RelaxReducesFlipsAtASharpFold) {
   // collapses and folds the inner skin over a wide zone. Narrower zones at this
   // angle are not helped by the default relax (docs/tangent-space.md has the measurements).
   const test::TestMesh tube = test::make_tube(61, 16, 0.5f, 6.0f);
-  const BindData data = tangent_space::bind(tube.topology, tube.positions);
+  const BindData data = tangent_space::bind(tube.topology, tube.positions, thesis_options());
   const test::Bend bend{3.0f, 170.0f * degree, 3.0f};
   const std::vector<Vec3> folded = test::bend_positions(tube.positions, bend);
   const Evaluation raw = evaluate(tube.topology, data, folded, {0, 0.5f});
@@ -272,7 +282,7 @@ TEST(Frames, RelaxReducesFlipsAtASharpFold) {
 
 TEST(Frames, BitIdenticalWithOneAndTwoThreads) {
   const test::TestMesh tube = test::make_tube(200, 64, 0.5f, 6.0f, test::Faces::triangles);
-  const BindData data = tangent_space::bind(tube.topology, tube.positions);
+  const BindData data = tangent_space::bind(tube.topology, tube.positions, thesis_options());
   test::Bend bend = elbow;
   bend.angle = 150.0f * degree;
   std::vector<Vec3> pose = test::jitter(test::bend_positions(tube.positions, bend), 0.01f, 9);
@@ -288,7 +298,7 @@ TEST(Frames, BitIdenticalWithOneAndTwoThreads) {
 
 TEST(Frames, ReusedScratchAllocatesNothingAndGivesTheSameFrames) {
   const test::TestMesh tube = arm();
-  const BindData data = tangent_space::bind(tube.topology, tube.positions);
+  const BindData data = tangent_space::bind(tube.topology, tube.positions, thesis_options());
   std::vector<Frame> first(tube.positions.size()), second(tube.positions.size());
   Scratch scratch;
   const std::vector<Vec3> pose = test::jitter(tube.positions, 0.02f, 1);
@@ -325,7 +335,7 @@ TEST(FramesDegenerate, ZeroAreaTrianglesFallBackAndStayFinite) {
   const mesh::Topology topology = mesh::make_topology(12, sizes, indices);
   std::vector<Vec3> positions = grid.positions;
   positions.insert(positions.end(), {{5, 0, 0}, {6, 1, 0}, {7, 2, 0}});
-  const BindData data = tangent_space::bind(topology, positions);
+  const BindData data = tangent_space::bind(topology, positions, thesis_options());
   EXPECT_EQ(data.fallback_count, 3u);
   for (const RelaxSettings relax : {RelaxSettings{}, RelaxSettings{0, 0.5f}}) {
     const Evaluation result = evaluate(topology, data, positions, relax);
@@ -345,7 +355,7 @@ TEST(FramesDegenerate, DuplicateVerticesFallBackAndStayFinite) {
   const mesh::Topology topology =
       mesh::make_triangle_topology(5, std::vector<uint32_t>{0, 1, 2, 0, 3, 4});
   const std::vector<Vec3> positions = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
-  const BindData data = tangent_space::bind(topology, positions);
+  const BindData data = tangent_space::bind(topology, positions, thesis_options());
   EXPECT_EQ(data.fallback[1], Fallback::degenerate_ring);
   EXPECT_EQ(data.fallback[2], Fallback::degenerate_ring);
   EXPECT_EQ(data.fallback[0], Fallback::none);
@@ -362,7 +372,7 @@ TEST(FramesDegenerate, CoincidingAnchorsUseTheFirstNeighbourEdge) {
   // makes them coincide; two of its six triangles turn over, the normal stays +Z (4 - 2 half
   // cells), and x comes from the edge to its first neighbour, 7 = (2, 1): -Y.
   const test::TestMesh grid = test::make_grid(4, 4);
-  const BindData data = tangent_space::bind(grid.topology, grid.positions);
+  const BindData data = tangent_space::bind(grid.topology, grid.positions, thesis_options());
   std::vector<Vec3> pose = grid.positions;
   pose[13] = pose[11];
   const Evaluation result = evaluate(grid.topology, data, pose, {0, 0.5f});
@@ -379,7 +389,7 @@ TEST(FramesDegenerate, IsolatedVertexGetsTheWorldAxes) {
   const std::vector<uint32_t> indices = {0, 1, 2, 3};
   const mesh::Topology topology = mesh::make_topology(5, sizes, indices);
   const std::vector<Vec3> positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {5, 5, 5}};
-  const BindData data = tangent_space::bind(topology, positions);
+  const BindData data = tangent_space::bind(topology, positions, thesis_options());
   const Evaluation result = evaluate(topology, data, positions);
   EXPECT_EQ(result.stats.isolated, 1u);
   EXPECT_EQ(result.stats.zero_normal, 0u);
@@ -396,7 +406,7 @@ TEST(FramesDegenerate, NonManifoldFanWithCancellingNormals) {
       mesh::make_triangle_topology(6, std::vector<uint32_t>{0, 1, 2, 1, 0, 3, 0, 1, 4, 1, 0, 5});
   const std::vector<Vec3> positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0},
                                        {0, 1, 0}, {0, 0, 1}, {0, 0, 1}};
-  const BindData data = tangent_space::bind(topology, positions);
+  const BindData data = tangent_space::bind(topology, positions, thesis_options());
   EXPECT_EQ(data.adjacency.non_manifold_count, 2u);
   EXPECT_EQ(data.fallback[0], Fallback::degenerate_ring);
   EXPECT_EQ(data.fallback[1], Fallback::degenerate_ring);
@@ -413,10 +423,10 @@ TEST(FramesDegenerate, FullyCollapsedMeshGivesTheDefinedFallbackFrame) {
   const std::vector<Vec3> point(tube.positions.size(), Vec3(0.25f, -1.0f, 3.0f));
   const uint32_t n = tube.topology.vertex_count;
   // Bound on the collapsed mesh itself: every ring is degenerate.
-  const BindData collapsed = tangent_space::bind(tube.topology, point);
+  const BindData collapsed = tangent_space::bind(tube.topology, point, thesis_options());
   EXPECT_EQ(collapsed.fallback_count, n);
   // Bound on the real tube, evaluated on the collapse.
-  const BindData proper = tangent_space::bind(tube.topology, tube.positions);
+  const BindData proper = tangent_space::bind(tube.topology, tube.positions, thesis_options());
   for (const BindData* data : {&collapsed, &proper}) {
     for (const RelaxSettings relax : {RelaxSettings{}, RelaxSettings{0, 0.5f}}) {
       const Evaluation result = evaluate(tube.topology, *data, point, relax);
@@ -433,7 +443,7 @@ TEST(FramesDegenerate, FullyCollapsedMeshGivesTheDefinedFallbackFrame) {
 
 TEST(FramesDegenerate, NonFinitePositionsEndInCountedFallbacks) {
   const test::TestMesh grid = test::make_grid(6, 6);
-  const BindData data = tangent_space::bind(grid.topology, grid.positions);
+  const BindData data = tangent_space::bind(grid.topology, grid.positions, thesis_options());
   std::vector<Vec3> pose = grid.positions;
   pose[24].z = std::numeric_limits<float>::quiet_NaN();
   pose[10].x = std::numeric_limits<float>::infinity();
@@ -448,7 +458,7 @@ TEST(FramesDegenerate, NonFinitePositionsEndInCountedFallbacks) {
 
 TEST(FramesArguments, RejectsMismatchedSizesAndBadRelaxSettings) {
   const test::TestMesh grid = test::make_grid(3, 3);
-  const BindData data = tangent_space::bind(grid.topology, grid.positions);
+  const BindData data = tangent_space::bind(grid.topology, grid.positions, thesis_options());
   std::vector<Frame> frames(grid.positions.size());
   Scratch scratch;
   auto message = [&](RelaxSettings relax, std::span<const Vec3> pose, std::span<Frame> out,
@@ -471,7 +481,7 @@ TEST(FramesArguments, RejectsMismatchedSizesAndBadRelaxSettings) {
   EXPECT_NE(message({}, pose, std::span(frames).first(3), data).find("3 frames"),
             std::string::npos);
   const test::TestMesh other = test::make_grid(4, 3, 1.0f, test::Faces::triangles);
-  const BindData other_data = tangent_space::bind(other.topology, other.positions);
+  const BindData other_data = tangent_space::bind(other.topology, other.positions, thesis_options());
   EXPECT_NE(message({}, pose, frames, other_data).find("bind data"), std::string::npos);
   EXPECT_EQ(message({1000, 1.0f}, pose, frames, data), "no exception");
 }

@@ -19,6 +19,16 @@
 namespace pa::tangent_space {
 namespace {
 
+// These tests pin down the thesis's frame machinery (anchors, relax, fallbacks) on small hand-made
+// meshes: they bind without welds, small-piece pinning or the fold guard, which
+// tests/tangent_space/guard_test.cpp covers.
+tangent_space::BindOptions thesis_options(bool with_surface_points = true) {
+  tangent_space::BindOptions options = tangent_space::BindOptions::legacy();
+  options.with_surface_points = with_surface_points;
+  return options;
+}
+
+
 bool same_bits(Vec3 a, Vec3 b) {
   return std::memcmp(&a, &b, sizeof(Vec3)) == 0;
 }
@@ -94,7 +104,7 @@ TEST(SimdFrames, RelaxNormalsAndAnchorsAreTheScalarFormulasBitForBit) {
                       static_cast<float>(random() % 1000) / 1000.0f,
                       static_cast<float>(random() % 1000) / 1000.0f);
   }
-  const BindData data = tangent_space::bind(mesh.topology, mesh.positions);
+  const BindData data = tangent_space::bind(mesh.topology, mesh.positions, thesis_options());
   bool degree_4 = false, degree_6 = false, other = false;
   for (uint32_t v = 0; v < pose.size(); ++v) {
     const uint32_t degree =
@@ -191,7 +201,7 @@ TEST(SimdRelax, TwoVertexAndFourLaneLoopsAreTheScalarFormulaBitForBit) {
                                      test::make_tube(41, 24, 0.5f, 3.0f, test::Faces::triangles),
                                      tube_with_last_vertex_moved()}) {
     const auto vertices = static_cast<uint32_t>(tube.positions.size());  // (names the case)
-    const BindData data = tangent_space::bind(tube.topology, tube.positions);
+    const BindData data = tangent_space::bind(tube.topology, tube.positions, thesis_options());
     for (const VertexRun& run : data.relax_runs) {
       if (run.degree == 6) {
         odd_run |= (run.end - run.begin) % 2 == 1;
@@ -249,7 +259,7 @@ TEST(SimdFrames, TwoVertexAndFourLaneFramesAreTheSameBitsAndCounts) {
   bool any_fallback = false, first_longer = false, second_longer = false;
   for (const test::TestMesh& mesh :
        {mixed_mesh(), test::make_icosphere(3), shuffled(mixed_mesh(), 4)}) {
-    const BindData data = tangent_space::bind(mesh.topology, mesh.positions);
+    const BindData data = tangent_space::bind(mesh.topology, mesh.positions, thesis_options());
     const std::vector<uint32_t>& fans = data.adjacency.triangle_offsets;
     for (uint32_t v = 0; v + 1 < mesh.topology.vertex_count; v += 2) {
       first_longer |= fans[v + 1] - fans[v] > fans[v + 2] - fans[v + 1];
@@ -318,7 +328,7 @@ TEST(SimdFrames, TinyAndHugeMeshesNormaliseLikeTheScalarCode) {
     std::vector<Vec3> pose = sphere.positions;
     for (Vec3& p : pose)
       p *= scale;
-    const BindData data = tangent_space::bind(sphere.topology, pose);
+    const BindData data = tangent_space::bind(sphere.topology, pose, thesis_options());
     std::vector<Vec3> normals(pose.size());
     mesh::vertex_normals(sphere.topology, data.adjacency, pose, normals);
     std::vector<Frame> frames(pose.size());

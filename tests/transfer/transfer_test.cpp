@@ -116,6 +116,9 @@ struct BentTube {
   static constexpr int key_frames[3] = {0, 10, 20};
   static pa::test::Bend bend(int frame) { return {1.0f, 0.03f * static_cast<float>(frame), 0.5f}; }
   explicit BentTube(TestMesh m) : mesh(std::move(m)), layer(mesh.topology) {
+    // The thesis's frames: they depend on the surface alone, so a renumbered or subdivided mesh
+    // has the same frames (the fold guard's clusters follow the vertex order).
+    layer.set_frame_method(pa::deformer::FrameMethod::thesis);
     layer.bind(mesh.positions);
     for (int k = 0; k < 3; ++k) {
       const int frame = key_frames[k];
@@ -167,6 +170,7 @@ TEST(Transfer, AReorderedMeshGetsExactlyTheSameOffsetsAndDisplayedResult) {
   std::shuffle(permutation.begin(), permutation.end(), random);
   const TestMesh new_mesh = renumbered(old_tube.mesh, permutation);
   Layer target(new_mesh.topology);
+  target.set_frame_method(pa::deformer::FrameMethod::thesis);
   target.bind(new_mesh.positions);
 
   const auto report =
@@ -217,6 +221,7 @@ TEST(Transfer, OntoTheSameMeshWritesTheSameLayerFile) {
   track.set_key(40, extra);
   tube.layer.replace_keys(track);
   Layer target(tube.mesh.topology);
+  target.set_frame_method(pa::deformer::FrameMethod::thesis);
   transfer_layer(tube.layer, tube.mesh.positions, target, tube.mesh.positions);
   EXPECT_EQ(target.to_json(), tube.layer.to_json());
 }
@@ -255,6 +260,7 @@ float subdivision_error(uint32_t relax_iterations, float& largest_offset) {
   const TestMesh fine = subdivided(old_tube.mesh);
   EXPECT_GT(fine.positions.size(), 3 * old_tube.mesh.positions.size());
   Layer target(fine.topology);
+  target.set_frame_method(pa::deformer::FrameMethod::thesis);
   target.bind(fine.positions);
   const auto report =
       transfer_layer(old_tube.layer, old_tube.mesh.positions, target, fine.positions);
@@ -339,6 +345,7 @@ TEST(Transfer, RemovingAPartKeepsTheRestAndAnAddedPartIsReportedWithoutOffsets) 
   const TestMesh new_mesh = two_parts(false, true);  // B removed, C added
   const uint32_t part = static_cast<uint32_t>(old_mesh.positions.size() / 2);
   Layer target(new_mesh.topology);
+  target.set_frame_method(pa::deformer::FrameMethod::thesis);
   target.bind(new_mesh.positions);
   const auto report = transfer_layer(old_layer, old_mesh.positions, target, new_mesh.positions);
 
