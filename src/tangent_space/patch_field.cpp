@@ -118,7 +118,7 @@ double largest_eigenvalue(const double n[4][4], double& bound) {
     }
     const double step = p / dp;
     lambda -= step;
-    if (std::fabs(step) <= 1e-14 * bound) {
+    if (std::fabs(step) <= 1e-11 * bound) {
       break;
     }
   }
@@ -128,10 +128,15 @@ double largest_eigenvalue(const double n[4][4], double& bound) {
 }  // namespace
 
 bool fit_rotation(const double m[3][3], glm::dquat& out) {
+  double lambda = 0.0;
+  return fit_rotation(m, out, lambda);
+}
+
+bool fit_rotation(const double m[3][3], glm::dquat& out, double& lambda) {
   double n[4][4];
   horn_matrix(m, n);
   double bound = 0.0;
-  const double lambda = largest_eigenvalue(n, bound);
+  lambda = largest_eigenvalue(n, bound);
   if (!(bound > 0.0)) {
     return false;
   }
@@ -141,19 +146,22 @@ bool fit_rotation(const double m[3][3], glm::dquat& out) {
   for (int i = 0; i < 4; ++i)
     for (int j = 0; j < 4; ++j)
       a[i][j] = n[i][j] - (i == j ? lambda : 0.0);
-  double best[4] = {0, 0, 0, 0};
-  double best_norm = 0.0;
+  // adj(A) = c v v^T: its largest diagonal cofactor names the row with the largest |v_i|, the
+  // most accurate one; only that row is computed.
+  int row = 0;
+  double largest = -1.0;
   for (int r = 0; r < 4; ++r) {
-    double v[4];
-    double norm = 0.0;
-    for (int c = 0; c < 4; ++c) {
-      v[c] = (((r + c) % 2 == 0) ? 1.0 : -1.0) * minor4(a, r, c);
-      norm += v[c] * v[c];
+    const double diagonal = std::fabs(minor4(a, r, r));
+    if (diagonal > largest) {
+      largest = diagonal;
+      row = r;
     }
-    if (norm > best_norm) {
-      best_norm = norm;
-      std::copy(v, v + 4, best);
-    }
+  }
+  double best[4];
+  double best_norm = 0.0;
+  for (int c = 0; c < 4; ++c) {
+    best[c] = (((row + c) % 2 == 0) ? 1.0 : -1.0) * minor4(a, row, c);
+    best_norm += best[c] * best[c];
   }
   const double scale = bound * bound * bound;
   if (!(std::sqrt(best_norm) > 1e-9 * scale) || !std::isfinite(best_norm)) {
@@ -398,10 +406,9 @@ void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> de
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j)
         own[i][j] = m[3 * i + j];
-    double n4[4][4];
-    horn_matrix(own, n4);
-    double bound = 0.0;
-    const double lambda = largest_eigenvalue(n4, bound);
+    glm::dquat r;
+    double lambda = 0.0;
+    const bool fitted = fit_rotation(own, r, lambda);
     const double count = field.member_offsets[c + 1] - field.member_offsets[c];
     const double moved_spread =
         m[12] - (m[9] * m[9] + m[10] * m[10] + m[11] * m[11]) / count;
@@ -411,8 +418,7 @@ void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> de
                           : 0.0;
     const double ratio = residual / rigid_residual;
     m[13] = 1.0 / (1.0 + ratio * ratio);
-    glm::dquat r;
-    if (fit_rotation(own, r)) {
+    if (fitted) {
       m[14] = r.w;
       m[15] = r.x;
       m[16] = r.y;

@@ -81,5 +81,7 @@ GuardAction guard_frame(const PatchField& field, const float* rotations, uint32_
 // M = sum rest_i deformed_i^T (Horn's quaternion, largest eigenvector found as QCP does); false
 // when the cloud does not determine one.
 bool fit_rotation(const double m[3][3], glm::dquat& out);
+// The same, also giving the largest eigenvalue of Horn's matrix (the fit's score).
+bool fit_rotation(const double m[3][3], glm::dquat& out, double& lambda);
 
 }  // namespace pa::tangent_space::detail
