@@ -119,7 +119,45 @@ def read_pc2(path):
     assert version == 1 and rate == 1.0, f"{path}: version {version}, sample rate {rate}"
     assert len(data) == 32 + samples * points * 12, f"{path}: size does not match the header"
     xyz = np.frombuffer(data, dtype="<f4", offset=32).reshape(samples, points, 3)
+    assert_finite(xyz, path)
     return start, xyz.astype(np.float64)
+
+
+def _float_array(value):
+    array = np.asarray(value)
+    return array if array.dtype.kind in "fc" else None
+
+
+def _refusing_non_finite(compare):
+    """`compare` (a numpy.testing assertion) that first requires both sides' floats to be
+    finite: numpy's assert_allclose and assert_array_equal take NaN in the same place on both
+    sides as equal, so two layers that both evaluate to NaN would pass (planted: the binding's
+    evaluate returning NaN for a vertex passed test_abi_binding's round trips before this)."""
+
+    def strict(actual, desired, *args, **kwargs):
+        for side, value in (("actual", actual), ("desired", desired)):
+            array = _float_array(value)
+            if array is not None:
+                assert_finite(array, f"{compare.__name__}: {side}")
+        return compare(actual, desired, *args, **kwargs)
+
+    strict.__name__ = compare.__name__
+    strict.__doc__ = compare.__doc__
+    return strict
+
+
+def assert_finite(xyz, what):
+    """Every position a test compares must be finite: np.testing.assert_allclose treats NaN as
+    equal to NaN (equal_nan=True), so two NaN arrays would compare as the same positions."""
+    bad = np.argwhere(~np.isfinite(np.asarray(xyz)))
+    if len(bad):
+        raise AssertionError(f"{what}: {len(bad)} non-finite coordinates, the first at {bad[0]}")
+
+
+# Every test module compares positions with numpy.testing: make those comparisons refuse NaN and
+# infinities (installed once here, before any test runs; see _refusing_non_finite).
+np.testing.assert_allclose = _refusing_non_finite(np.testing.assert_allclose)
+np.testing.assert_array_equal = _refusing_non_finite(np.testing.assert_array_equal)
 
 
 def host(*arguments):
@@ -143,6 +181,7 @@ def evaluated_positions(obj):
     co = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
     mesh.vertices.foreach_get("co", co)
     m = np.array(evaluated.matrix_world, dtype=np.float64)
+    assert_finite(co, f"evaluated mesh of {obj.name}")
     return co.reshape(-1, 3).astype(np.float64) @ m[:3, :3].T + m[:3, 3]
 
 

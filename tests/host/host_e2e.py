@@ -88,8 +88,18 @@ def write_json(name, document):
 # ---------------------------------------------------------------- caches (our own readers)
 
 
+def check_finite(values, what):
+    """Every reader of positions here refuses NaN and infinities: a check phrased `worst < tol`
+    over `max(...)` skips a NaN that is not first (max keeps the first of incomparable values),
+    so a NaN would pass or fail by accident of the phrasing."""
+    for index, value in enumerate(values):
+        check(math.isfinite(value), '%s: coordinate %d (vertex %d) is %r' %
+              (what, index, index // 3, value))
+
+
 def parse_pc2(data):
-    """Returns (points, start_frame, sample_rate, samples, frames) with frames[s][p] = (x, y, z)."""
+    """Returns (points, start_frame, sample_rate, samples, frames) with frames[s][p] = (x, y, z);
+    a non-finite coordinate fails."""
     check(len(data) >= 32, 'PC2 shorter than its 32-byte header')
     check(data[:12] == b'POINTCACHE2\0', 'PC2 signature is %r' % data[:12])
     version, points, start, rate, samples = struct.unpack('<iiffi', data[12:32])
@@ -97,6 +107,7 @@ def parse_pc2(data):
     check(len(data) == 32 + 12 * points * samples,
           'PC2 size %d, header says %d points x %d samples' % (len(data), points, samples))
     values = struct.unpack('<%df' % (3 * points * samples), data[32:])
+    check_finite(values, 'PC2')
     frames = [[values[3 * (s * points + p):3 * (s * points + p) + 3] for p in range(points)]
               for s in range(samples)]
     return points, start, rate, samples, frames
@@ -110,6 +121,8 @@ def parse_mdd(data):
           'MDD size %d, header says %d frames x %d points' % (len(data), frames, points))
     times = struct.unpack('>%df' % frames, data[8:8 + 4 * frames])
     values = struct.unpack('>%df' % (3 * points * frames), data[8 + 4 * frames:])
+    check_finite(values, 'MDD')
+    check_finite(times, 'MDD times')
     positions = [[values[3 * (f * points + p):3 * (f * points + p) + 3] for p in range(points)]
                  for f in range(frames)]
     return frames, points, times, positions
@@ -120,6 +133,7 @@ def distance(a, b):
 
 
 def check_close(got, want, tolerance, what):
+    check(all(math.isfinite(x) for x in got), '%s: got %s, not finite' % (what, list(got)))
     check(distance(got, want) <= tolerance,
           '%s: got %s, want %s (tolerance %g)' % (what, [round(x, 6) for x in got], want, tolerance))
 
@@ -251,6 +265,9 @@ def replay_all_outputs(prefix):
     result = {k: read(v) for k, v in outputs.items()}
     for name in sorted(os.listdir(obj_dir)):
         result['obj/' + name] = read(os.path.join(obj_dir, name))
+    # Byte-identical NaN is still NaN: the caches must also be finite.
+    parse_pc2(result['pc2'])
+    parse_mdd(result['mdd'])
     return result
 
 
@@ -281,6 +298,8 @@ def bake_matches_replay():
         json.load(f)  # the layer file is JSON
     baked_pc2, baked_mdd = tmp('baked.pc2'), tmp('baked.mdd')
     pointanim('bake', ARM, keys, '--pc2', baked_pc2, '--mdd', baked_mdd)
+    parse_pc2(read(pc2))  # equal bytes of NaN would be equal too: both must be finite
+    parse_mdd(read(mdd))
     check(read(pc2) == read(baked_pc2), 'bake PC2 differs from replay PC2')
     check(read(mdd) == read(baked_mdd), 'bake MDD differs from replay MDD')
     # The same with a range and another rate (the strokes then meet other poses: other keys).
@@ -288,6 +307,7 @@ def bake_matches_replay():
     pointanim('replay', ARM, ELBOW_FIX, '--pc2', pc2, '--frames', '10:30', '--fps', '30', '--keys',
               keys30)
     pointanim('bake', ARM, keys30, '--pc2', baked_pc2, '--frames', '10:30', '--fps', '30')
+    parse_pc2(read(pc2))
     check(read(pc2) == read(baked_pc2), 'bake PC2 differs from replay PC2 at --fps 30 --frames 10:30')
     check(read(keys30) != read(keys), 'the layer saved at 30 fps equals the one at 24 fps')
 
@@ -330,6 +350,7 @@ def obj_dir():
         with open(os.path.join(folder, name)) as f:
             lines = f.read().splitlines()
         vs = [tuple(float(x) for x in l.split()[1:4]) for l in lines if l.startswith('v ')]
+        check_finite([c for v in vs for c in v], name)
         fs = [l for l in lines if l.startswith('f ')]
         check(len(vs) == ARM_VERTICES and len(fs) == ARM_TRIANGLES,
               '%s: %d vertices, %d faces' % (name, len(vs), len(fs)))

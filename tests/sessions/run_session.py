@@ -43,7 +43,7 @@ def golden(exe, name):
     for frame in meta["frames"]:
         print("frame %4d: max displacement from golden %.3e, mean %.3e" % ((frame,) + stats[frame]))
     error, frame, vertex, want, got = worst
-    if error > tolerance:
+    if not error <= tolerance:  # false for NaN too (compare() already refuses non-finite)
         raise S.Failure(
             "largest coordinate error %.3e > tolerance %g: frame %d, vertex %d at %s, golden %s "
             "(if intended: tools/record_goldens.py --update %s)"

@@ -175,13 +175,29 @@ def run(exe, *argv, expect=0):
     return completed
 
 
-def parse_pc2(data):
-    """Returns (start_frame, frames) with frames[s][p] = (x, y, z) as floats."""
+def check_finite(values, points, what):
+    """Fails on the first NaN or infinite coordinate of a flat x, y, z array of `points` per
+    frame. Every reader of positions here calls it: a comparison written as `error > worst` or
+    `error < tolerance` is false for NaN either way, so a NaN would otherwise pass or fail by
+    accident of how the check is phrased."""
+    for index, value in enumerate(values):
+        if not math.isfinite(value):
+            sample, rest = divmod(index, 3 * points) if points else (0, index)
+            raise Failure(
+                "%s: non-finite coordinate %r (sample %d, vertex %d, axis %s)"
+                % (what, value, sample, rest // 3, "xyz"[rest % 3])
+            )
+
+
+def parse_pc2(data, what="PC2"):
+    """Returns (start_frame, frames) with frames[s][p] = (x, y, z) as floats; any non-finite
+    coordinate fails."""
     check(len(data) >= 32 and data[:12] == b"POINTCACHE2\0", "not a PC2 file")
     version, points, start, rate, samples = struct.unpack("<iiffi", data[12:32])
     check(version == 1 and rate == 1.0, "PC2 version %d rate %g" % (version, rate))
     check(len(data) == 32 + 12 * points * samples, "PC2 size does not match its header")
     values = struct.unpack("<%df" % (3 * points * samples), data[32:])
+    check_finite(values, points, what)
     frames = []
     for s in range(samples):
         base = 3 * s * points
@@ -306,6 +322,7 @@ def read_golden(name):
         % (data_path, len(data), len(frames), points),
     )
     values = struct.unpack("<%df" % (3 * points * len(frames)), data)
+    check_finite(values, points, data_path)
     result = {}
     for i, frame in enumerate(frames):
         base = 3 * i * points
@@ -327,15 +344,27 @@ def replay_entry(exe, entry, extra=()):
 
 def compare(golden, current, frames):
     """Per frame (max, mean) of |current - golden| over vertices, and the largest coordinate
-    error with where it is: (error, frame, vertex, golden position, current position)."""
+    error with where it is: (error, frame, vertex, golden position, current position).
+    A non-finite coordinate on either side fails here, whoever built the positions: NaN
+    compares false with everything, so `error > worst` alone would skip it and a replay that
+    writes NaN everywhere would pass (planted: the host writing NaN for one vertex of every
+    frame passed every sessions.golden.* test before this check)."""
     stats, worst = {}, (0.0, None, None, None, None)
     for frame in frames:
+        check(frame in current, "frame %d was not replayed" % frame)
         a, b = golden[frame], current[frame]
         check(len(a) == len(b), "frame %d: %d vertices, golden has %d" % (frame, len(b), len(a)))
+        for side, positions in (("golden", a), ("replayed", b)):
+            for vertex, p in enumerate(positions):
+                check(
+                    all(math.isfinite(x) for x in p),
+                    "frame %d, vertex %d: %s position %s is not finite"
+                    % (frame, vertex, side, list(p)),
+                )
         moves = [distance(p, q) for p, q in zip(a, b)]
         for vertex, (p, q) in enumerate(zip(a, b)):
             error = max(abs(x - y) for x, y in zip(p, q))
-            if error > worst[0]:
+            if not error <= worst[0]:  # also takes a NaN, should one get past the check above
                 worst = (error, frame, vertex, p, q)
         stats[frame] = (max(moves), sum(moves) / len(moves))
     return stats, worst
