@@ -1,10 +1,14 @@
 // Test mesh generators: plain loops, one pass per output array.
 #include "test_meshes.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <numbers>
+#include <numeric>
 #include <random>
 #include <stdexcept>
+#include <string>
 #include <unordered_map>
 
 #include <glm/geometric.hpp>
@@ -236,6 +240,117 @@ std::vector<Vec3> bend_positions(std::span<const Vec3> rest, const Bend& bend) {
     const float w = bend_weight(bend, rest[i].x);
     const Vec3 rotated = r * (rest[i] - pivot) + pivot;
     out[i] = w == 0.0f ? rest[i] : w == 1.0f ? rotated : (1.0f - w) * rest[i] + w * rotated;
+  }
+  return out;
+}
+
+PermutedMesh permute_vertices(const TestMesh& mesh, uint32_t seed) {
+  const auto n = static_cast<uint32_t>(mesh.positions.size());
+  PermutedMesh out;
+  out.old_index.resize(n);
+  std::iota(out.old_index.begin(), out.old_index.end(), 0u);
+  // Fisher-Yates with the generator's raw output (std::shuffle's use of it is unspecified).
+  std::mt19937 random(seed);
+  for (uint32_t i = n; i > 1; --i) {
+    std::swap(out.old_index[i - 1], out.old_index[random() % i]);
+  }
+  std::vector<uint32_t> new_index(n);
+  out.mesh.positions.resize(n);
+  for (uint32_t i = 0; i < n; ++i) {
+    new_index[out.old_index[i]] = i;
+    out.mesh.positions[i] = mesh.positions[out.old_index[i]];
+  }
+  const mesh::Topology& t = mesh.topology;
+  std::vector<uint32_t> sizes(t.polygon_count()), indices(t.polygon_indices.size());
+  for (uint32_t p = 0; p < t.polygon_count(); ++p) {
+    sizes[p] = t.polygon_offsets[p + 1] - t.polygon_offsets[p];
+  }
+  for (size_t c = 0; c < indices.size(); ++c) {
+    indices[c] = new_index[t.polygon_indices[c]];
+  }
+  out.mesh.topology = mesh::make_topology(n, sizes, indices);
+  return out;
+}
+
+TestMesh triangulate_randomly(const TestMesh& quads, uint32_t seed) {
+  const mesh::Topology& t = quads.topology;
+  std::mt19937 random(seed);
+  std::vector<uint32_t> indices;
+  indices.reserve(size_t{t.polygon_count()} * 6);
+  for (uint32_t p = 0; p < t.polygon_count(); ++p) {
+    if (t.polygon_offsets[p + 1] - t.polygon_offsets[p] != 4) {
+      throw std::invalid_argument("triangulate_randomly: polygon " + std::to_string(p) +
+                                  " is not a quad");
+    }
+    const uint32_t* q = t.polygon_indices.data() + t.polygon_offsets[p];
+    if (random() % 2 == 0) {
+      indices.insert(indices.end(), {q[0], q[1], q[2], q[0], q[2], q[3]});
+    } else {
+      indices.insert(indices.end(), {q[0], q[1], q[3], q[1], q[2], q[3]});
+    }
+  }
+  TestMesh out;
+  out.positions = quads.positions;
+  out.topology = uniform_topology(t.vertex_count, 3, indices);
+  return out;
+}
+
+TestMesh unweld(const TestMesh& mesh) {
+  const mesh::Topology& t = mesh.topology;
+  TestMesh out;
+  std::vector<uint32_t> sizes(t.polygon_count()), indices(t.polygon_indices.size());
+  out.positions.resize(t.polygon_indices.size());
+  for (uint32_t p = 0; p < t.polygon_count(); ++p) {
+    sizes[p] = t.polygon_offsets[p + 1] - t.polygon_offsets[p];
+  }
+  for (uint32_t c = 0; c < indices.size(); ++c) {
+    indices[c] = c;
+    out.positions[c] = mesh.positions[t.polygon_indices[c]];
+  }
+  out.topology = mesh::make_topology(static_cast<uint32_t>(out.positions.size()), sizes, indices);
+  return out;
+}
+
+TestMesh split_vertices(const TestMesh& mesh,
+                        const std::function<uint32_t(uint32_t polygon, uint32_t vertex)>& island) {
+  const mesh::Topology& t = mesh.topology;
+  TestMesh out;
+  out.positions = mesh.positions;
+  std::map<std::pair<uint32_t, uint32_t>, uint32_t> copies;
+  std::vector<uint32_t> sizes(t.polygon_count()), indices(t.polygon_indices.size());
+  for (uint32_t p = 0; p < t.polygon_count(); ++p) {
+    sizes[p] = t.polygon_offsets[p + 1] - t.polygon_offsets[p];
+    for (uint32_t c = t.polygon_offsets[p]; c < t.polygon_offsets[p + 1]; ++c) {
+      const uint32_t v = t.polygon_indices[c];
+      const uint32_t copy = island(p, v);
+      if (copy == 0) {
+        indices[c] = v;
+        continue;
+      }
+      const auto [it, inserted] =
+          copies.try_emplace({v, copy}, static_cast<uint32_t>(out.positions.size()));
+      if (inserted) {
+        out.positions.push_back(mesh.positions[v]);
+      }
+      indices[c] = it->second;
+    }
+  }
+  out.topology = mesh::make_topology(static_cast<uint32_t>(out.positions.size()), sizes, indices);
+  return out;
+}
+
+std::vector<Vec3> blend_positions(std::span<const Vec3> rest, std::span<const float> child_weights,
+                                  const glm::mat3& child, Vec3 pivot) {
+  if (rest.size() != child_weights.size()) {
+    throw std::invalid_argument("blend_positions: one weight per position is needed");
+  }
+  const glm::dmat3 r(child);
+  const glm::dvec3 c(pivot);
+  std::vector<Vec3> out(rest.size());
+  for (size_t i = 0; i < rest.size(); ++i) {
+    const glm::dvec3 p(rest[i]);
+    const double w = child_weights[i];
+    out[i] = Vec3((1.0 - w) * p + w * (r * (p - c) + c));
   }
   return out;
 }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -73,5 +74,36 @@ glm::mat3 bend_rotation(const Bend& bend, float x);
 
 // The bent positions (the linear blend above) of rest positions.
 std::vector<Vec3> bend_positions(std::span<const Vec3> rest, const Bend& bend);
+
+// ---- Variants of a mesh (the fold sweep's irregular, unwelded and seamed rigs)
+
+// The same surface with its vertices in a reproducible random order: vertex i of the result is
+// vertex old_index[i] of `mesh`; polygons keep their order and corner order.
+struct PermutedMesh {
+  TestMesh mesh;
+  std::vector<uint32_t> old_index;
+};
+PermutedMesh permute_vertices(const TestMesh& mesh, uint32_t seed);
+
+// A quad mesh split into triangles along a reproducible random diagonal per quad: (a, b, c, d)
+// gives (a, b, c), (a, c, d) or (a, b, d), (b, c, d). Throws std::invalid_argument for a polygon
+// that is not a quad.
+TestMesh triangulate_randomly(const TestMesh& quads, uint32_t seed);
+
+// Every polygon with its own corner vertices (as an exporter writes flat-shaded faces): one
+// vertex per corner, in corner order, at its original position.
+TestMesh unweld(const TestMesh& mesh);
+
+// Splits vertices along seams: corner vertex v of polygon p uses copy island(p, v) of v, where
+// copy 0 is v itself and every other (v, island) pair becomes a new vertex at v's position,
+// appended in the order of first use (as exporters split vertices at UV seams).
+TestMesh split_vertices(const TestMesh& mesh,
+                        const std::function<uint32_t(uint32_t polygon, uint32_t vertex)>& island);
+
+// Two-bone linear blend skinning with a rigid child transform: bone 0 stays put, bone 1 applies
+// `child` about `pivot`; vertex i gets (1 - w_i) p + w_i (child (p - pivot) + pivot), computed in
+// double and rounded once. Throws std::invalid_argument when the sizes differ.
+std::vector<Vec3> blend_positions(std::span<const Vec3> rest, std::span<const float> child_weights,
+                                  const glm::mat3& child, Vec3 pivot);
 
 }  // namespace pa::test

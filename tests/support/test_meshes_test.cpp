@@ -1,6 +1,9 @@
 // The test mesh generators themselves: counts, index layout, orientation, rigid helpers, bend.
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -109,6 +112,94 @@ TEST(TestMeshes, BendKeepsTheFirstBoneAndRotatesTheSecondRigidly) {
   // A hard step when the zone is empty.
   EXPECT_EQ(bend_weight(Bend{2.0f, 1.0f, 0.0f}, 1.999f), 0.0f);
   EXPECT_EQ(bend_weight(Bend{2.0f, 1.0f, 0.0f}, 2.0f), 1.0f);
+}
+
+// The corners of polygon p as positions (what every variant below must keep).
+std::vector<Vec3> corner_positions(const TestMesh& mesh, uint32_t p) {
+  std::vector<Vec3> out;
+  for (uint32_t c = mesh.topology.polygon_offsets[p]; c < mesh.topology.polygon_offsets[p + 1];
+       ++c) {
+    out.push_back(mesh.positions[mesh.topology.polygon_indices[c]]);
+  }
+  return out;
+}
+
+TEST(TestMeshes, PermutedVerticesKeepTheSurface) {
+  const TestMesh tube = make_tube(4, 5, 0.5f, 2.0f);
+  const PermutedMesh permuted = permute_vertices(tube, 7);
+  ASSERT_EQ(permuted.mesh.positions.size(), 20u);
+  std::vector<uint32_t> sorted = permuted.old_index;
+  std::sort(sorted.begin(), sorted.end());
+  for (uint32_t i = 0; i < 20; ++i) {
+    EXPECT_EQ(sorted[i], i);  // a permutation
+    EXPECT_EQ(permuted.mesh.positions[i], tube.positions[permuted.old_index[i]]);
+  }
+  EXPECT_NE(permuted.old_index, sorted);  // and not the identity
+  for (uint32_t p = 0; p < tube.topology.polygon_count(); ++p) {
+    EXPECT_EQ(corner_positions(permuted.mesh, p), corner_positions(tube, p)) << p;
+  }
+  EXPECT_EQ(permute_vertices(tube, 7).old_index, permuted.old_index);  // reproducible
+}
+
+TEST(TestMeshes, RandomDiagonalsSplitEveryQuadIntoItsTwoTriangles) {
+  const TestMesh tube = make_tube(6, 8, 0.5f, 2.0f);
+  const TestMesh triangles = triangulate_randomly(tube, 3);
+  ASSERT_EQ(triangles.topology.polygon_count(), 2 * tube.topology.polygon_count());
+  uint32_t along_first_diagonal = 0;
+  for (uint32_t p = 0; p < tube.topology.polygon_count(); ++p) {
+    const uint32_t* q = tube.topology.polygon_indices.data() + 4 * p;
+    const glm::uvec3 a = triangles.topology.triangles[2 * p];
+    const glm::uvec3 b = triangles.topology.triangles[2 * p + 1];
+    if (a == glm::uvec3(q[0], q[1], q[2])) {
+      EXPECT_EQ(b, glm::uvec3(q[0], q[2], q[3]));
+      ++along_first_diagonal;
+    } else {
+      EXPECT_EQ(a, glm::uvec3(q[0], q[1], q[3]));
+      EXPECT_EQ(b, glm::uvec3(q[1], q[2], q[3]));
+    }
+  }
+  EXPECT_GT(along_first_diagonal, 0u);
+  EXPECT_LT(along_first_diagonal, tube.topology.polygon_count());
+  EXPECT_TRUE(all_triangles_face(triangles, [](Vec3 c) { return Vec3(0, c.y, c.z); }));
+  EXPECT_THROW(triangulate_randomly(make_tube(3, 3, 1.0f, 1.0f, Faces::triangles), 1),
+               std::invalid_argument);
+}
+
+TEST(TestMeshes, UnweldGivesEveryCornerItsOwnVertex) {
+  const TestMesh tube = make_tube(3, 4, 0.5f, 1.0f, Faces::triangles);
+  const TestMesh unwelded = unweld(tube);
+  ASSERT_EQ(unwelded.positions.size(), tube.topology.polygon_indices.size());
+  for (uint32_t c = 0; c < unwelded.positions.size(); ++c) {
+    EXPECT_EQ(unwelded.topology.polygon_indices[c], c);
+    EXPECT_EQ(unwelded.positions[c], tube.positions[tube.topology.polygon_indices[c]]);
+  }
+}
+
+TEST(TestMeshes, SplitVerticesCopiesOnlyWhereTheIslandSaysSo) {
+  // A 2 x 1 grid split along its middle column: the right cell uses copies of vertices 1 and 4.
+  const TestMesh grid = make_grid(2, 1);
+  const TestMesh split = split_vertices(grid, [](uint32_t polygon, uint32_t vertex) {
+    return polygon == 1 && (vertex == 1 || vertex == 4) ? 1u : 0u;
+  });
+  ASSERT_EQ(split.positions.size(), 8u);
+  EXPECT_EQ(split.positions[6], grid.positions[1]);
+  EXPECT_EQ(split.positions[7], grid.positions[4]);
+  EXPECT_EQ(corner_positions(split, 1), corner_positions(grid, 1));
+  EXPECT_EQ(split.topology.polygon_indices[4], 6u);  // polygon 1 = (1, 2, 5, 4)
+  EXPECT_EQ(split.topology.polygon_indices[7], 7u);
+  EXPECT_EQ(split.topology.polygon_indices[1], 1u);  // polygon 0 keeps the originals
+}
+
+TEST(TestMeshes, BlendPositionsIsLinearBlendSkinning) {
+  const std::vector<Vec3> rest = {Vec3(0, 1, 0), Vec3(2, 1, 0), Vec3(2, 0, 1)};
+  const std::vector<float> weights = {0.0f, 1.0f, 0.5f};
+  const glm::mat3 quarter = rotation(Vec3(1, 0, 0), 0.5f * pi);  // y -> z, z -> -y
+  const std::vector<Vec3> posed = blend_positions(rest, weights, quarter, Vec3(1, 0, 0));
+  EXPECT_EQ(posed[0], rest[0]);
+  EXPECT_NEAR(glm::length(posed[1] - Vec3(2, 0, 1)), 0.0f, 1e-6f);
+  EXPECT_NEAR(glm::length(posed[2] - Vec3(2, -0.5f, 0.5f)), 0.0f, 1e-6f);  // halfway: the chord
+  EXPECT_THROW(blend_positions(rest, std::vector<float>(2, 0.0f), quarter, Vec3(0)),
+               std::invalid_argument);
 }
 
 TEST(TestMeshes, GeneratesAMillionVertexGrid) {
