@@ -1,13 +1,18 @@
 include(GoogleTest)
 
-# pa_add_test(NAME SOURCES... LIBS ...): one gtest executable per module test file.
+# pa_add_test(NAME SOURCES... LIBS ... [LABELS ...]): one gtest executable per module test file.
+# LABELS become ctest labels of every test it holds (`ctest -L frames`, `ctest -LE frames`).
 function(pa_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE pa_warnings ${ARG_LIBS} GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     PA_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PA_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  if(ARG_LABELS)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 add_subdirectory(support)
