@@ -43,3 +43,6 @@ foreach(case IN ITEMS json_fields passes_and_range threads_give_the_same_bits te
                    --generator $<TARGET_FILE:pa_make_bench_scene> ${case})
   set_tests_properties(host.bench.${case} PROPERTIES LABELS "host;e2e;bench" TIMEOUT 600)
 endforeach()
+
+# The frame measurements shared by `pointanim frames-report` and the frame tests.
+pa_add_test(pa_host_frames_report_test SOURCES frames_report_test.cpp LIBS pa_host_frames_report)
