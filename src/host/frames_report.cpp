@@ -47,6 +47,13 @@ float canonical(float value) {
   return value == 0.0f ? 0.0f : value;
 }
 
+// cos of the angle between a and b; 1 (no angle) when either is zero, as angle_degrees.
+double cosine(const glm::dvec3& a, const glm::dvec3& b) {
+  const double lengths = std::sqrt(glm::dot(a, a) * glm::dot(b, b));
+  const double c = glm::dot(a, b) / lengths;
+  return lengths > 0.0 && std::isfinite(c) ? std::clamp(c, -1.0, 1.0) : 1.0;
+}
+
 void keep_worse(Worst& worst, const Worst& candidate) {
   if (candidate.degrees > worst.degrees)
     worst = candidate;
@@ -297,6 +304,32 @@ FrameMeasurement measure_frames(const PoseSequence& poses, const FrameSource& fr
     }
   }
 
+  // Angles are compared by their cosines (cheap) and computed exactly (atan2) only for a
+  // candidate that may beat the worst so far: the limits' counts come from the cosines.
+  const double cos_flip_limit = std::cos(max_flip_degrees / degrees_per_radian);
+  const double cos_aim = std::cos(aim_flip_degrees / degrees_per_radian);
+  const double cos_jump_limit = std::cos(max_jump_degrees / degrees_per_radian);
+  constexpr double slack = 1e-9;  // cosines within this of the worst get the exact angle
+  std::vector<double> flip_cosine(n, 2.0), jump_cosine(n, 2.0);  // 2: nothing measured yet
+  double turn_cosine = 2.0;
+  // Over a limit: decided by the cosine, or by the exact angle when the cosine is too close to
+  // the limit's to tell (offsets exactly perpendicular to their reference are common).
+  auto over = [](double c, double cos_limit, double limit_degrees, const glm::dvec3& a,
+                 const glm::dvec3& b) -> uint64_t {
+    if (std::fabs(c - cos_limit) > 1e-12)
+      return c < cos_limit ? 1u : 0u;
+    return angle_degrees(a, b) > limit_degrees ? 1u : 0u;
+  };
+  auto track = [](double c, double& worst_cosine, Worst& worst, const Worst& candidate_where,
+                  const glm::dvec3& a, const glm::dvec3& b) {
+    if (!(c <= worst_cosine + slack))
+      return;
+    worst_cosine = std::min(worst_cosine, c);
+    Worst candidate = candidate_where;
+    candidate.degrees = angle_degrees(a, b);
+    keep_worse(worst, candidate);
+  };
+
   std::vector<glm::dmat3> rotation(n);
   for (uint32_t f = 0; f < frame_count; ++f) {
     poses.skin(f, skinned);
@@ -305,26 +338,26 @@ FrameMeasurement measure_frames(const PoseSequence& poses, const FrameSource& fr
       poses.reference(f, key_frames[k], rotation);
       for (size_t d = 0; d < directions.size(); ++d) {
         const size_t s = k * directions.size() + d;
-        const Worst where{0.0, 0, f, key_frames[k], static_cast<uint32_t>(d)};
+        Worst where{0.0, 0, f, key_frames[k], static_cast<uint32_t>(d)};
         for (uint32_t v = 0; v < n; ++v) {
           const size_t i = s * n + v;
+          where.vertex = v;
           world[i] = to_world(frame[v], tangent[i]);
           reference_world[i] = rotation[v] * keyed[i];
-          Worst flip = where;
-          flip.vertex = v;
-          flip.degrees = angle_degrees(world[i], reference_world[i]);
-          keep_worse(result.vertex_flip[v], flip);
+          const double flip = cosine(world[i], reference_world[i]);
           ++result.samples;
-          result.flips_over_limit += flip.degrees > max_flip_degrees ? 1u : 0u;
-          result.flips_over_aim += flip.degrees > aim_flip_degrees ? 1u : 0u;
+          result.flips_over_limit +=
+              over(flip, cos_flip_limit, max_flip_degrees, world[i], reference_world[i]);
+          result.flips_over_aim +=
+              over(flip, cos_aim, aim_flip_degrees, world[i], reference_world[i]);
+          track(flip, flip_cosine[v], result.vertex_flip[v], where, world[i], reference_world[i]);
           if (f > 0) {
-            Worst jump = flip;
-            jump.degrees = angle_degrees(world[i], previous_world[i]);
-            keep_worse(result.vertex_jump[v], jump);
-            result.jumps_over_limit += jump.degrees > max_jump_degrees ? 1u : 0u;
-            Worst turn = flip;
-            turn.degrees = angle_degrees(reference_world[i], previous_reference[i]);
-            keep_worse(result.reference_turn, turn);
+            const double jump = cosine(world[i], previous_world[i]);
+            result.jumps_over_limit +=
+                over(jump, cos_jump_limit, max_jump_degrees, world[i], previous_world[i]);
+            track(jump, jump_cosine[v], result.vertex_jump[v], where, world[i], previous_world[i]);
+            track(cosine(reference_world[i], previous_reference[i]), turn_cosine,
+                  result.reference_turn, where, reference_world[i], previous_reference[i]);
           }
         }
         for (uint32_t v = 0; v < n; ++v) {
