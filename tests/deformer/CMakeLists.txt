@@ -5,3 +5,7 @@ pa_add_test(pa_deformer_layer_file_test SOURCES layer_file_test.cpp
             LIBS pa_deformer pa_test_support nlohmann_json::nlohmann_json)
 pa_add_test(pa_deformer_sparse_evaluate_test SOURCES sparse_evaluate_test.cpp
             LIBS pa_deformer pa_test_support TBB::tbb)
+# The fold sweep of issue 13 (label `frames`: it measures the frame method against the issue's
+# limits; `ctest -LE frames` leaves it out).
+pa_add_test(pa_deformer_fold_sweep_test SOURCES fold_sweep_test.cpp
+            LIBS pa_deformer pa_test_support pa_host_frames_report LABELS frames)
