@@ -153,7 +153,7 @@ class Layer {
   void apply_state(int32_t frame, const std::optional<spline::SparseOffsets>& state);
   void rebind();
   // Every vertex of a weld group gets the mean of the group's edited offsets.
-  void weld_offsets(spline::SparseOffsets& edited) const;
+  void weld_offsets(spline::SparseOffsets& edited, std::span<const Vec3> skinned) const;
   void commit(HistoryStep step);
   // The frames of `vertices` (strictly ascending) at this skinned pose, into out[i].
   void frames_of(std::span<const uint32_t> vertices, std::span<const Vec3> skinned,

@@ -97,7 +97,7 @@ void Layer::apply_edit(const WorldEdit& edit, std::span<const Vec3> skinned) {
     edited.values.push_back(Vec3(glm::dot(m.x, delta), glm::dot(m.y, delta), glm::dot(m.z, delta)));
   }
 
-  weld_offsets(edited);
+  weld_offsets(edited, skinned);
 
   HistoryStep step{edit.frame, std::nullopt, std::nullopt};
   if (const spline::Key* key = track_.find_key(edit.frame))
@@ -110,7 +110,7 @@ void Layer::apply_edit(const WorldEdit& edit, std::span<const Vec3> skinned) {
   commit(std::move(step));
 }
 
-void Layer::weld_offsets(SparseOffsets& edited) const {
+void Layer::weld_offsets(SparseOffsets& edited, std::span<const Vec3> skinned) const {
   if (group_of_.empty())
     return;
   constexpr uint32_t no_group = 0xFFFFFFFFu;
@@ -128,6 +128,10 @@ void Layer::weld_offsets(SparseOffsets& edited) const {
     const uint32_t g = group_of_[edited.vertices[i]];
     if (g == no_group)
       continue;
+    // Members skinned elsewhere at this frame do not move together (the host gave no weld keys
+    // that tell them apart): they keep their own offsets.
+    if (skinned[edited.vertices[i]] != skinned[group_members_[group_offsets_[g]]])
+      continue;
     if (slot_of_group[g] == no_group) {
       slot_of_group[g] = static_cast<uint32_t>(sums.size());
       sums.emplace_back(g, glm::dvec3(0.0));
@@ -141,6 +145,8 @@ void Layer::weld_offsets(SparseOffsets& edited) const {
     const uint32_t g = sums[s].first;
     const Vec3 mean(sums[s].second / static_cast<double>(counts[s]));
     for (uint32_t k = group_offsets_[g]; k < group_offsets_[g + 1]; ++k) {
+      if (skinned[group_members_[k]] != skinned[group_members_[group_offsets_[g]]])
+        continue;
       group_values.vertices.push_back(group_members_[k]);
       group_values.values.push_back(mean);
     }

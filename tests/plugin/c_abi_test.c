@@ -388,7 +388,9 @@ static void frames_match_independent_values(void) {
   for (size_t k = 0; k < sizeof settings / sizeof settings[0]; ++k) {
     CHECK_OK(pa_layer_set_relax(layer, settings[k].iterations, settings[k].strength));
     CHECK_OK(pa_layer_frames(layer, skinned, frames));
-    relaxed_normals(skinned, settings[k].iterations, settings[k].strength, normals);
+    /* docs/tangent-space.md: a piece of fewer than 64 vertices is not relaxed. */
+    const uint32_t effective = VERTICES < 64 ? 0u : settings[k].iterations;
+    relaxed_normals(skinned, effective, settings[k].strength, normals);
     double worst = 0.0, relax_effect = 0.0;
     int right_handed = 0;
     for (uint32_t v = 0; v < VERTICES; ++v) {
@@ -407,7 +409,7 @@ static void frames_match_independent_values(void) {
     CHECK(worst <= 1e-5);
     CHECK(right_handed == VERTICES);
     /* The relax matters on this mesh (else the check above would not see it). */
-    CHECK(settings[k].iterations == 0 || relax_effect > 0.05);
+    CHECK(effective == 0 || relax_effect > 0.05);
   }
 
   /* Frames follow a rigid motion of the pose: M(R p + t) = R M(p). */
