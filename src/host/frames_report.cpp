@@ -282,16 +282,21 @@ FrameMeasurement measure_frames(const PoseSequence& poses, const FrameSource& fr
   result.key_frames.assign(key_frames.begin(), key_frames.end());
   result.vertex_flip.resize(n);
   result.vertex_jump.resize(n);
+  result.vertex_excess_jump.resize(n);
   for (uint32_t v = 0; v < n; ++v)
-    result.vertex_flip[v].vertex = result.vertex_jump[v].vertex = v;
+    result.vertex_flip[v].vertex = result.vertex_jump[v].vertex =
+        result.vertex_excess_jump[v].vertex = v;
   result.welded_vertices = welded_vertex_count(representative);
 
   std::vector<Vec3> skinned(n);
   std::vector<TangentFrame> frame(n);
   // Per series s = key index * directions + direction, per vertex: the keyed world offset, the
   // stored tangent offset, and the world offset and reference of the previous frame.
+  // `settled` is the world offset turned back by the reference (into the key frame's space):
+  // consecutive settled offsets differ by the excess jump.
   std::vector<glm::dvec3> keyed(series * n), tangent(series * n), world(series * n),
-      previous_world(series * n), reference_world(series * n), previous_reference(series * n);
+      previous_world(series * n), reference_world(series * n), previous_reference(series * n),
+      settled(series * n), previous_settled(series * n);
   for (size_t k = 0; k < key_frames.size(); ++k) {
     poses.skin(key_frames[k], skinned);
     frames(skinned, frame);
@@ -310,7 +315,8 @@ FrameMeasurement measure_frames(const PoseSequence& poses, const FrameSource& fr
   const double cos_aim = std::cos(aim_flip_degrees / degrees_per_radian);
   const double cos_jump_limit = std::cos(max_jump_degrees / degrees_per_radian);
   constexpr double slack = 1e-9;  // cosines within this of the worst get the exact angle
-  std::vector<double> flip_cosine(n, 2.0), jump_cosine(n, 2.0);  // 2: nothing measured yet
+  // 2: nothing measured yet.
+  std::vector<double> flip_cosine(n, 2.0), jump_cosine(n, 2.0), excess_cosine(n, 2.0);
   double turn_cosine = 2.0;
   // Over a limit: decided by the cosine, or by the exact angle when the cosine is too close to
   // the limit's to tell (offsets exactly perpendicular to their reference are common).
@@ -344,6 +350,7 @@ FrameMeasurement measure_frames(const PoseSequence& poses, const FrameSource& fr
           where.vertex = v;
           world[i] = to_world(frame[v], tangent[i]);
           reference_world[i] = rotation[v] * keyed[i];
+          settled[i] = glm::transpose(rotation[v]) * world[i];
           const double flip = cosine(world[i], reference_world[i]);
           ++result.samples;
           result.flips_over_limit +=
@@ -356,6 +363,11 @@ FrameMeasurement measure_frames(const PoseSequence& poses, const FrameSource& fr
             result.jumps_over_limit +=
                 over(jump, cos_jump_limit, max_jump_degrees, world[i], previous_world[i]);
             track(jump, jump_cosine[v], result.vertex_jump[v], where, world[i], previous_world[i]);
+            const double excess = cosine(settled[i], previous_settled[i]);
+            result.excess_jumps_over_limit +=
+                over(excess, cos_jump_limit, max_jump_degrees, settled[i], previous_settled[i]);
+            track(excess, excess_cosine[v], result.vertex_excess_jump[v], where, settled[i],
+                  previous_settled[i]);
             track(cosine(reference_world[i], previous_reference[i]), turn_cosine,
                   result.reference_turn, where, reference_world[i], previous_reference[i]);
           }
@@ -375,10 +387,12 @@ FrameMeasurement measure_frames(const PoseSequence& poses, const FrameSource& fr
     }
     std::swap(world, previous_world);
     std::swap(reference_world, previous_reference);
+    std::swap(settled, previous_settled);
   }
   for (uint32_t v = 0; v < n; ++v) {
     keep_worse(result.flip, result.vertex_flip[v]);
     keep_worse(result.jump, result.vertex_jump[v]);
+    keep_worse(result.excess_jump, result.vertex_excess_jump[v]);
   }
   return result;
 }
@@ -449,9 +463,11 @@ std::vector<RegionWorst> worst_by_region(const FrameMeasurement& measurement,
     if (region.vertices++ == 0) {
       region.flip = measurement.vertex_flip[v];
       region.jump = measurement.vertex_jump[v];
+      region.excess_jump = measurement.vertex_excess_jump[v];
     } else {
       keep_worse(region.flip, measurement.vertex_flip[v]);
       keep_worse(region.jump, measurement.vertex_jump[v]);
+      keep_worse(region.excess_jump, measurement.vertex_excess_jump[v]);
     }
   }
   return regions;

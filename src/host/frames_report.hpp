@@ -1,6 +1,7 @@
 // How well tangent frames hold through an animation (issue 13): unit offsets keyed at some frames
 // and replayed over all of them, measured against a reference rotation (flip), between
-// consecutive frames (jump) and across vertices that share a rest position (weld gap). Shared by
+// consecutive frames (jump, and the part of it the reference does not explain) and across
+// vertices that share a rest position (weld gap). Shared by
 // `pointanim frames-report` and the frame tests (tests/deformer/fold_sweep_test.cpp,
 // tests/host/real_character_frames_test.cpp); it never links the plugin or the core: frames come
 // from a callback (pa_layer_frames in the host, pa::deformer::Layer::frames in tests).
@@ -142,18 +143,24 @@ struct FrameMeasurement {
   uint32_t vertex_count = 0;
   uint32_t frame_count = 0;
   std::vector<uint32_t> key_frames;
-  // Worst flip and jump of each vertex (over keys, directions and frames).
+  // Worst flip, jump and excess jump of each vertex (over keys, directions and frames).
   std::vector<Worst> vertex_flip;
   std::vector<Worst> vertex_jump;
+  std::vector<Worst> vertex_excess_jump;
   Worst flip;  // the worst of all
   Worst jump;
+  // The jump beyond the skeleton's: the angle between the world offset at f and the one at
+  // f - 1 turned by the reference's own turn from f - 1 to f. Equal to `jump` when the reference
+  // stands still; an ideal frame has none, however fast a bone turns.
+  Worst excess_jump;
   // The largest turn of the reference itself between consecutive frames: an ideal frame jumps
   // this much, so a jump limit below it could not be met.
   Worst reference_turn;
-  uint64_t samples = 0;           // vertex x frame x key x direction
-  uint64_t flips_over_limit = 0;  // samples with flip > max_flip_degrees
-  uint64_t flips_over_aim = 0;    // samples with flip > aim_flip_degrees
-  uint64_t jumps_over_limit = 0;  // consecutive pairs with jump > max_jump_degrees
+  uint64_t samples = 0;                  // vertex x frame x key x direction
+  uint64_t flips_over_limit = 0;         // samples with flip > max_flip_degrees
+  uint64_t flips_over_aim = 0;           // samples with flip > aim_flip_degrees
+  uint64_t jumps_over_limit = 0;         // consecutive pairs with jump > max_jump_degrees
+  uint64_t excess_jumps_over_limit = 0;  // ... with excess jump > max_jump_degrees
   // Co-located vertices: the largest |d_v - d_rep| of the unit world offsets of a vertex and
   // its weld representative (0: they stay together whatever the offset length), and where.
   uint32_t welded_vertices = 0;
@@ -166,7 +173,8 @@ struct FrameMeasurement {
 // brush that treats co-located vertices as one point would: the world offset of v keyed at k is
 // M_rep(k) * o (rep = representative[v]), stored as t_v = M_v(k)^T * that. Then replays every
 // frame f: world offset M_v(f) * t_v, its flip (angle to the reference rotation of frame k to f
-// applied to the keyed world offset) and jump (angle to the world offset at f - 1).
+// applied to the keyed world offset), jump (angle to the world offset at f - 1) and excess jump
+// (the same after undoing the reference's turn from f - 1 to f).
 FrameMeasurement measure_frames(const PoseSequence& poses, const FrameSource& frames,
                                 std::span<const uint32_t> representative,
                                 std::span<const uint32_t> key_frames);
@@ -191,11 +199,12 @@ Separation largest_difference(std::span<const Vec3> a, std::span<const Vec3> b);
 // (splitmix64 of seed and index; the same on every platform).
 std::vector<Vec3> perturbed(std::span<const Vec3> positions, double amount, uint64_t seed);
 
-// Worst flip and jump per region (region_of[v] < region_count), from a measurement.
+// Worst flip, jump and excess jump per region (region_of[v] < region_count), from a measurement.
 struct RegionWorst {
   uint32_t vertices = 0;
   Worst flip;
   Worst jump;
+  Worst excess_jump;
 };
 std::vector<RegionWorst> worst_by_region(const FrameMeasurement& measurement,
                                          std::span<const uint32_t> region_of,

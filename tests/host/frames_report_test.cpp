@@ -123,6 +123,7 @@ TEST(FramesReport, RigidFramesNeitherFlipNorJumpMoreThanTheyTurn) {
   EXPECT_NEAR(m.jump.degrees, 10.0, 1e-5);
   EXPECT_NEAR(m.reference_turn.degrees, 10.0, 1e-9);
   EXPECT_EQ(m.jumps_over_limit, 0u);
+  EXPECT_LT(m.excess_jump.degrees, 1e-5);  // all of it is the skeleton's turn
   // Vertex 1 is keyed with vertex 0's world offsets, so it stays with it although its own frame
   // is a quarter turn off: the brush treats them as one point.
   EXPECT_EQ(m.welded_vertices, 1u);
@@ -140,6 +141,8 @@ TEST(FramesReport, AFlippedFrameIsAFlipAndAJumpAtItsFrame) {
   EXPECT_EQ(offset_directions()[m.flip.direction].name, "z");
   EXPECT_NEAR(m.jump.degrees, 180.0, 1e-4);
   EXPECT_EQ(m.jump.frame, 5u);
+  EXPECT_NEAR(m.excess_jump.degrees, 180.0, 1e-4);
+  EXPECT_EQ(m.excess_jumps_over_limit, 2u);
   // z and y flip for frames 5, 6, 7; x never does; the diagonal (1,1,1) goes to (1,-1,-1).
   EXPECT_EQ(m.flips_over_limit, 3u * 2u);
   EXPECT_EQ(m.jumps_over_limit, 2u);  // z and the diagonal, once each
