@@ -46,3 +46,7 @@ endforeach()
 
 # The frame measurements shared by `pointanim frames-report` and the frame tests.
 pa_add_test(pa_host_frames_report_test SOURCES frames_report_test.cpp LIBS pa_host_frames_report)
+# Issue 13 on the Fox (three clips) and CesiumMan: jumps, flips, cracks and continuity of the
+# layer's frames (label `frames`: it measures the frame method against the issue's limits).
+pa_add_test(pa_host_real_character_frames_test SOURCES real_character_frames_test.cpp
+            LIBS pa_host_frames_report pa_deformer LABELS frames)
