@@ -13,9 +13,10 @@
 
 #include "bench_command.hpp"
 #include "commands.hpp"
+#include "frames_report_command.hpp"
 #include "host_error.hpp"
-#include "transfer_command.hpp"
 #include "render_command.hpp"
+#include "transfer_command.hpp"
 
 namespace {
 
@@ -91,6 +92,7 @@ int run(int argc, char** argv) {
 
   const pa::host::RenderCommand render(app);
   const pa::host::BenchCommand bench(app);
+  const pa::host::FramesReportCommand frames_report(app);
 
   try {
     app.parse(argc, argv);
@@ -114,6 +116,8 @@ int run(int argc, char** argv) {
     return render.run(line.global);
   if (bench.parsed())
     return bench.run(line.global);
+  if (frames_report.parsed())
+    return frames_report.run(line.global);
 
   check_fps(line.run.fps);
   if (info->parsed())
@@ -121,7 +125,9 @@ int run(int argc, char** argv) {
 
   CLI::App* command = replay->parsed() ? replay : bake->parsed() ? bake : nullptr;
   if (command == nullptr) {
-    throw HostError(exit_bad_input, "a command is required: info, replay, bake, render, bench or transfer (see --help)");
+    throw HostError(exit_bad_input,
+                    "a command is required: info, replay, bake, render, bench, transfer or "
+                    "frames-report (see --help)");
   }
   line.run.animation = given<std::string>(*command, "--animation", line.animation);
   line.run.frames = given<std::string>(*command, "--frames", line.frames);

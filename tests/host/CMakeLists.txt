@@ -50,3 +50,12 @@ pa_add_test(pa_host_frames_report_test SOURCES frames_report_test.cpp LIBS pa_ho
 # layer's frames (label `frames`: it measures the frame method against the issue's limits).
 pa_add_test(pa_host_real_character_frames_test SOURCES real_character_frames_test.cpp
             LIBS pa_host_frames_report pa_deformer LABELS frames)
+
+# `pointanim frames-report` (frames_report_e2e.py, one ctest per case): JSON shape and ranges on
+# the Fox, animation choice, the table, determinism, bad input.
+foreach(case IN ITEMS fox_json animation_by_index_and_name deterministic table bad_input)
+  add_test(NAME host.frames_report.${case}
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/frames_report_e2e.py
+                   --exe $<TARGET_FILE:pointanim_host> --source-dir ${PROJECT_SOURCE_DIR} ${case})
+  set_tests_properties(host.frames_report.${case} PROPERTIES LABELS "host;e2e" TIMEOUT 600)
+endforeach()
