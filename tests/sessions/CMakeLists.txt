@@ -37,3 +37,28 @@ foreach(property IN LISTS PA_SESSION_PROPERTIES)
                    --exe $<TARGET_FILE:pointanim_host> ${property})
   set_tests_properties(sessions.property.${property} PROPERTIES LABELS "sessions" TIMEOUT 300)
 endforeach()
+
+# Independent oracles on the real characters (character_properties.py, one ctest per case): rigid
+# regions turn their offsets with their fitted rotation, a second stroke on shown offsets moves
+# by w * delta, offsets keep their length. rigid_turn.fox_leg does not hold today: the Fox's
+# faces are all unwelded, and ten relax passes shrink a lone triangle into rounding noise, so its
+# frames swing from frame to frame (issue 13, "small pieces"). It runs marked as a known failure
+# (label known_failure): it passes while the property fails and fails once the property holds,
+# so that whoever fixes issue 13 removes the mark.
+set(PA_CHARACTER_CASES rigid_turn.cesiumman_forearm rigid_turn.fox_leg)
+foreach(character IN ITEMS cesiumman fox riggedsimple simpleskin)
+  list(APPEND PA_CHARACTER_CASES second_stroke.${character} offset_length.${character})
+endforeach()
+set(PA_CHARACTER_KNOWN_FAILURES rigid_turn.fox_leg)
+foreach(character_case IN LISTS PA_CHARACTER_CASES)
+  set(known "")
+  set(labels "sessions")
+  if(character_case IN_LIST PA_CHARACTER_KNOWN_FAILURES)
+    set(known --known-failure "issue 13: small pieces")
+    set(labels "sessions;known_failure")
+  endif()
+  add_test(NAME sessions.character.${character_case}
+           COMMAND ${Python3_EXECUTABLE} ${PA_SESSIONS_DIR}/character_properties.py
+                   --exe $<TARGET_FILE:pointanim_host> ${known} ${character_case})
+  set_tests_properties(sessions.character.${character_case} PROPERTIES LABELS "${labels}" TIMEOUT 300)
+endforeach()
