@@ -1,5 +1,7 @@
 /* The layer half of the C ABI, driven from C11 through pointanim.h alone: results checked
- * numerically, bad calls checked for their status code and message. */
+ * numerically against values computed here (frames from our own relax and normals, offsets
+ * through a pose that turns rigidly between keys), bad calls checked for their status code and
+ * message. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -89,12 +91,142 @@ static int near3(const float* a, const float* b, float tolerance) {
          fabsf(a[2] - b[2]) <= tolerance;
 }
 
-/* skinned + M * d for vertex v, with M from a 9-floats-per-vertex frame array. */
-static void world(const float* frames, uint32_t v, const float d[3], float out[3]) {
-  const float* m = frames + 9 * v;
-  for (int c = 0; c < 3; ++c) {
-    out[c] = skinned[3 * v + c] + m[c] * d[0] + m[3 + c] * d[1] + m[6 + c] * d[2];
+/* ---- a pose that turns rigidly between keys ----
+ * The skinned pose at frame f is `skinned` turned by 9 * (f - 10) degrees about a fixed oblique
+ * axis and moved: frame 10 is `skinned` itself, frame 20 is turned by 90 degrees. Frames are a
+ * pure function of the skinned pose and follow a rigid motion, so an offset keyed on any of
+ * these poses shows, on another, turned by the relative rotation: the expectations below are
+ * built from that alone, never from frames the library returned. Offsets kept in world space (or
+ * in the frames of one pose) fail them by about |offset| (planted: pa_layer_evaluate shimmed to
+ * use the frames of the first keyed pose failed 7 checks; the former test, on one pose that
+ * never changed, passed it). */
+static double pose_rotation[3][3];
+static double pose_translation[3];
+
+static void set_pose(double frame) {
+  const double angle = (9.0 * (frame - 10.0)) * 3.14159265358979323846 / 180.0;
+  const double n = sqrt(0.3 * 0.3 + 1.0 + 0.2 * 0.2);
+  const double a[3] = {0.3 / n, 1.0 / n, 0.2 / n};
+  const double c = cos(angle), s = sin(angle), t = 1.0 - c;
+  const double r[3][3] = {
+      {c + a[0] * a[0] * t, a[0] * a[1] * t - a[2] * s, a[0] * a[2] * t + a[1] * s},
+      {a[1] * a[0] * t + a[2] * s, c + a[1] * a[1] * t, a[1] * a[2] * t - a[0] * s},
+      {a[2] * a[0] * t - a[1] * s, a[2] * a[1] * t + a[0] * s, c + a[2] * a[2] * t}};
+  memcpy(pose_rotation, r, sizeof r);
+  pose_translation[0] = 0.05 * (frame - 10.0);
+  pose_translation[1] = -0.1 * (frame - 10.0);
+  pose_translation[2] = 0.2 * (frame - 10.0);
+}
+
+static void turn(const double v[3], double out[3]) {
+  for (int i = 0; i < 3; ++i)
+    out[i] = pose_rotation[i][0] * v[0] + pose_rotation[i][1] * v[1] + pose_rotation[i][2] * v[2];
+}
+
+/* `pose` = the skinned pose at `frame` (see set_pose), rounded once to float. */
+static void posed(double frame, float* pose) {
+  set_pose(frame);
+  for (uint32_t v = 0; v < VERTICES; ++v) {
+    const double p[3] = {skinned[3 * v], skinned[3 * v + 1], skinned[3 * v + 2]};
+    double q[3];
+    turn(p, q);
+    for (int c = 0; c < 3; ++c)
+      pose[3 * v + c] = (float)(q[c] + pose_translation[c]);
   }
+}
+
+/* pose[v] + R(frame) * offset: where an offset given in the frame-10 pose's world shows at
+ * `frame` (`pose` must be posed(frame)). */
+static void shown(double frame, const float* pose, uint32_t v, const double offset[3],
+                  float out[3]) {
+  set_pose(frame);
+  double turned[3];
+  turn(offset, turned);
+  for (int c = 0; c < 3; ++c)
+    out[c] = (float)(pose[3 * v + c] + turned[c]);
+}
+
+/* ---- the frames as docs/tangent-space.md defines them, computed here in double ----
+ * The 1-ring is the ends of the polygon edges; the relax is `iterations` Jacobi passes of
+ * p' = p + (strength / degree) * sum(q - p); z is the normalised sum over the vertex's fan
+ * triangles (c0, ci, ci+1) of cross(B - A, C - A) on the relaxed copy. */
+static uint32_t ring[VERTICES][8];
+static uint32_t ring_size[VERTICES];
+
+static void add_neighbour(uint32_t v, uint32_t u) {
+  for (uint32_t k = 0; k < ring_size[v]; ++k)
+    if (ring[v][k] == u)
+      return;
+  ring[v][ring_size[v]++] = u;
+}
+
+static void build_rings(void) {
+  memset(ring_size, 0, sizeof ring_size);
+  for (uint32_t q = 0; q < QUADS; ++q) {
+    for (uint32_t k = 0; k < 4; ++k) {
+      const uint32_t a = polygon_indices[4 * q + k], b = polygon_indices[4 * q + (k + 1) % 4];
+      add_neighbour(a, b);
+      add_neighbour(b, a);
+    }
+  }
+}
+
+static void relaxed_normals(const float* pose, uint32_t iterations, double strength,
+                            double normals[3 * VERTICES]) {
+  static double p[3 * VERTICES], next[3 * VERTICES];
+  for (uint32_t i = 0; i < 3 * VERTICES; ++i)
+    p[i] = pose[i];
+  for (uint32_t pass = 0; pass < iterations; ++pass) {
+    for (uint32_t v = 0; v < VERTICES; ++v) {
+      for (int c = 0; c < 3; ++c) {
+        double sum = 0.0;
+        for (uint32_t k = 0; k < ring_size[v]; ++k)
+          sum += p[3 * ring[v][k] + c] - p[3 * v + c];
+        next[3 * v + c] = p[3 * v + c] + strength / ring_size[v] * sum;
+      }
+    }
+    memcpy(p, next, sizeof p);
+  }
+  memset(normals, 0, 3 * VERTICES * sizeof(double));
+  for (uint32_t q = 0; q < QUADS; ++q) {
+    const uint32_t* c = polygon_indices + 4 * q;
+    for (uint32_t k = 1; k + 1 < 4; ++k) {
+      const uint32_t t[3] = {c[0], c[k], c[k + 1]};
+      double e1[3], e2[3];
+      for (int i = 0; i < 3; ++i) {
+        e1[i] = p[3 * t[1] + i] - p[3 * t[0] + i];
+        e2[i] = p[3 * t[2] + i] - p[3 * t[0] + i];
+      }
+      const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                           e1[0] * e2[1] - e1[1] * e2[0]};
+      for (int j = 0; j < 3; ++j)
+        for (int i = 0; i < 3; ++i)
+          normals[3 * t[j] + i] += n[i];
+    }
+  }
+  for (uint32_t v = 0; v < VERTICES; ++v) {
+    double* n = normals + 3 * v;
+    const double length = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    for (int i = 0; i < 3; ++i)
+      n[i] /= length;
+  }
+}
+
+static double distance3(const float* a, const double* b) {
+  const double d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+  return sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+}
+
+/* Every frame orthonormal and right-handed: |x| = 1, x.z = 0, y = z x x (which makes det +1). */
+static int frame_is_right_handed(const float* m) {
+  const double x[3] = {m[0], m[1], m[2]}, z[3] = {m[6], m[7], m[8]};
+  const double y[3] = {z[1] * x[2] - z[2] * x[1], z[2] * x[0] - z[0] * x[2],
+                       z[0] * x[1] - z[1] * x[0]};
+  const double xx = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+  const double zz = z[0] * z[0] + z[1] * z[1] + z[2] * z[2];
+  const double xz = x[0] * z[0] + x[1] * z[1] + x[2] * z[2];
+  return fabs(xx - 1.0) < 4e-6 && fabs(zz - 1.0) < 4e-6 && fabs(xz) < 4e-6 &&
+         distance3(m + 3, y) < 4e-6;
 }
 
 static void library_calls(void) {
@@ -193,9 +325,114 @@ static void not_bound_errors(void) {
   pa_layer_destroy(layer);
 }
 
+/* pa_layer_frames against values computed here. Tolerances: the library relaxes and builds
+ * frames in float on coordinates up to about 10 here (rounding steps near 1e-6), we in double;
+ * 1e-5 is 25 times the largest difference measured (4e-7), while each check below fails by
+ * far more when its property is broken: our relaxed normals differ from the unrelaxed ones by
+ * 0.27-0.32 on this mesh. Planted (pa_layer_frames shimmed with LD_PRELOAD): y returned as
+ * x x z (left-handed) failed 5 checks, z taken from the unrelaxed mesh failed 2; the former
+ * checks (|x| = 1, x.z = 0) passed both. */
+static void frames_match_independent_values(void) {
+  static float frames[9 * VERTICES], turned_frames[9 * VERTICES], pose[3 * VERTICES];
+  static double normals[3 * VERTICES], unrelaxed[3 * VERTICES];
+  build_rings();
+
+  /* A flat grid facing +Z gives the world axes: z = +Z and, the longest flattened world axis
+   * being X, x = +X (exactly, with the relax off: nothing moves in the plane). */
+  static float flat[3 * VERTICES];
+  for (uint32_t v = 0; v < VERTICES; ++v) {
+    flat[3 * v] = rest[3 * v];
+    flat[3 * v + 1] = rest[3 * v + 1];
+    flat[3 * v + 2] = 0.0f;
+  }
+  pa_layer* plane = NULL;
+  CHECK_OK(pa_layer_create(VERTICES, polygon_sizes, QUADS, polygon_indices, &plane));
+  if (plane == NULL)
+    return;
+  CHECK_OK(pa_layer_bind(plane, flat));
+  CHECK_OK(pa_layer_set_relax(plane, 0, 0.5f));
+  CHECK_OK(pa_layer_frames(plane, flat, frames));
+  const float axes[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  int world_axes = 0;
+  for (uint32_t v = 0; v < VERTICES; ++v) {
+    int same = 1;
+    for (int i = 0; i < 9; ++i)
+      same = same && fabsf(frames[9 * v + i] - axes[i]) <= 1e-6f;
+    world_axes += same;
+  }
+  CHECK(world_axes == VERTICES);
+  /* With the default relax the grid shrinks within its plane: z stays +Z (a cross of two
+   * vectors in the plane has no x or y part; its length rounds to 1 within an ulp) and x stays
+   * in the plane, near +X (the shrinking corners tilt it by up to 13 degrees here). */
+  CHECK_OK(pa_layer_set_relax(plane, 10, 0.5f));
+  CHECK_OK(pa_layer_frames(plane, flat, frames));
+  int in_plane = 0;
+  for (uint32_t v = 0; v < VERTICES; ++v) {
+    const float* m = frames + 9 * v;
+    in_plane += m[6] == 0.0f && m[7] == 0.0f && fabsf(m[8] - 1.0f) <= 1e-6f && m[2] == 0.0f &&
+                m[0] > 0.95f && frame_is_right_handed(m);
+  }
+  CHECK(in_plane == VERTICES);
+  pa_layer_destroy(plane);
+
+  /* The waved grid bent about y: z is the area-weighted normal of the relaxed copy, for the
+   * default settings, other settings and no relax; every frame right-handed. */
+  pa_layer* layer = new_bound_layer();
+  if (layer == NULL)
+    return;
+  relaxed_normals(skinned, 0, 0.0, unrelaxed);
+  const struct {
+    uint32_t iterations;
+    float strength;
+  } settings[] = {{10, 0.5f}, {3, 1.0f}, {0, 0.5f}};
+  for (size_t k = 0; k < sizeof settings / sizeof settings[0]; ++k) {
+    CHECK_OK(pa_layer_set_relax(layer, settings[k].iterations, settings[k].strength));
+    CHECK_OK(pa_layer_frames(layer, skinned, frames));
+    relaxed_normals(skinned, settings[k].iterations, settings[k].strength, normals);
+    double worst = 0.0, relax_effect = 0.0;
+    int right_handed = 0;
+    for (uint32_t v = 0; v < VERTICES; ++v) {
+      const double error = distance3(frames + 9 * v + 6, normals + 3 * v);
+      worst = error > worst || error != error ? error : worst;
+      const double d[3] = {normals[3 * v] - unrelaxed[3 * v],
+                           normals[3 * v + 1] - unrelaxed[3 * v + 1],
+                           normals[3 * v + 2] - unrelaxed[3 * v + 2]};
+      const double effect = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+      relax_effect = effect > relax_effect ? effect : relax_effect;
+      right_handed += frame_is_right_handed(frames + 9 * v);
+    }
+    if (!(worst <= 1e-5))
+      fprintf(stderr, "relax %u x %g: z differs from our relaxed normal by %g\n",
+              settings[k].iterations, (double)settings[k].strength, worst);
+    CHECK(worst <= 1e-5);
+    CHECK(right_handed == VERTICES);
+    /* The relax matters on this mesh (else the check above would not see it). */
+    CHECK(settings[k].iterations == 0 || relax_effect > 0.05);
+  }
+
+  /* Frames follow a rigid motion of the pose: M(R p + t) = R M(p). */
+  CHECK_OK(pa_layer_set_relax(layer, 10, 0.5f));
+  CHECK_OK(pa_layer_frames(layer, skinned, frames));
+  posed(20.0, pose);
+  CHECK_OK(pa_layer_frames(layer, pose, turned_frames));
+  int follow = 0;
+  for (uint32_t v = 0; v < VERTICES; ++v) {
+    int axes_follow = 1;
+    for (int a = 0; a < 3; ++a) {
+      const double axis[3] = {frames[9 * v + 3 * a], frames[9 * v + 3 * a + 1],
+                              frames[9 * v + 3 * a + 2]};
+      double want[3];
+      turn(axis, want);
+      axes_follow = axes_follow && distance3(turned_frames + 9 * v + 3 * a, want) <= 1e-5;
+    }
+    follow += axes_follow;
+  }
+  CHECK(follow == VERTICES);
+  pa_layer_destroy(layer);
+}
+
 static void edit_evaluate_undo(pa_layer* layer) {
-  float displayed[3 * VERTICES];
-  float frames[9 * VERTICES];
+  static float displayed[3 * VERTICES], pose[3 * VERTICES];
   uint32_t count = 99;
   CHECK_OK(pa_layer_fallback_count(layer, &count));
   CHECK(count == 0); /* a clean grid needs no fallback */
@@ -207,25 +444,23 @@ static void edit_evaluate_undo(pa_layer* layer) {
   CHECK_OK(pa_layer_evaluate(layer, 3.5, displayed, displayed));
   CHECK(memcmp(displayed, skinned, sizeof skinned) == 0);
 
-  CHECK_OK(pa_layer_frames(layer, skinned, frames));
-  for (uint32_t v = 0; v < VERTICES; ++v) {
-    const float* m = frames + 9 * v;
-    const float xx = m[0] * m[0] + m[1] * m[1] + m[2] * m[2];
-    const float xz = m[0] * m[6] + m[1] * m[7] + m[2] * m[8];
-    CHECK(fabsf(xx - 1.0f) < 1e-5f && fabsf(xz) < 1e-5f);
-  }
-
-  /* Frame 10: vertices 16 and 17 pushed 0.5 along their normal (tangent offset (0,0,0.5)). */
+  /* World offsets in the frame-10 pose (`skinned`): a16, a17 keyed at frame 10; at frame 20
+   * vertex 16 gets b16 (given on the pose of frame 20, turned by 90 degrees), 17 keeps a17. */
+  const double a16[3] = {0.1, -0.2, 0.5}, a17[3] = {-0.15, 0.05, 0.45};
+  const double b16[3] = {0.4, -0.1, 0.3};
   const uint32_t edited[2] = {16, 17};
-  const float d10[3] = {0.0f, 0.0f, 0.5f};
-  float target[6];
-  world(frames, 16, d10, target);
-  world(frames, 17, d10, target + 3);
-  CHECK_OK(pa_layer_set_displayed(layer, 10, skinned, 2, edited, target));
-  CHECK_OK(pa_layer_evaluate(layer, 10.0, skinned, displayed));
+  float target[6], expected[3];
+
+  /* Frame 10: two vertices moved; exact there, nothing else moves. */
+  posed(10.0, pose);
+  CHECK(memcmp(pose, skinned, sizeof skinned) == 0);
+  shown(10.0, pose, 16, a16, target);
+  shown(10.0, pose, 17, a17, target + 3);
+  CHECK_OK(pa_layer_set_displayed(layer, 10, pose, 2, edited, target));
+  CHECK_OK(pa_layer_evaluate(layer, 10.0, pose, displayed));
   CHECK(near3(displayed + 3 * 16, target, 1e-5f));
   CHECK(near3(displayed + 3 * 17, target + 3, 1e-5f));
-  CHECK(memcmp(displayed, skinned, 3 * 16 * sizeof(float)) == 0); /* untouched vertices */
+  CHECK(memcmp(displayed, pose, 3 * 16 * sizeof(float)) == 0); /* untouched vertices */
   uint32_t keys = 0;
   int32_t key_frame = 0;
   CHECK_OK(pa_layer_key_count(layer, &keys));
@@ -233,53 +468,65 @@ static void edit_evaluate_undo(pa_layer* layer) {
   CHECK_OK(pa_layer_key_info(layer, 0, &key_frame, &count));
   CHECK(key_frame == 10 && count == 2);
 
-  /* Frame 20: vertex 16 also moves 0.3 along its x axis. The new key first holds the value
-   * interpolated at 20 (the held (0,0,0.5) of both vertices), so d20 = (0.3, 0, 0.5) for 16. */
-  const float d20[3] = {0.3f, 0.0f, 0.5f};
-  float target20[3];
-  world(frames, 16, d20, target20);
-  CHECK_OK(pa_layer_set_displayed(layer, 20, skinned, 1, edited, target20));
+  /* One key: every frame holds it, turned with the pose (frame 40: 270 degrees). */
+  posed(40.0, pose);
+  CHECK_OK(pa_layer_evaluate(layer, 40.0, pose, displayed));
+  shown(40.0, pose, 16, a16, expected);
+  CHECK(near3(displayed + 3 * 16, expected, 1e-5f));
+
+  /* Frame 20: vertex 16 moves to b16 on the turned pose. The new key first holds the value
+   * interpolated at 20 (the held keys of both vertices), so 17 shows a17, turned. */
+  posed(20.0, pose);
+  shown(20.0, pose, 16, b16, target);
+  CHECK_OK(pa_layer_set_displayed(layer, 20, pose, 1, edited, target));
   CHECK_OK(pa_layer_key_count(layer, &keys));
   CHECK(keys == 2);
   CHECK_OK(pa_layer_key_info(layer, 1, &key_frame, &count));
   CHECK(key_frame == 20 && count == 2);
+  CHECK_OK(pa_layer_evaluate(layer, 20.0, pose, displayed));
+  CHECK(near3(displayed + 3 * 16, target, 1e-5f));
+  shown(20.0, pose, 17, a17, expected);
+  CHECK(near3(displayed + 3 * 17, expected, 1e-5f));
 
-  /* Linear at 15 (s = 0.5): 16 gets (0.15, 0, 0.5), 17 keeps (0, 0, 0.5). */
+  /* Linear at 15 (s = 0.5, the pose turned by 45 degrees): 16 shows (a16 + b16) / 2, 17 a17. */
   pa_interpolation mode = PA_INTERPOLATION_STEP;
   CHECK_OK(pa_layer_get_interpolation(layer, &mode));
   CHECK(mode == PA_INTERPOLATION_CATMULL_ROM);
   CHECK_OK(pa_layer_set_interpolation(layer, PA_INTERPOLATION_LINEAR));
   CHECK_OK(pa_layer_get_interpolation(layer, &mode));
   CHECK(mode == PA_INTERPOLATION_LINEAR);
-  const float d15[3] = {0.15f, 0.0f, 0.5f};
-  float expected[3];
-  CHECK_OK(pa_layer_evaluate(layer, 15.0, skinned, displayed));
-  world(frames, 16, d15, expected);
+  const double half16[3] = {(a16[0] + b16[0]) / 2, (a16[1] + b16[1]) / 2, (a16[2] + b16[2]) / 2};
+  posed(15.0, pose);
+  CHECK_OK(pa_layer_evaluate(layer, 15.0, pose, displayed));
+  shown(15.0, pose, 16, half16, expected);
   CHECK(near3(displayed + 3 * 16, expected, 1e-5f));
-  world(frames, 17, d10, expected);
+  shown(15.0, pose, 17, a17, expected);
   CHECK(near3(displayed + 3 * 17, expected, 1e-5f));
   /* Catmull-Rom with two keys: h01(0.25) = 0.15625 of the way at frame 12.5. */
   CHECK_OK(pa_layer_set_interpolation(layer, PA_INTERPOLATION_CATMULL_ROM));
-  CHECK_OK(pa_layer_evaluate(layer, 12.5, skinned, displayed));
-  const float d125[3] = {0.3f * 0.15625f, 0.0f, 0.5f};
-  world(frames, 16, d125, expected);
+  posed(12.5, pose);
+  CHECK_OK(pa_layer_evaluate(layer, 12.5, pose, displayed));
+  double d125[3];
+  for (int c = 0; c < 3; ++c)
+    d125[c] = a16[c] + 0.15625 * (b16[c] - a16[c]);
+  shown(12.5, pose, 16, d125, expected);
   CHECK(near3(displayed + 3 * 16, expected, 1e-5f));
 
   /* Delete the key at 10, undo, redo. */
   float before_delete[3 * VERTICES];
-  CHECK_OK(pa_layer_evaluate(layer, 12.5, skinned, before_delete));
+  CHECK_OK(pa_layer_evaluate(layer, 12.5, pose, before_delete));
   CHECK_OK(pa_layer_delete_key(layer, 10));
   CHECK_OK(pa_layer_key_count(layer, &keys));
   CHECK(keys == 1);
   CHECK_ERROR(pa_layer_delete_key(layer, 10), PA_ERROR_NOT_FOUND, pa_layer_last_error(layer),
               "no key at frame 10");
-  CHECK_OK(pa_layer_evaluate(layer, 12.5, skinned, displayed));
-  world(frames, 16, d20, expected); /* only the key at 20 left: held everywhere */
+  CHECK_OK(pa_layer_evaluate(layer, 12.5, pose, displayed));
+  shown(12.5, pose, 16, b16, expected); /* only the key at 20 left: held everywhere */
   CHECK(near3(displayed + 3 * 16, expected, 1e-5f));
   CHECK_OK(pa_layer_undo(layer));
   CHECK_OK(pa_layer_key_count(layer, &keys));
   CHECK(keys == 2);
-  CHECK_OK(pa_layer_evaluate(layer, 12.5, skinned, displayed));
+  CHECK_OK(pa_layer_evaluate(layer, 12.5, pose, displayed));
   CHECK(memcmp(displayed, before_delete, sizeof displayed) == 0);
   CHECK_OK(pa_layer_redo(layer));
   CHECK_OK(pa_layer_key_count(layer, &keys));
@@ -295,7 +542,7 @@ static void edit_evaluate_undo(pa_layer* layer) {
   CHECK_OK(pa_layer_redo(layer));
   CHECK_OK(pa_layer_key_count(layer, &keys));
   CHECK(keys == 2);
-  CHECK_OK(pa_layer_evaluate(layer, 12.5, skinned, displayed));
+  CHECK_OK(pa_layer_evaluate(layer, 12.5, pose, displayed));
   CHECK(memcmp(displayed, before_delete, sizeof displayed) == 0);
   CHECK_OK(pa_layer_set_relax(layer, 6, 0.25f));
 }
@@ -415,6 +662,7 @@ int main(void) {
   if (layer == NULL)
     return 1;
   layer_errors(layer);
+  frames_match_independent_values();
   edit_evaluate_undo(layer);
   save_and_load(layer);
   pa_layer_destroy(layer);
