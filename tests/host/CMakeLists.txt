@@ -15,8 +15,8 @@ set(PA_HOST_E2E_CASES
   spec_example replay_is_deterministic bake_matches_replay cache_formats obj_dir
   no_events_is_skinned elbow_fix_sample miss_warns_and_ignores undo_redo_and_delete
   static_obj_scene bad_sessions bad_scenes keys_of_another_topology plugin_problems bad_options
-  failed_run_keeps_existing_output info_sample_scenes version degenerate_mesh_is_reported
-  oversized_output_is_refused_up_front)
+  failed_run_keeps_existing_output interrupted_write_keeps_existing_output info_sample_scenes
+  version degenerate_mesh_is_reported oversized_output_is_refused_up_front)
 foreach(case IN LISTS PA_HOST_E2E_CASES)
   add_test(NAME host.${case}
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/host_e2e.py
@@ -24,6 +24,19 @@ foreach(case IN LISTS PA_HOST_E2E_CASES)
                    --fake-plugin-dir ${CMAKE_CURRENT_BINARY_DIR} ${case})
   set_tests_properties(host.${case} PROPERTIES LABELS "host;e2e" TIMEOUT 600)
 endforeach()
+
+# A run with several outputs that fails writing a later one replaces the earlier ones, against
+# docs/cli.md's "a failed run never changes an existing file" (each output is written whole, but
+# one after the other). Runs as a known failure (label known_failure): it passes while the
+# promise is broken and fails once it holds, so that the mark is removed then.
+add_test(NAME host.interrupted_run_changes_no_other_output
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/host_e2e.py
+                 --exe $<TARGET_FILE:pointanim_host> --source-dir ${PROJECT_SOURCE_DIR}
+                 --fake-plugin-dir ${CMAKE_CURRENT_BINARY_DIR}
+                 --known-failure "outputs written one after the other"
+                 interrupted_run_changes_no_other_output)
+set_tests_properties(host.interrupted_run_changes_no_other_output PROPERTIES
+                     LABELS "host;e2e;known_failure" TIMEOUT 600)
 
 # The committed sample_scenes/arm must be exactly what pa_make_arm_scene writes today.
 add_test(NAME tools.make_arm_scene.reproducible

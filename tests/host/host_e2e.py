@@ -13,7 +13,9 @@ import glob
 import json
 import math
 import os
+import resource
 import shutil
+import signal
 import struct
 import subprocess
 import sys
@@ -743,6 +745,161 @@ def failed_run_keeps_existing_output():
     check(not leftovers, 'temporary files left behind: %s' % leftovers)
 
 
+# ---------------------------------------------------------------- writes that fail half way
+
+
+def file_size_limit(size):
+    """A preexec_fn: the child may not grow any file beyond `size` bytes, and SIGXFSZ is
+    ignored so that the write returns EFBIG (as on a full disk) instead of killing it."""
+    def limit():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (size, size))
+    return limit
+
+
+def pointanim_limited(argv, size):
+    argv = [str(a) for a in argv]
+    completed = subprocess.run([ARGS.exe] + argv, capture_output=True, text=True, timeout=300,
+                               preexec_fn=file_size_limit(size))
+    return Run(argv, completed)
+
+
+def snapshot(folder):
+    """{relative path: bytes} of every file under `folder` (hidden temporaries included)."""
+    found = {}
+    for parent, _, names in os.walk(folder):
+        for name in names:
+            path = os.path.join(parent, name)
+            found[os.path.relpath(path, folder)] = read(path)
+    return found
+
+
+def interrupted_outputs(keys):
+    """(what, argv with OUT standing for the output, is the output a folder): one output per
+    run, every kind the host writes."""
+    session_30 = ['--frames', '28:32']
+    return [
+        ('replay --pc2', ['replay', ARM, ELBOW_FIX, '--pc2', 'OUT'] + session_30, False),
+        ('replay --mdd', ['replay', ARM, ELBOW_FIX, '--mdd', 'OUT'] + session_30, False),
+        ('replay --keys', ['replay', ARM, ELBOW_FIX, '--keys', 'OUT'], False),
+        ('replay --obj-dir', ['replay', ARM, ELBOW_FIX, '--obj-dir', 'OUT'] + session_30, True),
+        ('bake --pc2', ['bake', ARM, keys, '--pc2', 'OUT'] + session_30, False),
+        ('bake --obj-dir', ['bake', ARM, keys, '--obj-dir', 'OUT'] + session_30, True),
+        ('render --out', ['render', ARM, ELBOW_FIX, '--frame', '30', '--width', '160', '--out',
+                          'OUT'], False),
+    ]
+
+
+def fill(argv, path):
+    return [path if a == 'OUT' else a for a in argv]
+
+
+@case
+def interrupted_write_keeps_existing_output():
+    """Each output the host writes (PC2, MDD, layer file, OBJ folder, PNG), its run made to fail
+    half way through writing it (RLIMIT_FSIZE at half the new file's size): exit 1 with a
+    message naming the file, the existing file's old bytes intact, no temporary file left.
+    (host.failed_run_keeps_existing_output fails runs before anything is written; this fails
+    them inside write().) Planted (src/io/atomic_file.cpp, reverted): writing the target in
+    place instead of a temporary failed every kind; not unlinking the temporary on a failed
+    write failed every kind on the leftover."""
+    keys = tmp('interrupt.layer.json')
+    replay(ARM, ELBOW_FIX, '--keys', keys)
+    failures = []
+    for index, (what, argv, is_folder) in enumerate(interrupted_outputs(keys)):
+        try:
+            interrupt_one(index, what, argv, is_folder)
+        except Failure as failure:
+            failures.append(str(failure))
+    check(not failures, '\n'.join(failures))
+
+
+def interrupt_one(index, what, argv, is_folder):
+    probe = tmp('probe_%d' % index)
+    os.makedirs(probe)
+    name = 'out.png' if what.startswith('render') else 'out' + ('' if is_folder else '.bin')
+    pointanim(*fill(argv, os.path.join(probe, name)))
+    written = snapshot(probe)
+    check(written, '%s wrote nothing' % what)
+    smallest = min(len(b) for b in written.values())
+    # The output's folder holds old outputs (every file the run would write, with other bytes)
+    # and a bystander, which must all survive.
+    folder = tmp('interrupted_%d' % index)
+    os.makedirs(folder)
+    old = {relative: ('precious %s %s\n' % (what, relative)).encode() * 4 for relative in written}
+    old['bystander.txt'] = b'not an output\n'
+    for relative, data in old.items():
+        os.makedirs(os.path.dirname(os.path.join(folder, relative)), exist_ok=True)
+        with open(os.path.join(folder, relative), 'wb') as f:
+            f.write(data)
+    limit = smallest // 2
+    check(limit > max(len(b) for b in old.values()), '%s: outputs too small' % what)
+    target = os.path.join(folder, name)
+    run = pointanim_limited(fill(argv, target), limit)
+    check(run.status == 1, '%s: a write that fails half way is exit 1\n%s' % (what, run.describe()))
+    errors = [l for l in run.stderr.splitlines() if 'error' in l]
+    check(len(errors) == 1 and (target in errors[0] or folder in errors[0]),
+          '%s: one error naming the output\n%s' % (what, run.describe()))
+    after = snapshot(folder)
+    leftovers = sorted(set(after) - set(old))
+    check(not leftovers, '%s: files left behind: %s' % (what, leftovers))
+    for relative, data in old.items():
+        check(after.get(relative) == data, '%s: %s changed by the failed run (%d bytes now)' %
+              (what, relative, len(after.get(relative, b''))))
+    print('%-16s failed at %d of %d bytes: old bytes intact, nothing left behind (%s)' %
+          (what, limit, smallest, errors[0].split(': ', 2)[-1]))
+
+
+class PromiseBroken(Failure):
+    """What a case checks does not hold (as opposed to a set-up that went wrong)."""
+
+
+@case
+def interrupted_run_changes_no_other_output():
+    """docs/cli.md: a failed run "never changes an existing file". A run with several outputs
+    that fails while writing a later one must not have replaced the earlier ones: the PC2 when
+    the MDD fails (it is 4 bytes a frame larger than the PC2), the first OBJ of a folder when a
+    larger later one fails, the caches when the layer file fails. Today the host writes each
+    output whole or not at all but one after the other (src/host/frame_outputs.cpp, then
+    commands.cpp for --keys), so all three change: registered as a known failure until the
+    outputs are committed together."""
+    folder = tmp('together')
+    os.makedirs(folder)
+    broken = []
+
+    def attempt(what, argv, outputs, limit):
+        for path in outputs:
+            os.makedirs(os.path.dirname(path), exist_ok=True)
+            with open(path, 'wb') as f:
+                f.write(b'precious\n')
+        run = pointanim_limited(argv, limit)
+        check(run.status == 1, '%s: exit 1 expected\n%s' % (what, run.describe()))
+        changed = [os.path.relpath(p, folder) for p in outputs if read(p) != b'precious\n']
+        if changed:
+            broken.append('%s: the failed run (%s) replaced %s' %
+                          (what, run.stderr.strip().split(': ', 2)[-1], changed))
+
+    pc2, mdd, keys = (os.path.join(folder, n) for n in ('a.pc2', 'a.mdd', 'a.layer.json'))
+    pc2_size = 32 + 12 * ARM_VERTICES * 49
+    attempt('--pc2 and --mdd (the MDD fails)',
+            ['replay', ARM, ELBOW_FIX, '--pc2', pc2, '--mdd', mdd], [pc2, mdd], pc2_size + 8)
+    probe = tmp('together_probe')
+    pointanim('replay', ARM, ELBOW_FIX, '--obj-dir', probe, '--frames', '0:1')
+    sizes = [os.path.getsize(os.path.join(probe, 'frame_%04d.obj' % f)) for f in (0, 1)]
+    check(sizes[0] < sizes[1], 'OBJ sizes %s: the first frame is not the smaller' % sizes)
+    objs = os.path.join(folder, 'objs')
+    attempt('--obj-dir (the second OBJ fails)',
+            ['replay', ARM, ELBOW_FIX, '--obj-dir', objs, '--frames', '0:1'],
+            [os.path.join(objs, 'frame_0000.obj'), os.path.join(objs, 'frame_0001.obj')],
+            (sizes[0] + sizes[1]) // 2)
+    one_frame_pc2 = 32 + 12 * ARM_VERTICES
+    attempt('--pc2 and --keys (the layer file fails)',
+            ['replay', ARM, ELBOW_FIX, '--pc2', pc2, '--keys', keys, '--frames', '48:48'],
+            [pc2, keys], one_frame_pc2 + 8)
+    if broken:
+        raise PromiseBroken('\n'.join(broken))
+
+
 # ---------------------------------------------------------------- info and version
 
 # Counts of the sample characters (sample_scenes/*/LICENSE.md and their source's README).
@@ -810,18 +967,34 @@ def main():
     parser.add_argument('--source-dir', required=True)
     parser.add_argument('--fake-plugin-dir', required=True)
     parser.add_argument('case', choices=sorted(CASES))
+    parser.add_argument('--known-failure', metavar='WHY',
+                        help='the promise the case checks is known not to hold today: its '
+                        'breaking passes, loudly, and its holding fails, so that the mark is '
+                        'removed when it is fixed; any other failure still fails')
     ARGS = parser.parse_args()
     ARM = repo('sample_scenes', 'arm', 'arm.gltf')
     ELBOW_FIX = repo('sample_scenes', 'arm', 'sessions', 'elbow_fix.json')
     ARGS.tmp = tempfile.mkdtemp(prefix='pa_host_%s_' % ARGS.case)
     try:
         CASES[ARGS.case]()
+    except PromiseBroken as failure:
+        if not ARGS.known_failure:
+            print('FAILED %s: %s' % (ARGS.case, failure))
+            print('(files kept in %s)' % ARGS.tmp)
+            return 1
+        print('KNOWN FAILURE %s (%s): %s' % (ARGS.case, ARGS.known_failure, failure))
     except Failure as failure:
         print('FAILED %s: %s' % (ARGS.case, failure))
         print('(files kept in %s)' % ARGS.tmp)
         return 1
+    else:
+        if ARGS.known_failure:
+            print('FAILED %s: marked as a known failure (%s) but it now holds: remove '
+                  '--known-failure from its ctest in tests/host/CMakeLists.txt' %
+                  (ARGS.case, ARGS.known_failure))
+            return 1
+        print('passed %s' % ARGS.case)
     shutil.rmtree(ARGS.tmp, ignore_errors=True)
-    print('passed %s' % ARGS.case)
     return 0
 
 
