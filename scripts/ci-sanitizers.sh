@@ -73,13 +73,27 @@ run_fuzz() {
   cmake --build "$build" -j"$jobs" --target "${targets[@]/#/pa_fuzz_}"
   local failed=0
   for target in "${targets[@]}"; do
-    # A scratch corpus: new inputs found in CI are not written into the repository.
-    local work
+    # A scratch corpus: new inputs found in CI are not written into the repository. Besides the
+    # committed seeds (tests/fuzz/corpus/, hand-made shapes from tests/fuzz/make_seeds.py) it
+    # holds the real inputs of the repository the ctest replay also reads
+    # (tests/fuzz/CMakeLists.txt): the sample scenes, and the recorded sessions.
+    local work real=() max_len=65536
     work=$(mktemp -d)
     cp "$root/tests/fuzz/corpus/$target/"* "$work/"
-    log "fuzz: pa_fuzz_$target for ${fuzz_seconds}s"
+    case $target in
+      gltf) real=("$root"/sample_scenes/*/*.gltf "$root"/sample_scenes/*/*.glb
+                  "$root"/tests/data/spec_example/*.gltf)
+            max_len=1048576 ;;  # the real scenes whole (CesiumMan.glb is 650 KiB)
+      session) real=("$root"/sample_scenes/*/sessions/*.json "$root"/tests/sessions/sessions/*.json
+                     "$root"/tests/data/spec_example/*_keys.json) ;;
+    esac
+    for seed in "${real[@]}"; do
+      local relative=${seed#"$root"/}
+      cp "$seed" "$work/real_${relative//\//_}"
+    done
+    log "fuzz: pa_fuzz_$target for ${fuzz_seconds}s ($(ls "$work" | wc -l) seeds)"
     if ! (cd "$work" && "$build/fuzz/pa_fuzz_$target" -max_total_time="$fuzz_seconds" -seed="$fuzz_seed" \
-            -timeout=10 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
+            -timeout=10 -rss_limit_mb=2048 -max_len="$max_len" -print_final_stats=1 \
             -artifact_prefix="$build/fuzz/$target-" "$work" >"$build/fuzz/$target.log" 2>&1); then
       log "fuzz: pa_fuzz_$target FAILED (artifacts $build/fuzz/$target-*); its log:"
       tail -n 60 "$build/fuzz/$target.log" >&2
