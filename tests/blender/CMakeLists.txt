@@ -7,10 +7,22 @@ if(NOT TARGET pointanim_blender_addon)
   add_subdirectory(${PROJECT_SOURCE_DIR}/hosts/blender ${PROJECT_BINARY_DIR}/hosts/blender)
 endif()
 
+# pa_add_skipped_test(NAME REASON): a test that only says why its suite cannot run, and reports
+# itself as skipped (exit 77): the reason is in its output and in scripts/test.sh's list of
+# skipped tests, and a CI run that requires the label fails on it (tests/check_ctest_run.py).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+function(pa_add_skipped_test name reason)
+  add_test(NAME ${name}
+           COMMAND ${Python3_EXECUTABLE} -c "print('SKIPPED: ' + '${reason}'); raise SystemExit(77)")
+  set_tests_properties(${name} PROPERTIES LABELS blender SKIP_RETURN_CODE 77)
+endfunction()
+
 find_program(PA_BLENDER_EXECUTABLE blender)
 if(NOT PA_BLENDER_EXECUTABLE)
-  message(WARNING "Blender add-on tests SKIPPED: no `blender` on PATH "
-                  "(install it with scripts/install-deps.sh --blender; scripts/test.sh does unless PA_SKIP_BLENDER=1)")
+  set(reason "no blender on PATH at configure time: the Blender add-on tests are not registered \
+(install it with scripts/install-deps.sh --blender, which scripts/test.sh runs unless PA_SKIP_BLENDER=1)")
+  message(WARNING "Blender add-on tests SKIPPED: ${reason}")
+  pa_add_skipped_test(blender.unavailable "${reason}")
   return()
 endif()
 message(STATUS "Blender add-on tests: ${PA_BLENDER_EXECUTABLE}")
@@ -52,6 +64,8 @@ if(PA_XVFB_RUN)
                    --source ${PROJECT_SOURCE_DIR} --work ${work})
   set_tests_properties(blender.ui_modal PROPERTIES LABELS blender TIMEOUT 300)
 else()
-  message(WARNING "Blender test blender.ui_modal SKIPPED: no `xvfb-run` on PATH "
-                  "(apt-get install xvfb xauth); the headless stroke tests still run")
+  set(reason "no xvfb-run on PATH at configure time (apt-get install xvfb xauth): the modal \
+operator is not tested through the event loop; the headless stroke tests still run")
+  message(WARNING "Blender test blender.ui_modal SKIPPED: ${reason}")
+  pa_add_skipped_test(blender.ui_modal "${reason}")
 endif()

@@ -79,10 +79,17 @@ def case_passes_and_range():
 
 
 def case_threads_give_the_same_bits():
+    # The same bits from runs that really used 1 and 2 threads: the plugin reports the thread
+    # count of its arena (pa_thread_count), so a --threads that does not reach the plugin (on
+    # this 2-CPU machine both runs would then use 2) fails here rather than comparing a run
+    # with itself (planted: bench_command.cpp not calling pa_set_thread_count passed the
+    # checksum comparison and fails the thread counts).
     sums = set()
     for threads in ("1", "2"):
         for edited in ("1", "0.05"):
             doc = bench_json(arm(), "--edited", edited, "--threads", threads)
+            check(doc["threads"] == int(threads),
+                  f"--threads {threads} ran with {doc['threads']} threads")
             sums.add((edited, doc["displayed_checksum"]))
     check(len(sums) == 2, f"checksums differ between thread counts: {sorted(sums)}")
 
