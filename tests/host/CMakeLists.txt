@@ -12,7 +12,8 @@ target_compile_definitions(pa_fake_plugin_abi999 PRIVATE FAKE_ABI_VERSION=999)
 target_compile_definitions(pa_fake_plugin_incomplete PRIVATE FAKE_ABI_VERSION=1)
 
 set(PA_HOST_E2E_CASES
-  spec_example replay_is_deterministic bake_matches_replay cache_formats obj_dir
+  spec_example replay_is_deterministic bake_matches_replay bake_animation_and_obj_dir
+  cache_formats obj_dir
   no_events_is_skinned elbow_fix_sample miss_warns_and_ignores undo_redo_and_delete
   static_obj_scene bad_sessions bad_scenes keys_of_another_topology plugin_problems bad_options
   failed_run_keeps_existing_output interrupted_write_keeps_existing_output info_sample_scenes
@@ -48,8 +49,8 @@ set_tests_properties(tools.make_arm_scene.reproducible PROPERTIES LABELS "host;t
 
 # `pointanim bench` (bench_e2e.py, one ctest per case): fields, counts, thread determinism;
 # The scene generator tools/make_bench_scene.cpp too.
-foreach(case IN ITEMS json_fields passes_and_range threads_give_the_same_bits text_output
-                      bad_options generated_tube rigged_static_mesh)
+foreach(case IN ITEMS json_fields passes_and_range threads_give_the_same_bits animation_and_fps
+                      text_output bad_options generated_tube rigged_static_mesh)
   add_test(NAME host.bench.${case}
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bench_e2e.py
                    --exe $<TARGET_FILE:pointanim_host> --source-dir ${PROJECT_SOURCE_DIR}

@@ -12,6 +12,7 @@ import argparse
 import json
 import math
 import os
+import struct
 import subprocess
 import sys
 import tempfile
@@ -92,6 +93,49 @@ def case_threads_give_the_same_bits():
                   f"--threads {threads} ran with {doc['threads']} threads")
             sums.add((edited, doc["displayed_checksum"]))
     check(len(sums) == 2, f"checksums differ between thread counts: {sorted(sums)}")
+
+
+def skinned_checksum(animation, fps):
+    """bench's displayed_checksum (docs/performance.md: FNV-1a over the 32-bit words of every
+    displayed frame) of an empty layer, computed here from the PC2 that `replay` writes for a
+    session without events, with the same --animation and --fps."""
+    with tempfile.TemporaryDirectory() as folder:
+        session = os.path.join(folder, "empty.json")
+        with open(session, "w", encoding="utf-8") as file:
+            json.dump({"format": "pointanim-session", "version": 1,
+                       "viewport": {"width": 64, "height": 64}, "events": []}, file)
+        out = os.path.join(folder, "skinned.pc2")
+        subprocess.run([ARGS.exe, "-q", "replay", arm(), session, "--pc2", out, "--animation",
+                        animation, "--fps", fps], check=True, timeout=120)
+        with open(out, "rb") as file:
+            data = file.read()
+    points, samples = struct.unpack("<i", data[16:20])[0], struct.unpack("<i", data[28:32])[0]
+    words = struct.unpack("<%dI" % (3 * points * samples), data[32:])
+    value = 0xcbf29ce484222325
+    for word in words:
+        value = ((value ^ word) * 0x100000001b3) & 0xFFFFFFFFFFFFFFFF
+    return samples, "%016x" % value
+
+
+def case_animation_and_fps():
+    # Valid --animation and --fps values (bad_options only tries refused ones): with an empty
+    # layer the bench displays the skinned mesh, so its checksum must be that of the frames
+    # `replay` writes with the same options; frames and samples follow the clip and the rate
+    # (2 s at 30 fps: 61 frames). Planted (bench_command.cpp, reverted): the bench skinning the
+    # default animation, or at 24 fps, fails here.
+    for animation, fps, frames in (("turn", "30", 61), ("bend180", "12.5", 26), ("0", "24", 49)):
+        doc = bench_json(arm(), "--edited", "0", "--animation", animation, "--fps", fps)
+        samples, checksum = skinned_checksum(animation, fps)
+        check(doc["frames"] == frames == samples and doc["evaluate_samples"] == frames,
+              f"--animation {animation} --fps {fps}: {doc['frames']} frames, "
+              f"{doc['evaluate_samples']} samples, the replay {samples}, want {frames}")
+        check(doc["displayed_checksum"] == checksum,
+              f"--animation {animation} --fps {fps}: checksum {doc['displayed_checksum']}, the "
+              f"replay's skinned frames give {checksum}")
+    by_index = bench_json(arm(), "--edited", "0", "--animation", "2", "--fps", "30")
+    check(by_index["displayed_checksum"] == skinned_checksum("turn", "30")[1],
+          "--animation 2 is not turn")
+    bench(arm(), "--animation", "nosuch", expect=2)
 
 
 def case_text_output():

@@ -314,6 +314,54 @@ def bake_matches_replay():
     check(read(keys30) != read(keys), 'the layer saved at 30 fps equals the one at 24 fps')
 
 
+def read_obj_positions(path):
+    with open(path) as f:
+        vs = [tuple(float(x) for x in l.split()[1:4]) for l in f if l.startswith('v ')]
+    check_finite([c for v in vs for c in v], path)
+    return vs
+
+
+@case
+def bake_animation_and_obj_dir():
+    """bake with valid --animation and --obj-dir (bad_options only tries refused ones): an
+    empty layer baked on bend180 shows the hand-computed pose (the tip folded back to
+    (0, -0.25, 0) at frame 48), in the PC2 and in one OBJ per frame; a layer keyed on bend180
+    bakes on bend180 to the replay's PC2 byte for byte and to OBJs with the same positions, and
+    on another animation to something else. Planted (src/host, reverted): bake skinning the
+    default animation, or not writing --obj-dir, fails here."""
+    empty = tmp('empty.layer.json')
+    replay(ARM, write_json('empty_session.json', session([CAMERA])), '--keys', empty)
+    pc2, objs = tmp('bent_empty.pc2'), tmp('bent_empty_obj')
+    pointanim('bake', ARM, empty, '--animation', 'bend180', '--pc2', pc2, '--obj-dir', objs,
+              '--frames', '46:48')
+    _, start, _, samples, frames = parse_pc2(read(pc2))
+    check((start, samples) == (46.0, 3), 'PC2 start %g, %d samples' % (start, samples))
+    tip = arm_vertex(40, 0)
+    check_close(frames[2][tip], [0.0, -0.25, 0.0], 1e-5, 'bend180 tip at frame 48 (bake)')
+    check(os.path.isdir(objs), 'bake --obj-dir wrote no folder')
+    check(sorted(os.listdir(objs)) == ['frame_0046.obj', 'frame_0047.obj', 'frame_0048.obj'],
+          'OBJ files %s' % sorted(os.listdir(objs)))
+    check_close(read_obj_positions(os.path.join(objs, 'frame_0048.obj'))[tip], [0.0, -0.25, 0.0],
+                1e-5, 'bend180 tip at frame 48 (OBJ)')
+    # A layer keyed while replaying on bend180.
+    keys, replayed = tmp('bent.layer.json'), tmp('bent_replayed.pc2')
+    replay(ARM, ELBOW_FIX, '--animation', '1', '--keys', keys, '--pc2', replayed)
+    baked, baked_objs = tmp('bent_baked.pc2'), tmp('bent_baked_obj')
+    pointanim('bake', ARM, keys, '--animation', 'bend180', '--pc2', baked, '--obj-dir', baked_objs)
+    check(read(baked) == read(replayed), 'bake --animation bend180 differs from the replay')
+    _, _, _, samples, frames = parse_pc2(read(baked))
+    check(os.path.isdir(baked_objs), 'bake --obj-dir wrote no folder')
+    check(samples == 49 and len(os.listdir(baked_objs)) == 49,
+          '%d samples, %d OBJ files' % (samples, len(os.listdir(baked_objs))))
+    for f in (0, 30, 48):
+        positions = read_obj_positions(os.path.join(baked_objs, 'frame_%04d.obj' % f))
+        worst = max(distance(a, b) for a, b in zip(positions, frames[f]))
+        check(worst < 1e-5, 'frame %d: the OBJ differs from the PC2 by %g' % (f, worst))
+    other = tmp('bent_on_turn.pc2')
+    pointanim('bake', ARM, keys, '--animation', 'turn', '--pc2', other)
+    check(read(other) != read(baked), '--animation turn bakes the same as bend180')
+
+
 # ---------------------------------------------------------------- cache formats
 
 

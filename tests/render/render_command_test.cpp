@@ -6,9 +6,12 @@
 #include <spawn.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
+#include <sstream>
 
 #include <pointanim/io.hpp>
 #include <pointanim/render.hpp>
@@ -323,6 +326,109 @@ TEST_F(RenderCommand, TrailAndAxesOverlays) {
                        return framed.at(x, y) == Rgb{218, 36, 36};
                      }),
             5u);
+}
+
+// The rows the caption ("frame 30") may take at the top of a 270-pixel panel; the arm is drawn
+// far below them with the session's camera.
+constexpr uint32_t caption_rows = 24;
+
+struct PixelBox {
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+};
+
+// The box of the pixels that are not background, below the caption.
+PixelBox drawn_box(const Image& image) {
+  PixelBox box;
+  for (uint32_t y = caption_rows; y < image.height(); ++y) {
+    for (uint32_t x = 0; x < image.width(); ++x) {
+      if (image.at(x, y) == background_colour(y, image.height()))
+        continue;
+      box = {std::min(box.x0, double(x)), std::min(box.y0, double(y)),
+             std::max(box.x1, double(x + 1)), std::max(box.y1, double(y + 1))};
+    }
+  }
+  return box;
+}
+
+// The box of the skinned vertices projected with the spec's camera (click-session-v1 "Camera
+// and rays": the camera of camera_only_session) computed here, with --zoom Z narrowing the field
+// of view as docs/render.md says (tan(fov'/2) = tan(fov/2) / Z).
+PixelBox projected_box(const std::vector<Vec3>& positions, double zoom, double width,
+                       double height) {
+  const DVec3 eye(1.0, 0.35, 4.0), target(1.0, 0.35, 0.0), up(0.0, 1.0, 0.0);
+  const DVec3 f = glm::normalize(target - eye), r = glm::normalize(glm::cross(f, up));
+  const DVec3 u = glm::cross(r, f);
+  const double t = std::tan(20.0 * std::numbers::pi / 180.0) / zoom, aspect = width / height;
+  PixelBox box;
+  for (const Vec3& p : positions) {
+    const DVec3 d = DVec3(p) - eye;
+    const double sx = glm::dot(d, r) / glm::dot(d, f), sy = glm::dot(d, u) / glm::dot(d, f);
+    const double x = (sx / (t * aspect) + 1) * width / 2, y = (1 - sy / t) * height / 2;
+    box = {std::min(box.x0, x), std::min(box.y0, y), std::max(box.x1, x), std::max(box.y1, y)};
+  }
+  return box;
+}
+
+void expect_same_box(const PixelBox& drawn, const PixelBox& projected, const std::string& what) {
+  // The drawn box holds every pixel a sample ray of the surface hits, so it is the projected
+  // box rounded out to whole pixels; two pixels allow for the 2 x 2 samples and the anti-aliased
+  // rim. Wrong options move it by tens of pixels.
+  EXPECT_NEAR(drawn.x0, projected.x0, 2.0) << what;
+  EXPECT_NEAR(drawn.x1, projected.x1, 2.0) << what;
+  EXPECT_NEAR(drawn.y0, projected.y0, 2.0) << what;
+  EXPECT_NEAR(drawn.y1, projected.y1, 2.0) << what;
+  EXPECT_GT(projected.y0, caption_rows + 10.0) << what;
+}
+
+bool same_below_caption(const Image& a, const Image& b) {
+  if (a.width() != b.width() || a.height() != b.height())
+    return false;
+  for (uint32_t y = caption_rows; y < a.height(); ++y)
+    for (uint32_t x = 0; x < a.width(); ++x)
+      if (a.at(x, y) != b.at(x, y))
+        return false;
+  return true;
+}
+
+// --zoom, --fps and --animation with valid values (BadInputIsExitTwoAndWritesNothing only tries
+// refused ones): the drawn arm covers the pixels of its skinned vertices projected here with
+// the session's camera, the zoom and the pose of frame / fps of the chosen animation. Planted
+// (render_command.cpp, reverted): the zoom, the rate or the animation option not reaching the
+// view or the skinning each failed this test.
+TEST_F(RenderCommand, ZoomFpsAndAnimationWithValidValues) {
+  const io::Scene scene = io::load_scene(arm);
+  std::vector<Vec3> skinned(scene.vertex_count);
+  const fs::path session = camera_only_session();  // 480 x 270
+  const std::string a = arm.string(), s = session.string();
+
+  for (const double zoom : {1.0, 2.0}) {
+    std::ostringstream text;
+    text << zoom;
+    const Image picture = render({"render", a, s, "--frame", "0", "--zoom", text.str()},
+                                 "zoom" + text.str() + ".png");
+    ASSERT_EQ(picture.width(), 480u);
+    io::skin(scene, 0u, 0.0, skinned);
+    expect_same_box(drawn_box(picture), projected_box(skinned, zoom, 480, 270),
+                    "--zoom " + text.str());
+  }
+
+  // bend180 at frame 48 folds the forearm back (its tip to (0, -0.25, 0)); by name or index.
+  const Image folded =
+      render({"render", a, s, "--frame", "48", "--animation", "bend180"}, "bend180.png");
+  io::skin(scene, 1u, 2.0, skinned);
+  expect_same_box(drawn_box(folded), projected_box(skinned, 1.0, 480, 270), "bend180");
+  render({"render", a, s, "--frame", "48", "--animation", "1"}, "animation1.png");
+  EXPECT_EQ(io::read_file(tmp("animation1.png")), io::read_file(tmp("bend180.png")));
+  const Image bend90 = render({"render", a, s, "--frame", "48"}, "bend90.png");
+  EXPECT_FALSE(same_below_caption(bend90, folded));
+
+  // --fps 30: frame 30 is the pose at 1 s, frame 24 at the default 24 fps (only the caption
+  // differs), not frame 30 at 24 fps.
+  const Image at30 = render({"render", a, s, "--frame", "30", "--fps", "30"}, "fps30.png");
+  io::skin(scene, 0u, 1.0, skinned);
+  expect_same_box(drawn_box(at30), projected_box(skinned, 1.0, 480, 270), "--fps 30");
+  EXPECT_TRUE(same_below_caption(at30, render({"render", a, s, "--frame", "24"}, "f24.png")));
+  EXPECT_FALSE(same_below_caption(at30, render({"render", a, s, "--frame", "30"}, "f30.png")));
 }
 
 TEST_F(RenderCommand, BadInputIsExitTwoAndWritesNothing) {
