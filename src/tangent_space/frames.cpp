@@ -491,7 +491,7 @@ const float* prepare_guard(const BindData& bind_data, const Region* region,
     return nullptr;
   }
   scratch.cluster_sums.resize(detail::sums_per_cluster * field->cluster_count);
-  scratch.cluster_rotations.resize(4 * size_t{field->cluster_count});
+  scratch.cluster_rotations.resize(detail::rotation_stride * field->cluster_count);
   detail::compute_cluster_rotations(*field, deformed,
                                     region ? &region->guard_sum_clusters : nullptr,
                                     region ? &region->guard_clusters : nullptr, scratch);

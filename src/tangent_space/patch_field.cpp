@@ -132,22 +132,22 @@ bool fit_rotation(const double m[3][3], glm::dquat& out) {
   return fit_rotation(m, out, lambda);
 }
 
-bool fit_rotation(const double m[3][3], glm::dquat& out, double& lambda) {
-  double n[4][4];
-  horn_matrix(m, n);
+namespace {
+
+// The unit eigenvector of the largest eigenvalue of a symmetric traceless 4x4 matrix; false when
+// that eigenvalue is not separated enough from the next to give one.
+bool top_eigenvector(const double n[4][4], double& lambda, double out[4]) {
   double bound = 0.0;
   lambda = largest_eigenvalue(n, bound);
   if (!(bound > 0.0)) {
     return false;
   }
-  // The eigenvector: any row of the adjugate of N - lambda I (rank one); the longest is the most
-  // accurate.
+  // Any row of the adjugate of N - lambda I (rank one, c v v^T): its largest diagonal cofactor
+  // names the row with the largest |v_i|, the most accurate one; only that row is computed.
   double a[4][4];
   for (int i = 0; i < 4; ++i)
     for (int j = 0; j < 4; ++j)
       a[i][j] = n[i][j] - (i == j ? lambda : 0.0);
-  // adj(A) = c v v^T: its largest diagonal cofactor names the row with the largest |v_i|, the
-  // most accurate one; only that row is computed.
   int row = 0;
   double largest = -1.0;
   for (int r = 0; r < 4; ++r) {
@@ -157,18 +157,31 @@ bool fit_rotation(const double m[3][3], glm::dquat& out, double& lambda) {
       row = r;
     }
   }
-  double best[4];
-  double best_norm = 0.0;
+  double norm2 = 0.0;
   for (int c = 0; c < 4; ++c) {
-    best[c] = (((row + c) % 2 == 0) ? 1.0 : -1.0) * minor4(a, row, c);
-    best_norm += best[c] * best[c];
+    out[c] = (((row + c) % 2 == 0) ? 1.0 : -1.0) * minor4(a, row, c);
+    norm2 += out[c] * out[c];
   }
   const double scale = bound * bound * bound;
-  if (!(std::sqrt(best_norm) > 1e-9 * scale) || !std::isfinite(best_norm)) {
+  if (!(std::sqrt(norm2) > 1e-9 * scale) || !std::isfinite(norm2)) {
     return false;
   }
-  const double inv = 1.0 / std::sqrt(best_norm);
-  out = glm::dquat(best[0] * inv, best[1] * inv, best[2] * inv, best[3] * inv);
+  const double inv = 1.0 / std::sqrt(norm2);
+  for (int c = 0; c < 4; ++c)
+    out[c] *= inv;
+  return true;
+}
+
+}  // namespace
+
+bool fit_rotation(const double m[3][3], glm::dquat& out, double& lambda) {
+  double n[4][4];
+  horn_matrix(m, n);
+  double q[4];
+  if (!top_eigenvector(n, lambda, q)) {
+    return false;
+  }
+  out = glm::dquat(q[0], q[1], q[2], q[3]);
   return true;
 }
 
@@ -434,30 +447,51 @@ void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> de
   // rotations rather than fitting the union of points keeps a bend's halves in proportion: two
   // rigid halves 170 degrees apart average to 85, where one fit of both would be decided by
   // which half holds a few more points.
+  // A cluster's patch rotation: the weighted mean of its patch's own rotations (normalised sum
+  // of quaternions), each weighted by distance and rigidity. Averaging rotations rather than
+  // fitting the union of points keeps a bend's halves in proportion: two rigid halves 170
+  // degrees apart average to 85, where one fit of both would be decided by which half holds a
+  // few more points. Signs follow the most rigid cluster of the patch: a rigid one's rotation is
+  // exact, so the halves of a joint turned by nearly 180 degrees are still averaged the short way
+  // round (a collapsed, non-rigid cluster as the reference could set them against each other).
   auto rotate_cluster = [&](uint32_t c) {
     const uint32_t begin = field.patch_offsets[c], end = field.patch_offsets[c + 1];
-    uint32_t heaviest = begin;
-    double heaviest_weight = -1.0;
+    uint32_t reference = begin;
+    double best_rigidity = -1.0, best_weight = -1.0;
     for (uint32_t k = begin; k < end; ++k) {
-      const double w = field.patch_weights[k] * sums[sums_per_cluster * size_t{field.patch_clusters[k]} + 13];
-      if (w > heaviest_weight) {
-        heaviest_weight = w;
-        heaviest = k;
+      const double rigidity = sums[sums_per_cluster * size_t{field.patch_clusters[k]} + 13];
+      const double weight = field.patch_weights[k];
+      if (rigidity > best_rigidity || (rigidity == best_rigidity && weight > best_weight)) {
+        best_rigidity = rigidity;
+        best_weight = weight;
+        reference = k;
       }
     }
-    const double* ref = sums + sums_per_cluster * size_t{field.patch_clusters[heaviest]} + 14;
-    double sum[4] = {0, 0, 0, 0};
-    for (uint32_t k = begin; k < end; ++k) {
-      const double* s = sums + sums_per_cluster * size_t{field.patch_clusters[k]};
-      double w = field.patch_weights[k] * s[13];
-      if (s[14] * ref[0] + s[15] * ref[1] + s[16] * ref[2] + s[17] * ref[3] < 0.0)
-        w = -w;
-      for (int i = 0; i < 4; ++i)
-        sum[i] += w * s[14 + i];
-    }
+    // Two sums: the first, weighted by rigidity^8, is decided by the (near) exactly rigid
+    // clusters, signed against the most rigid one; the second, with the true weights, is signed
+    // against the first. A cluster turned a few degrees by a neighbouring joint then sides with its
+    // limb even when the limbs are nearly 180 degrees apart (its sign against the far limb's
+    // rotation alone would be a coin toss).
+    auto accumulate = [&](const double* ref, int power, double* total) {
+      total[0] = total[1] = total[2] = total[3] = 0.0;
+      for (uint32_t k = begin; k < end; ++k) {
+        const double* s = sums + sums_per_cluster * size_t{field.patch_clusters[k]};
+        double rigidity = s[13];
+        for (int p = 1; p < power; ++p)
+          rigidity *= s[13];
+        double w = field.patch_weights[k] * rigidity;
+        if (s[14] * ref[0] + s[15] * ref[1] + s[16] * ref[2] + s[17] * ref[3] < 0.0)
+          w = -w;
+        for (int i = 0; i < 4; ++i)
+          total[i] += w * s[14 + i];
+      }
+    };
+    double first[4], sum[4];
+    accumulate(sums + sums_per_cluster * size_t{field.patch_clusters[reference]} + 14, 8, first);
+    accumulate(first, 1, sum);
     const double length =
         std::sqrt(sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2] + sum[3] * sum[3]);
-    float* out = rotations + 4 * size_t{c};
+    float* out = rotations + rotation_stride * size_t{c};
     if (length > 1e-12 && std::isfinite(length)) {
       for (int i = 0; i < 4; ++i)
         out[i] = static_cast<float>(sum[i] / length);
@@ -487,7 +521,7 @@ GuardAction guard_frame(const PatchField& field, const float* rotations, uint32_
   glm::quat reference(0, 0, 0, 0);
   bool have_reference = false;
   for (uint32_t k = begin; k < end; ++k) {
-    const float* r = rotations + 4 * size_t{field.blend_clusters[k]};
+    const float* r = rotations + rotation_stride * size_t{field.blend_clusters[k]};
     if (r[0] > 1.5f)
       continue;
     const glm::quat q(r[0], r[1], r[2], r[3]);

@@ -17,6 +17,8 @@ inline constexpr uint32_t no_cluster = 0xFFFFFFFFu;
 // Per cluster per frame: the cross-covariance (9), the moved sum (3), the moved sum of squares,
 // the cluster's rigidity weight and its own best rotation (w, x, y, z).
 inline constexpr size_t sums_per_cluster = 18;
+// Per cluster per frame: its patch rotation (w, x, y, z; w = 2 when it has none).
+inline constexpr size_t rotation_stride = 4;
 
 // Guard angles (degrees): a frame within `guard_inner_degrees` of its patch frame is kept as the
 // relaxed surface gives it; beyond, it is turned back toward the patch frame, fully from
@@ -66,7 +68,7 @@ inline const mesh::Topology& frame_topology(const mesh::Topology& topology,
 
 // Per-frame: the sums of `clusters` (all when null) and then the rotations of `rotated` (all when
 // null) into the scratch (sized by the caller: cluster_sums sums_per_cluster per cluster,
-// rotations 4).
+// rotations rotation_stride).
 void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> deformed,
                                const std::vector<uint32_t>* sum_clusters,
                                const std::vector<uint32_t>* rotated_clusters, Scratch& scratch);

@@ -223,7 +223,7 @@ RIGID_REGIONS = {
 # and on these small regions that neighbourhood is not all rigid: measured with our own fits, the
 # surface within two rings of each region triangle turns up to 1.7 degrees (CesiumMan) and 1.9
 # degrees (the Fox's foot) away from the region, and today's frames on CesiumMan's forearm follow
-# the region to 2.4 % (1.4 degrees). What the check is for fails by far more: an offset left in
+# the region to 2.2 % (1.3 degrees). What the check is for fails by far more: an offset left in
 # world space (or in the rest pose's frame) is off by 2 sin(angle / 2) of its length, 1.5 for
 # these regions, and one turned the other way round by 2 sin(angle).
 RIGID_TOLERANCE = 0.05
