@@ -142,10 +142,13 @@ class AccessorReader {
     AccessorData data;
     data.count = static_cast<uint32_t>(a.count);
     data.components = type_components(a.type);
+    // The view must hold the elements before they are allocated: a count of 2^31 over a view of
+    // a few bytes is refused, not given 48 GiB first.
+    const uint64_t stride = a.bufferView >= 0 ? dense_stride(data) : 0;
     data.values.assign(static_cast<size_t>(data.count) * data.components, 0.0);
 
     if (a.bufferView >= 0)
-      read_dense(data);
+      read_dense(data, stride);
     if (a.sparse.isSparse)
       apply_sparse(data);
 
@@ -215,7 +218,9 @@ class AccessorReader {
            " but its bufferView has " + std::to_string(bytes.size()) + " bytes");
   }
 
-  void read_dense(AccessorData& data) const {
+  // The element stride of the accessor's view, after checking that the view holds every element
+  // (data.count and data.components set, values not yet allocated).
+  uint64_t dense_stride(const AccessorData& data) const {
     const tinygltf::Accessor& a = *accessor_;
     const std::span<const unsigned char> bytes = view_bytes(a.bufferView, "the accessor");
     const tinygltf::BufferView& view = model_.bufferViews[static_cast<size_t>(a.bufferView)];
@@ -230,6 +235,13 @@ class AccessorReader {
       stride = view.byteStride;
     }
     check_range(bytes, a.byteOffset, data.count, stride, element, "the accessor");
+    return stride;
+  }
+
+  void read_dense(AccessorData& data, uint64_t stride) const {
+    const tinygltf::Accessor& a = *accessor_;
+    const std::span<const unsigned char> bytes = view_bytes(a.bufferView, "the accessor");
+    const uint64_t size = component_size(a.componentType);
     for (uint64_t i = 0; i < data.count; ++i) {
       const unsigned char* p = bytes.data() + a.byteOffset + i * stride;
       for (uint32_t c = 0; c < data.components; ++c)

@@ -1,4 +1,7 @@
 // Linear blend skinning per the glTF 2.0 specification, one independent pass per vertex.
+#include <atomic>
+#include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -12,6 +15,37 @@
 #include "node_transforms.hpp"
 
 namespace pa::io {
+
+namespace {
+
+// A scene whose transforms are finite but so large that skinning overflows (a node scaled by
+// 1e30) is bad input: refused naming the file, the vertex and the time.
+void require_finite_skin(const Scene& scene, std::optional<uint32_t> animation, double time,
+                         std::span<const Vec3> out) {
+  std::atomic<bool> bad{false};
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, out.size(), 16384),
+                    [&](const tbb::blocked_range<size_t>& range) {
+                      for (size_t v = range.begin(); v != range.end(); ++v)
+                        if (!(std::isfinite(out[v].x) && std::isfinite(out[v].y) &&
+                              std::isfinite(out[v].z)))
+                          bad.store(true, std::memory_order_relaxed);
+                    });
+  if (!bad.load())
+    return;
+  for (size_t v = 0; v < out.size(); ++v) {
+    if (!(std::isfinite(out[v].x) && std::isfinite(out[v].y) && std::isfinite(out[v].z))) {
+      char when[64];
+      std::snprintf(when, sizeof when, "%g", time);
+      throw InputError(scene.source + ": skinning " +
+                       (animation ? "animation " + std::to_string(*animation) + " at time " + when
+                                  : std::string("the rest pose")) +
+                       " puts vertex " + std::to_string(v) +
+                       " at a non-finite position (node transforms too large)");
+    }
+  }
+}
+
+}  // namespace
 
 void skin(const Scene& scene, std::optional<uint32_t> animation, double time, std::span<Vec3> out) {
   if (out.size() != scene.vertex_count)
@@ -34,6 +68,7 @@ void skin(const Scene& scene, std::optional<uint32_t> animation, double time, st
           for (size_t v = range.begin(); v != range.end(); ++v)
             out[v] = Vec3(placement * glm::dvec4(glm::dvec3(scene.rest_positions[v]), 1.0));
         });
+    require_finite_skin(scene, animation, time, out);
     return;
   }
 
@@ -74,6 +109,7 @@ void skin(const Scene& scene, std::optional<uint32_t> animation, double time, st
           out[v] = Vec3(sum);
         }
       });
+  require_finite_skin(scene, animation, time, out);
 }
 
 }  // namespace pa::io

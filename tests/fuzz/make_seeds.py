@@ -276,14 +276,8 @@ def layer_seeds():
 # stage would stop at once) in known/<target>/, where the ctest fuzz_known.<target>.<name>
 # requires the target to still fail on them, so that a fix moves them into the corpus.
 KNOWN = {
-    ("gltf", "hidden_count_2pow31.glb"): "the POSITION accessor's count 2^31 is within the "
-    "loader's limit and is allocated (48 GiB of doubles) before it is checked against the "
-    "120 bytes of its bufferView: std::bad_alloc escapes load_scene (the host says 'out of "
-    "memory', exit 1, without naming the file), where docs/reliability.md promises that memory "
-    "grows with the file, not with the numbers written in it",
-    ("gltf", "hidden_node_scale_huge.glb"): "two nested joints scaled by 1e30 are finite and "
-    "accepted, and skinning multiplies them out to 1e60: the skinned positions are infinite "
-    "(the host then refuses frame 0 with exit 2 and a message that names no file)",
+    # (empty: the accessor count checked against its view before allocation and the overflow of
+    # huge node transforms refused by skinning moved both glTF seeds into the corpus)
 }
 
 
