@@ -116,6 +116,11 @@ int32_t last_frame(const Scene& scene, std::optional<uint32_t> animation, double
 std::vector<glm::mat4> node_world_transforms(const Scene& scene, std::optional<uint32_t> animation,
                                              double time);
 
+// Per vertex a key saying what moves together (FNV-1a over its joints and weights, influences
+// with zero weight left out, in joint order), for the layer's weld (Layer::set_weld_keys): vertices
+// that share a rest position but not their skin are not welded. Empty for a static mesh.
+std::vector<uint64_t> weld_keys(const Scene& scene);
+
 // World-space positions at `time` (glTF skinning; a static mesh gets its node's world transform
 // of the rest pose). Deterministic: one pass per vertex, no cross-vertex sums.
 void skin(const Scene& scene, std::optional<uint32_t> animation, double time, std::span<Vec3> out);

@@ -30,7 +30,7 @@ extern "C" {
 #endif
 
 /* The ABI version this header describes; compare with pa_abi_version() after dlopen. */
-#define PA_ABI_VERSION 1
+#define PA_ABI_VERSION 2
 
 typedef enum pa_status {
   PA_OK = 0,
@@ -123,6 +123,12 @@ PA_API pa_status pa_layer_vertex_count(const pa_layer* layer, uint32_t* out_coun
 /* Binds to the rest positions (3 * vertex_count floats): adjacency and tangent anchors.
  * Separates set-up from per-frame calls, like a commit. Keys are kept. */
 PA_API pa_status pa_layer_bind(pa_layer* layer, const float* rest_xyz);
+/* What moves together (vertex_count keys, e.g. a hash of each vertex's skin joints and weights;
+ * null: position alone): vertices weld where rest positions and keys are equal. Rebinds a bound
+ * layer. */
+PA_API pa_status pa_layer_set_weld_keys(pa_layer* layer, const uint64_t* keys);
+/* Number of vertices welded to a lower-index vertex (they share its frame and offsets). */
+PA_API pa_status pa_layer_welded_count(const pa_layer* layer, uint32_t* out_count);
 /* Number of vertices whose tangent frame uses a fallback (isolated, degenerate ring). */
 PA_API pa_status pa_layer_fallback_count(const pa_layer* layer, uint32_t* out_count);
 /* Bytes the layer holds beyond its mesh description: bind data (adjacency, anchors), the

@@ -304,7 +304,8 @@ int BenchCommand::run(const GlobalOptions& global) const {
   // Bind.
   LayerHandle layer(api, scene.mesh(), context + ": the plugin refuses the mesh");
   const Clock::time_point bind_start = Clock::now();
-  layer.bind(rest, context + ": the plugin cannot bind the mesh");
+  const std::vector<uint64_t> keys = pa::io::weld_keys(scene.scene());
+  layer.bind(rest, keys, context + ": the plugin cannot bind the mesh");
   const double bind_ms = milliseconds_since(bind_start);
   uint32_t fallbacks = 0;
   layer.check(api.pa_layer_fallback_count(layer.get(), &fallbacks), "fallback count");

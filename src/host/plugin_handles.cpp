@@ -83,10 +83,13 @@ void LayerHandle::check(pa_status status, const std::string& context) const {
     fail(status, context, api_.pa_layer_last_error(layer_));
 }
 
-void LayerHandle::bind(std::span<const Vec3> rest, const std::string& context) {
-  if (rest.size() != vertex_count_) {
+void LayerHandle::bind(std::span<const Vec3> rest, std::span<const uint64_t> weld_keys,
+                       const std::string& context) {
+  if (rest.size() != vertex_count_ || (!weld_keys.empty() && weld_keys.size() != vertex_count_)) {
     throw HostError(exit_failure, context + ": rest positions do not match the vertex count");
   }
+  check(api_.pa_layer_set_weld_keys(layer_, weld_keys.empty() ? nullptr : weld_keys.data()),
+        context);
   check(api_.pa_layer_bind(layer_, floats(rest)), context);
 }
 

@@ -41,7 +41,9 @@ class LayerHandle {
   // Throws HostError("CONTEXT: MESSAGE") with the layer's last error when `status` is not PA_OK.
   void check(pa_status status, const std::string& context) const;
 
-  void bind(std::span<const Vec3> rest, const std::string& context);
+  // Binds to `rest`, welding only vertices with equal `weld_keys` (empty: position alone).
+  void bind(std::span<const Vec3> rest, std::span<const uint64_t> weld_keys,
+            const std::string& context);
   void evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3> displayed,
                 const std::string& context) const;
 

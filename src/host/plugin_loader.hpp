@@ -23,6 +23,8 @@ namespace pa::host {
   X(pa_layer_last_error)            \
   X(pa_layer_vertex_count)          \
   X(pa_layer_bind)                  \
+  X(pa_layer_set_weld_keys)         \
+  X(pa_layer_welded_count)          \
   X(pa_layer_fallback_count)        \
   X(pa_layer_memory)                \
   X(pa_layer_set_relax)             \

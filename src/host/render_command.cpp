@@ -513,7 +513,8 @@ int RenderCommand::run(const GlobalOptions& global) const {
 
   const std::string refused = scene.source() + ": the plugin refuses the mesh";
   LayerHandle layer(api, scene.mesh(), refused);
-  layer.bind(scene.scene().rest_positions, scene.source() + ": the plugin cannot bind the mesh");
+  layer.bind(scene.scene().rest_positions, pa::io::weld_keys(scene.scene()),
+             scene.source() + ": the plugin cannot bind the mesh");
   std::optional<io::Session> session;
   if (!o.input.empty()) {
     const fs::path input = o.input;

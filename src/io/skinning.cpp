@@ -1,5 +1,8 @@
 // Linear blend skinning per the glTF 2.0 specification, one independent pass per vertex.
+#include <algorithm>
 #include <atomic>
+#include <bit>
+#include <utility>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -46,6 +49,36 @@ void require_finite_skin(const Scene& scene, std::optional<uint32_t> animation, 
 }
 
 }  // namespace
+
+std::vector<uint64_t> weld_keys(const Scene& scene) {
+  if (scene.is_static() || scene.influences == 0)
+    return {};
+  const uint32_t influences = scene.influences;
+  std::vector<uint64_t> keys(scene.vertex_count);
+  std::vector<std::pair<uint16_t, float>> skin;
+  for (size_t v = 0; v < scene.vertex_count; ++v) {
+    skin.clear();
+    for (uint32_t i = 0; i < influences; ++i) {
+      const float weight = scene.joint_weights[v * influences + i];
+      if (weight != 0.0f)
+        skin.emplace_back(scene.joint_indices[v * influences + i], weight);
+    }
+    std::sort(skin.begin(), skin.end());
+    uint64_t hash = 0xcbf29ce484222325ull;
+    auto feed = [&hash](uint32_t value) {
+      for (int b = 0; b < 4; ++b) {
+        hash ^= (value >> (8 * b)) & 0xFFu;
+        hash *= 0x100000001b3ull;
+      }
+    };
+    for (const auto& [joint, weight] : skin) {
+      feed(joint);
+      feed(std::bit_cast<uint32_t>(weight));
+    }
+    keys[v] = hash;
+  }
+  return keys;
+}
 
 void skin(const Scene& scene, std::optional<uint32_t> animation, double time, std::span<Vec3> out) {
   if (out.size() != scene.vertex_count)

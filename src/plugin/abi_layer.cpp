@@ -88,6 +88,23 @@ PA_API pa_status pa_layer_bind(pa_layer* layer, const float* rest_xyz) {
   });
 }
 
+PA_API pa_status pa_layer_set_weld_keys(pa_layer* layer, const uint64_t* keys) {
+  return guarded(slot_of(layer), [&] {
+    require_layer(layer);
+    const uint32_t n = layer->layer.vertex_count();
+    layer->layer.set_weld_keys(keys ? std::span<const uint64_t>(keys, n)
+                                    : std::span<const uint64_t>());
+  });
+}
+
+PA_API pa_status pa_layer_welded_count(const pa_layer* layer, uint32_t* out_count) {
+  return guarded(slot_of(layer), [&] {
+    require_layer(layer);
+    require(out_count, "out_count");
+    *out_count = layer->layer.welded_vertex_count();
+  });
+}
+
 PA_API pa_status pa_layer_fallback_count(const pa_layer* layer, uint32_t* out_count) {
   return guarded(slot_of(layer), [&] {
     require_layer(layer);

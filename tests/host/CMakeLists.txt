@@ -9,7 +9,7 @@ foreach(fake IN ITEMS abi999 incomplete)
   target_link_libraries(pa_fake_plugin_${fake} PRIVATE pa_warnings)
 endforeach()
 target_compile_definitions(pa_fake_plugin_abi999 PRIVATE FAKE_ABI_VERSION=999)
-target_compile_definitions(pa_fake_plugin_incomplete PRIVATE FAKE_ABI_VERSION=1)
+target_compile_definitions(pa_fake_plugin_incomplete PRIVATE FAKE_ABI_VERSION=2)
 
 set(PA_HOST_E2E_CASES
   spec_example replay_is_deterministic bake_matches_replay bake_animation_and_obj_dir

@@ -998,7 +998,7 @@ def version():
     """--version names the host's and the plugin's versions; the executable does not link the
     plugin (readelf NEEDED entries)."""
     run = pointanim('--version')
-    check(run.stdout.startswith('pointanim ') and 'plugin ' in run.stdout and 'ABI 1' in run.stdout,
+    check(run.stdout.startswith('pointanim ') and 'plugin ' in run.stdout and 'ABI 2' in run.stdout,
           run.describe())
     check('unavailable' not in run.stdout, 'the built plugin did not load: %s' % run.stdout)
     # The host reaches the plugin only through dlopen: it must not be linked against it.

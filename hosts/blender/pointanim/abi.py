@@ -13,7 +13,7 @@ import os
 
 import numpy as np
 
-ABI_VERSION = 1
+ABI_VERSION = 2
 
 # pa_status
 OK = 0
@@ -103,6 +103,8 @@ PROTOTYPES = {
     "pa_layer_last_error": (ctypes.c_char_p, [_vp]),
     "pa_layer_vertex_count": (_status, [_vp, _pu32]),
     "pa_layer_bind": (_status, [_vp, _pf32]),
+    "pa_layer_set_weld_keys": (_status, [_vp, _pu64]),
+    "pa_layer_welded_count": (_status, [_vp, _pu32]),
     "pa_layer_fallback_count": (_status, [_vp, _pu32]),
     "pa_layer_memory": (_status, [_vp, _pu64, _pu64, _pu64, _pu64]),
     "pa_layer_set_relax": (_status, [_vp, _u32, _f32]),
@@ -278,6 +280,27 @@ class Layer(_Handle):
     def bind(self, rest_xyz):
         rest = positions(rest_xyz, self.vertex_count, "pa_layer_bind")
         self._check(self.lib.pa_layer_bind(self.handle, _f32_ptr(rest)), "pa_layer_bind")
+
+    def set_weld_keys(self, keys):
+        """What moves together: vertex_count uint64 keys (None: position alone)."""
+        if keys is None:
+            pointer = None
+        else:
+            keys = np.ascontiguousarray(keys, dtype=np.uint64)
+            if keys.shape != (self.vertex_count,):
+                raise PluginError(
+                    f"pa_layer_set_weld_keys: {keys.size} keys for {self.vertex_count} vertices"
+                )
+            pointer = keys.ctypes.data_as(_pu64)
+        self._check(self.lib.pa_layer_set_weld_keys(self.handle, pointer), "pa_layer_set_weld_keys")
+
+    def welded_count(self):
+        count = ctypes.c_uint32()
+        self._check(
+            self.lib.pa_layer_welded_count(self.handle, ctypes.byref(count)),
+            "pa_layer_welded_count",
+        )
+        return count.value
 
     def fallback_count(self):
         count = ctypes.c_uint32()

@@ -91,3 +91,13 @@ def topology_signature(vertex_count, sizes, corners):
         int(np.sum(corners, dtype=np.uint64)),
         int(np.sum(corners[::7].astype(np.uint64) * np.arange(1, len(corners[::7]) + 1))),
     )
+
+
+def weld_keys(mesh):
+    """Per vertex a key of its vertex groups and weights (what moves together under an Armature
+    modifier), so that vertices sharing a position but not their weights are not welded."""
+    keys = np.empty(len(mesh.vertices), dtype=np.uint64)
+    for index, vertex in enumerate(mesh.vertices):
+        groups = sorted((g.group, round(float(g.weight), 6)) for g in vertex.groups if g.weight != 0.0)
+        keys[index] = hash(tuple(groups)) & 0xFFFFFFFFFFFFFFFF
+    return keys

@@ -1,0 +1,178 @@
+// Welds, small pieces and the fold guard (docs/tangent-space.md, "Welds, small pieces and the
+// fold guard"): what each promises, checked on generated meshes against values computed here.
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <glm/geometric.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <tbb/task_arena.h>
+
+#include <pointanim/tangent_space.hpp>
+
+#include "patch_field.hpp"
+#include "test_meshes.hpp"
+
+namespace pa::tangent_space {
+namespace {
+
+using test::TestMesh;
+
+float angle_degrees(Vec3 a, Vec3 b) {
+  const float c = glm::dot(glm::normalize(a), glm::normalize(b));
+  return std::acos(std::fmax(-1.0f, std::fmin(1.0f, c))) * 57.2957795f;
+}
+
+std::vector<Frame> frames_of(const TestMesh& mesh, const BindData& bind_data,
+                             std::span<const Vec3> deformed, FrameStats* stats = nullptr) {
+  std::vector<Frame> frames(mesh.positions.size());
+  Scratch scratch;
+  const FrameStats s =
+      compute_frames(mesh.topology, bind_data, RelaxSettings{}, deformed, frames, scratch);
+  if (stats != nullptr)
+    *stats = s;
+  return frames;
+}
+
+TEST(FitRotation, RecoversAKnownRotationFromVolumeAndPlanarClouds) {
+  const glm::dquat truth = glm::angleAxis(2.5, glm::normalize(glm::dvec3(0.3, -0.5, 0.8)));
+  const glm::dvec3 points[5] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {-1, -1, 0.5}, {0.2, 0.3, -1}};
+  for (const bool planar : {false, true}) {
+    double m[3][3] = {};
+    for (glm::dvec3 p : points) {
+      if (planar)
+        p.z = 0.0;
+      const glm::dvec3 b = truth * p;
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+          m[i][j] += p[i] * b[j];
+    }
+    glm::dquat fitted;
+    ASSERT_TRUE(detail::fit_rotation(m, fitted)) << (planar ? "planar" : "volume");
+    EXPECT_NEAR(std::fabs(glm::dot(fitted, truth)), 1.0, 1e-9) << (planar ? "planar" : "volume");
+  }
+  double zero[3][3] = {};
+  glm::dquat none;
+  EXPECT_FALSE(detail::fit_rotation(zero, none));
+}
+
+// Planted: welds ignoring the keys (every co-located vertex one point) failed the keyed half.
+TEST(Weld, CoLocatedCornersShareOneFrameUnlessTheirKeysDiffer) {
+  const TestMesh tube = test::unweld(test::make_tube(12, 10, 0.5f, 3.0f));
+  const BindData welded = tangent_space::bind(tube.topology, tube.positions);
+  EXPECT_GT(welded.welded_vertex_count, tube.positions.size() / 2);
+  const std::vector<Vec3> bent =
+      test::bend_positions(tube.positions, test::Bend{1.5f, 1.2f, 1.0f});
+  const std::vector<Frame> frames = frames_of(tube, welded, bent);
+  for (uint32_t v = 0; v < tube.positions.size(); ++v) {
+    const uint32_t r = welded.frame_vertex(v);
+    ASSERT_EQ(std::memcmp(&frames[v], &frames[r], sizeof(Frame)), 0) << "vertex " << v;
+  }
+  // Keys that differ per polygon (every corner its own key) weld nothing.
+  std::vector<uint64_t> keys(tube.positions.size());
+  for (uint32_t v = 0; v < keys.size(); ++v)
+    keys[v] = v;
+  BindOptions options;
+  options.weld_keys = keys;
+  const BindData apart = tangent_space::bind(tube.topology, tube.positions, options);
+  EXPECT_EQ(apart.welded_vertex_count, 0u);
+  EXPECT_TRUE(apart.weld_representative.empty());
+}
+
+// A lone triangle far from the origin beside a large piece: unrelaxed, its frame is its own
+// plane (ten passes at 0.5 would have shrunk it by 0.25^10 into rounding noise).
+// Planted: keep_small_pieces ignored (the triangle relaxed) failed the normal check.
+TEST(SmallPieces, ALoneTriangleKeepsItsOwnNormal) {
+  TestMesh mesh = test::make_tube(20, 12, 0.5f, 3.0f);
+  const auto base = static_cast<uint32_t>(mesh.positions.size());
+  mesh.positions.push_back(Vec3(1000.0f, 0.0f, 0.0f));
+  mesh.positions.push_back(Vec3(1000.01f, 0.0f, 0.0f));
+  mesh.positions.push_back(Vec3(1000.0f, 0.01f, 0.001f));
+  std::vector<uint32_t> sizes, corners;
+  for (uint32_t p = 0; p < mesh.topology.polygon_count(); ++p) {
+    sizes.push_back(mesh.topology.polygon_offsets[p + 1] - mesh.topology.polygon_offsets[p]);
+    for (uint32_t c = mesh.topology.polygon_offsets[p]; c < mesh.topology.polygon_offsets[p + 1];
+         ++c)
+      corners.push_back(mesh.topology.polygon_indices[c]);
+  }
+  sizes.push_back(3);
+  corners.insert(corners.end(), {base, base + 1, base + 2});
+  mesh.topology = mesh::make_topology(base + 3, sizes, corners);
+  const BindData data = tangent_space::bind(mesh.topology, mesh.positions);
+  EXPECT_EQ(data.small_piece_vertex_count, 3u);
+  const Vec3 normal = glm::normalize(glm::cross(mesh.positions[base + 1] - mesh.positions[base],
+                                                mesh.positions[base + 2] - mesh.positions[base]));
+  const std::vector<Frame> frames = frames_of(mesh, data, mesh.positions);
+  for (uint32_t v = base; v < base + 3; ++v)
+    EXPECT_LT(angle_degrees(frames[v].z, normal), 0.01f) << "vertex " << v;
+}
+
+// Rigid motion is exact with the guard on (it compares rotations of rigid patches, which turn
+// with the mesh), and the guard leaves a rigidly moved mesh alone.
+TEST(FoldGuard, RigidMotionTurnsEveryFrameWithTheMesh) {
+  const TestMesh tube = test::make_tube(30, 16, 0.5f, 4.0f, test::Faces::triangles);
+  const BindData data = tangent_space::bind(tube.topology, tube.positions);
+  ASSERT_NE(data.patch_field, nullptr);
+  FrameStats rest_stats, moved_stats;
+  const std::vector<Frame> rest = frames_of(tube, data, tube.positions, &rest_stats);
+  const glm::mat3 r = test::rotation(Vec3(0.2f, 1.0f, -0.4f), 2.2f);
+  const std::vector<Vec3> moved = test::rigid_transform(tube.positions, r, Vec3(3, -1, 7));
+  const std::vector<Frame> turned = frames_of(tube, data, moved, &moved_stats);
+  EXPECT_EQ(rest_stats.guard_turned, 0u);
+  EXPECT_EQ(moved_stats.guard_turned, 0u);
+  for (size_t v = 0; v < rest.size(); ++v) {
+    EXPECT_LT(glm::length(turned[v].x - r * rest[v].x), 2e-5f) << v;
+    EXPECT_LT(glm::length(turned[v].z - r * rest[v].z), 2e-5f) << v;
+  }
+}
+
+// In a deep linear-blend fold the surface frame flips; the guard keeps the inner elbow's
+// normal on the side of the rigidly carried rest normal. Planted: guard_frame returning `kept`
+// always failed with the thesis's 180-degree flips.
+TEST(FoldGuard, TheInnerElbowOfADeepBendDoesNotFlip) {
+  const TestMesh tube = test::make_tube(41, 16, 0.25f, 2.0f);
+  const BindData data = tangent_space::bind(tube.topology, tube.positions);
+  const std::vector<Frame> rest = frames_of(tube, data, tube.positions);
+  const test::Bend bend{1.0f, 160.0f * 3.14159265f / 180.0f, 0.25f};
+  FrameStats stats;
+  const std::vector<Frame> bent = frames_of(tube, data, test::bend_positions(tube.positions, bend),
+                                            &stats);
+  EXPECT_GT(stats.guard_turned, 0u);
+  float worst = 0.0f;
+  for (size_t v = 0; v < rest.size(); ++v) {
+    const Vec3 carried = test::bend_rotation(bend, tube.positions[v].x) * rest[v].z;
+    worst = std::fmax(worst, angle_degrees(bent[v].z, carried));
+  }
+  EXPECT_LT(worst, 90.0f);
+}
+
+// The guard's clusters are per frame and per cluster: the sparse path and any thread count give
+// the dense frames' bits.
+TEST(FoldGuard, SparseAndThreadedFramesAreTheDenseBits) {
+  const TestMesh tube = test::make_tube(60, 24, 0.25f, 3.0f);
+  const BindData data = tangent_space::bind(tube.topology, tube.positions);
+  const std::vector<Vec3> bent = test::bend_positions(
+      tube.positions, test::Bend{1.5f, 150.0f * 3.14159265f / 180.0f, 0.3f});
+  std::vector<Frame> one_thread;
+  tbb::task_arena(1).execute([&] { one_thread = frames_of(tube, data, bent); });
+  std::vector<Frame> two_threads;
+  tbb::task_arena(2).execute([&] { two_threads = frames_of(tube, data, bent); });
+  ASSERT_EQ(std::memcmp(one_thread.data(), two_threads.data(), one_thread.size() * sizeof(Frame)),
+            0);
+  std::vector<uint32_t> targets;
+  for (uint32_t v = 0; v < tube.positions.size(); ++v)
+    if (std::fabs(tube.positions[v].x - 1.5f) < 0.2f && v % 3 == 0)
+      targets.push_back(v);
+  const Region region = build_region(tube.topology, data, RelaxSettings{}.iterations, targets);
+  EXPECT_LT(region.guard_sum_clusters.size(), data.patch_field->cluster_count);
+  std::vector<Frame> sparse(targets.size());
+  Scratch scratch;
+  compute_frames_at(tube.topology, data, RelaxSettings{}, region, targets, bent, sparse, scratch);
+  for (size_t i = 0; i < targets.size(); ++i)
+    ASSERT_EQ(std::memcmp(&sparse[i], &one_thread[targets[i]], sizeof(Frame)), 0)
+        << "vertex " << targets[i];
+}
+
+}  // namespace
+}  // namespace pa::tangent_space
