@@ -34,6 +34,23 @@ class InputError : public std::runtime_error {
 // then renamed over the target. Throws std::runtime_error naming the path on failure (the
 // temporary is removed; an existing file at `path` is untouched).
 void write_file_atomic(const std::filesystem::path& path, std::span<const char> bytes);
+
+// Several files replaced together: stage() writes each to a flushed temporary beside its target
+// (throwing like write_file_atomic, the targets untouched), commit() renames them all; whatever
+// was staged and not committed is removed when the batch goes away. A run with several outputs
+// that fails on a later one then leaves every earlier one as it was.
+class AtomicBatch {
+ public:
+  AtomicBatch() = default;
+  AtomicBatch(const AtomicBatch&) = delete;
+  AtomicBatch& operator=(const AtomicBatch&) = delete;
+  ~AtomicBatch();
+  void stage(const std::filesystem::path& path, std::span<const char> bytes);
+  void commit();
+
+ private:
+  std::vector<std::pair<std::filesystem::path, std::filesystem::path>> staged_;  // (temp, target)
+};
 // Reads a whole file; throws InputError naming the path when it cannot.
 std::string read_file(const std::filesystem::path& path);
 
@@ -159,6 +176,10 @@ struct PointCache {
 };
 PointCache read_pc2(const std::filesystem::path& path);
 PointCache read_mdd(const std::filesystem::path& path);
+
+// The bytes of a Wavefront OBJ of one frame (v and f lines); std::invalid_argument as write_obj.
+std::vector<char> obj_bytes(std::span<const Vec3> positions, std::span<const uint32_t> polygon_sizes,
+                            std::span<const uint32_t> polygon_indices);
 
 // A Wavefront OBJ of one frame (v and f lines), written atomically.
 void write_obj(const std::filesystem::path& path, std::span<const Vec3> positions,

@@ -184,15 +184,22 @@ int run_replay(const GlobalOptions& global, const RunOptions& run, const fs::pat
   const ReplayCounts counts =
       replay_session(session, session_path.string(), scene, plugin.api(), layer, picker, warn);
 
-  const uint32_t written = write_frames(scene, layer, range, run.outputs, !global.quiet);
+  io::AtomicBatch batch;
+  const uint32_t written = write_frames(scene, layer, range, run.outputs, !global.quiet, batch);
   if (keys_out) {
-    const pa_status status = plugin.api().pa_layer_save_file(layer.get(), keys_out->c_str());
+    char* data = nullptr;
+    size_t size = 0;
+    const pa_status status = plugin.api().pa_layer_save_memory(layer.get(), &data, &size);
     if (status != PA_OK) {
       const char* reason = plugin.api().pa_layer_last_error(layer.get());
       throw HostError(exit_failure, keys_out->string() + ": cannot save the layer: " +
                                         (reason != nullptr ? reason : status_name(status)));
     }
+    const std::vector<char> bytes(data, data + size);
+    plugin.api().pa_free(data);
+    batch.stage(*keys_out, bytes);
   }
+  batch.commit();
   print_summary(global, "replayed " + std::to_string(counts.events) + " events (" +
                             std::to_string(counts.strokes) + " strokes, " +
                             std::to_string(counts.ignored_strokes) + " ignored), " +
@@ -219,7 +226,9 @@ int run_bake(const GlobalOptions& global, const RunOptions& run, const fs::path&
       message += " (scene " + scene.source() + ")";
     throw HostError(exit_status_of(status), message);
   }
-  const uint32_t written = write_frames(scene, layer, range, run.outputs, !global.quiet);
+  io::AtomicBatch batch;
+  const uint32_t written = write_frames(scene, layer, range, run.outputs, !global.quiet, batch);
+  batch.commit();
   print_summary(global,
                 "baked " + key_summary(plugin, layer) + "; " + frames_summary(written, range));
   return exit_ok;

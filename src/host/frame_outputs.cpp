@@ -58,7 +58,8 @@ fs::path obj_file_name(int32_t frame) {
 }
 
 uint32_t write_frames(const AnimatedScene& scene, const LayerHandle& layer, FrameRange range,
-                      const OutputPaths& outputs, bool show_progress) {
+                      const OutputPaths& outputs, bool show_progress,
+                      io::AtomicBatch& batch) {
   if (!outputs.any_frames())
     return 0;
   const uint32_t n = scene.vertex_count();
@@ -95,8 +96,8 @@ uint32_t write_frames(const AnimatedScene& scene, const LayerHandle& layer, Fram
   }
 
   // Every frame is done: only now does anything reach the disk.
-  const auto write = [](const fs::path& path, const std::vector<char>& bytes) {
-    io::write_file_atomic(path, bytes);
+  const auto write = [&batch](const fs::path& path, const std::vector<char>& bytes) {
+    batch.stage(path, bytes);
   };
   if (outputs.pc2)
     write(*outputs.pc2, cache->pc2_bytes());
@@ -106,8 +107,8 @@ uint32_t write_frames(const AnimatedScene& scene, const LayerHandle& layer, Fram
     fs::create_directories(*outputs.obj_dir);
     const io::Scene& s = scene.scene();
     for (uint32_t i = 0; i < obj_frames.size(); ++i) {
-      io::write_obj(*outputs.obj_dir / obj_file_name(range.first + static_cast<int32_t>(i)),
-                    obj_frames[i], s.polygon_sizes, s.polygon_indices);
+      write(*outputs.obj_dir / obj_file_name(range.first + static_cast<int32_t>(i)),
+            io::obj_bytes(obj_frames[i], s.polygon_sizes, s.polygon_indices));
       progress.advance();
     }
   }

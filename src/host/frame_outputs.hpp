@@ -27,9 +27,10 @@ void check_output_paths(const OutputPaths& outputs,
 // negative frames).
 std::filesystem::path obj_file_name(int32_t frame);
 
-// Evaluates every frame of `range` (skinned at frame / fps, then pa_layer_evaluate) and writes
-// the outputs; nothing is written unless every frame succeeded. Returns the frames written.
+// Evaluates every frame of `range` (skinned at frame / fps, then pa_layer_evaluate) and stages
+// the outputs in `batch` (the caller commits them with its other outputs); nothing is staged
+// unless every frame succeeded. Returns the frames evaluated.
 uint32_t write_frames(const AnimatedScene& scene, const LayerHandle& layer, FrameRange range,
-                      const OutputPaths& outputs, bool show_progress);
+                      const OutputPaths& outputs, bool show_progress, io::AtomicBatch& batch);
 
 }  // namespace pa::host

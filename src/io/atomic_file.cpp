@@ -56,7 +56,10 @@ std::filesystem::path temporary_name(const std::filesystem::path& target, unsign
 
 }  // namespace
 
-void write_file_atomic(const std::filesystem::path& path, std::span<const char> bytes) {
+namespace {
+
+// Writes `bytes` to a flushed temporary beside `path` and returns its name (nothing renamed).
+std::filesystem::path stage_file(const std::filesystem::path& path, std::span<const char> bytes) {
   const std::string shown = path.string();
   if (path.empty() || path.filename().empty())
     throw std::runtime_error("cannot write '" + shown + "': not a file name");
@@ -105,8 +108,17 @@ void write_file_atomic(const std::filesystem::path& path, std::span<const char> 
     fail("fsync failed", errno);
   if (const int error = file.close(); error != 0)
     fail("close failed", error);
-  if (::rename(temporary.c_str(), path.c_str()) != 0)
-    fail("rename failed", errno);
+  return temporary;
+}
+
+// Renames a staged temporary over its target (removing the temporary if that fails).
+void commit_file(const std::filesystem::path& temporary, const std::filesystem::path& path) {
+  if (::rename(temporary.c_str(), path.c_str()) != 0) {
+    const int error = errno;
+    ::unlink(temporary.c_str());
+    throw std::runtime_error("cannot write '" + path.string() + "': rename failed: " +
+                             errno_text(error));
+  }
 
   // Make the rename itself durable; a folder that cannot be opened or synced loses nothing
   // already written, so this is best effort.
@@ -114,6 +126,31 @@ void write_file_atomic(const std::filesystem::path& path, std::span<const char> 
   if (const int dir = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC); dir >= 0) {
     ::fsync(dir);
     ::close(dir);
+  }
+}
+
+}  // namespace
+
+void write_file_atomic(const std::filesystem::path& path, std::span<const char> bytes) {
+  commit_file(stage_file(path, bytes), path);
+}
+
+AtomicBatch::~AtomicBatch() {
+  for (const auto& [temporary, target] : staged_)
+    ::unlink(temporary.c_str());
+}
+
+void AtomicBatch::stage(const std::filesystem::path& path, std::span<const char> bytes) {
+  staged_.reserve(staged_.size() + 1);
+  staged_.emplace_back(stage_file(path, bytes), path);
+}
+
+void AtomicBatch::commit() {
+  // Every output is already on disk under its temporary name: the renames are what is left.
+  while (!staged_.empty()) {
+    const auto [temporary, target] = staged_.front();
+    staged_.erase(staged_.begin());
+    commit_file(temporary, target);
   }
 }
 

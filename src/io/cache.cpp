@@ -164,8 +164,8 @@ PointCache read_mdd(const std::filesystem::path& path) {
   return cache;
 }
 
-void write_obj(const std::filesystem::path& path, std::span<const Vec3> positions,
-               std::span<const uint32_t> polygon_sizes, std::span<const uint32_t> polygon_indices) {
+std::vector<char> obj_bytes(std::span<const Vec3> positions, std::span<const uint32_t> polygon_sizes,
+                            std::span<const uint32_t> polygon_indices) {
   uint64_t corners = 0;
   for (const uint32_t size : polygon_sizes) {
     if (size < 3)
@@ -191,7 +191,12 @@ void write_obj(const std::filesystem::path& path, std::span<const Vec3> position
       text += ' ' + std::to_string(uint64_t{polygon_indices[corner++]} + 1);
     text += '\n';
   }
-  write_file_atomic(path, std::span<const char>(text.data(), text.size()));
+  return std::vector<char>(text.begin(), text.end());
+}
+
+void write_obj(const std::filesystem::path& path, std::span<const Vec3> positions,
+               std::span<const uint32_t> polygon_sizes, std::span<const uint32_t> polygon_indices) {
+  write_file_atomic(path, obj_bytes(positions, polygon_sizes, polygon_indices));
 }
 
 }  // namespace pa::io

@@ -26,18 +26,15 @@ foreach(case IN LISTS PA_HOST_E2E_CASES)
   set_tests_properties(host.${case} PROPERTIES LABELS "host;e2e" TIMEOUT 600)
 endforeach()
 
-# A run with several outputs that fails writing a later one replaces the earlier ones, against
-# docs/cli.md's "a failed run never changes an existing file" (each output is written whole, but
-# one after the other). Runs as a known failure (label known_failure): it passes while the
-# promise is broken and fails once it holds, so that the mark is removed then.
+# A run with several outputs that fails writing a later one keeps every earlier one (the host
+# stages all outputs and renames them together: io::AtomicBatch).
 add_test(NAME host.interrupted_run_changes_no_other_output
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/host_e2e.py
                  --exe $<TARGET_FILE:pointanim_host> --source-dir ${PROJECT_SOURCE_DIR}
                  --fake-plugin-dir ${CMAKE_CURRENT_BINARY_DIR}
-                 --known-failure "outputs written one after the other"
                  interrupted_run_changes_no_other_output)
 set_tests_properties(host.interrupted_run_changes_no_other_output PROPERTIES
-                     LABELS "host;e2e;known_failure" TIMEOUT 600)
+                     LABELS "host;e2e" TIMEOUT 600)
 
 # The committed sample_scenes/arm must be exactly what pa_make_arm_scene writes today.
 add_test(NAME tools.make_arm_scene.reproducible

@@ -907,10 +907,9 @@ def interrupted_run_changes_no_other_output():
     """docs/cli.md: a failed run "never changes an existing file". A run with several outputs
     that fails while writing a later one must not have replaced the earlier ones: the PC2 when
     the MDD fails (it is 4 bytes a frame larger than the PC2), the first OBJ of a folder when a
-    larger later one fails, the caches when the layer file fails. Today the host writes each
-    output whole or not at all but one after the other (src/host/frame_outputs.cpp, then
-    commands.cpp for --keys), so all three change: registered as a known failure until the
-    outputs are committed together."""
+    larger later one fails, the caches when the layer file fails. The host stages every output
+    and renames them together (io::AtomicBatch); when they were written one after the other
+    (before that change) all three cases failed."""
     folder = tmp('together')
     os.makedirs(folder)
     broken = []

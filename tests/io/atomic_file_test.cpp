@@ -114,6 +114,31 @@ TEST(AtomicFile, ReadOnlyFolderFailsAndKeepsTheFile) {
   EXPECT_EQ(entries(dir), 1u);
 }
 
+// Planted: AtomicBatch::stage renaming at once (write_file_atomic) replaced `a` before `c`
+// failed, and the destructor leaving temporaries behind failed the entry count.
+TEST(AtomicBatch, AFailedStageLeavesEveryTargetAndNoTemporary) {
+  const auto dir = test::scratch_dir("atomic_batch");
+  write_file_atomic(dir / "a", as_bytes("old a"));
+  write_file_atomic(dir / "b", as_bytes("old b"));
+  {
+    AtomicBatch batch;
+    batch.stage(dir / "a", as_bytes("new a"));
+    batch.stage(dir / "b", as_bytes("new b"));
+    EXPECT_THROW(batch.stage(dir / "missing" / "c", as_bytes("c")), std::runtime_error);
+    EXPECT_EQ(read_file(dir / "a"), "old a");
+  }
+  EXPECT_EQ(read_file(dir / "a"), "old a");
+  EXPECT_EQ(read_file(dir / "b"), "old b");
+  EXPECT_EQ(entries(dir), 2u);
+  AtomicBatch batch;
+  batch.stage(dir / "a", as_bytes("new a"));
+  batch.stage(dir / "b", as_bytes("new b"));
+  batch.commit();
+  EXPECT_EQ(read_file(dir / "a"), "new a");
+  EXPECT_EQ(read_file(dir / "b"), "new b");
+  EXPECT_EQ(entries(dir), 2u);
+}
+
 TEST(AtomicFile, ReadFileErrorsNameThePath) {
   const auto dir = test::scratch_dir("read_file");
   for (const auto& path : {dir / "absent.txt", dir}) {
