@@ -45,7 +45,10 @@ if [[ -f "$junit" ]]; then
     --require-labels "$PA_REQUIRE_LABELS" || status=1
 fi
 if [[ -n "$frames_report" ]]; then
-  ctest -j"$(nproc)" -L frames 2>&1 | tail -n 30 ||
-    echo "frames: some fold-sweep or real-character checks still fail (issue 13 open)"
+  # Printed without ctest's closing line: these results are a report, not the run's verdict.
+  ctest -j"$(nproc)" -L frames 2>&1 | grep -E '\*\*\*Failed' | sed 's/^ *[0-9]*\/[0-9]* //' ||
+    true
+  echo "frames: the lines above (if any) are fold-sweep or real-character checks over their" \
+    "limits (issue 13 open; ctest -L frames for the tables)"
 fi
 exit "$status"
