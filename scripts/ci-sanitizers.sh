@@ -56,7 +56,7 @@ run_asan() {
     cat "$frames_log"
     return 1
   fi
-  echo "ci-sanitizers: frames label: no sanitizer report ($(grep -c 'Failed' "$frames_log" || true) checks over their limits, issue 13)" >&2
+  echo "ci-sanitizers: frames label: no sanitizer report ($(grep -c '\*\*\*Failed' "$frames_log" || true) checks over their limits, issue 13)" >&2
 }
 
 run_tsan() {
