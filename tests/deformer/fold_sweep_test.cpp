@@ -27,6 +27,7 @@
 #include <pointanim/deformer.hpp>
 
 #include "frames_report.hpp"
+#include "layer_frame_source.hpp"
 #include "test_meshes.hpp"
 
 namespace {
@@ -36,6 +37,7 @@ using pa::deformer::Layer;
 using pa::deformer::WorldEdit;
 using pa::host::FrameMeasurement;
 using pa::host::FrameSource;
+using pa::test::layer_frames;
 using pa::host::PoseSequence;
 using pa::host::TangentFrame;
 using pa::host::Vec3;
@@ -207,16 +209,6 @@ class TubeSweep final : public PoseSequence {
   Motion motion_;
   std::vector<float> weights_;
 };
-
-FrameSource layer_frames(const Layer& layer) {
-  return [&layer, frames = std::vector<pa::tangent_space::Frame>()](
-             std::span<const Vec3> skinned, std::span<TangentFrame> out) mutable {
-    frames.resize(skinned.size());
-    layer.frames(skinned, frames);
-    for (size_t v = 0; v < out.size(); ++v)
-      out[v] = TangentFrame{frames[v].x, frames[v].y, frames[v].z};
-  };
-}
 
 // ---------------------------------------------------------------- the table
 

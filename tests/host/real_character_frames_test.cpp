@@ -30,6 +30,7 @@
 #include <pointanim/io.hpp>
 
 #include "frames_report.hpp"
+#include "layer_frame_source.hpp"
 
 namespace {
 
@@ -37,6 +38,7 @@ using pa::deformer::Layer;
 using pa::deformer::WorldEdit;
 using pa::host::FrameMeasurement;
 using pa::host::FrameSource;
+using pa::test::layer_frames;
 using pa::host::SkinnedSequence;
 using pa::host::TangentFrame;
 using pa::host::Vec3;
@@ -88,16 +90,6 @@ struct Character {
   std::vector<uint32_t> welded;
   double size = 0.0;
 };
-
-FrameSource layer_frames(const Layer& layer) {
-  return [&layer, frames = std::vector<pa::tangent_space::Frame>()](
-             std::span<const Vec3> skinned, std::span<TangentFrame> out) mutable {
-    frames.resize(skinned.size());
-    layer.frames(skinned, frames);
-    for (size_t v = 0; v < out.size(); ++v)
-      out[v] = TangentFrame{frames[v].x, frames[v].y, frames[v].z};
-  };
-}
 
 // A layer keyed at frame 0 with a stroke of 2 % of the size along `tangent` of each weld group's
 // representative frame (the same world offset for all vertices of a group).
