@@ -191,7 +191,7 @@ size_t PatchField::bytes() const {
              sizeof(uint32_t) +
          member_rest.capacity() * sizeof(Vec3) +
          (patch_weights.capacity() + blend_weights.capacity()) * sizeof(float) +
-         patch_shift.capacity() * sizeof(glm::dvec3) + rest_frame.capacity() * sizeof(glm::quat);
+         rest_spread.capacity() * sizeof(double) + rest_frame.capacity() * sizeof(glm::quat);
 }
 
 PatchField build_patch_field(const mesh::Topology& frame_topology, const mesh::Adjacency& adjacency,
@@ -329,23 +329,10 @@ PatchField build_patch_field(const mesh::Topology& frame_topology, const mesh::A
     for (const uint32_t t : touched)
       distance[t] = INFINITY;
     std::sort(found.begin() + 1, found.end());  // c first, then ascending cluster index
-    glm::dvec3 weighted(0.0);
-    double mass = 0.0;
-    std::vector<float> weights(found.size());
-    for (size_t k = 0; k < found.size(); ++k) {
-      const double t = radius > 0.0 ? found[k].second / radius : 0.0;
-      const double w = (1.0 - t * t) * (1.0 - t * t);
-      weights[k] = static_cast<float>(w);
-      const uint32_t d = found[k].first;
-      const double count = field.member_offsets[d + 1] - field.member_offsets[d];
-      weighted += static_cast<double>(weights[k]) * count * centroid[d];
-      mass += static_cast<double>(weights[k]) * count;
-    }
-    const glm::dvec3 patch_centre = weighted / mass;
-    for (size_t k = 0; k < found.size(); ++k) {
-      field.patch_clusters.push_back(found[k].first);
-      field.patch_weights.push_back(weights[k]);
-      field.patch_shift.push_back(centroid[found[k].first] - patch_centre);
+    for (const auto& [d, along] : found) {
+      const double t = radius > 0.0 ? along / radius : 0.0;
+      field.patch_clusters.push_back(d);
+      field.patch_weights.push_back(static_cast<float>((1.0 - t * t) * (1.0 - t * t)));
     }
     field.patch_offsets.push_back(static_cast<uint32_t>(field.patch_clusters.size()));
   }
@@ -442,11 +429,6 @@ void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> de
     }
     std::copy(m, m + sums_per_cluster, sums + sums_per_cluster * size_t{c});
   };
-  // A cluster's patch rotation: the weighted mean of its patch's own rotations (quaternions
-  // on the side of the weightiest one), each weighted by distance and rigidity. Averaging
-  // rotations rather than fitting the union of points keeps a bend's halves in proportion: two
-  // rigid halves 170 degrees apart average to 85, where one fit of both would be decided by
-  // which half holds a few more points.
   // A cluster's patch rotation: the weighted mean of its patch's own rotations (normalised sum
   // of quaternions), each weighted by distance and rigidity. Averaging rotations rather than
   // fitting the union of points keeps a bend's halves in proportion: two rigid halves 170

@@ -13,7 +13,6 @@
 
 namespace pa::tangent_space::detail {
 
-inline constexpr uint32_t no_cluster = 0xFFFFFFFFu;
 // Per cluster per frame: the cross-covariance (9), the moved sum (3), the moved sum of squares,
 // the cluster's rigidity weight and its own best rotation (w, x, y, z).
 inline constexpr size_t sums_per_cluster = 18;
@@ -38,12 +37,11 @@ struct PatchField {
   std::vector<uint32_t> members;
   std::vector<Vec3> member_rest;
   std::vector<double> rest_spread;  // per cluster: sum of |member_rest|^2
-  // Patch of cluster c: patch_clusters[patch_offsets[c] .. [c + 1]) (c itself first), with a
-  // weight and the cluster's rest centroid relative to the patch's weighted rest centroid.
+  // Patch of cluster c: patch_clusters[patch_offsets[c] .. [c + 1]) (c itself first), each with
+  // its distance weight.
   std::vector<uint32_t> patch_offsets;
   std::vector<uint32_t> patch_clusters;
   std::vector<float> patch_weights;
-  std::vector<glm::dvec3> patch_shift;
   // Per vertex: blend_clusters/weights[blend_offsets[v] .. [v + 1]) (its own cluster first;
   // empty for a vertex that takes another's frame or has no triangle) and its rest frame.
   std::vector<uint32_t> blend_offsets;
