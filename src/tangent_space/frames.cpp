@@ -490,7 +490,7 @@ const float* prepare_guard(const BindData& bind_data, const Region* region,
   if (field == nullptr || field->cluster_count == 0) {
     return nullptr;
   }
-  scratch.cluster_sums.resize(detail::sums_per_cluster * field->cluster_count);
+  scratch.cluster_states.resize(detail::state_stride * field->cluster_count);
   scratch.cluster_rotations.resize(detail::rotation_stride * field->cluster_count);
   detail::compute_cluster_rotations(*field, deformed,
                                     region ? &region->guard_sum_clusters : nullptr,
@@ -653,7 +653,7 @@ size_t bind_data_bytes(const BindData& bind_data) {
 
 size_t scratch_bytes(const Scratch& scratch) {
   return (scratch.relaxed.capacity() + scratch.relaxed_next.capacity()) * sizeof(Vec3) +
-         scratch.cluster_sums.capacity() * sizeof(double) +
+         scratch.cluster_states.capacity() * sizeof(double) +
          scratch.cluster_rotations.capacity() * sizeof(float);
 }
 

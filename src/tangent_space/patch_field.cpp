@@ -22,10 +22,10 @@ namespace {
 
 // Seeds are chosen so that none lies within this many edges of another: clusters are about
 // that wide (20-40 vertices on regular meshes).
-constexpr uint32_t seed_spacing_edges = 3;
+constexpr uint32_t seed_spacing_edges = 2;
 // A cluster's patch reaches this many cluster spacings (centroid to neighbouring centroid): wide
 // enough to hold the rigid parts on both sides of a pleat, narrow enough to stay on one limb.
-constexpr double patch_reach = 2.5;
+constexpr double patch_reach = 3.3;
 constexpr uint32_t max_blend_clusters = 4;
 constexpr uint32_t cluster_grain = 256;
 
@@ -33,25 +33,70 @@ constexpr uint32_t unreached = 0xFFFFFFFFu;
 // A cluster whose rigid-fit residual is this fraction of its rest spread weighs half.
 constexpr double rigid_residual = 0.005;
 
-double det3(double a, double b, double c, double d, double e, double f, double g, double h,
-            double i) {
-  return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g);
+// The 2x2 minors of rows (0, 1) and of rows (2, 3) of a 4x4 matrix (columns 01, 02, 03, 12, 13,
+// 23): with them its determinant and adjugate take a few products each (Laplace expansion).
+struct Minors2 {
+  double top[6];
+  double bottom[6];
+};
+
+Minors2 minors2(const double a[4][4]) {
+  Minors2 m;
+  int k = 0;
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j, ++k) {
+      m.top[k] = a[0][i] * a[1][j] - a[0][j] * a[1][i];
+      m.bottom[k] = a[2][i] * a[3][j] - a[2][j] * a[3][i];
+    }
+  return m;
 }
 
-// Determinant of the 3x3 minor of a without row r and column c.
-double minor4(const double a[4][4], int r, int c) {
-  double m[9];
-  int k = 0;
-  for (int i = 0; i < 4; ++i) {
-    if (i == r)
-      continue;
-    for (int j = 0; j < 4; ++j) {
-      if (j == c)
-        continue;
-      m[k++] = a[i][j];
-    }
+double determinant4(const Minors2& m) {
+  // Pairs of complementary column sets: 01|23, 02|13, 03|12, 12|03, 13|02, 23|01.
+  return m.top[0] * m.bottom[5] - m.top[1] * m.bottom[4] + m.top[2] * m.bottom[3] +
+         m.top[3] * m.bottom[2] - m.top[4] * m.bottom[1] + m.top[5] * m.bottom[0];
+}
+
+// Row r of the adjugate of a symmetric 4x4 matrix (equal to its column r).
+void adjugate_row(const double a[4][4], const Minors2& m, int r, double out[4]) {
+  const double* s = m.top;
+  const double* c = m.bottom;
+  switch (r) {
+    case 0:
+      out[0] = a[1][1] * c[5] - a[1][2] * c[4] + a[1][3] * c[3];
+      out[1] = -a[1][0] * c[5] + a[1][2] * c[2] - a[1][3] * c[1];
+      out[2] = a[1][0] * c[4] - a[1][1] * c[2] + a[1][3] * c[0];
+      out[3] = -a[1][0] * c[3] + a[1][1] * c[1] - a[1][2] * c[0];
+      return;
+    case 1:
+      out[0] = -a[0][1] * c[5] + a[0][2] * c[4] - a[0][3] * c[3];
+      out[1] = a[0][0] * c[5] - a[0][2] * c[2] + a[0][3] * c[1];
+      out[2] = -a[0][0] * c[4] + a[0][1] * c[2] - a[0][3] * c[0];
+      out[3] = a[0][0] * c[3] - a[0][1] * c[1] + a[0][2] * c[0];
+      return;
+    case 2:
+      out[0] = a[3][1] * s[5] - a[3][2] * s[4] + a[3][3] * s[3];
+      out[1] = -a[3][0] * s[5] + a[3][2] * s[2] - a[3][3] * s[1];
+      out[2] = a[3][0] * s[4] - a[3][1] * s[2] + a[3][3] * s[0];
+      out[3] = -a[3][0] * s[3] + a[3][1] * s[1] - a[3][2] * s[0];
+      return;
+    default:
+      out[0] = -a[2][1] * s[5] + a[2][2] * s[4] - a[2][3] * s[3];
+      out[1] = a[2][0] * s[5] - a[2][2] * s[2] + a[2][3] * s[1];
+      out[2] = -a[2][0] * s[4] + a[2][1] * s[2] - a[2][3] * s[0];
+      out[3] = a[2][0] * s[3] - a[2][1] * s[1] + a[2][2] * s[0];
+      return;
   }
-  return det3(m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8]);
+}
+
+// The diagonal of the adjugate of a 4x4 matrix.
+void adjugate_diagonal(const double a[4][4], const Minors2& m, double out[4]) {
+  const double* s = m.top;
+  const double* c = m.bottom;
+  out[0] = a[1][1] * c[5] - a[1][2] * c[4] + a[1][3] * c[3];
+  out[1] = a[0][0] * c[5] - a[0][2] * c[2] + a[0][3] * c[1];
+  out[2] = a[3][0] * s[4] - a[3][1] * s[2] + a[3][3] * s[0];
+  out[3] = a[2][0] * s[3] - a[2][1] * s[1] + a[2][2] * s[0];
 }
 
 float smoothstep01(float t) {
@@ -77,31 +122,21 @@ void horn_matrix(const double m[3][3], double n[4][4]) {
   std::copy(&rows[0][0], &rows[0][0] + 16, &n[0][0]);
 }
 
-// The largest eigenvalue of Horn's matrix n and the Frobenius bound it was found from (Newton
-// on the characteristic polynomial, as QCP does); bound 0 when n is zero.
-double largest_eigenvalue(const double n[4][4], double& bound) {
-  double n2[4][4] = {};
-  double trace2 = 0.0;
-  for (int i = 0; i < 4; ++i) {
-    for (int j = 0; j < 4; ++j) {
-      double s = 0.0;
-      for (int k = 0; k < 4; ++k)
-        s += n[i][k] * n[k][j];
-      n2[i][j] = s;
-    }
-    trace2 += n2[i][i];
-  }
-  double trace3 = 0.0;
-  for (int i = 0; i < 4; ++i)
-    for (int k = 0; k < 4; ++k)
-      trace3 += n2[i][k] * n[k][i];
-  double det = 0.0;
-  for (int c = 0; c < 4; ++c)
-    det += ((c % 2 == 0) ? 1.0 : -1.0) * n[0][c] * minor4(n, 0, c);
-  const double c2 = -0.5 * trace2;
-  const double c1 = -trace3 / 3.0;
-  const double c0 = det;
-  bound = std::sqrt(trace2);  // the Frobenius norm bounds the largest eigenvalue
+// The largest eigenvalue of Horn's matrix n of the cross-covariance m and the Frobenius bound it
+// was found from (Newton on the characteristic polynomial, as QCP does); bound 0 when n is zero.
+// The polynomial is l^4 - 2 |m|^2 l^2 - 8 det(m) l + det(n).
+double largest_eigenvalue(const double m[3][3], const double n[4][4], double& bound) {
+  double norm2 = 0.0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      norm2 += m[i][j] * m[i][j];
+  const double det_m = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+                       m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+                       m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+  const double c2 = -2.0 * norm2;
+  const double c1 = -8.0 * det_m;
+  const double c0 = determinant4(minors2(n));
+  bound = 2.0 * std::sqrt(norm2);  // the Frobenius norm of n bounds its largest eigenvalue
   if (!(bound > 0.0) || !std::isfinite(bound)) {
     bound = 0.0;
     return 0.0;
@@ -134,11 +169,11 @@ bool fit_rotation(const double m[3][3], glm::dquat& out) {
 
 namespace {
 
-// The unit eigenvector of the largest eigenvalue of a symmetric traceless 4x4 matrix; false when
-// that eigenvalue is not separated enough from the next to give one.
-bool top_eigenvector(const double n[4][4], double& lambda, double out[4]) {
+// The unit eigenvector of the largest eigenvalue of Horn's matrix n of m; false when that
+// eigenvalue is not separated enough from the next to give one.
+bool top_eigenvector(const double m[3][3], const double n[4][4], double& lambda, double out[4]) {
   double bound = 0.0;
-  lambda = largest_eigenvalue(n, bound);
+  lambda = largest_eigenvalue(m, n, bound);
   if (!(bound > 0.0)) {
     return false;
   }
@@ -148,20 +183,17 @@ bool top_eigenvector(const double n[4][4], double& lambda, double out[4]) {
   for (int i = 0; i < 4; ++i)
     for (int j = 0; j < 4; ++j)
       a[i][j] = n[i][j] - (i == j ? lambda : 0.0);
+  const Minors2 minors = minors2(a);
+  double diagonal[4];
+  adjugate_diagonal(a, minors, diagonal);
   int row = 0;
-  double largest = -1.0;
-  for (int r = 0; r < 4; ++r) {
-    const double diagonal = std::fabs(minor4(a, r, r));
-    if (diagonal > largest) {
-      largest = diagonal;
+  for (int r = 1; r < 4; ++r)
+    if (std::fabs(diagonal[r]) > std::fabs(diagonal[row]))
       row = r;
-    }
-  }
+  adjugate_row(a, minors, row, out);
   double norm2 = 0.0;
-  for (int c = 0; c < 4; ++c) {
-    out[c] = (((row + c) % 2 == 0) ? 1.0 : -1.0) * minor4(a, row, c);
+  for (int c = 0; c < 4; ++c)
     norm2 += out[c] * out[c];
-  }
   const double scale = bound * bound * bound;
   if (!(std::sqrt(norm2) > 1e-9 * scale) || !std::isfinite(norm2)) {
     return false;
@@ -178,7 +210,7 @@ bool fit_rotation(const double m[3][3], glm::dquat& out, double& lambda) {
   double n[4][4];
   horn_matrix(m, n);
   double q[4];
-  if (!top_eigenvector(n, lambda, q)) {
+  if (!top_eigenvector(m, n, lambda, q)) {
     return false;
   }
   out = glm::dquat(q[0], q[1], q[2], q[3]);
@@ -298,43 +330,55 @@ PatchField build_patch_field(const mesh::Topology& frame_topology, const mesh::A
     spacing[c] = linked[c].empty() ? 0.0 : total / static_cast<double>(linked[c].size());
   }
 
-  // Patches: the clusters within patch_reach spacings along the cluster graph (Dijkstra).
-  field.patch_offsets.assign(1, 0u);
-  std::vector<double> distance(clusters, INFINITY);
-  std::vector<uint32_t> touched;
-  for (uint32_t c = 0; c < clusters; ++c) {
-    const double radius = patch_reach * spacing[c];
-    std::vector<std::pair<uint32_t, double>> found;  // (cluster, distance), c first
+  // Patches: the clusters within patch_reach spacings along the cluster graph (Dijkstra), one
+  // search per cluster, in parallel (each writes only its own patch).
+  std::vector<std::vector<std::pair<uint32_t, double>>> patches(clusters);
+  tbb::parallel_for(tbb::blocked_range<uint32_t>(0, clusters, 64),
+                    [&](const tbb::blocked_range<uint32_t>& range) {
+    std::vector<double> distance(clusters, INFINITY);
+    std::vector<uint32_t> touched;
     using Entry = std::pair<double, uint32_t>;
-    std::priority_queue<Entry, std::vector<Entry>, std::greater<>> heap;
-    distance[c] = 0.0;
-    touched.assign(1, c);
-    heap.emplace(0.0, c);
-    while (!heap.empty()) {
-      const auto [d, u] = heap.top();
-      heap.pop();
-      if (d > distance[u])
-        continue;
-      found.emplace_back(u, d);
-      for (const uint32_t w : linked[u]) {
-        const double through = d + glm::length(centroid[w] - centroid[u]);
-        if (through < radius && through < distance[w]) {
-          if (distance[w] == INFINITY)
-            touched.push_back(w);
-          distance[w] = through;
-          heap.emplace(through, w);
+    std::vector<Entry> heap_storage;
+    for (uint32_t c = range.begin(); c != range.end(); ++c) {
+      const double radius = patch_reach * spacing[c];
+      std::vector<std::pair<uint32_t, double>>& found = patches[c];  // (cluster, distance), c first
+      heap_storage.clear();
+      std::priority_queue<Entry, std::vector<Entry>, std::greater<>> heap(std::greater<>(),
+                                                                          std::move(heap_storage));
+      distance[c] = 0.0;
+      touched.assign(1, c);
+      heap.emplace(0.0, c);
+      while (!heap.empty()) {
+        const auto [d, u] = heap.top();
+        heap.pop();
+        if (d > distance[u])
+          continue;
+        found.emplace_back(u, d);
+        for (const uint32_t w : linked[u]) {
+          const double through = d + glm::length(centroid[w] - centroid[u]);
+          if (through < radius && through < distance[w]) {
+            if (distance[w] == INFINITY)
+              touched.push_back(w);
+            distance[w] = through;
+            heap.emplace(through, w);
+          }
         }
       }
+      for (const uint32_t t : touched)
+        distance[t] = INFINITY;
+      std::sort(found.begin() + 1, found.end());  // c first, then ascending cluster index
     }
-    for (const uint32_t t : touched)
-      distance[t] = INFINITY;
-    std::sort(found.begin() + 1, found.end());  // c first, then ascending cluster index
-    for (const auto& [d, along] : found) {
+  });
+  field.patch_offsets.assign(1, 0u);
+  for (uint32_t c = 0; c < clusters; ++c) {
+    const double radius = patch_reach * spacing[c];
+    for (const auto& [d, along] : patches[c]) {
       const double t = radius > 0.0 ? along / radius : 0.0;
       field.patch_clusters.push_back(d);
       field.patch_weights.push_back(static_cast<float>((1.0 - t * t) * (1.0 - t * t)));
     }
     field.patch_offsets.push_back(static_cast<uint32_t>(field.patch_clusters.size()));
+    std::vector<std::pair<uint32_t, double>>().swap(patches[c]);
   }
 
   // Blends: a vertex's own cluster and its neighbours' clusters, nearer centroids weighing more.
@@ -381,12 +425,12 @@ PatchField build_patch_field(const mesh::Topology& frame_topology, const mesh::A
 void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> deformed,
                                const std::vector<uint32_t>* sum_clusters,
                                const std::vector<uint32_t>* rotated_clusters, Scratch& scratch) {
-  double* sums = scratch.cluster_sums.data();
+  double* states = scratch.cluster_states.data();
   float* rotations = scratch.cluster_rotations.data();
   const Vec3* q = deformed.data();
   auto origin_of = [&](uint32_t c) { return q[field.members[field.member_offsets[c]]]; };
   auto sum_cluster = [&](uint32_t c) {
-    double m[sums_per_cluster] = {};
+    double m[13] = {};
     const Vec3 o = origin_of(c);
     for (uint32_t k = field.member_offsets[c]; k < field.member_offsets[c + 1]; ++k) {
       const Vec3 b = q[field.members[k]] - o;
@@ -417,17 +461,23 @@ void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> de
         rest_spread > 0.0 ? std::max(0.0, rest_spread + moved_spread - 2.0 * lambda) / rest_spread
                           : 0.0;
     const double ratio = residual / rigid_residual;
-    m[13] = 1.0 / (1.0 + ratio * ratio);
+    double* state = states + state_stride * size_t{c};
+    double rigidity = 1.0 / (1.0 + ratio * ratio);
     if (fitted) {
-      m[14] = r.w;
-      m[15] = r.x;
-      m[16] = r.y;
-      m[17] = r.z;
+      state[0] = r.w;
+      state[1] = r.x;
+      state[2] = r.y;
+      state[3] = r.z;
     } else {
-      m[13] = 0.0;  // no rotation: weighs nothing
-      m[14] = 1.0;
+      rigidity = 0.0;  // no rotation: weighs nothing
+      state[0] = 1.0;
+      state[1] = state[2] = state[3] = 0.0;
     }
-    std::copy(m, m + sums_per_cluster, sums + sums_per_cluster * size_t{c});
+    state[4] = rigidity;
+    double sharp = rigidity;
+    for (int p = 1; p < 8; ++p)
+      sharp *= rigidity;
+    state[5] = sharp;
   };
   // A cluster's patch rotation: the weighted mean of its patch's own rotations (normalised sum
   // of quaternions), each weighted by distance and rigidity. Averaging rotations rather than
@@ -441,7 +491,7 @@ void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> de
     uint32_t reference = begin;
     double best_rigidity = -1.0, best_weight = -1.0;
     for (uint32_t k = begin; k < end; ++k) {
-      const double rigidity = sums[sums_per_cluster * size_t{field.patch_clusters[k]} + 13];
+      const double rigidity = states[state_stride * size_t{field.patch_clusters[k]} + 4];
       const double weight = field.patch_weights[k];
       if (rigidity > best_rigidity || (rigidity == best_rigidity && weight > best_weight)) {
         best_rigidity = rigidity;
@@ -454,23 +504,20 @@ void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> de
     // against the first. A cluster turned a few degrees by a neighbouring joint then sides with its
     // limb even when the limbs are nearly 180 degrees apart (its sign against the far limb's
     // rotation alone would be a coin toss).
-    auto accumulate = [&](const double* ref, int power, double* total) {
+    auto accumulate = [&](const double* ref, int weight_slot, double* total) {
       total[0] = total[1] = total[2] = total[3] = 0.0;
       for (uint32_t k = begin; k < end; ++k) {
-        const double* s = sums + sums_per_cluster * size_t{field.patch_clusters[k]};
-        double rigidity = s[13];
-        for (int p = 1; p < power; ++p)
-          rigidity *= s[13];
-        double w = field.patch_weights[k] * rigidity;
-        if (s[14] * ref[0] + s[15] * ref[1] + s[16] * ref[2] + s[17] * ref[3] < 0.0)
+        const double* s = states + state_stride * size_t{field.patch_clusters[k]};
+        double w = field.patch_weights[k] * s[weight_slot];
+        if (s[0] * ref[0] + s[1] * ref[1] + s[2] * ref[2] + s[3] * ref[3] < 0.0)
           w = -w;
         for (int i = 0; i < 4; ++i)
-          total[i] += w * s[14 + i];
+          total[i] += w * s[i];
       }
     };
     double first[4], sum[4];
-    accumulate(sums + sums_per_cluster * size_t{field.patch_clusters[reference]} + 14, 8, first);
-    accumulate(first, 1, sum);
+    accumulate(states + state_stride * size_t{field.patch_clusters[reference]}, 5, first);
+    accumulate(first, 4, sum);
     const double length =
         std::sqrt(sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2] + sum[3] * sum[3]);
     float* out = rotations + rotation_stride * size_t{c};
@@ -495,6 +542,13 @@ void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> de
   run(sum_clusters, field.cluster_count, sum_cluster);
   run(rotated_clusters, field.cluster_count, rotate_cluster);
 }
+
+namespace {
+// cos(guard_inner_degrees) and cos(guard_outer_degrees) (std::cos is not constexpr here).
+constexpr float cos_inner = 0.96592582628906829f;
+constexpr float cos_outer = 0.70710678118654752f;
+static_assert(guard_inner_degrees == 15.0f && guard_outer_degrees == 45.0f);
+}  // namespace
 
 GuardAction guard_frame(const PatchField& field, const float* rotations, uint32_t v,
                         Frame& frame) {
@@ -524,8 +578,6 @@ GuardAction guard_frame(const PatchField& field, const float* rotations, uint32_
   const float cos_angle =
       0.5f * (glm::dot(px, frame.x) + glm::dot(py, frame.y) + glm::dot(pz, frame.z) - 1.0f);
   constexpr float degree = std::numbers::pi_v<float> / 180.0f;
-  static const float cos_inner = std::cos(guard_inner_degrees * degree);
-  static const float cos_outer = std::cos(guard_outer_degrees * degree);
   if (cos_angle >= cos_inner) {
     return GuardAction::kept;
   }

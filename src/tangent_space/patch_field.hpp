@@ -13,9 +13,9 @@
 
 namespace pa::tangent_space::detail {
 
-// Per cluster per frame: the cross-covariance (9), the moved sum (3), the moved sum of squares,
-// the cluster's rigidity weight and its own best rotation (w, x, y, z).
-inline constexpr size_t sums_per_cluster = 18;
+// Per cluster per frame: its own best rotation (w, x, y, z), its rigidity weight and that weight
+// to the 8th power.
+inline constexpr size_t state_stride = 6;
 // Per cluster per frame: its patch rotation (w, x, y, z; w = 2 when it has none).
 inline constexpr size_t rotation_stride = 4;
 
@@ -65,7 +65,7 @@ inline const mesh::Topology& frame_topology(const mesh::Topology& topology,
 }
 
 // Per-frame: the sums of `clusters` (all when null) and then the rotations of `rotated` (all when
-// null) into the scratch (sized by the caller: cluster_sums sums_per_cluster per cluster,
+// null) into the scratch (sized by the caller: cluster_states state_stride per cluster,
 // rotations rotation_stride).
 void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> deformed,
                                const std::vector<uint32_t>* sum_clusters,
