@@ -183,7 +183,7 @@ inline Vec3 offset_to_world(const Frame& m, Vec3 offset) {
 struct Scratch {
   std::vector<Vec3> relaxed;
   std::vector<Vec3> relaxed_next;
-  std::vector<double> cluster_states;     // fold guard: per cluster its rotation and rigidity
+  std::vector<float> cluster_states;  // fold guard: per cluster its rotation and rigidity
   std::vector<float> cluster_rotations;  // fold guard: per cluster a quaternion, w = 2 if invalid
 };
 

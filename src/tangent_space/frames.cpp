@@ -124,26 +124,54 @@ class FrameBuilder {
       for_each_local(begin, end, vertex_of, visit, counts);
       return;
     }
+    auto guarded = [&](uint32_t i, const Axes& axes, Frame frame) {
+      switch (detail::guard_frame(*field_, rotations_, vertex_of(i), frame)) {
+        case detail::GuardAction::kept:
+          visit(i, axes);
+          return;
+        case detail::GuardAction::turned:
+          ++counts.guard_turned;
+          break;
+        case detail::GuardAction::replaced:
+          ++counts.guard_turned;
+          ++counts.guard_replaced;
+          break;
+      }
+      visit(i, Axes{simd::from_vec3(frame.x), simd::from_vec3(frame.y), simd::from_vec3(frame.z)});
+    };
+#if PA_WIDE_SIMD
+    if (wide_) {
+      // Eight frames at a time: the lanes the eight-lane test keeps for certain are visited as
+      // they are, the others go through guard_frame (the same result either way). Blocks start
+      // at begin + 8k, so for_each_local pairs the same vertices as over the whole range.
+      constexpr uint32_t block = 8;
+      Axes axes[block];
+      Frame frames[block];
+      uint32_t vertices[block];
+      for (uint32_t first = begin; first < end; first += block) {
+        const uint32_t last = std::min(end, first + block);
+        for_each_local(
+            first, last, vertex_of, [&](uint32_t i, const Axes& a) { axes[i - first] = a; },
+            counts);
+        for (uint32_t i = first; i < last; ++i) {
+          vertices[i - first] = vertex_of(i);
+          frames[i - first] = to_frame(axes[i - first]);
+        }
+        const uint32_t keeps =
+            detail::guard_keeps8(*field_, rotations_, vertices, last - first, frames);
+        for (uint32_t i = first; i < last; ++i) {
+          if ((keeps >> (i - first)) & 1u)
+            visit(i, axes[i - first]);
+          else
+            guarded(i, axes[i - first], frames[i - first]);
+        }
+      }
+      return;
+    }
+#endif
     for_each_local(
         begin, end, vertex_of,
-        [&](uint32_t i, const Axes& axes) {
-          Frame frame = to_frame(axes);
-          switch (detail::guard_frame(*field_, rotations_, vertex_of(i), frame)) {
-            case detail::GuardAction::kept:
-              visit(i, axes);
-              return;
-            case detail::GuardAction::turned:
-              ++counts.guard_turned;
-              break;
-            case detail::GuardAction::replaced:
-              ++counts.guard_turned;
-              ++counts.guard_replaced;
-              break;
-          }
-          visit(i, Axes{simd::from_vec3(frame.x), simd::from_vec3(frame.y),
-                        simd::from_vec3(frame.z)});
-        },
-        counts);
+        [&](uint32_t i, const Axes& axes) { guarded(i, axes, to_frame(axes)); }, counts);
   }
 
   void build(uint32_t begin, uint32_t end, Frame* frames, Counts& counts) const {
@@ -653,7 +681,7 @@ size_t bind_data_bytes(const BindData& bind_data) {
 
 size_t scratch_bytes(const Scratch& scratch) {
   return (scratch.relaxed.capacity() + scratch.relaxed_next.capacity()) * sizeof(Vec3) +
-         scratch.cluster_states.capacity() * sizeof(double) +
+         scratch.cluster_states.capacity() * sizeof(float) +
          scratch.cluster_rotations.capacity() * sizeof(float);
 }
 

@@ -2,7 +2,10 @@
 // rotation of its patch), and the rule that keeps each frame near its blended patch rotation.
 #include "patch_field.hpp"
 
+#include "simd_wide.hpp"
+
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <deque>
 #include <numbers>
@@ -27,9 +30,17 @@ constexpr uint32_t seed_spacing_edges = 2;
 // enough to hold the rigid parts on both sides of a pleat, narrow enough to stay on one limb.
 constexpr double patch_reach = 3.3;
 constexpr uint32_t max_blend_clusters = 4;
+constexpr size_t max_patch_clusters = 192;
 constexpr uint32_t cluster_grain = 256;
 
 constexpr uint32_t unreached = 0xFFFFFFFFu;
+
+// One cluster of a patch as the patch mean reads it: its rotation and its two weights.
+struct PatchEntry {
+  float q[4];
+  float sharp_weight;  // distance weight x rigidity^8
+  float weight;        // distance weight x rigidity
+};
 // A cluster whose rigid-fit residual is this fraction of its rest spread weighs half.
 constexpr double rigid_residual = 0.005;
 
@@ -366,6 +377,10 @@ PatchField build_patch_field(const mesh::Topology& frame_topology, const mesh::A
       }
       for (const uint32_t t : touched)
         distance[t] = INFINITY;
+      // Found in order of distance: the nearest max_patch_clusters are kept (a bound for the
+      // per-frame patch mean's buffer; patches on ordinary meshes hold 20-60).
+      if (found.size() > max_patch_clusters)
+        found.resize(max_patch_clusters);
       std::sort(found.begin() + 1, found.end());  // c first, then ascending cluster index
     }
   });
@@ -425,7 +440,7 @@ PatchField build_patch_field(const mesh::Topology& frame_topology, const mesh::A
 void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> deformed,
                                const std::vector<uint32_t>* sum_clusters,
                                const std::vector<uint32_t>* rotated_clusters, Scratch& scratch) {
-  double* states = scratch.cluster_states.data();
+  float* states = scratch.cluster_states.data();
   float* rotations = scratch.cluster_rotations.data();
   const Vec3* q = deformed.data();
   auto origin_of = [&](uint32_t c) { return q[field.members[field.member_offsets[c]]]; };
@@ -461,23 +476,21 @@ void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> de
         rest_spread > 0.0 ? std::max(0.0, rest_spread + moved_spread - 2.0 * lambda) / rest_spread
                           : 0.0;
     const double ratio = residual / rigid_residual;
-    double* state = states + state_stride * size_t{c};
+    float* state = states + state_stride * size_t{c};
     double rigidity = 1.0 / (1.0 + ratio * ratio);
     if (fitted) {
-      state[0] = r.w;
-      state[1] = r.x;
-      state[2] = r.y;
-      state[3] = r.z;
+      state[0] = static_cast<float>(r.w);
+      state[1] = static_cast<float>(r.x);
+      state[2] = static_cast<float>(r.y);
+      state[3] = static_cast<float>(r.z);
     } else {
       rigidity = 0.0;  // no rotation: weighs nothing
-      state[0] = 1.0;
-      state[1] = state[2] = state[3] = 0.0;
+      state[0] = 1.0f;
+      state[1] = state[2] = state[3] = 0.0f;
     }
-    state[4] = rigidity;
-    double sharp = rigidity;
-    for (int p = 1; p < 8; ++p)
-      sharp *= rigidity;
-    state[5] = sharp;
+    const double squared = rigidity * rigidity, fourth = squared * squared;
+    state[4] = static_cast<float>(rigidity);
+    state[5] = static_cast<float>(fourth * fourth);  // rigidity^8
   };
   // A cluster's patch rotation: the weighted mean of its patch's own rotations (normalised sum
   // of quaternions), each weighted by distance and rigidity. Averaging rotations rather than
@@ -488,15 +501,23 @@ void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> de
   // round (a collapsed, non-rigid cluster as the reference could set them against each other).
   auto rotate_cluster = [&](uint32_t c) {
     const uint32_t begin = field.patch_offsets[c], end = field.patch_offsets[c + 1];
-    uint32_t reference = begin;
-    double best_rigidity = -1.0, best_weight = -1.0;
+    // The patch's states gathered once, in patch order, so that the two sums below read
+    // contiguous memory (on the stack: a frame allocates nothing).
+    std::array<PatchEntry, max_patch_clusters> buffer;
+    const std::span<PatchEntry> entries(buffer.data(), end - begin);
+    uint32_t reference = 0;
+    float best_rigidity = -1.0f, best_weight = -1.0f;
     for (uint32_t k = begin; k < end; ++k) {
-      const double rigidity = states[state_stride * size_t{field.patch_clusters[k]} + 4];
-      const double weight = field.patch_weights[k];
-      if (rigidity > best_rigidity || (rigidity == best_rigidity && weight > best_weight)) {
-        best_rigidity = rigidity;
+      const float* state = states + state_stride * size_t{field.patch_clusters[k]};
+      const float weight = field.patch_weights[k];
+      PatchEntry& e = entries[k - begin];
+      std::copy(state, state + 4, e.q);
+      e.sharp_weight = weight * state[5];
+      e.weight = weight * state[4];
+      if (state[4] > best_rigidity || (state[4] == best_rigidity && weight > best_weight)) {
+        best_rigidity = state[4];
         best_weight = weight;
-        reference = k;
+        reference = k - begin;
       }
     }
     // Two sums: the first, weighted by rigidity^8, is decided by the (near) exactly rigid
@@ -504,26 +525,43 @@ void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> de
     // against the first. A cluster turned a few degrees by a neighbouring joint then sides with its
     // limb even when the limbs are nearly 180 degrees apart (its sign against the far limb's
     // rotation alone would be a coin toss).
-    auto accumulate = [&](const double* ref, int weight_slot, double* total) {
-      total[0] = total[1] = total[2] = total[3] = 0.0;
-      for (uint32_t k = begin; k < end; ++k) {
-        const double* s = states + state_stride * size_t{field.patch_clusters[k]};
-        double w = field.patch_weights[k] * s[weight_slot];
-        if (s[0] * ref[0] + s[1] * ref[1] + s[2] * ref[2] + s[3] * ref[3] < 0.0)
-          w = -w;
+    auto accumulate = [&](const float* ref, float PatchEntry::*weight_of, float* total) {
+      total[0] = total[1] = total[2] = total[3] = 0.0f;
+      for (const PatchEntry& e : entries) {
+        const float dot = e.q[0] * ref[0] + e.q[1] * ref[1] + e.q[2] * ref[2] + e.q[3] * ref[3];
+        const float w = dot < 0.0f ? -(e.*weight_of) : e.*weight_of;
         for (int i = 0; i < 4; ++i)
-          total[i] += w * s[i];
+          total[i] += w * e.q[i];
       }
     };
-    double first[4], sum[4];
-    accumulate(states + state_stride * size_t{field.patch_clusters[reference]}, 5, first);
-    accumulate(first, 4, sum);
-    const double length =
+    // Both sums in one pass, signed against the reference. Where every entry is within 0.75 of
+    // it (a quaternion angle of 41 degrees), the first sum is too (the cone is convex), so every
+    // entry's sign against the first sum is the one it has against the reference (their angle is
+    // under 83 degrees) and the second sum is already the one signed against the first: the same
+    // operations in the same order. Otherwise the second sum is taken again, against the first.
+    float first[4] = {0, 0, 0, 0}, sum[4] = {0, 0, 0, 0};
+    {
+      const float* ref = entries[reference].q;
+      bool near = true;
+      for (const PatchEntry& e : entries) {
+        const float dot = e.q[0] * ref[0] + e.q[1] * ref[1] + e.q[2] * ref[2] + e.q[3] * ref[3];
+        near = near && std::fabs(dot) >= 0.75f;
+        const float sharp = dot < 0.0f ? -e.sharp_weight : e.sharp_weight;
+        const float w = dot < 0.0f ? -e.weight : e.weight;
+        for (int i = 0; i < 4; ++i) {
+          first[i] += sharp * e.q[i];
+          sum[i] += w * e.q[i];
+        }
+      }
+      if (!near)
+        accumulate(first, &PatchEntry::weight, sum);
+    }
+    const float length =
         std::sqrt(sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2] + sum[3] * sum[3]);
     float* out = rotations + rotation_stride * size_t{c};
-    if (length > 1e-12 && std::isfinite(length)) {
+    if (length > 1e-12f && std::isfinite(length)) {
       for (int i = 0; i < 4; ++i)
-        out[i] = static_cast<float>(sum[i] / length);
+        out[i] = sum[i] / length;
     } else {
       out[0] = 2.0f;  // no rotation: left out of every blend
       out[1] = out[2] = out[3] = 0.0f;
@@ -602,5 +640,122 @@ GuardAction guard_frame(const PatchField& field, const float* rotations, uint32_
   frame = Frame{x, glm::cross(z, x), z};
   return GuardAction::turned;
 }
+
+#if PA_WIDE_SIMD
+namespace {
+// The margin by which the lanes' cosine must clear cos_inner: far above the float rounding of
+// the eight-lane arithmetic (about 1e-6), so a lane it keeps is one guard_frame keeps too.
+constexpr float keep_margin = 1e-4f;
+
+PA_WIDE_SIMD_TARGET inline __m256 mul(__m256 x, __m256 y) {
+  return _mm256_mul_ps(x, y);
+}
+PA_WIDE_SIMD_TARGET inline __m256 add(__m256 x, __m256 y) {
+  return _mm256_add_ps(x, y);
+}
+PA_WIDE_SIMD_TARGET inline __m256 sub(__m256 x, __m256 y) {
+  return _mm256_sub_ps(x, y);
+}
+
+PA_WIDE_SIMD_TARGET inline __m256 dot4(const __m256 a[4], const __m256 b[4]) {
+  return _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(a[0], b[0]), _mm256_mul_ps(a[1], b[1])),
+                       _mm256_add_ps(_mm256_mul_ps(a[2], b[2]), _mm256_mul_ps(a[3], b[3])));
+}
+}  // namespace
+
+PA_WIDE_SIMD_TARGET uint32_t guard_keeps8(const PatchField& field, const float* rotations,
+                                          const uint32_t* vertices, uint32_t count,
+                                          const Frame* frames) {
+  alignas(32) float q[max_blend_clusters][4][8] = {};
+  alignas(32) float weight[max_blend_clusters][8] = {};
+  alignas(32) float rest[4][8] = {};
+  alignas(32) float axes[9][8] = {};
+  uint32_t unsure = count >= 8 ? 0u : ~0u << count;
+  for (uint32_t j = 0; j < count; ++j) {
+    const uint32_t v = vertices[j];
+    const uint32_t begin = field.blend_offsets[v], end = field.blend_offsets[v + 1];
+    if (begin == end) {
+      unsure |= 1u << j;
+      continue;
+    }
+    for (uint32_t k = 0; k < end - begin; ++k) {
+      const float* r = rotations + rotation_stride * size_t{field.blend_clusters[begin + k]};
+      if (r[0] > 1.5f)
+        unsure |= 1u << j;  // guard_frame skips it: left to guard_frame
+      for (int i = 0; i < 4; ++i)
+        q[k][i][j] = r[i];
+      weight[k][j] = field.blend_weights[begin + k];
+    }
+    const glm::quat& rq = field.rest_frame[v];
+    rest[0][j] = rq.w;
+    rest[1][j] = rq.x;
+    rest[2][j] = rq.y;
+    rest[3][j] = rq.z;
+    const Frame& f = frames[j];
+    for (int i = 0; i < 3; ++i) {
+      axes[i][j] = f.x[i];
+      axes[3 + i][j] = f.y[i];
+      axes[6 + i][j] = f.z[i];
+    }
+  }
+  if (unsure == 0xFFu)
+    return 0;
+  // The blend: each cluster's rotation signed against the first's, weighted, summed.
+  __m256 first[4], sum[4];
+  for (int i = 0; i < 4; ++i) {
+    first[i] = _mm256_load_ps(q[0][i]);
+    sum[i] = _mm256_setzero_ps();
+  }
+  const __m256 sign_bit = _mm256_set1_ps(-0.0f);
+  for (uint32_t k = 0; k < max_blend_clusters; ++k) {
+    __m256 qk[4];
+    for (int i = 0; i < 4; ++i)
+      qk[i] = _mm256_load_ps(q[k][i]);
+    const __m256 negative = _mm256_cmp_ps(dot4(qk, first), _mm256_setzero_ps(), _CMP_LT_OQ);
+    const __m256 w = _mm256_xor_ps(_mm256_load_ps(weight[k]), _mm256_and_ps(negative, sign_bit));
+    for (int i = 0; i < 4; ++i)
+      sum[i] = _mm256_add_ps(sum[i], _mm256_mul_ps(qk[i], w));
+  }
+  const __m256 length2 = dot4(sum, sum);
+  const __m256 usable = _mm256_cmp_ps(length2, _mm256_set1_ps(1e-10f), _CMP_GT_OQ);
+  const __m256 inverse = _mm256_div_ps(_mm256_set1_ps(1.0f), _mm256_sqrt_ps(length2));
+  __m256 a[4], b[4];
+  for (int i = 0; i < 4; ++i) {
+    a[i] = _mm256_mul_ps(sum[i], inverse);
+    b[i] = _mm256_load_ps(rest[i]);
+  }
+  // p = a * b (w, x, y, z).
+  const __m256 pw = sub(sub(mul(a[0], b[0]), mul(a[1], b[1])), add(mul(a[2], b[2]), mul(a[3], b[3])));
+  const __m256 px = add(add(mul(a[0], b[1]), mul(a[1], b[0])), sub(mul(a[2], b[3]), mul(a[3], b[2])));
+  const __m256 py = add(add(mul(a[0], b[2]), mul(a[2], b[0])), sub(mul(a[3], b[1]), mul(a[1], b[3])));
+  const __m256 pz = add(add(mul(a[0], b[3]), mul(a[3], b[0])), sub(mul(a[1], b[2]), mul(a[2], b[1])));
+  // trace(R(p)^T F) with R(p)'s columns as glm::mat3_cast gives them.
+  const __m256 two = _mm256_set1_ps(2.0f), one = _mm256_set1_ps(1.0f);
+  const __m256 xx = mul(px, px), yy = mul(py, py), zz = mul(pz, pz);
+  const __m256 xy = mul(px, py), xz = mul(px, pz), yz = mul(py, pz);
+  const __m256 wx = mul(pw, px), wy = mul(pw, py), wz = mul(pw, pz);
+  const __m256 r00 = sub(one, mul(two, add(yy, zz))), r01 = mul(two, add(xy, wz)),
+               r02 = mul(two, sub(xz, wy));
+  const __m256 r10 = mul(two, sub(xy, wz)), r11 = sub(one, mul(two, add(xx, zz))),
+               r12 = mul(two, add(yz, wx));
+  const __m256 r20 = mul(two, add(xz, wy)), r21 = mul(two, sub(yz, wx)),
+               r22 = sub(one, mul(two, add(xx, yy)));
+  __m256 axis[9];
+  for (int i = 0; i < 9; ++i)
+    axis[i] = _mm256_load_ps(axes[i]);
+  const __m256 trace =
+      add(add(add(mul(r00, axis[0]), mul(r01, axis[1])), add(mul(r02, axis[2]), mul(r10, axis[3]))),
+          add(add(mul(r11, axis[4]), mul(r12, axis[5])),
+              add(add(mul(r20, axis[6]), mul(r21, axis[7])), mul(r22, axis[8]))));
+  const __m256 cosine = mul(_mm256_set1_ps(0.5f), sub(trace, one));
+  const __m256 keep = _mm256_and_ps(
+      usable, _mm256_cmp_ps(cosine, _mm256_set1_ps(cos_inner + keep_margin), _CMP_GE_OQ));
+  return static_cast<uint32_t>(_mm256_movemask_ps(keep)) & ~unsure & 0xFFu;
+}
+#else
+uint32_t guard_keeps8(const PatchField&, const float*, const uint32_t*, uint32_t, const Frame*) {
+  return 0;
+}
+#endif
 
 }  // namespace pa::tangent_space::detail

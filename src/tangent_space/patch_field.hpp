@@ -13,9 +13,9 @@
 
 namespace pa::tangent_space::detail {
 
-// Per cluster per frame: its own best rotation (w, x, y, z), its rigidity weight and that weight
-// to the 8th power.
-inline constexpr size_t state_stride = 6;
+// Per cluster per frame: its own best rotation (w, x, y, z), its rigidity weight, that weight to
+// the 8th power, and two unused floats (a state is 32 bytes).
+inline constexpr size_t state_stride = 8;
 // Per cluster per frame: its patch rotation (w, x, y, z; w = 2 when it has none).
 inline constexpr size_t rotation_stride = 4;
 
@@ -76,6 +76,13 @@ enum class GuardAction : uint8_t { kept, turned, replaced };
 
 // Holds `frame` (the relaxed-surface frame of vertex v) near v's patch frame.
 GuardAction guard_frame(const PatchField& field, const float* rotations, uint32_t v, Frame& frame);
+
+// Which of `count` (at most 8) vertices the guard certainly keeps as they are: bit j set when
+// guard_frame(field, rotations, vertices[j], frames[j]) returns kept, decided eight lanes at a
+// time with a margin; a clear bit says nothing (ask guard_frame). Needs AVX2
+// (wide_simd_enabled); 0 where it is not compiled in.
+uint32_t guard_keeps8(const PatchField& field, const float* rotations, const uint32_t* vertices,
+                      uint32_t count, const Frame* frames);
 
 // The rotation (rest to deformed) of a weighted point cloud's cross-covariance
 // M = sum rest_i deformed_i^T (Horn's quaternion, largest eigenvector found as QCP does); false

@@ -1,6 +1,7 @@
 // Welds, small pieces and the fold guard (docs/tangent-space.md, "Welds, small pieces and the
 // fold guard"): what each promises, checked on generated meshes against values computed here.
 #include <cmath>
+#include <algorithm>
 #include <cstring>
 #include <vector>
 
@@ -12,6 +13,7 @@
 #include <pointanim/tangent_space.hpp>
 
 #include "patch_field.hpp"
+#include "relax.hpp"
 #include "test_meshes.hpp"
 
 namespace pa::tangent_space {
@@ -172,6 +174,66 @@ TEST(FoldGuard, SparseAndThreadedFramesAreTheDenseBits) {
   for (size_t i = 0; i < targets.size(); ++i)
     ASSERT_EQ(std::memcmp(&sparse[i], &one_thread[targets[i]], sizeof(Frame)), 0)
         << "vertex " << targets[i];
+}
+
+// The eight-lane test keeps only frames guard_frame keeps, and nearly all of those well inside
+// the inner angle: frames turned from their patch frame by 0 to 30 degrees about random axes.
+// Planted: the outer angle as the threshold, or the rest quaternion read in the wrong order,
+// fails it.
+TEST(FoldGuard, TheEightLaneKeepTestKeepsOnlyWhatTheGuardKeeps) {
+  const TestMesh tube = test::make_tube(41, 16, 0.25f, 2.0f, test::Faces::triangles);
+  const BindData data = tangent_space::bind(tube.topology, tube.positions);
+  const detail::PatchField& field = *data.patch_field;
+  const std::vector<Vec3> bent = test::bend_positions(
+      tube.positions, test::Bend{1.0f, 120.0f * 3.14159265f / 180.0f, 0.25f});
+  Scratch scratch;
+  scratch.cluster_states.resize(detail::state_stride * field.cluster_count);
+  scratch.cluster_rotations.resize(detail::rotation_stride * field.cluster_count);
+  detail::compute_cluster_rotations(field, bent, nullptr, nullptr, scratch);
+  const float* rotations = scratch.cluster_rotations.data();
+  // Each vertex's patch frame: guard_frame replaces a frame turned by 90 degrees with it.
+  const uint32_t n = static_cast<uint32_t>(tube.positions.size());
+  std::vector<Frame> frames(n);
+  uint32_t seed = 12345u;
+  auto uniform = [&seed] {
+    seed = seed * 1664525u + 1013904223u;
+    return static_cast<float>(seed >> 8) / 16777216.0f;
+  };
+  std::vector<float> turn_degrees(n, 0.0f);
+  for (uint32_t v = 0; v < n; ++v) {
+    Frame patch{Vec3(0, 0, 1), Vec3(0, -1, 0), Vec3(1, 0, 0)};
+    detail::guard_frame(field, rotations, v, patch);
+    const Vec3 axis = glm::normalize(Vec3(uniform() - 0.5f, uniform() - 0.5f, uniform() - 0.5f));
+    turn_degrees[v] = 30.0f * uniform();
+    const glm::mat3 turn = test::rotation(axis, turn_degrees[v] * 3.14159265f / 180.0f);
+    frames[v] = Frame{turn * patch.x, turn * patch.y, turn * patch.z};
+  }
+  uint32_t certain = 0, well_inside = 0;
+  for (uint32_t first = 0; first < n; first += 8) {
+    const uint32_t count = std::min(8u, n - first);
+    uint32_t vertices[8];
+    for (uint32_t j = 0; j < count; ++j)
+      vertices[j] = first + j;
+    const uint32_t keeps = detail::guard_keeps8(field, rotations, vertices, count, &frames[first]);
+    for (uint32_t j = 0; j < count; ++j) {
+      Frame copy = frames[first + j];
+      const bool kept =
+          detail::guard_frame(field, rotations, first + j, copy) == detail::GuardAction::kept;
+      if ((keeps >> j) & 1u) {
+        ASSERT_TRUE(kept) << "vertex " << first + j << " turned " << turn_degrees[first + j];
+        ++certain;
+      }
+      if (turn_degrees[first + j] < 14.0f && !field.blend_offsets.empty() &&
+          field.blend_offsets[first + j] != field.blend_offsets[first + j + 1])
+        ++well_inside;
+    }
+  }
+#if defined(__x86_64__)
+  if (detail::wide_simd_enabled()) {
+    EXPECT_GE(certain, well_inside * 99 / 100);
+  }
+#endif
+  EXPECT_GT(well_inside, n / 3);
 }
 
 }  // namespace
