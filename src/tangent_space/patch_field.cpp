@@ -136,7 +136,8 @@ void horn_matrix(const double m[3][3], double n[4][4]) {
 // The largest eigenvalue of Horn's matrix n of the cross-covariance m and the Frobenius bound it
 // was found from (Newton on the characteristic polynomial, as QCP does); bound 0 when n is zero.
 // The polynomial is l^4 - 2 |m|^2 l^2 - 8 det(m) l + det(n).
-double largest_eigenvalue(const double m[3][3], const double n[4][4], double& bound) {
+double largest_eigenvalue(const double m[3][3], const double n[4][4], double start,
+                          double& bound) {
   double norm2 = 0.0;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
@@ -154,7 +155,8 @@ double largest_eigenvalue(const double m[3][3], const double n[4][4], double& bo
   }
   // Newton from above the largest root of a polynomial whose roots are all real descends to it
   // monotonically.
-  double lambda = bound;
+  // Newton starts at the smaller of the two upper bounds (the caller's, when it has one).
+  double lambda = start > 0.0 ? std::min(bound, start) : bound;
   for (int iteration = 0; iteration < 80; ++iteration) {
     const double l2 = lambda * lambda;
     const double p = l2 * l2 + c2 * l2 + c1 * lambda + c0;
@@ -182,9 +184,10 @@ namespace {
 
 // The unit eigenvector of the largest eigenvalue of Horn's matrix n of m; false when that
 // eigenvalue is not separated enough from the next to give one.
-bool top_eigenvector(const double m[3][3], const double n[4][4], double& lambda, double out[4]) {
+bool top_eigenvector(const double m[3][3], const double n[4][4], double start, double& lambda,
+                     double out[4]) {
   double bound = 0.0;
-  lambda = largest_eigenvalue(m, n, bound);
+  lambda = largest_eigenvalue(m, n, start, bound);
   if (!(bound > 0.0)) {
     return false;
   }
@@ -217,11 +220,11 @@ bool top_eigenvector(const double m[3][3], const double n[4][4], double& lambda,
 
 }  // namespace
 
-bool fit_rotation(const double m[3][3], glm::dquat& out, double& lambda) {
+bool fit_rotation(const double m[3][3], glm::dquat& out, double& lambda, double upper_bound) {
   double n[4][4];
   horn_matrix(m, n);
   double q[4];
-  if (!top_eigenvector(m, n, lambda, q)) {
+  if (!top_eigenvector(m, n, upper_bound, lambda, q)) {
     return false;
   }
   out = glm::dquat(q[0], q[1], q[2], q[3]);
@@ -465,13 +468,15 @@ void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> de
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j)
         own[i][j] = m[3 * i + j];
-    glm::dquat r;
-    double lambda = 0.0;
-    const bool fitted = fit_rotation(own, r, lambda);
     const double count = field.member_offsets[c + 1] - field.member_offsets[c];
     const double moved_spread =
         m[12] - (m[9] * m[9] + m[10] * m[10] + m[11] * m[11]) / count;
     const double rest_spread = field.rest_spread[c];
+    // (rest spread + moved spread) / 2 bounds the largest eigenvalue (QCP's E0), and is close
+    // to it for a near-rigid cluster: Newton then takes one or two steps.
+    glm::dquat r;
+    double lambda = 0.0;
+    const bool fitted = fit_rotation(own, r, lambda, 0.5 * (rest_spread + moved_spread));
     const double residual =
         rest_spread > 0.0 ? std::max(0.0, rest_spread + moved_spread - 2.0 * lambda) / rest_spread
                           : 0.0;
@@ -666,25 +671,39 @@ PA_WIDE_SIMD_TARGET inline __m256 dot4(const __m256 a[4], const __m256 b[4]) {
 PA_WIDE_SIMD_TARGET uint32_t guard_keeps8(const PatchField& field, const float* rotations,
                                           const uint32_t* vertices, uint32_t count,
                                           const Frame* frames) {
-  alignas(32) float q[max_blend_clusters][4][8] = {};
-  alignas(32) float weight[max_blend_clusters][8] = {};
-  alignas(32) float rest[4][8] = {};
-  alignas(32) float axes[9][8] = {};
-  uint32_t unsure = count >= 8 ? 0u : ~0u << count;
-  for (uint32_t j = 0; j < count; ++j) {
-    const uint32_t v = vertices[j];
-    const uint32_t begin = field.blend_offsets[v], end = field.blend_offsets[v + 1];
-    if (begin == end) {
+  // Every lane of every array is written below (zeros where a lane has no vertex or fewer
+  // clusters): no memset of the whole block per call.
+  alignas(32) float q[max_blend_clusters][4][8];
+  alignas(32) float weight[max_blend_clusters][8];
+  alignas(32) float rest[4][8];
+  alignas(32) float axes[9][8];
+  uint32_t unsure = 0;
+  for (uint32_t j = 0; j < 8; ++j) {
+    const uint32_t v = j < count ? vertices[j] : 0u;
+    const uint32_t begin = j < count ? field.blend_offsets[v] : 0u;
+    const uint32_t end = j < count ? field.blend_offsets[v + 1] : 0u;
+    if (begin == end)
       unsure |= 1u << j;
-      continue;
+    for (uint32_t k = 0; k < max_blend_clusters; ++k) {
+      if (begin + k < end) {
+        const float* r = rotations + rotation_stride * size_t{field.blend_clusters[begin + k]};
+        if (r[0] > 1.5f)
+          unsure |= 1u << j;  // guard_frame skips it: left to guard_frame
+        for (int i = 0; i < 4; ++i)
+          q[k][i][j] = r[i];
+        weight[k][j] = field.blend_weights[begin + k];
+      } else {
+        for (int i = 0; i < 4; ++i)
+          q[k][i][j] = 0.0f;
+        weight[k][j] = 0.0f;
+      }
     }
-    for (uint32_t k = 0; k < end - begin; ++k) {
-      const float* r = rotations + rotation_stride * size_t{field.blend_clusters[begin + k]};
-      if (r[0] > 1.5f)
-        unsure |= 1u << j;  // guard_frame skips it: left to guard_frame
+    if (begin == end) {
       for (int i = 0; i < 4; ++i)
-        q[k][i][j] = r[i];
-      weight[k][j] = field.blend_weights[begin + k];
+        rest[i][j] = 0.0f;
+      for (int i = 0; i < 9; ++i)
+        axes[i][j] = 0.0f;
+      continue;
     }
     const glm::quat& rq = field.rest_frame[v];
     rest[0][j] = rq.w;

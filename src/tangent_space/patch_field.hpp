@@ -88,7 +88,8 @@ uint32_t guard_keeps8(const PatchField& field, const float* rotations, const uin
 // M = sum rest_i deformed_i^T (Horn's quaternion, largest eigenvector found as QCP does); false
 // when the cloud does not determine one.
 bool fit_rotation(const double m[3][3], glm::dquat& out);
-// The same, also giving the largest eigenvalue of Horn's matrix (the fit's score).
-bool fit_rotation(const double m[3][3], glm::dquat& out, double& lambda);
+// The same, also giving the largest eigenvalue of Horn's matrix (the fit's score); a positive
+// upper_bound of that eigenvalue (e.g. half the two clouds' centred sums of squares) speeds it.
+bool fit_rotation(const double m[3][3], glm::dquat& out, double& lambda, double upper_bound = 0.0);
 
 }  // namespace pa::tangent_space::detail
