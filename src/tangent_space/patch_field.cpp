@@ -28,7 +28,7 @@ namespace {
 constexpr uint32_t seed_spacing_edges = 2;
 // A cluster's patch reaches this many cluster spacings (centroid to neighbouring centroid): wide
 // enough to hold the rigid parts on both sides of a pleat, narrow enough to stay on one limb.
-constexpr double patch_reach = 3.3;
+constexpr double patch_reach = 3.6;
 constexpr uint32_t max_blend_clusters = 4;
 constexpr size_t max_patch_clusters = 192;
 constexpr uint32_t cluster_grain = 256;
