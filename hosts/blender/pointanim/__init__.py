@@ -54,7 +54,9 @@ else:
 
 import bpy  # noqa: E402  (after the reload check above)
 
-_modules = (props, prefs, operators, sculpt, ui, handlers)
+# Handlers come before the viewport parts: a frame change must show the layer wherever the
+# add-on is enabled (a background render too), whatever else that Blender lacks.
+_modules = (props, prefs, operators, handlers, sculpt, ui)
 
 
 def register():

@@ -98,6 +98,8 @@ def weld_keys(mesh):
     modifier), so that vertices sharing a position but not their weights are not welded."""
     keys = np.empty(len(mesh.vertices), dtype=np.uint64)
     for index, vertex in enumerate(mesh.vertices):
-        groups = sorted((g.group, round(float(g.weight), 6)) for g in vertex.groups if g.weight != 0.0)
+        groups = sorted(
+            (g.group, round(float(g.weight), 6)) for g in vertex.groups if g.weight != 0.0
+        )
         keys[index] = hash(tuple(groups)) & 0xFFFFFFFFFFFFFFFF
     return keys

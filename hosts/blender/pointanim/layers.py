@@ -206,6 +206,52 @@ def _keep_rest_copy(obj):
             bpy.data.meshes.remove(old)
 
 
+RENDER_INPUT_MODIFIER = "Point Animation Render Input"
+RENDER_INPUT_GROUP = ".pointanim render input"
+
+
+def _render_input_group():
+    """A geometry node group that passes its geometry through and takes an object it does not
+    use: a modifier with it makes the depsgraph evaluate that object for the modified one."""
+    tree = bpy.data.node_groups.get(RENDER_INPUT_GROUP)
+    if tree is not None and tree.bl_idname == "GeometryNodeTree":
+        return tree
+    tree = bpy.data.node_groups.new(RENDER_INPUT_GROUP, "GeometryNodeTree")
+    tree.inputs.new("NodeSocketGeometry", "Geometry")
+    tree.inputs.new("NodeSocketObject", "Source")
+    tree.outputs.new("NodeSocketGeometry", "Geometry")
+    group_input = tree.nodes.new("NodeGroupInput")
+    group_output = tree.nodes.new("NodeGroupOutput")
+    group_output.location = (300.0, 0.0)
+    tree.links.new(group_input.outputs[0], group_output.inputs[0])
+    return tree
+
+
+def ensure_render_input(obj):
+    """Renders evaluate a depsgraph of their own, which leaves out objects hidden in renders,
+    as the source is: then the frame handler would read the source's rest mesh. A render-only
+    pass-through modifier on the output that takes the source makes the render's depsgraph
+    evaluate the source (skinned, with its render settings) before the output. Viewports do
+    not evaluate it (show_viewport off): it costs nothing per frame there."""
+    output = obj.pointanim.output
+    if output is None or output.type != "MESH":
+        return None
+    modifier = output.modifiers.get(RENDER_INPUT_MODIFIER)
+    if modifier is None or modifier.type != "NODES":
+        modifier = output.modifiers.new(RENDER_INPUT_MODIFIER, "NODES")
+        if modifier is None:
+            return None
+    if modifier.node_group is None or modifier.node_group.name != RENDER_INPUT_GROUP:
+        modifier.node_group = _render_input_group()
+    identifier = modifier.node_group.inputs["Source"].identifier
+    if modifier.get(identifier) != obj:
+        modifier[identifier] = obj
+    modifier.show_viewport = False
+    modifier.show_render = True
+    modifier.show_in_editmode = False
+    return modifier
+
+
 def _new_output_mesh(obj):
     mesh = obj.data.copy()
     mesh.name = obj.data.name + ".pointanim"
@@ -289,6 +335,11 @@ def current_frame(scene):
 def skinned_gltf(obj, depsgraph):
     """The source's evaluated positions (after all its modifiers) in world space, glTF axes."""
     evaluated = obj.evaluated_get(depsgraph)
+    if not evaluated.is_evaluated:  # not in this depsgraph: its mesh is the rest shape
+        raise LayerError(
+            f"'{obj.name}' is not evaluated in this {depsgraph.mode.lower()} depsgraph "
+            f"(the modifier '{RENDER_INPUT_MODIFIER}' of its output makes renders evaluate it)"
+        )
     mesh = evaluated.data
     state = _runtimes.get(obj.pointanim.uid)
     expected = state.vertex_count if state is not None else len(obj.data.vertices)
@@ -366,6 +417,7 @@ def update_all(scene, depsgraph, verify=False):
     frame = current_frame(scene)
     for obj in layered_objects(scene):
         if verify:
+            ensure_render_input(obj)  # files saved before the add-on made it
             try:
                 runtime(obj, verify=True)
             except (abi.PluginError, LayerError) as error:
@@ -443,6 +495,7 @@ def add_layer(context, obj):
     for collection in collections:
         collection.objects.link(output)
     obj.pointanim.output = output
+    ensure_render_input(obj)
     _store(obj, state)
     _keep_rest_copy(obj)
 

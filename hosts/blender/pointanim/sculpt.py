@@ -298,11 +298,45 @@ class POINTANIM_TL_sculpt(bpy.types.WorkSpaceTool):
 
 classes = (POINTANIM_OT_stroke, POINTANIM_OT_brush_cursor)
 
+_tool_registered = False
+
+
+def keyconfigs_ready():
+    """Whether Blender has the key configurations a tool's keymap is made in. A background
+    Blender that enables the add-on from the user's preferences (a render farm's
+    `blender -b file.blend --render-frame N`) registers add-ons before it has any: there the
+    tool cannot exist (nobody clicks), but everything else must be registered."""
+    window_manager = getattr(bpy.context, "window_manager", None)
+    if window_manager is None:
+        return False
+    keyconfigs = window_manager.keyconfigs
+    return keyconfigs.default is not None and keyconfigs.addon is not None
+
+
+def tool_registered():
+    return _tool_registered
+
+
+def register_tool():
+    """Registers the toolbar tool when there are key configurations; True when it is."""
+    global _tool_registered
+    if not _tool_registered and keyconfigs_ready():
+        bpy.utils.register_tool(POINTANIM_TL_sculpt, separator=True)
+        _tool_registered = True
+    return _tool_registered
+
+
+def _register_tool_later():
+    """A window that had no key configurations yet when the add-on registered: try again
+    once the event loop runs (None ends the timer)."""
+    return None if register_tool() else 0.5
+
 
 def register():
     for cls in classes:
         bpy.utils.register_class(cls)
-    bpy.utils.register_tool(POINTANIM_TL_sculpt, separator=True)
+    if not register_tool() and not bpy.app.background:
+        bpy.app.timers.register(_register_tool_later, first_interval=0.1)
     if not bpy.app.background:
         cursor.handle = bpy.types.SpaceView3D.draw_handler_add(
             _draw_cursor, (), "WINDOW", "POST_PIXEL"
@@ -310,9 +344,14 @@ def register():
 
 
 def unregister():
+    global _tool_registered
     if cursor.handle is not None:
         bpy.types.SpaceView3D.draw_handler_remove(cursor.handle, "WINDOW")
         cursor.handle = None
-    bpy.utils.unregister_tool(POINTANIM_TL_sculpt)
+    if bpy.app.timers.is_registered(_register_tool_later):
+        bpy.app.timers.unregister(_register_tool_later)
+    if _tool_registered:
+        bpy.utils.unregister_tool(POINTANIM_TL_sculpt)
+        _tool_registered = False
     for cls in reversed(classes):
         bpy.utils.unregister_class(cls)
