@@ -8,6 +8,8 @@ preferences, no --factory-startup). One mode per run, after `--`: MODE JSON-ARGU
   that follows on the command line renders with it, and its render() writes the world
   positions of the output object evaluated in the render's depsgraph.
 - frame_set: scene.frame_set(frame), then writes the output object's evaluated positions.
+- gltf_import: imports a glTF character as a user would (no numpy shim of its own), notes
+  what came in and whether it deforms; then disables the add-on and imports again.
 """
 
 import json
@@ -33,11 +35,7 @@ def world_positions(obj, depsgraph):
 def make():
     import pointanim
 
-    import numpy
-
-    if not hasattr(numpy, "bool"):
-        numpy.bool = bool  # Blender 3.4's glTF importer on numpy 1.24
-    bpy.ops.wm.read_homefile(use_empty=True)
+    bpy.ops.wm.read_homefile(use_empty=True)  # the glTF import relies on the add-on's shim
     scene = bpy.context.scene
     scene.render.fps, scene.render.fps_base = 24, 1.0
     before = set(bpy.data.objects)
@@ -73,6 +71,57 @@ def make():
         json.dump(info, file)
 
 
+def _import(path):
+    before = set(bpy.data.objects)
+    try:
+        bpy.ops.import_scene.gltf(filepath=path)
+        error = ""
+    except Exception as exception:  # the importer's failure, as the user meets it
+        error = f"{type(exception).__name__}: {exception}"
+    return [o for o in bpy.data.objects if o not in before], error
+
+
+def gltf_import():
+    import addon_utils
+    import numpy
+
+    import pointanim
+
+    result = {
+        "numpy": numpy.__version__,
+        "shimmed": pointanim.compat.numpy_bool_shimmed(),
+        "numpy_bool_is_bool": getattr(numpy, "bool", None) is bool,
+    }
+    bpy.ops.wm.read_homefile(use_empty=True)
+    objects, result["error"] = _import(ARGUMENTS["scene"])
+    result["types"] = sorted(o.type for o in objects)
+    meshes = [o for o in objects if o.type == "MESH"]
+    armatures = [o for o in objects if o.type == "ARMATURE"]
+    result["armature_modifiers"] = [
+        m.object.name if m.object else None
+        for o in meshes
+        for m in o.modifiers
+        if m.type == "ARMATURE"
+    ]
+    result["armature"] = armatures[0].name if armatures else None
+    result["bones"] = len(armatures[0].data.bones) if armatures else 0
+    result["actions"] = len(bpy.data.actions)
+    if meshes:
+        scene = bpy.context.scene
+        scene.frame_set(0)
+        first = world_positions(meshes[0], bpy.context.evaluated_depsgraph_get())
+        scene.frame_set(ARGUMENTS["frame"])
+        later = world_positions(meshes[0], bpy.context.evaluated_depsgraph_get())
+        result["vertices"] = len(first)
+        result["moved"] = float(np.abs(later - first).max())
+    addon_utils.disable("pointanim", default_set=False)
+    result["after_disable_has_numpy_bool"] = hasattr(numpy, "bool")
+    bpy.ops.wm.read_homefile(use_empty=True)
+    _, result["error_without_addon"] = _import(ARGUMENTS["scene"])
+    with open(ARGUMENTS["out"], "w") as file:
+        json.dump(result, file)
+
+
 class ProbeEngine(bpy.types.RenderEngine):
     """Renders nothing but a blank image; notes what it was given to render."""
 
@@ -96,6 +145,8 @@ elif MODE == "engine":
     bpy.utils.register_class(ProbeEngine)
     bpy.context.scene.render.engine = ProbeEngine.bl_idname
     bpy.context.scene.render.filepath = ARGUMENTS["work"] + ".frame_"
+elif MODE == "gltf_import":
+    gltf_import()
 elif MODE == "frame_set":
     bpy.context.scene.frame_set(ARGUMENTS["frame"])
     obj = bpy.data.objects[ARGUMENTS["object"]]

@@ -71,12 +71,9 @@ def empty_scene():
 
 
 def import_gltf(path):
-    """Imports a glTF scene; the skinned mesh object is returned and made active."""
-    import numpy
-
-    # Debian's numpy 1.24 removed numpy.bool, which Blender 3.4's importer still uses
-    # (KhronosGroup/glTF-Blender-IO#1844, fixed in Blender 3.5).
-    numpy.bool = bool
+    """Imports a glTF scene; the skinned mesh object is returned and made active. Blender
+    3.4's importer needs numpy.bool, which Debian's numpy 1.24 removed: the enabled add-on
+    supplies it (compat.py), so every test that imports also checks that."""
     before = set(bpy.data.objects)
     bpy.ops.import_scene.gltf(filepath=path)
     meshes = [o for o in bpy.data.objects if o not in before and o.type == "MESH"]

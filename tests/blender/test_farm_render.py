@@ -29,6 +29,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 PROBE = os.path.join(HERE, "farm_probe.py")
 CESIUM_SCENE = os.path.join(t.OPTIONS.source, "sample_scenes", "CesiumMan", "CesiumMan.glb")
 CESIUM_SESSION = os.path.join(HERE, "data", "cesium_man_strokes.json")
+FOX_SCENE = os.path.join(t.OPTIONS.source, "sample_scenes", "Fox", "Fox.glb")
 REGISTER_FAILURE = "Exception in module register()"
 
 
@@ -144,6 +145,39 @@ class RenderFarm(t.unittest.TestCase):
                 for stream in (run.stdout, run.stderr):
                     self.assertNotIn(REGISTER_FAILURE, stream, f"{name}: {run.args}")
                     self.assertNotIn("Traceback", stream, f"{name}: {run.args}")
+
+    def test_gltf_import_works_with_the_add_on_enabled(self):
+        """Item 2: Blender 3.4's glTF importer on numpy 1.24 (numpy.bool gone) imports a
+        character whole while the add-on is enabled from the preferences; once it is disabled
+        the shim is gone again (and, where numpy lacks bool, the import fails as before)."""
+        out = t.work("gltf_import.json")
+        run = blender(
+            "--python-exit-code",
+            "1",
+            "--python",
+            PROBE,
+            "--",
+            "gltf_import",
+            json.dumps({"scene": FOX_SCENE, "out": out, "frame": 10}),
+        )
+        self.assertNotIn(REGISTER_FAILURE, run.stdout + run.stderr)
+        with open(out) as file:
+            result = json.load(file)
+        print({k: v if k != "error_without_addon" else v[-120:] for k, v in result.items()})
+        self.assertEqual(result["error"], "")
+        self.assertTrue(result["numpy_bool_is_bool"])
+        self.assertEqual(result["types"], ["ARMATURE", "MESH"])
+        self.assertEqual(result["armature_modifiers"], [result["armature"]])
+        self.assertEqual(result["bones"], 24)
+        self.assertGreaterEqual(result["actions"], 1)
+        self.assertEqual(result["vertices"], 1728)
+        self.assertGreater(result["moved"], 0.5)  # skinned and animated (the Fox is ~100 units)
+        self.assertFalse(result["after_disable_has_numpy_bool"])
+        numpy_version = tuple(int(p) for p in result["numpy"].split(".")[:2])
+        if numpy_version >= (1, 24):  # numpy.bool removed: the add-on is what made it work
+            self.assertTrue(result["shimmed"])
+            self.assertIn("'bool'", result["error_without_addon"])
+        self.assertIn("numpy.bool = bool", run.stdout)
 
     def _check(self, name, which):
         scene = self.scenes[name]

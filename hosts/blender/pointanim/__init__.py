@@ -23,6 +23,7 @@ if "bpy" in locals():  # reloading the add-on (F3 > Reload Scripts)
 
     for _module in (
         abi,
+        compat,
         geometry,
         camera,
         layers,
@@ -39,6 +40,7 @@ if "bpy" in locals():  # reloading the add-on (F3 > Reload Scripts)
 else:
     from . import (
         abi,
+        compat,
         geometry,
         camera,
         layers,
@@ -56,7 +58,7 @@ import bpy  # noqa: E402  (after the reload check above)
 
 # Handlers come before the viewport parts: a frame change must show the layer wherever the
 # add-on is enabled (a background render too), whatever else that Blender lacks.
-_modules = (props, prefs, operators, handlers, sculpt, ui)
+_modules = (compat, props, prefs, operators, handlers, sculpt, ui)
 
 
 def register():
