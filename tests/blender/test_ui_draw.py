@@ -94,6 +94,55 @@ class Drawing(t.unittest.TestCase):
         ):
             self.assertIn(idname, [entry[1] for entry in log if entry[0] == "operator"])
 
+    def test_a_shown_bake_is_stated_with_one_button_back_to_live(self):
+        import types
+
+        source = t.import_gltf(t.ARM_SCENE)
+        bpy.ops.pointanim.add_layer()
+        bpy.ops.pointanim.replay_session(filepath=t.ARM_SESSION)
+        output = source.pointanim.output
+        path = t.work("panel_bake.pc2")
+        bpy.ops.pointanim.bake_pc2(filepath=path, frame_start=4, frame_end=40)
+        log = draw_panel(bpy.context)
+        labels = [entry[1] for entry in log if entry[0] == "label"]
+        self.assertIn("Showing the bake, not live edits", labels)
+        text = " ".join(labels)
+        self.assertIn("panel_bake.pc2, frames 4\u201340, in the viewport and in renders", text)
+        self.assertEqual(
+            [e for e in log if e[:2] == ("operator", "pointanim.show_live")],
+            [("operator", "pointanim.show_live", "")],
+        )
+        # Off in the viewport only: renders still show it, and the panel says so.
+        modifier = output.modifiers[self.addon.bake.CACHE_MODIFIER_NAME]
+        modifier.show_viewport = False
+        text = " ".join(e[1] for e in draw_panel(bpy.context) if e[0] == "label")
+        self.assertIn("in renders only", text)
+        modifier.show_viewport = True
+
+        # A replay while the bake shows says so.
+        reports = []
+        fake = types.SimpleNamespace(
+            filepath=t.ARM_SESSION,
+            reset=True,
+            report=lambda kinds, message: reports.append((kinds, message)),
+        )
+        result = self.addon.operators.POINTANIM_OT_replay_session.execute(fake, bpy.context)
+        self.assertEqual(result, {"FINISHED"})
+        warnings = [m for kinds, m in reports if kinds == {"WARNING"}]
+        self.assertEqual(len(warnings), 1, reports)
+        self.assertIn("the replay changed the layer", warnings[0])
+        self.assertIn("panel_bake.pc2", warnings[0])
+
+        # One button: back to live, in the viewport and in renders.
+        self.assertEqual(bpy.ops.pointanim.show_live(), {"FINISHED"})
+        self.assertFalse(modifier.show_viewport or modifier.show_render)
+        labels = [e[1] for e in draw_panel(bpy.context) if e[0] == "label"]
+        self.assertNotIn("Showing the bake, not live edits", labels)
+        self.assertFalse(bpy.types.POINTANIM_OT_show_live.poll(bpy.context))
+        reports.clear()
+        self.addon.operators.POINTANIM_OT_replay_session.execute(fake, bpy.context)
+        self.assertEqual([m for kinds, m in reports if kinds == {"WARNING"}], [])
+
     def test_missing_plugin_is_shown_in_the_panel(self):
         t.import_gltf(t.ARM_SCENE)
         bpy.ops.pointanim.add_layer()

@@ -115,6 +115,41 @@ class ViewportStrokes(t.unittest.TestCase):
             self.assertFalse(stroke.press(2.0, 2.0))  # the region's corner: empty space
         self.assertEqual(self.layer().keys(), [])
 
+    def test_a_stroke_while_a_bake_shows_says_so(self):
+        bpy.ops.pointanim.bake_pc2(filepath=t.work("shown.pc2"), frame_start=20, frame_end=30)
+        before = self.displayed()
+        vertex = self.front_vertex(before, 1.5)
+        press = self.project(before[vertex])
+        points = [types.SimpleNamespace(x=x, y=y) for x, y in (press, (press[0] + 20, press[1]))]
+        reports = []
+        fake = types.SimpleNamespace(
+            stroke=points, report=lambda kinds, message: reports.append((kinds, message))
+        )
+        fake._warn_if_bake_shown = types.MethodType(
+            self.addon.sculpt.POINTANIM_OT_stroke._warn_if_bake_shown, fake
+        )
+        with self.override():
+            result = self.addon.sculpt.POINTANIM_OT_stroke.execute(fake, bpy.context)
+        self.assertEqual(result, {"FINISHED"})
+        self.assertEqual(len(self.layer().keys()), 1)  # the stroke did edit the layer
+        warnings = [m for kinds, m in reports if kinds == {"WARNING"}]
+        self.assertEqual(len(warnings), 1, reports)
+        self.assertIn("this stroke changed the layer", warnings[0])
+        self.assertIn("shown.pc2, frames 20\u201330", warnings[0])
+        self.assertIn("Back to Live", warnings[0])
+        # What is seen is the bake (unchanged), as the warning says.
+        np.testing.assert_allclose(self.displayed(), before, atol=1e-6)
+        bpy.ops.pointanim.show_live()
+        self.assertGreater(np.abs(self.displayed() - before).max(), 1e-3)
+        reports.clear()
+        press = self.project(self.displayed()[vertex])
+        fake.stroke = [
+            types.SimpleNamespace(x=x, y=y) for x, y in (press, (press[0], press[1] + 9))
+        ]
+        with self.override():  # live again: no warning
+            result = self.addon.sculpt.POINTANIM_OT_stroke.execute(fake, bpy.context)
+        self.assertEqual((result, reports), ({"FINISHED"}, []))
+
     def stroke_operator(self, points):
         """The operator's execute() (its `stroke` property), then the undo step Blender pushes
         for a FINISHED operator with the UNDO option. (Blender 3.4 in background mode crashes

@@ -59,6 +59,71 @@ def bake(context, obj, filepath, frame_start, frame_end):
     return attach_cache(obj, filepath, frame_start)
 
 
+def shown_cache(obj):
+    """The bake's Mesh Cache modifier on `obj`'s output when it shows (in the viewport or in
+    renders), else None: while it shows, what is seen there is the bake, not the layer."""
+    output = obj.pointanim.output
+    if output is None:
+        return None
+    modifier = output.modifiers.get(CACHE_MODIFIER_NAME)
+    if modifier is None or modifier.type != "MESH_CACHE":
+        return None
+    return modifier if (modifier.show_viewport or modifier.show_render) else None
+
+
+def cache_frames(modifier):
+    """(first, last) scene frames the cache of `modifier` holds, or None when its file cannot be
+    read (only its 32-byte header is)."""
+    try:
+        with open(bpy.path.abspath(modifier.filepath), "rb") as file:
+            header = file.read(32)
+    except OSError:
+        return None
+    if len(header) < 32 or header[:12] != b"POINTCACHE2\0":
+        return None
+    _, _, start, rate, samples = struct.unpack("<iiffi", header[12:32])
+    first = modifier.frame_start
+    last = first + (samples - 1) * (rate if rate > 0 else 1.0) / max(modifier.frame_scale, 1e-9)
+    return round(first), round(last)
+
+
+def shown_where(modifier):
+    if modifier.show_viewport and modifier.show_render:
+        return "in the viewport and in renders"
+    return "in the viewport only" if modifier.show_viewport else "in renders only"
+
+
+def describe_cache(modifier):
+    """'file.pc2, frames A-B' of a bake's Mesh Cache modifier."""
+    name = bpy.path.basename(modifier.filepath) or "(no file)"
+    frames = cache_frames(modifier)
+    span = f"frames {frames[0]}\u2013{frames[1]}" if frames else "the file cannot be read"
+    return f"{name}, {span}"
+
+
+def live_edit_warning(obj, what):
+    """The warning for an edit (`what`: "this stroke", "the replay") made while a bake shows:
+    it changed the layer, not what is seen; "" when the layer shows."""
+    modifier = shown_cache(obj)
+    if modifier is None:
+        return ""
+    return (
+        f"{what} changed the layer, but the bake ({describe_cache(modifier)}) is shown "
+        f"{shown_where(modifier)}: press Back to Live in the Point Animation panel to see it"
+    )
+
+
+def show_live(obj):
+    """Turns the bake's Mesh Cache modifier off in the viewport and in renders (it and its
+    file stay): the output shows the layer again. Returns whether a bake was shown."""
+    modifier = shown_cache(obj)
+    if modifier is None:
+        return False
+    modifier.show_viewport = modifier.show_render = False
+    bpy.context.view_layer.update()
+    return True
+
+
 def attach_cache(obj, filepath, frame_start):
     """A Mesh Cache modifier on the output object that shows sample (frame - frame_start) at
     scene frame `frame`; PC2 positions are world positions, and the output object sits at the

@@ -174,6 +174,31 @@ class POINTANIM_OT_bake_pc2(bpy.types.Operator, ExportHelper):
         return {"FINISHED"}
 
 
+class POINTANIM_OT_show_live(bpy.types.Operator):
+    """Stop showing the bake (turn its Mesh Cache modifier off in the viewport and in renders;
+    the modifier and its file stay): the output shows the layer and its live edits again"""
+
+    bl_idname = "pointanim.show_live"
+    bl_label = "Back to Live"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        obj = layers.source_of(context.active_object)
+        return obj is not None and bake.shown_cache(obj) is not None
+
+    @_reported
+    def execute(self, context):
+        obj = _layered(context)
+        if not bake.show_live(obj):
+            raise layers.LayerError(f"no bake is shown on the output of '{obj.name}'")
+        layers.update_output(
+            obj, context.evaluated_depsgraph_get(), layers.current_frame(context.scene)
+        )
+        self.report({"INFO"}, "the output shows the live layer again")
+        return {"FINISHED"}
+
+
 class POINTANIM_OT_replay_session(bpy.types.Operator, ImportHelper):
     """Replay a recorded click session on the layer (it starts empty, as in the reference
     host, unless Reset is off); one undo step"""
@@ -197,7 +222,11 @@ class POINTANIM_OT_replay_session(bpy.types.Operator, ImportHelper):
     @_reported
     def execute(self, context):
         path = bpy.path.abspath(self.filepath)
-        count, missed = session.replay(context, _layered(context), path, reset=self.reset)
+        obj = _layered(context)
+        count, missed = session.replay(context, obj, path, reset=self.reset)
+        hidden = bake.live_edit_warning(obj, "the replay")
+        if hidden:
+            self.report({"WARNING"}, hidden)
         if missed:
             self.report({"WARNING"}, f"{missed} stroke(s) of {path} hit nothing and were ignored")
         else:
@@ -329,6 +358,7 @@ classes = (
     POINTANIM_OT_jump_to_key,
     POINTANIM_OT_delete_key,
     POINTANIM_OT_bake_pc2,
+    POINTANIM_OT_show_live,
     POINTANIM_OT_replay_session,
     POINTANIM_OT_record_session,
     POINTANIM_OT_transfer_layer,

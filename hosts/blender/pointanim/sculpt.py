@@ -12,7 +12,7 @@ Blender's redo) can run the same stroke again with execute().
 import bpy
 from bpy.props import CollectionProperty
 
-from . import abi, camera, layers, props, session
+from . import abi, bake, camera, layers, props, session
 
 ERRORS = (abi.PluginError, layers.LayerError, session.SessionError, camera.ViewError)
 
@@ -142,6 +142,7 @@ class POINTANIM_OT_stroke(bpy.types.Operator):
         if result & {"FINISHED", "CANCELLED"}:
             cursor.end()
             if "FINISHED" in result:
+                self._warn_if_bake_shown()
                 self.stroke.clear()
                 for x, y in self._stroke.region_points:
                     point = self.stroke.add()
@@ -168,7 +169,13 @@ class POINTANIM_OT_stroke(bpy.types.Operator):
         except ERRORS as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
+        self._warn_if_bake_shown(stroke.obj)
         return {"FINISHED"}
+
+    def _warn_if_bake_shown(self, obj=None):
+        message = bake.live_edit_warning(obj or self._stroke.obj, "this stroke")
+        if message:
+            self.report({"WARNING"}, message)
 
 
 # ------------------------------------------------------------------ the circle cursor

@@ -4,7 +4,7 @@ bake and sessions."""
 
 import bpy
 
-from . import abi, layers, session
+from . import abi, bake, layers, session
 
 
 class VIEW3D_PT_pointanim(bpy.types.Panel):
@@ -35,6 +35,14 @@ class VIEW3D_PT_pointanim(bpy.types.Panel):
         layout.label(text=f"{obj.name} \u2192 {output.name if output else '(no output)'}")
         if layers.error_of(obj):
             self._error(layout, layers.error_of(obj))
+        cache = bake.shown_cache(obj)
+        if cache is not None:
+            box = layout.box()
+            box.alert = True
+            box.label(text="Showing the bake, not live edits", icon="FILE_CACHE")
+            for line in _wrap(f"{bake.describe_cache(cache)}, {bake.shown_where(cache)}", 40):
+                box.label(text=line, icon="BLANK1")
+            box.operator("pointanim.show_live", icon="LOOP_BACK")
 
         settings = obj.pointanim
         layout.prop(settings, "interpolation")
