@@ -13,11 +13,12 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -E rm -rf ${stage}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${stage}/pointanim
   COMMAND ${CMAKE_COMMAND} -E copy ${PA_BLENDER_ADDON_FILES} ${stage}/pointanim/
+  COMMAND ${CMAKE_COMMAND} -E copy ${PROJECT_SOURCE_DIR}/docs/blender.md ${stage}/pointanim/
   COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:pointanim_plugin> ${stage}/pointanim/libpointanim.so
   COMMAND ${CMAKE_COMMAND} -E rm -f ${PA_BLENDER_ADDON_ZIP}
   COMMAND ${CMAKE_COMMAND} -E chdir ${stage}
           ${CMAKE_COMMAND} -E tar cf ${PA_BLENDER_ADDON_ZIP} --format=zip pointanim
-  DEPENDS ${PA_BLENDER_ADDON_FILES} pointanim_plugin
+  DEPENDS ${PA_BLENDER_ADDON_FILES} ${PROJECT_SOURCE_DIR}/docs/blender.md pointanim_plugin
   COMMENT "Packaging the Blender add-on with libpointanim.so"
   VERBATIM)
 add_custom_target(pointanim_blender_addon ALL DEPENDS ${PA_BLENDER_ADDON_ZIP})

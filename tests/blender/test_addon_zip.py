@@ -35,6 +35,10 @@ class InstalledFromTheZip(t.unittest.TestCase):
         )
         self.assertEqual(self.module.bl_info["name"], "Point Animation")
         self.assertTrue(os.path.isfile(os.path.join(self.installed, "libpointanim.so")))
+        # The guide travels with it: the add-on's doc_url (Preferences > Documentation).
+        guide = os.path.join(self.installed, "blender.md")
+        self.assertTrue(os.path.isfile(guide))
+        self.assertEqual(addon_utils.module_bl_info(self.module)["doc_url"], "file://" + guide)
 
     def test_default_plugin_is_the_one_beside_it(self):
         preferences = bpy.context.preferences.addons["pointanim"].preferences

@@ -114,6 +114,14 @@ def steps():
     check(
         last is not None and len(last.properties.stroke) == 6, "it stored press, 4 drags, release"
     )
+    brush = bpy.context.scene.pointanim_brush
+    check(
+        last is not None
+        and (last.properties.tool, last.properties.falloff) == (brush.tool, brush.falloff)
+        and abs(last.properties.radius - brush.radius) < 1e-6
+        and abs(last.properties.strength - brush.strength) < 1e-6,
+        "it stored the brush it was made with (its redo panel's settings)",
+    )
 
     with bpy.context.temp_override(window=window, area=area, region=region):
         bpy.ops.ed.undo()
@@ -125,6 +133,17 @@ def steps():
         bpy.ops.ed.redo()
     yield 0.3
     check(np.abs(displayed(name) - after).max() < 1e-6, "redo shows the stroke again")
+
+    # The sidebar's default width, which test_ui_draw fits the panel's texts to.
+    area.spaces.active.show_region_ui = True
+    yield 0.5
+    window, area, region, rv3d = view3d()
+    sidebar = next(r for r in area.regions if r.type == "UI")
+    scale = bpy.context.preferences.system.ui_scale
+    check(
+        abs(sidebar.width / scale - 220) <= 1,
+        f"the sidebar opens 220 pixels wide at scale 1: {sidebar.width} at {scale:.3f}",
+    )
 
 
 def driver(generator=steps()):

@@ -125,6 +125,7 @@ class ViewportStrokes(t.unittest.TestCase):
         fake = types.SimpleNamespace(
             stroke=points, report=lambda kinds, message: reports.append((kinds, message))
         )
+        fake._brush = lambda context: self.addon.sculpt.brush_settings(context.scene)
         fake._warn_if_bake_shown = types.MethodType(
             self.addon.sculpt.POINTANIM_OT_stroke._warn_if_bake_shown, fake
         )
@@ -150,7 +151,27 @@ class ViewportStrokes(t.unittest.TestCase):
             result = self.addon.sculpt.POINTANIM_OT_stroke.execute(fake, bpy.context)
         self.assertEqual((result, reports), ({"FINISHED"}, []))
 
-    def stroke_operator(self, points):
+    def test_the_redo_panel_brush_redoes_the_stroke_with_it(self):
+        bpy.ops.ed.undo_push(message="start")
+        before = self.displayed()
+        vertex = self.front_vertex(before, 1.5)
+        press = self.project(before[vertex])
+        points = [press, (press[0] + 20, press[1] + 10)]
+        self.assertEqual(self.stroke_operator(points), {"FINISHED"})  # the scene's radius 0.3
+        wide = np.linalg.norm(self.displayed() - before, axis=1)
+        bpy.ops.ed.undo()
+        np.testing.assert_allclose(self.displayed(), before, atol=1e-6)
+        # What Adjust Last Operation does after the user changes the radius there.
+        brush = bpy.context.scene.pointanim_brush  # undo replaced the scene's data
+        brush.radius = 0.3
+        self.assertEqual(self.stroke_operator(points, radius=0.05), {"FINISHED"})
+        narrow = np.linalg.norm(self.displayed() - before, axis=1)
+        brush = bpy.context.scene.pointanim_brush
+        self.assertAlmostEqual(brush.radius, 0.3)  # the scene's brush is left alone
+        self.assertGreater(np.count_nonzero(wide > 1e-6), 2 * np.count_nonzero(narrow > 1e-6))
+        self.assertGreater(np.count_nonzero(narrow > 1e-6), 0)
+
+    def stroke_operator(self, points, **brush):
         """The operator's execute() (its `stroke` property), then the undo step Blender pushes
         for a FINISHED operator with the UNDO option. (Blender 3.4 in background mode crashes
         when a script asks bpy.ops to push it with a window in the context, so the test pushes
@@ -158,7 +179,7 @@ class ViewportStrokes(t.unittest.TestCase):
         self.assertIn("UNDO", bpy.types.POINTANIM_OT_stroke.bl_options)
         with self.override():
             result = bpy.ops.pointanim.stroke(
-                stroke=[{"name": "", "x": x, "y": y} for x, y in points]
+                stroke=[{"name": "", "x": x, "y": y} for x, y in points], **brush
             )
         if result == {"FINISHED"}:
             bpy.ops.ed.undo_push(message=bpy.types.POINTANIM_OT_stroke.bl_label)

@@ -14,7 +14,7 @@ bl_info = {
     "blender": (3, 4, 0),
     "location": "View3D > Sidebar > Point Animation; View3D > Toolbar > Point Animation",
     "description": "Sculpt per-frame corrections on animated meshes, after skinning",
-    "doc_url": "",
+    "doc_url": "",  # filled in by register() (_set_doc_url)
     "category": "Animation",
 }
 
@@ -54,6 +54,8 @@ else:
         handlers,
     )
 
+import os  # noqa: E402
+
 import bpy  # noqa: E402  (after the reload check above)
 
 # Handlers come before the viewport parts: a frame change must show the layer wherever the
@@ -61,12 +63,53 @@ import bpy  # noqa: E402  (after the reload check above)
 _modules = (compat, props, prefs, operators, handlers, sculpt, ui)
 
 
+def documentation_path():
+    """docs/blender.md: packaged beside the add-on in the zip, or the repository's copy when
+    the add-on runs from hosts/blender; "" when neither is there."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    for candidate in (
+        os.path.join(here, "blender.md"),
+        os.path.join(here, os.pardir, os.pardir, os.pardir, "docs", "blender.md"),
+    ):
+        if os.path.isfile(candidate):
+            return os.path.normpath(candidate)
+    return ""
+
+
+def documentation_url():
+    path = documentation_path()
+    return "file://" + path if path else ""
+
+
+def _manual_map():
+    """Right-click > Online Manual on the add-on's operators and properties opens its guide."""
+    return documentation_url(), (("bpy.ops.pointanim.*", ""), ("bpy.types.pointanim*", ""))
+
+
+def _set_doc_url():
+    """bl_info must be a literal (Blender parses it without importing the add-on), so the
+    guide's place, known only once installed, is filled in here, for the Preferences'
+    Documentation button too (it reads the parsed copy)."""
+    import addon_utils
+
+    url = documentation_url()
+    bl_info["doc_url"] = url
+    parsed = addon_utils.addons_fake_modules.get(__name__)
+    if parsed is not None and isinstance(getattr(parsed, "bl_info", None), dict):
+        parsed.bl_info["doc_url"] = url
+
+
 def register():
     for module in _modules:
         module.register()
+    _set_doc_url()
+    if documentation_url():
+        bpy.utils.register_manual_map(_manual_map)
 
 
 def unregister():
+    if _manual_map in bpy.utils._manual_map:
+        bpy.utils.unregister_manual_map(_manual_map)
     for module in reversed(_modules):
         module.unregister()
     layers.drop_all()

@@ -7,6 +7,7 @@ point per sample, little-endian. Here: Blender world coordinates, the source mes
 order, one sample per frame, start frame = the first baked frame.
 """
 
+import os
 import struct
 
 import bpy
@@ -15,6 +16,17 @@ import numpy as np
 from . import geometry, layers, session
 
 CACHE_MODIFIER_NAME = "Point Animation Cache"
+
+
+def default_path(obj, frame_start, frame_end):
+    """Where a bake goes unless told: beside the .blend, named after it, the object and the
+    frame range ("shot.Body.1-250.pc2"); "untitled..." in the current folder for an unsaved
+    file (the file browser lets the user move it)."""
+    blend = bpy.data.filepath
+    stem = os.path.splitext(os.path.basename(blend))[0] if blend else "untitled"
+    folder = os.path.dirname(blend) if blend else os.getcwd()
+    name = bpy.path.clean_name(obj.name) if obj is not None else "layer"
+    return os.path.join(folder, f"{stem}.{name}.{frame_start}-{frame_end}.pc2")
 
 
 def pc2_bytes(samples, start_frame):

@@ -157,19 +157,25 @@ class POINTANIM_OT_bake_pc2(bpy.types.Operator, ExportHelper):
             self.frame_start = context.scene.frame_start
         if not self.properties.is_property_set("frame_end"):
             self.frame_end = context.scene.frame_end
+        if not self.filepath:
+            obj = layers.source_of(context.active_object)
+            self.filepath = bake.default_path(obj, self.frame_start, self.frame_end)
         return ExportHelper.invoke(self, context, event)
 
     @_reported
     def execute(self, context):
-        if not self.filepath:
-            raise layers.LayerError("bake_pc2 needs a filepath")
         scene, given = context.scene, self.properties.is_property_set
         start = self.frame_start if given("frame_start") else scene.frame_start
         end = self.frame_end if given("frame_end") else scene.frame_end
         if self.use_scene_range:
             start, end = scene.frame_start, scene.frame_end
+        obj = _layered(context)
+        if not self.filepath:
+            if not bpy.data.filepath:
+                raise layers.LayerError("bake_pc2 needs a filepath (or save the .blend first)")
+            self.filepath = bake.default_path(obj, start, end)
         path = bpy.path.abspath(self.filepath)
-        bake.bake(context, _layered(context), path, start, end)
+        bake.bake(context, obj, path, start, end)
         self.report({"INFO"}, f"baked frames {start}..{end} to {path}")
         return {"FINISHED"}
 
@@ -200,8 +206,8 @@ class POINTANIM_OT_show_live(bpy.types.Operator):
 
 
 class POINTANIM_OT_replay_session(bpy.types.Operator, ImportHelper):
-    """Replay a recorded click session on the layer (it starts empty, as in the reference
-    host, unless Reset is off); one undo step"""
+    """Replay a recorded click session on the layer: its strokes are added to the layer's keys
+    (Replace Keys: start from an empty layer, as the reference host does); one undo step"""
 
     bl_idname = "pointanim.replay_session"
     bl_label = "Replay Session"
@@ -210,9 +216,12 @@ class POINTANIM_OT_replay_session(bpy.types.Operator, ImportHelper):
     filename_ext = ".json"
     filter_glob: StringProperty(default="*.json", options={"HIDDEN"})
     reset: BoolProperty(
-        name="Reset",
-        description="Start from an empty layer, as the reference host does",
-        default=True,
+        name="Replace Keys",
+        description=(
+            "Start from an empty layer, as the reference host does (the layer's keys are "
+            "replaced); off: the session's strokes are added to the keys the layer has"
+        ),
+        default=False,
     )
 
     @classmethod
@@ -274,18 +283,18 @@ class POINTANIM_OT_record_session(bpy.types.Operator, ExportHelper):
         obj = _layered(context)
         started = session.start_recording(obj, path)
         if started.key_count:
-            self.report(
-                {"WARNING"},
-                f"the layer already has {started.key_count} key(s): a session replays from an "
-                "empty layer, so other hosts will not have them",
+            started.warnings.append(
+                f"The layer already has {started.key_count} key(s): a session replays from an "
+                "empty layer, so other hosts will not have them."
             )
         iterations, strength = started.relax
         defaults = _default_relax()
         if defaults is not None and (iterations, strength) != defaults:
-            self.report(
-                {"WARNING"},
-                "the layer's relax settings are not the defaults; sessions do not carry them",
+            started.warnings.append(
+                "The layer's relax settings are not the defaults; sessions do not carry them."
             )
+        for warning in started.warnings:
+            self.report({"WARNING"}, warning)
         self.report({"INFO"}, f"recording strokes on '{obj.name}' to {path}")
         return {"FINISHED"}
 

@@ -10,7 +10,7 @@ Blender's redo) can run the same stroke again with execute().
 """
 
 import bpy
-from bpy.props import CollectionProperty
+from bpy.props import CollectionProperty, EnumProperty, FloatProperty
 
 from . import abi, bake, camera, layers, props, session
 
@@ -26,11 +26,11 @@ class ViewportStroke:
     """One stroke in a 3D view region; press/drag/release take region pixels (origin bottom
     left, as event.mouse_region_x/y)."""
 
-    def __init__(self, context, obj, region=None, region_3d=None):
+    def __init__(self, context, obj, region=None, region_3d=None, brush=None):
         self.obj = obj
         self.view = camera.RegionView(region or context.region, region_3d or context.region_data)
         self.sculptor = session.Sculptor(context, obj)
-        self.brush = brush_settings(context.scene)
+        self.brush = brush if brush is not None else brush_settings(context.scene)
         self.frame = context.scene.frame_current
         recorder = session.recorder
         self.recorder = recorder if recorder is not None and recorder.matches(obj) else None
@@ -110,6 +110,19 @@ class POINTANIM_OT_stroke(bpy.types.Operator):
         description="Region pixels of the stroke: press, drags, release",
         options={"SKIP_SAVE"},
     )
+    # The brush the stroke was made with (the scene's when it starts): Blender's redo panel
+    # (Adjust Last Operation) shows them, and changing one there redoes the stroke with it.
+    tool: EnumProperty(name="Tool", items=props.TOOL_ITEMS, options={"SKIP_SAVE"})
+    radius: FloatProperty(
+        name="Radius",
+        min=1e-6,
+        soft_max=10.0,
+        subtype="DISTANCE",
+        unit="LENGTH",
+        options={"SKIP_SAVE"},
+    )
+    strength: FloatProperty(name="Strength", min=0.0, soft_max=1.0, options={"SKIP_SAVE"})
+    falloff: EnumProperty(name="Falloff", items=props.FALLOFF_ITEMS, options={"SKIP_SAVE"})
 
     @classmethod
     def poll(cls, context):
@@ -119,9 +132,29 @@ class POINTANIM_OT_stroke(bpy.types.Operator):
             and _stroke_object(context) is not None
         )
 
+    def _brush(self, context):
+        """The brush of the operator's properties where they are set, else the scene's."""
+        scene_brush = brush_settings(context.scene)
+        names = ("tool", "radius", "strength", "falloff")
+        return tuple(
+            getattr(self, name) if self.properties.is_property_set(name) else value
+            for name, value in zip(names, scene_brush)
+        )
+
+    def draw(self, context):
+        layout = self.layout
+        layout.prop(self, "tool")
+        layout.prop(self, "radius")
+        layout.prop(self, "strength")
+        layout.prop(self, "falloff")
+        layout.label(text=f"{len(self.stroke)} points, frame {context.scene.frame_current}")
+
     def invoke(self, context, event):
+        self.tool, self.radius, self.strength, self.falloff = brush_settings(context.scene)
         try:
-            self._stroke = ViewportStroke(context, _stroke_object(context))
+            self._stroke = ViewportStroke(
+                context, _stroke_object(context), brush=self._brush(context)
+            )
             hit = self._stroke.press(event.mouse_region_x, event.mouse_region_y)
         except ERRORS as error:
             self.report({"ERROR"}, str(error))
@@ -159,7 +192,7 @@ class POINTANIM_OT_stroke(bpy.types.Operator):
             self.report({"ERROR"}, "a stroke needs at least a press and a release point")
             return {"CANCELLED"}
         try:
-            stroke = ViewportStroke(context, _stroke_object(context))
+            stroke = ViewportStroke(context, _stroke_object(context), brush=self._brush(context))
             if not stroke.press(*points[0]):
                 self.report({"WARNING"}, "the stroke starts off the mesh; nothing changed")
                 return {"CANCELLED"}

@@ -378,6 +378,7 @@ class Recorder:
         self.kinds = [None]
         self.cursor = 0
         self.diverged = False
+        self.warnings = []  # shown in the panel while recording (reports are cut short)
         state = layers.runtime(obj)
         self.events.append({"type": "interpolation", "mode": state.layer.interpolation()})
         self.relax = state.layer.relax()

@@ -7,6 +7,12 @@ import bpy
 from . import abi, bake, layers, session
 
 
+# Pixels of text per label line in a box beside an icon, at the sidebar's default width
+# (220 pixels at resolution scale 1, less its tabs, the panel's and the box's margins, the
+# icon and the text's margin); test_ui_draw checks every label against that width.
+WRAP = 220 - 20 - 28 - 12 - 20 - 10
+
+
 class VIEW3D_PT_pointanim(bpy.types.Panel):
     bl_space_type = "VIEW_3D"
     bl_region_type = "UI"
@@ -29,70 +35,111 @@ class VIEW3D_PT_pointanim(bpy.types.Panel):
             self._error(layout, str(error))
             if layers.topology_changed(obj):
                 layout.operator("pointanim.transfer_layer", icon="MOD_DATA_TRANSFER")
-            layout.operator("pointanim.remove_layer", icon="X")
+            layout.operator("pointanim.remove_layer", text="Remove Layer", icon="X")
             return
         output = obj.pointanim.output
-        layout.label(text=f"{obj.name} \u2192 {output.name if output else '(no output)'}")
+        shown_on = output.name if output else "(no output)"
+        for line in _wrap(f"{obj.name} \u2192 {shown_on}", WRAP + 20 + 12):
+            layout.label(text=line)
         if layers.error_of(obj):
             self._error(layout, layers.error_of(obj))
         cache = bake.shown_cache(obj)
         if cache is not None:
             box = layout.box()
             box.alert = True
-            box.label(text="Showing the bake, not live edits", icon="FILE_CACHE")
-            for line in _wrap(f"{bake.describe_cache(cache)}, {bake.shown_where(cache)}", 40):
+            box.label(text="Showing the bake,", icon="FILE_CACHE")
+            text = f"not live edits: {bake.describe_cache(cache)}, {bake.shown_where(cache)}"
+            for line in _wrap(text, WRAP):
                 box.label(text=line, icon="BLANK1")
             box.operator("pointanim.show_live", icon="LOOP_BACK")
 
         settings = obj.pointanim
-        layout.prop(settings, "interpolation")
+        # Settings first, then the actions, then the keys: the buttons stay where they are
+        # however many keys are added below them. Labels sit above their values (not beside
+        # them), so the default sidebar width shows every word.
         column = layout.column(align=True)
-        column.prop(settings, "relax_iterations")
-        column.prop(settings, "relax_strength")
+        column.label(text="Interpolation")
+        column.prop(settings, "interpolation", text="")
+        column = layout.column(align=True)
+        column.label(text="Relax")
+        column.prop(settings, "relax_iterations", text="Iterations")
+        column.prop(settings, "relax_strength", text="Strength")
+
+        column = layout.column(align=True)
+        column.operator("pointanim.bake_pc2", icon="EXPORT")
+        if session.recorder is not None:
+            column.operator("pointanim.record_session", text="Stop Recording", icon="PAUSE")
+        else:
+            column.operator("pointanim.record_session", text="Record Session", icon="REC")
+        column.operator("pointanim.replay_session", icon="PLAY")
+        if session.recorder is not None:
+            self._recording(layout, session.recorder)
 
         keys = state.layer.keys()
         box = layout.box()
-        box.label(text=f"Keys ({len(keys)})")
+        row = box.row()
+        row.label(text=f"Keys ({len(keys)})")
         current = context.scene.frame_current
+        if keys:
+            header = box.row()
+            header.label(text="Frame")
+            header.label(text="Vertices")
+            header.label(text="", icon="BLANK1")
         for frame, vertices in keys:
             row = box.row(align=True)
             jump = row.operator(
                 "pointanim.jump_to_key",
-                text=f"Frame {frame}",
+                text=str(frame),
                 icon="KEYFRAME_HLT" if frame == current else "KEYFRAME",
                 depress=frame == current,
             )
             jump.frame = frame
-            row.label(text=f"{vertices} vertices")
+            row.label(text=str(vertices))
             row.operator("pointanim.delete_key", text="", icon="X").frame = frame
         if not keys:
-            box.label(text="Sculpt with the Point Animation tool to add a key")
+            for line in _wrap("Sculpt with the Point Animation tool to add a key", WRAP):
+                box.label(text=line)
+        layout.operator("pointanim.remove_layer", text="Remove Layer", icon="X")
 
-        layout.operator("pointanim.bake_pc2", icon="EXPORT")
-        row = layout.row(align=True)
-        if session.recorder is not None:
-            row.operator("pointanim.record_session", text="Stop Recording", icon="PAUSE")
-        else:
-            row.operator("pointanim.record_session", text="Record Session", icon="REC")
-        row.operator("pointanim.replay_session", icon="PLAY")
-        layout.operator("pointanim.remove_layer", icon="X")
+    @staticmethod
+    def _recording(layout, recorder):
+        box = layout.box()
+        lines = _wrap(f"Recording to {bpy.path.basename(recorder.filepath)}", WRAP)
+        for index, line in enumerate(lines):
+            box.label(text=line, icon="REC" if index == 0 else "BLANK1")
+        for warning in recorder.warnings:
+            for index, line in enumerate(_wrap(warning, WRAP)):
+                box.label(text=line, icon="ERROR" if index == 0 else "BLANK1")
 
     @staticmethod
     def _error(layout, message):
         box = layout.box()
         box.alert = True
-        for index, line in enumerate(_wrap(message, 48)):
+        for index, line in enumerate(_wrap(message, WRAP)):
             box.label(text=line, icon="ERROR" if index == 0 else "BLANK1")
 
 
+def _text_width(text):
+    """Pixels of `text` in the UI's widget font at resolution scale 1."""
+    try:
+        import blf
+
+        blf.size(0, 11)
+        return blf.dimensions(0, text)[0]
+    except Exception:  # no font: a conservative average width
+        return 6.5 * len(text)
+
+
 def _wrap(text, width):
+    """`text` in lines of at most `width` pixels (a word longer than that gets its own line)."""
     lines, line = [], ""
     for word in text.split():
-        if line and len(line) + 1 + len(word) > width:
+        candidate = f"{line} {word}" if line else word
+        if line and _text_width(candidate) > width:
             lines.append(line)
             line = word
         else:
-            line = f"{line} {word}" if line else word
+            line = candidate
     if line:
         lines.append(line)
     return lines
