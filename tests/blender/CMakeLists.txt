@@ -49,6 +49,7 @@ pa_add_blender_test(viewport_stroke test_viewport_stroke.py)
 pa_add_blender_test(errors test_errors.py)
 pa_add_blender_test(ui_draw test_ui_draw.py)
 pa_add_blender_test(farm_render test_farm_render.py)
+pa_add_blender_test(timeline_keys test_timeline_keys.py)
 pa_add_blender_test(addon_zip test_addon_zip.py
                     ENVIRONMENT BLENDER_USER_SCRIPTS=${CMAKE_CURRENT_BINARY_DIR}/addon_zip/user_scripts)
 

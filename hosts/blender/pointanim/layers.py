@@ -136,6 +136,53 @@ def _store(obj, runtime):
         obj.pointanim.layer_text = text
     text.from_string(content)
     runtime.snapshot = content
+    show_keys(obj, runtime.layer.keys())
+
+
+KEYS_PROPERTY = "pointanim key"
+KEYS_GROUP = "Point Animation"
+
+
+def key_curve(obj):
+    """The F-Curve that shows the layer's keys on the output object, or None."""
+    output = obj.pointanim.output
+    animation = output.animation_data if output is not None else None
+    if animation is None or animation.action is None:
+        return None
+    return animation.action.fcurves.find(f'["{KEYS_PROPERTY}"]')
+
+
+def show_keys(obj, keys):
+    """Mirrors the layer's keys [(frame, vertex count)] as keyframes of a custom property of
+    the output object ("pointanim key", the key's vertex count, constant): the timeline and the
+    dope sheet show them where animators look for keys, and Blender's own Up/Down arrow jumps
+    (screen.keyframe_jump) stop at them. The curve is locked: the keys are edited with the
+    tool and the panel, not by moving these keyframes. It is rewritten with every stored change
+    of the layer, so it is part of the same undo step."""
+    output = obj.pointanim.output
+    if output is None:
+        return
+    path = f'["{KEYS_PROPERTY}"]'
+    wanted = [(float(frame), float(count)) for frame, count in keys]
+    curve = key_curve(obj)
+    if curve is not None:
+        points = [tuple(point.co) for point in curve.keyframe_points]
+        if points == wanted:
+            return
+        curve.id_data.fcurves.remove(curve)
+    if not wanted:
+        return
+    if KEYS_PROPERTY not in output:
+        output[KEYS_PROPERTY] = 0.0
+    animation = output.animation_data or output.animation_data_create()
+    if animation.action is None:
+        animation.action = bpy.data.actions.new(f"{output.name} keys")
+    curve = animation.action.fcurves.new(path, action_group=KEYS_GROUP)
+    curve.keyframe_points.add(len(wanted))
+    curve.keyframe_points.foreach_set("co", [value for point in wanted for value in point])
+    curve.keyframe_points.foreach_set("interpolation", [0] * len(wanted))  # CONSTANT
+    curve.update()
+    curve.lock = True
 
 
 def runtime(obj, verify=True):

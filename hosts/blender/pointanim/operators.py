@@ -97,6 +97,32 @@ class POINTANIM_OT_jump_to_key(bpy.types.Operator):
         return {"FINISHED"}
 
 
+class POINTANIM_OT_jump_to_neighbour_key(bpy.types.Operator):
+    """Go to the layer's previous or next key (the timeline's Up/Down arrows stop at the
+    layer's keys too, with the output object selected)"""
+
+    bl_idname = "pointanim.jump_to_neighbour_key"
+    bl_label = "Jump to Layer Key"
+    bl_options = {"REGISTER"}
+
+    next: BoolProperty(name="Next", description="The next key (off: the previous)", default=True)
+
+    @classmethod
+    def poll(cls, context):
+        return _has_layer(context)
+
+    @_reported
+    def execute(self, context):
+        frames = [frame for frame, _ in layers.runtime(_layered(context)).layer.keys()]
+        current = context.scene.frame_current
+        candidates = [f for f in frames if (f > current if self.next else f < current)]
+        if not candidates:
+            self.report({"INFO"}, f"no layer key {'after' if self.next else 'before'} {current}")
+            return {"CANCELLED"}
+        context.scene.frame_set(min(candidates) if self.next else max(candidates))
+        return {"FINISHED"}
+
+
 class POINTANIM_OT_delete_key(bpy.types.Operator):
     """Delete the key at this frame"""
 
@@ -365,6 +391,7 @@ classes = (
     POINTANIM_OT_add_layer,
     POINTANIM_OT_remove_layer,
     POINTANIM_OT_jump_to_key,
+    POINTANIM_OT_jump_to_neighbour_key,
     POINTANIM_OT_delete_key,
     POINTANIM_OT_bake_pc2,
     POINTANIM_OT_show_live,

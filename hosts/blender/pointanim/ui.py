@@ -79,6 +79,9 @@ class VIEW3D_PT_pointanim(bpy.types.Panel):
         box = layout.box()
         row = box.row()
         row.label(text=f"Keys ({len(keys)})")
+        step = row.row(align=True)
+        step.operator("pointanim.jump_to_neighbour_key", text="", icon="PREV_KEYFRAME").next = False
+        step.operator("pointanim.jump_to_neighbour_key", text="", icon="NEXT_KEYFRAME").next = True
         current = context.scene.frame_current
         if keys:
             header = box.row()
