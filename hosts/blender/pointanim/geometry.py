@@ -50,6 +50,23 @@ def transform_points(matrix4, xyz):
     return np.ascontiguousarray((p @ m[:3, :3].T + m[:3, 3]).astype(np.float32))
 
 
+def affine_float32(matrix4):
+    """(rotation part transposed, translation) of a 4x4 affine matrix as float32 arrays, for
+    transform_into: points as rows times the transposed 3x3."""
+    m = np.asarray(matrix4, dtype=np.float64)
+    return np.ascontiguousarray(m[:3, :3].T, dtype=np.float32), m[:3, 3].astype(np.float32)
+
+
+def transform_into(points, rotation_t, translation, out):
+    """out = points @ rotation_t + translation, float32, without temporaries (the per-frame
+    path: one BLAS call and at most one add; a permutation with signs, such as the axis
+    conversion alone, is exact)."""
+    np.matmul(points, rotation_t, out=out)
+    if translation.any():
+        out += translation
+    return out
+
+
 def vertex_positions(mesh):
     """The mesh's vertex coordinates as float32 (n, 3)."""
     buffer = np.empty(len(mesh.vertices) * 3, dtype=np.float32)

@@ -84,6 +84,11 @@ class Runtime:
         self.picker = None
         self.snapshot = None  # the stored text the layer currently holds
         self.error = ""  # last evaluation problem, shown in the panel
+        # Per-frame buffers (update_output reuses them; strokes and bakes get their own).
+        self.read_buffer = np.empty(self.vertex_count * 3, dtype=np.float32)
+        self.skinned = np.empty((self.vertex_count, 3), dtype=np.float32)
+        self.displayed = np.empty((self.vertex_count, 3), dtype=np.float32)
+        self.write_buffer = np.empty((self.vertex_count, 3), dtype=np.float32)
 
     def ensure_picker(self):
         if self.picker is None:
@@ -379,8 +384,15 @@ def current_frame(scene):
     return scene.frame_current + scene.frame_subframe
 
 
-def skinned_gltf(obj, depsgraph):
-    """The source's evaluated positions (after all its modifiers) in world space, glTF axes."""
+_TO_GLTF = np.eye(4)
+_TO_GLTF[:3, :3] = geometry.BLENDER_TO_GLTF
+_TO_BLENDER = np.eye(4)
+_TO_BLENDER[:3, :3] = geometry.GLTF_TO_BLENDER
+
+
+def skinned_gltf(obj, depsgraph, state=None):
+    """The source's evaluated positions (after all its modifiers) in world space, glTF axes;
+    into `state`'s per-frame buffer when given (valid until the next frame), else a new array."""
     evaluated = obj.evaluated_get(depsgraph)
     if not evaluated.is_evaluated:  # not in this depsgraph: its mesh is the rest shape
         raise LayerError(
@@ -388,18 +400,25 @@ def skinned_gltf(obj, depsgraph):
             f"(the modifier '{RENDER_INPUT_MODIFIER}' of its output makes renders evaluate it)"
         )
     mesh = evaluated.data
-    state = _runtimes.get(obj.pointanim.uid)
-    expected = state.vertex_count if state is not None else len(obj.data.vertices)
-    if len(mesh.vertices) != expected:
+    known = _runtimes.get(obj.pointanim.uid)
+    expected = known.vertex_count if known is not None else len(obj.data.vertices)
+    vertices = mesh.vertices
+    if len(vertices) != expected:
         raise LayerError(
             f"the modifiers of '{obj.name}' change its vertex count ({expected} at rest, "
-            f"{len(mesh.vertices)} evaluated): put topology-changing modifiers (Subdivision, "
+            f"{len(vertices)} evaluated): put topology-changing modifiers (Subdivision, "
             "...) on the output object instead"
         )
-    to_gltf = np.eye(4)
-    to_gltf[:3, :3] = geometry.BLENDER_TO_GLTF
-    world = to_gltf @ geometry.matrix_array(evaluated.matrix_world)
-    return geometry.transform_points(world, geometry.vertex_positions(mesh))
+    if state is not None:
+        raw, out = state.read_buffer, state.skinned
+    else:
+        raw = np.empty(expected * 3, dtype=np.float32)
+        out = np.empty((expected, 3), dtype=np.float32)
+    vertices.foreach_get("co", raw)
+    rotation, translation = geometry.affine_float32(
+        _TO_GLTF @ geometry.matrix_array(evaluated.matrix_world)
+    )
+    return geometry.transform_into(raw.reshape(-1, 3), rotation, translation, out)
 
 
 def write_output(obj, displayed_gltf):
@@ -407,20 +426,33 @@ def write_output(obj, displayed_gltf):
     output = obj.pointanim.output
     if output is None or output.type != "MESH":
         return
-    blender_world = geometry.to_blender(displayed_gltf)
-    matrix = geometry.matrix_array(output.matrix_world)
-    if not np.array_equal(matrix, np.eye(4)):
-        blender_world = geometry.transform_points(np.linalg.inv(matrix), blender_world)
-    if len(output.data.vertices) != len(blender_world):
+    mesh = output.data
+    count = len(displayed_gltf)
+    if len(mesh.vertices) != count:
         raise LayerError(
             f"the output object '{output.name}' no longer has the vertex count of '{obj.name}'"
         )
-    geometry.set_vertex_positions(output.data, blender_world)
+    state = _runtimes.get(obj.pointanim.uid)
+    if state is not None and state.vertex_count == count:
+        out = state.write_buffer
+    else:
+        out = np.empty((count, 3), dtype=np.float32)
+    matrix = geometry.matrix_array(output.matrix_world)
+    rotation, translation = geometry.affine_float32(np.linalg.inv(matrix) @ _TO_BLENDER)
+    geometry.transform_into(
+        np.asarray(displayed_gltf, dtype=np.float32), rotation, translation, out
+    )
+    mesh.vertices.foreach_set("co", out.reshape(-1))
+    mesh.update()
 
 
-def evaluate(obj, depsgraph, frame):
-    """(skinned, displayed) at `frame`, both world glTF axes (float32 (n, 3))."""
+def evaluate(obj, depsgraph, frame, reuse=False):
+    """(skinned, displayed) at `frame`, both world glTF axes (float32 (n, 3)); with `reuse`
+    they are the runtime's per-frame buffers (valid until the next frame)."""
     state = runtime(obj, verify=False)
+    if reuse:
+        skinned = skinned_gltf(obj, depsgraph, state)
+        return skinned, state.layer.evaluate(frame, skinned, out=state.displayed)
     skinned = skinned_gltf(obj, depsgraph)
     return skinned, state.layer.evaluate(frame, skinned)
 
@@ -430,7 +462,7 @@ def update_output(obj, depsgraph, frame):
     printed once, never raised (this runs in handlers)."""
     state = _runtimes.get(obj.pointanim.uid)
     try:
-        _, displayed = evaluate(obj, depsgraph, frame)
+        _, displayed = evaluate(obj, depsgraph, frame, reuse=True)
         write_output(obj, displayed)
         if state is None:
             state = _runtimes.get(obj.pointanim.uid)
@@ -535,7 +567,7 @@ def add_layer(context, obj):
 
     mesh = _new_output_mesh(obj)
     output = bpy.data.objects.new(obj.name + ".pointanim", mesh)
-    if mesh.shape_keys is not None:  # the output's positions are written, not blended
+    if mesh.shape_keys is not None:  # the source's keys: the output shows the layer's result
         output.shape_key_clear()
     output.pointanim.source = obj
     collections = obj.users_collection or (context.scene.collection,)
