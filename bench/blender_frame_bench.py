@@ -8,7 +8,8 @@
 One Blender process, one run, three phases on the scene's skinned mesh, which has a layer
 with --keys dense keys (every vertex moved) spread over the frames:
   no_layer           the layer's handler suspended, its output object disabled, the source
-                     shown: the imported mesh with its Armature modifier, as before the layer
+                     shown with the user's shading (Auto Smooth as imported): the imported mesh
+                     with its Armature modifier, as before the layer
   corrective_smooth  the same plus Blender's Corrective Smooth (factor 0.5, 10 iterations,
                      ORCO, SIMPLE), for comparison
   layer              the layer shown: the source hidden, the handler writes the output object
@@ -114,7 +115,9 @@ def main():
         other.select_set(False)
     source.select_set(True)
     bpy.context.view_layer.objects.active = source
+    users_auto_smooth = source.data.use_auto_smooth
     bpy.ops.pointanim.add_layer()
+    layered_auto_smooth = source.data.use_auto_smooth  # the add-on may turn it off
     state = layers.runtime(source)
     output = source.pointanim.output
     count = state.vertex_count
@@ -140,6 +143,7 @@ def main():
         layers._suspended = 0 if not on else 1
         output.hide_viewport = on
         source.hide_set(not on)
+        source.data.use_auto_smooth = users_auto_smooth if on else layered_auto_smooth
         smooth.show_viewport = False
 
     def corrective(on):
@@ -150,6 +154,7 @@ def main():
         layers._suspended = 0
         output.hide_viewport = False
         source.hide_set(True)
+        source.data.use_auto_smooth = layered_auto_smooth
         smooth.show_viewport = False
 
     phases = {"no_layer": no_layer, "corrective_smooth": corrective, "layer": layer}

@@ -11,6 +11,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import pa_blender_test as t  # noqa: E402
 
 PROBE_FRAMES = (0, 20, 48)
+CESIUM_SCENE = os.path.join(t.OPTIONS.source, "sample_scenes", "CesiumMan", "CesiumMan.glb")
 
 
 def shown(output, frame):
@@ -64,6 +65,40 @@ class SavedInsideTheBlend(t.unittest.TestCase):
         source = bpy.data.objects[self.name]
         self.assertEqual([f for f, _ in runtime(source).layer.keys()], [12])
         np.testing.assert_allclose(shown(source.pointanim.output, 30), without_key, atol=1e-6)
+
+
+class TheHiddenSourceComputesNoNormals(t.unittest.TestCase):
+    """CesiumMan comes in with custom normals (Auto Smooth on): its split normals are recomputed
+    with every evaluation. Under a layer the source is hidden and only its positions are read,
+    so its Auto Smooth is off; the output keeps the user's shading; reopening keeps both; Remove
+    Layer gives the source its own back (docs/performance.md: what this saves per frame)."""
+
+    def test_auto_smooth_moves_to_the_output_and_back(self):
+        addon = t.enable_addon()
+        t.empty_scene()
+        source = t.import_gltf(CESIUM_SCENE)
+        name = source.name
+        self.assertTrue(source.data.use_auto_smooth and source.data.has_custom_normals)
+        bpy.ops.pointanim.add_layer()
+        output = source.pointanim.output
+        self.assertFalse(source.data.use_auto_smooth)
+        self.assertTrue(output.data.use_auto_smooth and output.data.has_custom_normals)
+        bpy.context.scene.frame_set(20)
+        evaluated = output.evaluated_get(bpy.context.evaluated_depsgraph_get()).data
+        evaluated.calc_normals_split()
+        normals = np.empty(len(evaluated.loops) * 3, np.float32)
+        evaluated.loops.foreach_get("normal", normals)
+        self.assertTrue(np.all(np.isfinite(normals)) and np.abs(normals).max() > 0.5)
+        path = t.work("smooth.blend")
+        bpy.ops.wm.save_as_mainfile(filepath=path)
+        bpy.ops.wm.open_mainfile(filepath=path)
+        source = bpy.data.objects[name]
+        self.assertFalse(source.data.use_auto_smooth)
+        self.assertTrue(source.pointanim.output.data.use_auto_smooth)
+        bpy.context.view_layer.objects.active = source
+        bpy.ops.pointanim.remove_layer()
+        self.assertTrue(bpy.data.objects[name].data.use_auto_smooth)
+        del addon
 
 
 t.run()

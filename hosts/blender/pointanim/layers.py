@@ -307,7 +307,30 @@ def ensure_render_input(obj):
 def _new_output_mesh(obj):
     mesh = obj.data.copy()
     mesh.name = obj.data.name + ".pointanim"
+    if obj.pointanim.source_auto_smooth_kept:
+        mesh.use_auto_smooth = obj.pointanim.source_auto_smooth  # the user's shading
     return mesh
+
+
+def quiet_source(obj):
+    """The hidden source is evaluated every frame only for its skinned positions: its Auto Smooth
+    (split normals, which Blender computes with every evaluation of a mesh that has it, custom
+    normals from a glTF import included) is turned off while the layer exists, and the user's
+    value kept for the output and for Remove Layer. The output keeps the user's shading; the
+    source no longer computes normals nobody sees (docs/performance.md, "Blender add-on")."""
+    settings = obj.pointanim
+    if not settings.source_auto_smooth_kept:
+        settings.source_auto_smooth = obj.data.use_auto_smooth
+        settings.source_auto_smooth_kept = True
+    if obj.data.use_auto_smooth:
+        obj.data.use_auto_smooth = False
+
+
+def _restore_source(obj):
+    settings = obj.pointanim
+    if settings.source_auto_smooth_kept:
+        obj.data.use_auto_smooth = settings.source_auto_smooth
+        settings.source_auto_smooth_kept = False
 
 
 def transfer(context, obj, tolerance=-1.0):
@@ -497,6 +520,7 @@ def update_all(scene, depsgraph, verify=False):
     for obj in layered_objects(scene):
         if verify:
             ensure_render_input(obj)  # files saved before the add-on made it
+            quiet_source(obj)
             try:
                 runtime(obj, verify=True)
             except (abi.PluginError, LayerError) as error:
@@ -578,6 +602,7 @@ def add_layer(context, obj):
     _store(obj, state)
     _keep_rest_copy(obj)
 
+    quiet_source(obj)  # after the output's mesh was copied with the user's shading
     obj.pointanim.source_hide_render = obj.hide_render
     obj.hide_render = True
     obj.hide_set(True)
@@ -607,6 +632,7 @@ def remove_layer(context, obj):
     if text is not None:
         bpy.data.texts.remove(text)
     obj.hide_render = settings.source_hide_render
+    _restore_source(obj)
     obj.hide_set(False)
     obj.select_set(True)
     context.view_layer.objects.active = obj

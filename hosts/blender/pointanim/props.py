@@ -124,6 +124,13 @@ class PointAnimObjectSettings(bpy.types.PropertyGroup):
         name="Rest mesh",
         description="A copy of the mesh the layer was made on (to transfer it after edits)",
     )
+    source_auto_smooth: BoolProperty(
+        name="Source auto smooth before",
+        description="The source mesh's Auto Smooth, off while it is hidden under a layer",
+    )
+    source_auto_smooth_kept: BoolProperty(
+        name="Source auto smooth kept", description="source_auto_smooth holds the user's value"
+    )
     source_hide_render: BoolProperty(
         name="Source hidden in renders before", description="Restored when the layer is removed"
     )
