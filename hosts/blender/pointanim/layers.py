@@ -84,6 +84,11 @@ class Runtime:
         self.picker = None
         self.snapshot = None  # the stored text the layer currently holds
         self.error = ""  # last evaluation problem, shown in the panel
+        # Per-frame buffers (update_output reuses them; strokes and bakes get their own).
+        self.read_buffer = np.empty(self.vertex_count * 3, dtype=np.float32)
+        self.skinned = np.empty((self.vertex_count, 3), dtype=np.float32)
+        self.displayed = np.empty((self.vertex_count, 3), dtype=np.float32)
+        self.write_buffer = np.empty((self.vertex_count, 3), dtype=np.float32)
 
     def ensure_picker(self):
         if self.picker is None:
@@ -136,6 +141,53 @@ def _store(obj, runtime):
         obj.pointanim.layer_text = text
     text.from_string(content)
     runtime.snapshot = content
+    show_keys(obj, runtime.layer.keys())
+
+
+KEYS_PROPERTY = "pointanim key"
+KEYS_GROUP = "Point Animation"
+
+
+def key_curve(obj):
+    """The F-Curve that shows the layer's keys on the output object, or None."""
+    output = obj.pointanim.output
+    animation = output.animation_data if output is not None else None
+    if animation is None or animation.action is None:
+        return None
+    return animation.action.fcurves.find(f'["{KEYS_PROPERTY}"]')
+
+
+def show_keys(obj, keys):
+    """Mirrors the layer's keys [(frame, vertex count)] as keyframes of a custom property of
+    the output object ("pointanim key", the key's vertex count, constant): the timeline and the
+    dope sheet show them where animators look for keys, and Blender's own Up/Down arrow jumps
+    (screen.keyframe_jump) stop at them. The curve is locked: the keys are edited with the
+    tool and the panel, not by moving these keyframes. It is rewritten with every stored change
+    of the layer, so it is part of the same undo step."""
+    output = obj.pointanim.output
+    if output is None:
+        return
+    path = f'["{KEYS_PROPERTY}"]'
+    wanted = [(float(frame), float(count)) for frame, count in keys]
+    curve = key_curve(obj)
+    if curve is not None:
+        points = [tuple(point.co) for point in curve.keyframe_points]
+        if points == wanted:
+            return
+        curve.id_data.fcurves.remove(curve)
+    if not wanted:
+        return
+    if KEYS_PROPERTY not in output:
+        output[KEYS_PROPERTY] = 0.0
+    animation = output.animation_data or output.animation_data_create()
+    if animation.action is None:
+        animation.action = bpy.data.actions.new(f"{output.name} keys")
+    curve = animation.action.fcurves.new(path, action_group=KEYS_GROUP)
+    curve.keyframe_points.add(len(wanted))
+    curve.keyframe_points.foreach_set("co", [value for point in wanted for value in point])
+    curve.keyframe_points.foreach_set("interpolation", [0] * len(wanted))  # CONSTANT
+    curve.update()
+    curve.lock = True
 
 
 def runtime(obj, verify=True):
@@ -206,10 +258,79 @@ def _keep_rest_copy(obj):
             bpy.data.meshes.remove(old)
 
 
+RENDER_INPUT_MODIFIER = "Point Animation Render Input"
+RENDER_INPUT_GROUP = ".pointanim render input"
+
+
+def _render_input_group():
+    """A geometry node group that passes its geometry through and takes an object it does not
+    use: a modifier with it makes the depsgraph evaluate that object for the modified one."""
+    tree = bpy.data.node_groups.get(RENDER_INPUT_GROUP)
+    if tree is not None and tree.bl_idname == "GeometryNodeTree":
+        return tree
+    tree = bpy.data.node_groups.new(RENDER_INPUT_GROUP, "GeometryNodeTree")
+    tree.inputs.new("NodeSocketGeometry", "Geometry")
+    tree.inputs.new("NodeSocketObject", "Source")
+    tree.outputs.new("NodeSocketGeometry", "Geometry")
+    group_input = tree.nodes.new("NodeGroupInput")
+    group_output = tree.nodes.new("NodeGroupOutput")
+    group_output.location = (300.0, 0.0)
+    tree.links.new(group_input.outputs[0], group_output.inputs[0])
+    return tree
+
+
+def ensure_render_input(obj):
+    """Renders evaluate a depsgraph of their own, which leaves out objects hidden in renders,
+    as the source is: then the frame handler would read the source's rest mesh. A render-only
+    pass-through modifier on the output that takes the source makes the render's depsgraph
+    evaluate the source (skinned, with its render settings) before the output. Viewports do
+    not evaluate it (show_viewport off): it costs nothing per frame there."""
+    output = obj.pointanim.output
+    if output is None or output.type != "MESH":
+        return None
+    modifier = output.modifiers.get(RENDER_INPUT_MODIFIER)
+    if modifier is None or modifier.type != "NODES":
+        modifier = output.modifiers.new(RENDER_INPUT_MODIFIER, "NODES")
+        if modifier is None:
+            return None
+    if modifier.node_group is None or modifier.node_group.name != RENDER_INPUT_GROUP:
+        modifier.node_group = _render_input_group()
+    identifier = modifier.node_group.inputs["Source"].identifier
+    if modifier.get(identifier) != obj:
+        modifier[identifier] = obj
+    modifier.show_viewport = False
+    modifier.show_render = True
+    modifier.show_in_editmode = False
+    return modifier
+
+
 def _new_output_mesh(obj):
     mesh = obj.data.copy()
     mesh.name = obj.data.name + ".pointanim"
+    if obj.pointanim.source_auto_smooth_kept:
+        mesh.use_auto_smooth = obj.pointanim.source_auto_smooth  # the user's shading
     return mesh
+
+
+def quiet_source(obj):
+    """The hidden source is evaluated every frame only for its skinned positions: its Auto Smooth
+    (split normals, which Blender computes with every evaluation of a mesh that has it, custom
+    normals from a glTF import included) is turned off while the layer exists, and the user's
+    value kept for the output and for Remove Layer. The output keeps the user's shading; the
+    source no longer computes normals nobody sees (docs/performance.md, "Blender add-on")."""
+    settings = obj.pointanim
+    if not settings.source_auto_smooth_kept:
+        settings.source_auto_smooth = obj.data.use_auto_smooth
+        settings.source_auto_smooth_kept = True
+    if obj.data.use_auto_smooth:
+        obj.data.use_auto_smooth = False
+
+
+def _restore_source(obj):
+    settings = obj.pointanim
+    if settings.source_auto_smooth_kept:
+        obj.data.use_auto_smooth = settings.source_auto_smooth
+        settings.source_auto_smooth_kept = False
 
 
 def transfer(context, obj, tolerance=-1.0):
@@ -286,22 +407,41 @@ def current_frame(scene):
     return scene.frame_current + scene.frame_subframe
 
 
-def skinned_gltf(obj, depsgraph):
-    """The source's evaluated positions (after all its modifiers) in world space, glTF axes."""
+_TO_GLTF = np.eye(4)
+_TO_GLTF[:3, :3] = geometry.BLENDER_TO_GLTF
+_TO_BLENDER = np.eye(4)
+_TO_BLENDER[:3, :3] = geometry.GLTF_TO_BLENDER
+
+
+def skinned_gltf(obj, depsgraph, state=None):
+    """The source's evaluated positions (after all its modifiers) in world space, glTF axes;
+    into `state`'s per-frame buffer when given (valid until the next frame), else a new array."""
     evaluated = obj.evaluated_get(depsgraph)
+    if not evaluated.is_evaluated:  # not in this depsgraph: its mesh is the rest shape
+        raise LayerError(
+            f"'{obj.name}' is not evaluated in this {depsgraph.mode.lower()} depsgraph "
+            f"(the modifier '{RENDER_INPUT_MODIFIER}' of its output makes renders evaluate it)"
+        )
     mesh = evaluated.data
-    state = _runtimes.get(obj.pointanim.uid)
-    expected = state.vertex_count if state is not None else len(obj.data.vertices)
-    if len(mesh.vertices) != expected:
+    known = _runtimes.get(obj.pointanim.uid)
+    expected = known.vertex_count if known is not None else len(obj.data.vertices)
+    vertices = mesh.vertices
+    if len(vertices) != expected:
         raise LayerError(
             f"the modifiers of '{obj.name}' change its vertex count ({expected} at rest, "
-            f"{len(mesh.vertices)} evaluated): put topology-changing modifiers (Subdivision, "
+            f"{len(vertices)} evaluated): put topology-changing modifiers (Subdivision, "
             "...) on the output object instead"
         )
-    to_gltf = np.eye(4)
-    to_gltf[:3, :3] = geometry.BLENDER_TO_GLTF
-    world = to_gltf @ geometry.matrix_array(evaluated.matrix_world)
-    return geometry.transform_points(world, geometry.vertex_positions(mesh))
+    if state is not None:
+        raw, out = state.read_buffer, state.skinned
+    else:
+        raw = np.empty(expected * 3, dtype=np.float32)
+        out = np.empty((expected, 3), dtype=np.float32)
+    vertices.foreach_get("co", raw)
+    rotation, translation = geometry.affine_float32(
+        _TO_GLTF @ geometry.matrix_array(evaluated.matrix_world)
+    )
+    return geometry.transform_into(raw.reshape(-1, 3), rotation, translation, out)
 
 
 def write_output(obj, displayed_gltf):
@@ -309,20 +449,33 @@ def write_output(obj, displayed_gltf):
     output = obj.pointanim.output
     if output is None or output.type != "MESH":
         return
-    blender_world = geometry.to_blender(displayed_gltf)
-    matrix = geometry.matrix_array(output.matrix_world)
-    if not np.array_equal(matrix, np.eye(4)):
-        blender_world = geometry.transform_points(np.linalg.inv(matrix), blender_world)
-    if len(output.data.vertices) != len(blender_world):
+    mesh = output.data
+    count = len(displayed_gltf)
+    if len(mesh.vertices) != count:
         raise LayerError(
             f"the output object '{output.name}' no longer has the vertex count of '{obj.name}'"
         )
-    geometry.set_vertex_positions(output.data, blender_world)
+    state = _runtimes.get(obj.pointanim.uid)
+    if state is not None and state.vertex_count == count:
+        out = state.write_buffer
+    else:
+        out = np.empty((count, 3), dtype=np.float32)
+    matrix = geometry.matrix_array(output.matrix_world)
+    rotation, translation = geometry.affine_float32(np.linalg.inv(matrix) @ _TO_BLENDER)
+    geometry.transform_into(
+        np.asarray(displayed_gltf, dtype=np.float32), rotation, translation, out
+    )
+    mesh.vertices.foreach_set("co", out.reshape(-1))
+    mesh.update()
 
 
-def evaluate(obj, depsgraph, frame):
-    """(skinned, displayed) at `frame`, both world glTF axes (float32 (n, 3))."""
+def evaluate(obj, depsgraph, frame, reuse=False):
+    """(skinned, displayed) at `frame`, both world glTF axes (float32 (n, 3)); with `reuse`
+    they are the runtime's per-frame buffers (valid until the next frame)."""
     state = runtime(obj, verify=False)
+    if reuse:
+        skinned = skinned_gltf(obj, depsgraph, state)
+        return skinned, state.layer.evaluate(frame, skinned, out=state.displayed)
     skinned = skinned_gltf(obj, depsgraph)
     return skinned, state.layer.evaluate(frame, skinned)
 
@@ -332,7 +485,7 @@ def update_output(obj, depsgraph, frame):
     printed once, never raised (this runs in handlers)."""
     state = _runtimes.get(obj.pointanim.uid)
     try:
-        _, displayed = evaluate(obj, depsgraph, frame)
+        _, displayed = evaluate(obj, depsgraph, frame, reuse=True)
         write_output(obj, displayed)
         if state is None:
             state = _runtimes.get(obj.pointanim.uid)
@@ -366,6 +519,8 @@ def update_all(scene, depsgraph, verify=False):
     frame = current_frame(scene)
     for obj in layered_objects(scene):
         if verify:
+            ensure_render_input(obj)  # files saved before the add-on made it
+            quiet_source(obj)
             try:
                 runtime(obj, verify=True)
             except (abi.PluginError, LayerError) as error:
@@ -436,16 +591,18 @@ def add_layer(context, obj):
 
     mesh = _new_output_mesh(obj)
     output = bpy.data.objects.new(obj.name + ".pointanim", mesh)
-    if mesh.shape_keys is not None:  # the output's positions are written, not blended
+    if mesh.shape_keys is not None:  # the source's keys: the output shows the layer's result
         output.shape_key_clear()
     output.pointanim.source = obj
     collections = obj.users_collection or (context.scene.collection,)
     for collection in collections:
         collection.objects.link(output)
     obj.pointanim.output = output
+    ensure_render_input(obj)
     _store(obj, state)
     _keep_rest_copy(obj)
 
+    quiet_source(obj)  # after the output's mesh was copied with the user's shading
     obj.pointanim.source_hide_render = obj.hide_render
     obj.hide_render = True
     obj.hide_set(True)
@@ -475,6 +632,7 @@ def remove_layer(context, obj):
     if text is not None:
         bpy.data.texts.remove(text)
     obj.hide_render = settings.source_hide_render
+    _restore_source(obj)
     obj.hide_set(False)
     obj.select_set(True)
     context.view_layer.objects.active = obj

@@ -97,6 +97,32 @@ class POINTANIM_OT_jump_to_key(bpy.types.Operator):
         return {"FINISHED"}
 
 
+class POINTANIM_OT_jump_to_neighbour_key(bpy.types.Operator):
+    """Go to the layer's previous or next key (the timeline's Up/Down arrows stop at the
+    layer's keys too, with the output object selected)"""
+
+    bl_idname = "pointanim.jump_to_neighbour_key"
+    bl_label = "Jump to Layer Key"
+    bl_options = {"REGISTER"}
+
+    next: BoolProperty(name="Next", description="The next key (off: the previous)", default=True)
+
+    @classmethod
+    def poll(cls, context):
+        return _has_layer(context)
+
+    @_reported
+    def execute(self, context):
+        frames = [frame for frame, _ in layers.runtime(_layered(context)).layer.keys()]
+        current = context.scene.frame_current
+        candidates = [f for f in frames if (f > current if self.next else f < current)]
+        if not candidates:
+            self.report({"INFO"}, f"no layer key {'after' if self.next else 'before'} {current}")
+            return {"CANCELLED"}
+        context.scene.frame_set(min(candidates) if self.next else max(candidates))
+        return {"FINISHED"}
+
+
 class POINTANIM_OT_delete_key(bpy.types.Operator):
     """Delete the key at this frame"""
 
@@ -157,26 +183,57 @@ class POINTANIM_OT_bake_pc2(bpy.types.Operator, ExportHelper):
             self.frame_start = context.scene.frame_start
         if not self.properties.is_property_set("frame_end"):
             self.frame_end = context.scene.frame_end
+        if not self.filepath:
+            obj = layers.source_of(context.active_object)
+            self.filepath = bake.default_path(obj, self.frame_start, self.frame_end)
         return ExportHelper.invoke(self, context, event)
 
     @_reported
     def execute(self, context):
-        if not self.filepath:
-            raise layers.LayerError("bake_pc2 needs a filepath")
         scene, given = context.scene, self.properties.is_property_set
         start = self.frame_start if given("frame_start") else scene.frame_start
         end = self.frame_end if given("frame_end") else scene.frame_end
         if self.use_scene_range:
             start, end = scene.frame_start, scene.frame_end
+        obj = _layered(context)
+        if not self.filepath:
+            if not bpy.data.filepath:
+                raise layers.LayerError("bake_pc2 needs a filepath (or save the .blend first)")
+            self.filepath = bake.default_path(obj, start, end)
         path = bpy.path.abspath(self.filepath)
-        bake.bake(context, _layered(context), path, start, end)
+        bake.bake(context, obj, path, start, end)
         self.report({"INFO"}, f"baked frames {start}..{end} to {path}")
         return {"FINISHED"}
 
 
+class POINTANIM_OT_show_live(bpy.types.Operator):
+    """Stop showing the bake (turn its Mesh Cache modifier off in the viewport and in renders;
+    the modifier and its file stay): the output shows the layer and its live edits again"""
+
+    bl_idname = "pointanim.show_live"
+    bl_label = "Back to Live"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        obj = layers.source_of(context.active_object)
+        return obj is not None and bake.shown_cache(obj) is not None
+
+    @_reported
+    def execute(self, context):
+        obj = _layered(context)
+        if not bake.show_live(obj):
+            raise layers.LayerError(f"no bake is shown on the output of '{obj.name}'")
+        layers.update_output(
+            obj, context.evaluated_depsgraph_get(), layers.current_frame(context.scene)
+        )
+        self.report({"INFO"}, "the output shows the live layer again")
+        return {"FINISHED"}
+
+
 class POINTANIM_OT_replay_session(bpy.types.Operator, ImportHelper):
-    """Replay a recorded click session on the layer (it starts empty, as in the reference
-    host, unless Reset is off); one undo step"""
+    """Replay a recorded click session on the layer: its strokes are added to the layer's keys
+    (Replace Keys: start from an empty layer, as the reference host does); one undo step"""
 
     bl_idname = "pointanim.replay_session"
     bl_label = "Replay Session"
@@ -185,9 +242,12 @@ class POINTANIM_OT_replay_session(bpy.types.Operator, ImportHelper):
     filename_ext = ".json"
     filter_glob: StringProperty(default="*.json", options={"HIDDEN"})
     reset: BoolProperty(
-        name="Reset",
-        description="Start from an empty layer, as the reference host does",
-        default=True,
+        name="Replace Keys",
+        description=(
+            "Start from an empty layer, as the reference host does (the layer's keys are "
+            "replaced); off: the session's strokes are added to the keys the layer has"
+        ),
+        default=False,
     )
 
     @classmethod
@@ -197,7 +257,11 @@ class POINTANIM_OT_replay_session(bpy.types.Operator, ImportHelper):
     @_reported
     def execute(self, context):
         path = bpy.path.abspath(self.filepath)
-        count, missed = session.replay(context, _layered(context), path, reset=self.reset)
+        obj = _layered(context)
+        count, missed = session.replay(context, obj, path, reset=self.reset)
+        hidden = bake.live_edit_warning(obj, "the replay")
+        if hidden:
+            self.report({"WARNING"}, hidden)
         if missed:
             self.report({"WARNING"}, f"{missed} stroke(s) of {path} hit nothing and were ignored")
         else:
@@ -245,18 +309,18 @@ class POINTANIM_OT_record_session(bpy.types.Operator, ExportHelper):
         obj = _layered(context)
         started = session.start_recording(obj, path)
         if started.key_count:
-            self.report(
-                {"WARNING"},
-                f"the layer already has {started.key_count} key(s): a session replays from an "
-                "empty layer, so other hosts will not have them",
+            started.warnings.append(
+                f"The layer already has {started.key_count} key(s): a session replays from an "
+                "empty layer, so other hosts will not have them."
             )
         iterations, strength = started.relax
         defaults = _default_relax()
         if defaults is not None and (iterations, strength) != defaults:
-            self.report(
-                {"WARNING"},
-                "the layer's relax settings are not the defaults; sessions do not carry them",
+            started.warnings.append(
+                "The layer's relax settings are not the defaults; sessions do not carry them."
             )
+        for warning in started.warnings:
+            self.report({"WARNING"}, warning)
         self.report({"INFO"}, f"recording strokes on '{obj.name}' to {path}")
         return {"FINISHED"}
 
@@ -327,8 +391,10 @@ classes = (
     POINTANIM_OT_add_layer,
     POINTANIM_OT_remove_layer,
     POINTANIM_OT_jump_to_key,
+    POINTANIM_OT_jump_to_neighbour_key,
     POINTANIM_OT_delete_key,
     POINTANIM_OT_bake_pc2,
+    POINTANIM_OT_show_live,
     POINTANIM_OT_replay_session,
     POINTANIM_OT_record_session,
     POINTANIM_OT_transfer_layer,

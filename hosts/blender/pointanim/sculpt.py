@@ -10,9 +10,9 @@ Blender's redo) can run the same stroke again with execute().
 """
 
 import bpy
-from bpy.props import CollectionProperty
+from bpy.props import CollectionProperty, EnumProperty, FloatProperty
 
-from . import abi, camera, layers, props, session
+from . import abi, bake, camera, layers, props, session
 
 ERRORS = (abi.PluginError, layers.LayerError, session.SessionError, camera.ViewError)
 
@@ -26,11 +26,11 @@ class ViewportStroke:
     """One stroke in a 3D view region; press/drag/release take region pixels (origin bottom
     left, as event.mouse_region_x/y)."""
 
-    def __init__(self, context, obj, region=None, region_3d=None):
+    def __init__(self, context, obj, region=None, region_3d=None, brush=None):
         self.obj = obj
         self.view = camera.RegionView(region or context.region, region_3d or context.region_data)
         self.sculptor = session.Sculptor(context, obj)
-        self.brush = brush_settings(context.scene)
+        self.brush = brush if brush is not None else brush_settings(context.scene)
         self.frame = context.scene.frame_current
         recorder = session.recorder
         self.recorder = recorder if recorder is not None and recorder.matches(obj) else None
@@ -110,6 +110,19 @@ class POINTANIM_OT_stroke(bpy.types.Operator):
         description="Region pixels of the stroke: press, drags, release",
         options={"SKIP_SAVE"},
     )
+    # The brush the stroke was made with (the scene's when it starts): Blender's redo panel
+    # (Adjust Last Operation) shows them, and changing one there redoes the stroke with it.
+    tool: EnumProperty(name="Tool", items=props.TOOL_ITEMS, options={"SKIP_SAVE"})
+    radius: FloatProperty(
+        name="Radius",
+        min=1e-6,
+        soft_max=10.0,
+        subtype="DISTANCE",
+        unit="LENGTH",
+        options={"SKIP_SAVE"},
+    )
+    strength: FloatProperty(name="Strength", min=0.0, soft_max=1.0, options={"SKIP_SAVE"})
+    falloff: EnumProperty(name="Falloff", items=props.FALLOFF_ITEMS, options={"SKIP_SAVE"})
 
     @classmethod
     def poll(cls, context):
@@ -119,9 +132,29 @@ class POINTANIM_OT_stroke(bpy.types.Operator):
             and _stroke_object(context) is not None
         )
 
+    def _brush(self, context):
+        """The brush of the operator's properties where they are set, else the scene's."""
+        scene_brush = brush_settings(context.scene)
+        names = ("tool", "radius", "strength", "falloff")
+        return tuple(
+            getattr(self, name) if self.properties.is_property_set(name) else value
+            for name, value in zip(names, scene_brush)
+        )
+
+    def draw(self, context):
+        layout = self.layout
+        layout.prop(self, "tool")
+        layout.prop(self, "radius")
+        layout.prop(self, "strength")
+        layout.prop(self, "falloff")
+        layout.label(text=f"{len(self.stroke)} points, frame {context.scene.frame_current}")
+
     def invoke(self, context, event):
+        self.tool, self.radius, self.strength, self.falloff = brush_settings(context.scene)
         try:
-            self._stroke = ViewportStroke(context, _stroke_object(context))
+            self._stroke = ViewportStroke(
+                context, _stroke_object(context), brush=self._brush(context)
+            )
             hit = self._stroke.press(event.mouse_region_x, event.mouse_region_y)
         except ERRORS as error:
             self.report({"ERROR"}, str(error))
@@ -142,6 +175,7 @@ class POINTANIM_OT_stroke(bpy.types.Operator):
         if result & {"FINISHED", "CANCELLED"}:
             cursor.end()
             if "FINISHED" in result:
+                self._warn_if_bake_shown()
                 self.stroke.clear()
                 for x, y in self._stroke.region_points:
                     point = self.stroke.add()
@@ -158,7 +192,7 @@ class POINTANIM_OT_stroke(bpy.types.Operator):
             self.report({"ERROR"}, "a stroke needs at least a press and a release point")
             return {"CANCELLED"}
         try:
-            stroke = ViewportStroke(context, _stroke_object(context))
+            stroke = ViewportStroke(context, _stroke_object(context), brush=self._brush(context))
             if not stroke.press(*points[0]):
                 self.report({"WARNING"}, "the stroke starts off the mesh; nothing changed")
                 return {"CANCELLED"}
@@ -168,7 +202,13 @@ class POINTANIM_OT_stroke(bpy.types.Operator):
         except ERRORS as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
+        self._warn_if_bake_shown(stroke.obj)
         return {"FINISHED"}
+
+    def _warn_if_bake_shown(self, obj=None):
+        message = bake.live_edit_warning(obj or self._stroke.obj, "this stroke")
+        if message:
+            self.report({"WARNING"}, message)
 
 
 # ------------------------------------------------------------------ the circle cursor
@@ -298,11 +338,45 @@ class POINTANIM_TL_sculpt(bpy.types.WorkSpaceTool):
 
 classes = (POINTANIM_OT_stroke, POINTANIM_OT_brush_cursor)
 
+_tool_registered = False
+
+
+def keyconfigs_ready():
+    """Whether Blender has the key configurations a tool's keymap is made in. A background
+    Blender that enables the add-on from the user's preferences (a render farm's
+    `blender -b file.blend --render-frame N`) registers add-ons before it has any: there the
+    tool cannot exist (nobody clicks), but everything else must be registered."""
+    window_manager = getattr(bpy.context, "window_manager", None)
+    if window_manager is None:
+        return False
+    keyconfigs = window_manager.keyconfigs
+    return keyconfigs.default is not None and keyconfigs.addon is not None
+
+
+def tool_registered():
+    return _tool_registered
+
+
+def register_tool():
+    """Registers the toolbar tool when there are key configurations; True when it is."""
+    global _tool_registered
+    if not _tool_registered and keyconfigs_ready():
+        bpy.utils.register_tool(POINTANIM_TL_sculpt, separator=True)
+        _tool_registered = True
+    return _tool_registered
+
+
+def _register_tool_later():
+    """A window that had no key configurations yet when the add-on registered: try again
+    once the event loop runs (None ends the timer)."""
+    return None if register_tool() else 0.5
+
 
 def register():
     for cls in classes:
         bpy.utils.register_class(cls)
-    bpy.utils.register_tool(POINTANIM_TL_sculpt, separator=True)
+    if not register_tool() and not bpy.app.background:
+        bpy.app.timers.register(_register_tool_later, first_interval=0.1)
     if not bpy.app.background:
         cursor.handle = bpy.types.SpaceView3D.draw_handler_add(
             _draw_cursor, (), "WINDOW", "POST_PIXEL"
@@ -310,9 +384,14 @@ def register():
 
 
 def unregister():
+    global _tool_registered
     if cursor.handle is not None:
         bpy.types.SpaceView3D.draw_handler_remove(cursor.handle, "WINDOW")
         cursor.handle = None
-    bpy.utils.unregister_tool(POINTANIM_TL_sculpt)
+    if bpy.app.timers.is_registered(_register_tool_later):
+        bpy.app.timers.unregister(_register_tool_later)
+    if _tool_registered:
+        bpy.utils.unregister_tool(POINTANIM_TL_sculpt)
+        _tool_registered = False
     for cls in reversed(classes):
         bpy.utils.unregister_class(cls)
