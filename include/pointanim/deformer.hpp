@@ -49,6 +49,10 @@ enum class FrameMethod : uint8_t { guarded, thesis };
 std::optional<FrameMethod> parse_frame_method(std::string_view name);
 const char* frame_method_name(FrameMethod method);
 
+namespace detail {
+struct LayerFramePath;
+}  // namespace detail
+
 class Layer {
  public:
   // A layer on this topology, not yet bound.
@@ -91,14 +95,6 @@ class Layer {
   // cached per set of those vertices); the rest is a copy. A non-finite skinned position is
   // an error found during that copy: `displayed` may then hold part of it.
   void evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3> displayed) const;
-
-  // Where evaluate and apply_edit get their frames: `sparse` (the default) builds only the
-  // offset vertices' frames, relaxed on their region (a pass that would cover most of the mesh
-  // runs over all of it); `dense` builds every frame of the mesh first. The results are the
-  // same bits; the knob is for tests and benchmarks.
-  enum class FramePath : uint8_t { sparse, dense };
-  void set_frame_path(FramePath path) { frame_path_ = path; }
-  FramePath frame_path() const { return frame_path_; }
 
   // The world-space tangent frames at this skinned pose (what evaluate uses).
   tangent_space::FrameStats frames(std::span<const Vec3> skinned,
@@ -176,7 +172,9 @@ class Layer {
   spline::KeyTrack track_;
   std::vector<HistoryStep> undo_stack_;
   std::vector<HistoryStep> redo_stack_;
-  FramePath frame_path_ = FramePath::sparse;
+  // Where frames come from (detail::FramePath, src/deformer/frame_path.hpp: a knob for tests).
+  uint8_t frame_path_ = 0;
+  friend struct detail::LayerFramePath;
   std::unique_ptr<EvaluationCache> cache_;
 };
 

@@ -21,6 +21,7 @@
 
 #include <pointanim/deformer.hpp>
 
+#include "frame_path.hpp"
 #include "layer_checks.hpp"
 
 namespace pa::deformer {
@@ -344,9 +345,9 @@ void Layer::rebind() {
 
 void Layer::set_weld_keys(std::span<const uint64_t> keys) {
   if (!keys.empty() && keys.size() != vertex_count()) {
-    fail(LayerError::Kind::invalid_argument,
-         std::to_string(keys.size()) + " weld keys for a mesh of " +
-             std::to_string(vertex_count()) + " vertices");
+    fail(LayerError::Kind::invalid_argument, std::to_string(keys.size()) +
+                                                 " weld keys for a mesh of " +
+                                                 std::to_string(vertex_count()) + " vertices");
   }
   weld_keys_.assign(keys.begin(), keys.end());
   rebind();
@@ -392,7 +393,7 @@ void Layer::frames_of(std::span<const uint32_t> vertices, std::span<const Vec3> 
                       std::span<tangent_space::Frame> out) const {
   ScratchLease lease(*cache_);
   FrameScratch& scratch = *lease;
-  if (frame_path_ == FramePath::dense) {
+  if (detail::LayerFramePath::get(*this) == detail::FramePath::dense) {
     scratch.frames.resize(vertex_count());
     tangent_space::compute_frames(topology_, bind_data_, relax_, skinned, scratch.frames,
                                   scratch.tangent);
@@ -476,7 +477,7 @@ void Layer::evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3
   if (targets.empty())
     return;
 
-  if (frame_path_ == FramePath::dense) {
+  if (detail::LayerFramePath::get(*this) == detail::FramePath::dense) {
     // Every frame of the mesh, then the offsets: the reference the sparse path must match.
     scratch.frames.resize(n);
     tangent_space::compute_frames(topology_, bind_data_, relax_, skinned, scratch.frames,

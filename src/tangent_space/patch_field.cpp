@@ -136,8 +136,7 @@ void horn_matrix(const double m[3][3], double n[4][4]) {
 // The largest eigenvalue of Horn's matrix n of the cross-covariance m and the Frobenius bound it
 // was found from (Newton on the characteristic polynomial, as QCP does); bound 0 when n is zero.
 // The polynomial is l^4 - 2 |m|^2 l^2 - 8 det(m) l + det(n).
-double largest_eigenvalue(const double m[3][3], const double n[4][4], double start,
-                          double& bound) {
+double largest_eigenvalue(const double m[3][3], const double n[4][4], double start, double& bound) {
   double norm2 = 0.0;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
@@ -349,44 +348,47 @@ PatchField build_patch_field(const mesh::Topology& frame_topology, const mesh::A
   std::vector<std::vector<std::pair<uint32_t, double>>> patches(clusters);
   tbb::parallel_for(tbb::blocked_range<uint32_t>(0, clusters, 64),
                     [&](const tbb::blocked_range<uint32_t>& range) {
-    std::vector<double> distance(clusters, INFINITY);
-    std::vector<uint32_t> touched;
-    using Entry = std::pair<double, uint32_t>;
-    std::vector<Entry> heap_storage;
-    for (uint32_t c = range.begin(); c != range.end(); ++c) {
-      const double radius = patch_reach * spacing[c];
-      std::vector<std::pair<uint32_t, double>>& found = patches[c];  // (cluster, distance), c first
-      heap_storage.clear();
-      std::priority_queue<Entry, std::vector<Entry>, std::greater<>> heap(std::greater<>(),
-                                                                          std::move(heap_storage));
-      distance[c] = 0.0;
-      touched.assign(1, c);
-      heap.emplace(0.0, c);
-      while (!heap.empty()) {
-        const auto [d, u] = heap.top();
-        heap.pop();
-        if (d > distance[u])
-          continue;
-        found.emplace_back(u, d);
-        for (const uint32_t w : linked[u]) {
-          const double through = d + glm::length(centroid[w] - centroid[u]);
-          if (through < radius && through < distance[w]) {
-            if (distance[w] == INFINITY)
-              touched.push_back(w);
-            distance[w] = through;
-            heap.emplace(through, w);
-          }
-        }
-      }
-      for (const uint32_t t : touched)
-        distance[t] = INFINITY;
-      // Found in order of distance: the nearest max_patch_clusters are kept (a bound for the
-      // per-frame patch mean's buffer; patches on ordinary meshes hold 20-60).
-      if (found.size() > max_patch_clusters)
-        found.resize(max_patch_clusters);
-      std::sort(found.begin() + 1, found.end());  // c first, then ascending cluster index
-    }
-  });
+                      std::vector<double> distance(clusters, INFINITY);
+                      std::vector<uint32_t> touched;
+                      using Entry = std::pair<double, uint32_t>;
+                      std::vector<Entry> heap_storage;
+                      for (uint32_t c = range.begin(); c != range.end(); ++c) {
+                        const double radius = patch_reach * spacing[c];
+                        std::vector<std::pair<uint32_t, double>>& found =
+                            patches[c];  // (cluster, distance), c first
+                        heap_storage.clear();
+                        std::priority_queue<Entry, std::vector<Entry>, std::greater<>> heap(
+                            std::greater<>(), std::move(heap_storage));
+                        distance[c] = 0.0;
+                        touched.assign(1, c);
+                        heap.emplace(0.0, c);
+                        while (!heap.empty()) {
+                          const auto [d, u] = heap.top();
+                          heap.pop();
+                          if (d > distance[u])
+                            continue;
+                          found.emplace_back(u, d);
+                          for (const uint32_t w : linked[u]) {
+                            const double through = d + glm::length(centroid[w] - centroid[u]);
+                            if (through < radius && through < distance[w]) {
+                              if (distance[w] == INFINITY)
+                                touched.push_back(w);
+                              distance[w] = through;
+                              heap.emplace(through, w);
+                            }
+                          }
+                        }
+                        for (const uint32_t t : touched)
+                          distance[t] = INFINITY;
+                        // Found in order of distance: the nearest max_patch_clusters are kept (a
+                        // bound for the per-frame patch mean's buffer; patches on ordinary meshes
+                        // hold 20-60).
+                        if (found.size() > max_patch_clusters)
+                          found.resize(max_patch_clusters);
+                        std::sort(found.begin() + 1,
+                                  found.end());  // c first, then ascending cluster index
+                      }
+                    });
   field.patch_offsets.assign(1, 0u);
   for (uint32_t c = 0; c < clusters; ++c) {
     const double radius = patch_reach * spacing[c];
@@ -420,10 +422,9 @@ PatchField build_patch_field(const mesh::Topology& frame_topology, const mesh::A
                          [c](const auto& e) { return e.second == c; }))
           candidates.emplace_back(weight_of(c), c);
       }
-      std::sort(candidates.begin(), candidates.end(),
-                [](const auto& a, const auto& b) {
-                  return a.first != b.first ? a.first > b.first : a.second < b.second;
-                });
+      std::sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) {
+        return a.first != b.first ? a.first > b.first : a.second < b.second;
+      });
       if (candidates.size() > max_blend_clusters - 1)
         candidates.resize(max_blend_clusters - 1);
       field.blend_clusters.push_back(own);
@@ -469,8 +470,7 @@ void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> de
       for (int j = 0; j < 3; ++j)
         own[i][j] = m[3 * i + j];
     const double count = field.member_offsets[c + 1] - field.member_offsets[c];
-    const double moved_spread =
-        m[12] - (m[9] * m[9] + m[10] * m[10] + m[11] * m[11]) / count;
+    const double moved_spread = m[12] - (m[9] * m[9] + m[10] * m[10] + m[11] * m[11]) / count;
     const double rest_spread = field.rest_spread[c];
     // (rest spread + moved spread) / 2 bounds the largest eigenvalue (QCP's E0), and is close
     // to it for a near-rigid cluster: Newton then takes one or two steps.
@@ -593,8 +593,7 @@ constexpr float cos_outer = 0.70710678118654752f;
 static_assert(guard_inner_degrees == 15.0f && guard_outer_degrees == 45.0f);
 }  // namespace
 
-GuardAction guard_frame(const PatchField& field, const float* rotations, uint32_t v,
-                        Frame& frame) {
+GuardAction guard_frame(const PatchField& field, const float* rotations, uint32_t v, Frame& frame) {
   const uint32_t begin = field.blend_offsets[v], end = field.blend_offsets[v + 1];
   glm::quat sum(0, 0, 0, 0);
   glm::quat reference(0, 0, 0, 0);
@@ -608,7 +607,8 @@ GuardAction guard_frame(const PatchField& field, const float* rotations, uint32_
       reference = q;
       have_reference = true;
     }
-    const float w = glm::dot(q, reference) < 0.0f ? -field.blend_weights[k] : field.blend_weights[k];
+    const float w =
+        glm::dot(q, reference) < 0.0f ? -field.blend_weights[k] : field.blend_weights[k];
     sum = sum + q * w;
   }
   const float length = std::sqrt(glm::dot(sum, sum));
@@ -635,8 +635,8 @@ GuardAction guard_frame(const PatchField& field, const float* rotations, uint32_
   const Vec3 axis_sum = glm::cross(px, frame.x) + glm::cross(py, frame.y) + glm::cross(pz, frame.z);
   const Vec3 axis = mesh::normalize_or_zero(axis_sum);
   const float angle = std::acos(std::clamp(cos_angle, -1.0f, 1.0f));
-  const float t = (angle / degree - guard_inner_degrees) /
-                  (guard_outer_degrees - guard_inner_degrees);
+  const float t =
+      (angle / degree - guard_inner_degrees) / (guard_outer_degrees - guard_inner_degrees);
   const float kept_angle = angle * (1.0f - smoothstep01(t));
   const glm::quat turn = glm::angleAxis(kept_angle, axis);
   const Vec3 z = mesh::normalize_or_zero(turn * pz);
@@ -744,10 +744,14 @@ PA_WIDE_SIMD_TARGET uint32_t guard_keeps8(const PatchField& field, const float* 
     b[i] = _mm256_load_ps(rest[i]);
   }
   // p = a * b (w, x, y, z).
-  const __m256 pw = sub(sub(mul(a[0], b[0]), mul(a[1], b[1])), add(mul(a[2], b[2]), mul(a[3], b[3])));
-  const __m256 px = add(add(mul(a[0], b[1]), mul(a[1], b[0])), sub(mul(a[2], b[3]), mul(a[3], b[2])));
-  const __m256 py = add(add(mul(a[0], b[2]), mul(a[2], b[0])), sub(mul(a[3], b[1]), mul(a[1], b[3])));
-  const __m256 pz = add(add(mul(a[0], b[3]), mul(a[3], b[0])), sub(mul(a[1], b[2]), mul(a[2], b[1])));
+  const __m256 pw =
+      sub(sub(mul(a[0], b[0]), mul(a[1], b[1])), add(mul(a[2], b[2]), mul(a[3], b[3])));
+  const __m256 px =
+      add(add(mul(a[0], b[1]), mul(a[1], b[0])), sub(mul(a[2], b[3]), mul(a[3], b[2])));
+  const __m256 py =
+      add(add(mul(a[0], b[2]), mul(a[2], b[0])), sub(mul(a[3], b[1]), mul(a[1], b[3])));
+  const __m256 pz =
+      add(add(mul(a[0], b[3]), mul(a[3], b[0])), sub(mul(a[1], b[2]), mul(a[2], b[1])));
   // trace(R(p)^T F) with R(p)'s columns as glm::mat3_cast gives them.
   const __m256 two = _mm256_set1_ps(2.0f), one = _mm256_set1_ps(1.0f);
   const __m256 xx = mul(px, px), yy = mul(py, py), zz = mul(pz, pz);

@@ -9,3 +9,5 @@ pa_add_test(pa_deformer_sparse_evaluate_test SOURCES sparse_evaluate_test.cpp
 # limits; `ctest -LE frames` leaves it out).
 pa_add_test(pa_deformer_fold_sweep_test SOURCES fold_sweep_test.cpp
             LIBS pa_deformer pa_test_support pa_host_frames_report LABELS frames)
+# The sparse-evaluation test switches the layer's private frame path (src/deformer/frame_path.hpp).
+target_include_directories(pa_deformer_sparse_evaluate_test PRIVATE ${PROJECT_SOURCE_DIR}/src)

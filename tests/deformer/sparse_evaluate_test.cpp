@@ -1,4 +1,4 @@
-// Sparse evaluation (Layer::FramePath::sparse, the default): frames only where the keys have
+// Sparse evaluation (detail::FramePath::sparse, the default): frames only where the keys have
 // entries, relaxed on their region, cached per target set. It must give the dense path's bits
 // for every layer shape, frame, relax setting and buffer arrangement, follow every change of
 // the keys, and keep one and two threads identical. Also the layer's memory accounting.
@@ -14,6 +14,7 @@
 
 #include <pointanim/deformer.hpp>
 
+#include "deformer/frame_path.hpp"
 #include "layer_checks.hpp"
 #include "test_meshes.hpp"
 
@@ -22,7 +23,8 @@ namespace {
 using pa::deformer::Layer;
 using pa::deformer::Vec3;
 using pa::deformer::WorldEdit;
-using FramePath = pa::deformer::Layer::FramePath;
+using pa::deformer::detail::FramePath;
+using pa::deformer::detail::LayerFramePath;
 using pa::spline::Interpolation;
 namespace fx = pa::test;
 using pa::test::same_bits;
@@ -60,7 +62,7 @@ void expect_paths_agree(Layer& layer, const std::vector<Vec3>& skinned, double f
                         const char* what) {
   std::vector<std::vector<Vec3>> results;
   for (const FramePath path : {FramePath::dense, FramePath::sparse}) {
-    layer.set_frame_path(path);
+    LayerFramePath::set(layer, path);
     std::vector<Vec3> out(skinned.size(), Vec3(99.0f));
     layer.evaluate(frame, skinned, out);
     results.push_back(out);
@@ -68,7 +70,7 @@ void expect_paths_agree(Layer& layer, const std::vector<Vec3>& skinned, double f
     layer.evaluate(frame, in_place, in_place);
     results.push_back(in_place);
   }
-  layer.set_frame_path(FramePath::sparse);
+  LayerFramePath::set(layer, FramePath::sparse);
   for (size_t i = 1; i < results.size(); ++i) {
     EXPECT_TRUE(same_bits(results[0], results[i]))
         << what << ", frame " << frame << ", result " << i;
@@ -206,7 +208,7 @@ TEST(SparseEvaluate, TargetSetsOfEqualSizeElsewhereGetTheirOwnRegions) {
 
 TEST(SparseEvaluate, EditsThroughSparseFramesStoreTheDenseKeys) {
   Scene sparse, dense;
-  dense.layer.set_frame_path(FramePath::dense);
+  LayerFramePath::set(dense.layer, FramePath::dense);
   for (Scene* s : {&sparse, &dense}) {
     s->edit_block(4, 20, 5, 4, 6, 0.05f);
     s->edit_block(9, 22, 5, 30, 6, -0.02f);

@@ -1,14 +1,14 @@
 // Welds, small pieces and the fold guard (docs/tangent-space.md, "Welds, small pieces and the
 // fold guard"): what each promises, checked on generated meshes against values computed here.
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <tbb/task_arena.h>
 #include <glm/geometric.hpp>
 #include <glm/gtc/quaternion.hpp>
-#include <tbb/task_arena.h>
 
 #include <pointanim/tangent_space.hpp>
 
@@ -64,8 +64,7 @@ TEST(Weld, CoLocatedCornersShareOneFrameUnlessTheirKeysDiffer) {
   const TestMesh tube = test::unweld(test::make_tube(12, 10, 0.5f, 3.0f));
   const BindData welded = tangent_space::bind(tube.topology, tube.positions);
   EXPECT_GT(welded.welded_vertex_count, tube.positions.size() / 2);
-  const std::vector<Vec3> bent =
-      test::bend_positions(tube.positions, test::Bend{1.5f, 1.2f, 1.0f});
+  const std::vector<Vec3> bent = test::bend_positions(tube.positions, test::Bend{1.5f, 1.2f, 1.0f});
   const std::vector<Frame> frames = frames_of(tube, welded, bent);
   for (uint32_t v = 0; v < tube.positions.size(); ++v) {
     const uint32_t r = welded.frame_vertex(v);
@@ -138,8 +137,8 @@ TEST(FoldGuard, TheInnerElbowOfADeepBendDoesNotFlip) {
   const std::vector<Frame> rest = frames_of(tube, data, tube.positions);
   const test::Bend bend{1.0f, 160.0f * 3.14159265f / 180.0f, 0.25f};
   FrameStats stats;
-  const std::vector<Frame> bent = frames_of(tube, data, test::bend_positions(tube.positions, bend),
-                                            &stats);
+  const std::vector<Frame> bent =
+      frames_of(tube, data, test::bend_positions(tube.positions, bend), &stats);
   EXPECT_GT(stats.guard_turned, 0u);
   float worst = 0.0f;
   for (size_t v = 0; v < rest.size(); ++v) {
@@ -154,8 +153,8 @@ TEST(FoldGuard, TheInnerElbowOfADeepBendDoesNotFlip) {
 TEST(FoldGuard, SparseAndThreadedFramesAreTheDenseBits) {
   const TestMesh tube = test::make_tube(60, 24, 0.25f, 3.0f);
   const BindData data = tangent_space::bind(tube.topology, tube.positions);
-  const std::vector<Vec3> bent = test::bend_positions(
-      tube.positions, test::Bend{1.5f, 150.0f * 3.14159265f / 180.0f, 0.3f});
+  const std::vector<Vec3> bent =
+      test::bend_positions(tube.positions, test::Bend{1.5f, 150.0f * 3.14159265f / 180.0f, 0.3f});
   std::vector<Frame> one_thread;
   tbb::task_arena(1).execute([&] { one_thread = frames_of(tube, data, bent); });
   std::vector<Frame> two_threads;
@@ -184,8 +183,8 @@ TEST(FoldGuard, TheEightLaneKeepTestKeepsOnlyWhatTheGuardKeeps) {
   const TestMesh tube = test::make_tube(41, 16, 0.25f, 2.0f, test::Faces::triangles);
   const BindData data = tangent_space::bind(tube.topology, tube.positions);
   const detail::PatchField& field = *data.patch_field;
-  const std::vector<Vec3> bent = test::bend_positions(
-      tube.positions, test::Bend{1.0f, 120.0f * 3.14159265f / 180.0f, 0.25f});
+  const std::vector<Vec3> bent =
+      test::bend_positions(tube.positions, test::Bend{1.0f, 120.0f * 3.14159265f / 180.0f, 0.25f});
   Scratch scratch;
   scratch.cluster_states.resize(detail::state_stride * field.cluster_count);
   scratch.cluster_rotations.resize(detail::rotation_stride * field.cluster_count);
