@@ -49,6 +49,8 @@ endif()
 
 # Modules, in dependency order (see docs/architecture.md).
 add_subdirectory(src/mesh)
+add_subdirectory(src/camera)
+add_subdirectory(src/embree)
 add_subdirectory(src/spline)
 add_subdirectory(src/tangent_space)
 add_subdirectory(src/deformer)

@@ -32,15 +32,15 @@ uint32_t cells_of(int64_t triangles) {
   return static_cast<uint32_t>(std::lround(std::sqrt(static_cast<double>(triangles) / 2.0)));
 }
 
-pa::picker::Camera top_camera() {
-  pa::picker::Camera camera;
-  camera.eye = {0.5, 0.5, 2.0};
-  camera.target = {0.5, 0.5, 0.0};
-  camera.up = {0, 1, 0};
-  camera.fov_y_deg = 40.0;
-  camera.width = 1000;
-  camera.height = 1000;
-  return camera;
+pa::camera::View top_camera() {
+  pa::camera::View view;
+  view.camera.eye = {0.5, 0.5, 2.0};
+  view.camera.target = {0.5, 0.5, 0.0};
+  view.camera.up = {0, 1, 0};
+  view.camera.fov_y_deg = 40.0;
+  view.width = 1000;
+  view.height = 1000;
+  return view;
 }
 
 void set_labels(benchmark::State& state, const pa::test::TestMesh& grid) {

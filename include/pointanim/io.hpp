@@ -17,6 +17,8 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
+#include <pointanim/camera.hpp>
+
 namespace pa::io {
 
 using Vec3 = glm::vec3;
@@ -187,9 +189,10 @@ void write_obj(const std::filesystem::path& path, std::span<const Vec3> position
 
 // ---------------------------------------------------------------- click sessions (v1)
 
+// A `camera` (perspective) or `ortho_camera` (orthographic) event; eye, target and up are the
+// file's numbers rounded to float, as the C ABI's callers pass them.
 struct CameraEvent {
-  Vec3 eye, target, up;
-  double fov_y_deg;
+  camera::Camera camera;
 };
 struct FrameEvent {
   int32_t frame;

@@ -1,5 +1,6 @@
-// The armature picker: an Embree scene of the displayed mesh, the session camera, ray picks
-// with barycentric coordinates, and brush strokes that produce new displayed positions.
+// The armature picker: an Embree scene of the displayed mesh, ray picks through the session
+// camera (pointanim/camera.hpp) with barycentric coordinates, and brush strokes that produce new
+// displayed positions.
 // Knows nothing of keys: a stroke's result is handed to the deformer as a WorldEdit-like list.
 // Conventions and the choices the spec leaves open are in docs/picking.md.
 #pragma once
@@ -13,6 +14,7 @@
 
 #include <glm/vec3.hpp>
 
+#include <pointanim/camera.hpp>
 #include <pointanim/mesh.hpp>
 
 namespace pa::picker {
@@ -20,29 +22,9 @@ namespace pa::picker {
 using Vec3 = glm::vec3;
 using DVec3 = glm::dvec3;
 
-// The session camera (click-session-v1 "Camera and rays"), in double like the spec's rays.
-struct Camera {
-  DVec3 eye{0, 0, 5};
-  DVec3 target{0, 0, 0};
-  DVec3 up{0, 1, 0};
-  double fov_y_deg = 50.0;
-  uint32_t width = 1280;
-  uint32_t height = 720;
-};
-
-struct Ray {
-  DVec3 origin{0.0};
-  DVec3 direction{0, 0, -1};  // unit length
-};
-
-// The ray through pixel (x, y), exactly as the spec defines it (computed in double, no
-// half-pixel shift). Throws std::invalid_argument for a non-finite pixel or an unusable camera.
-Ray camera_ray(const Camera& camera, double x, double y);
-// Throws std::invalid_argument when the camera is unusable (non-finite vectors, fov out of
-// (0,180), eye == target, up parallel to the view direction, zero viewport).
-void validate_camera(const Camera& camera);
-// The unit view direction f = normalize(target - eye) of a valid camera.
-DVec3 camera_forward(const Camera& camera);
+// The camera and its rays are pa::camera's (one camera for picker, renderer and sessions).
+using camera::Ray;
+using camera::View;
 
 // A pick: where the ray first meets the displayed surface.
 struct Hit {
@@ -90,11 +72,6 @@ struct SceneStats {
   uint64_t seam_recoveries = 0;
 };
 
-// The words for an Embree error code (an RTCError, passed as int so that this header needs no
-// Embree include), e.g. "invalid argument". Shared with the host's ray caster (src/render) so
-// that both report an Embree failure the same way.
-const char* embree_error_name(int code);
-
 // One picker per mesh. Not thread safe: a host drives it from one thread.
 class Picker {
  public:
@@ -118,8 +95,8 @@ class Picker {
   std::span<const Vec3> displayed() const { return displayed_; }
   SceneStats scene_stats() const;
 
-  void set_camera(const Camera& camera);  // validates (std::invalid_argument)
-  const Camera& camera() const { return camera_; }
+  void set_camera(const View& view);  // validates (std::invalid_argument)
+  const View& camera() const { return camera_; }
   void set_brush(const Brush& brush);  // validates (std::invalid_argument)
   const Brush& brush() const { return brush_; }
 
@@ -164,7 +141,7 @@ class Picker {
   bool has_mesh_ = false;
   std::vector<Vec3> displayed_;
   std::vector<Vec3> skinned_;
-  Camera camera_;
+  View camera_;
   Brush brush_;
   bool in_stroke_ = false;
   Stroke stroke_;

@@ -223,8 +223,18 @@ PA_API pa_status pa_picker_set_mesh(pa_picker* picker, const float* displayed_xy
 PA_API pa_status pa_picker_set_camera(pa_picker* picker, const double eye[3], const double target[3],
                                       const double up[3], double fov_y_deg, uint32_t width,
                                       uint32_t height);
-/* The unit ray direction through pixel (x, y); origin is the eye. */
+/* Orthographic camera (the `ortho_camera` session event): eye, target, up as for
+ * pa_picker_set_camera, `view_height` > 0 the view's vertical extent in world units. Rays start
+ * at eye + sx r + sy u and run along the view direction. */
+PA_API pa_status pa_picker_set_ortho_camera(pa_picker* picker, const double eye[3],
+                                            const double target[3], const double up[3],
+                                            double view_height, uint32_t width, uint32_t height);
+/* The unit ray direction through pixel (x, y); its origin is pa_picker_ray_origin (the eye for
+ * a perspective camera). */
 PA_API pa_status pa_picker_ray(const pa_picker* picker, double x, double y, double out_direction[3]);
+/* The origin of the ray through pixel (x, y). */
+PA_API pa_status pa_picker_ray_origin(const pa_picker* picker, double x, double y,
+                                      double out_origin[3]);
 /* Casts the pixel's ray: *out_hit = 1 and *out_point filled when it hits, else *out_hit = 0. */
 PA_API pa_status pa_picker_pick(const pa_picker* picker, double x, double y, int* out_hit,
                                 pa_surface_point* out_point);

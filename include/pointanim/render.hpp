@@ -17,6 +17,8 @@
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
+#include <pointanim/camera.hpp>
+
 namespace pa::render {
 
 using Vec3 = glm::vec3;
@@ -102,41 +104,14 @@ void write_png(const std::filesystem::path& path, const Image& image);
 
 // ---------------------------------------------------------------- cameras
 
-// The click-session camera ("Camera and rays" of click-session-v1): perspective, vertical
-// field of view, pixel origin top-left, no half-pixel shift.
-struct Camera {
-  DVec3 eye{0, 0, 5};
-  DVec3 target{0, 0, 0};
-  DVec3 up{0, 1, 0};
-  double fov_y_deg = 40.0;
-};
-
-// A camera and the picture size it renders.
-struct View {
-  Camera camera;
-  uint32_t width = 960;
-  uint32_t height = 540;
-};
-
-// Throws std::invalid_argument when the view is unusable: non-finite vectors, fov outside
-// (0, 180), eye on the target, up along the view direction, an empty picture.
-void validate_view(const View& view);
-
-struct Ray {
-  DVec3 origin{0.0};
-  DVec3 direction{0, 0, -1};  // unit length
-};
-// The ray through picture point (x, y) (pixel units; pixel centres are at +0.5), exactly the
-// spec's formula. The view must be valid.
-Ray view_ray(const View& view, double x, double y);
-
-// A point of the picture: x, y in pixel units and its distance from the eye.
-struct Projected {
-  glm::dvec2 pixel{0.0};
-  double distance = 0.0;
-};
-// Where `point` appears (the inverse of view_ray); nullopt when it is not in front of the eye.
-std::optional<Projected> project(const View& view, DVec3 point);
+// The camera, its rays and their inverse are pa::camera's: the picker's and the pictures' agree.
+using camera::Camera;
+using camera::project;
+using camera::Projected;
+using camera::Ray;
+using camera::validate_view;
+using camera::View;
+using camera::view_ray;
 
 struct Sphere {
   DVec3 centre{0.0};

@@ -113,9 +113,9 @@ SceneStats Picker::scene_stats() const {
   return SceneStats{embree_->bvh.builds(), embree_->bvh.refits(), embree_->bvh.recoveries()};
 }
 
-void Picker::set_camera(const Camera& camera) {
-  validate_camera(camera);
-  camera_ = camera;
+void Picker::set_camera(const View& view) {
+  camera::validate_view(view);
+  camera_ = view;
 }
 
 void Picker::set_brush(const Brush& brush) {
@@ -145,7 +145,7 @@ std::optional<Hit> Picker::pick(const Ray& ray) const {
 }
 
 std::optional<Hit> Picker::pick_pixel(double x, double y) const {
-  return pick(camera_ray(camera_, x, y));
+  return pick(camera::view_ray(camera_, x, y));
 }
 
 std::vector<uint32_t> Picker::vertices_near(const Vec3& centre, double radius) const {
@@ -174,7 +174,7 @@ void Picker::plan_stroke(const Hit& hit) {
   Stroke stroke;
   stroke.brush = brush_;
   stroke.hit = hit;
-  stroke.plane_normal = camera_forward(camera_);
+  stroke.plane_normal = camera::forward(camera_.camera);
   const DVec3 press_point(hit.position);
   for (const uint32_t v : vertices_near(hit.position, brush_.radius)) {
     const double weight =
@@ -220,7 +220,7 @@ std::optional<Hit> Picker::press(double x, double y) {
 }
 
 StrokeResult Picker::stroke_result(double x, double y) const {
-  const Ray ray = camera_ray(camera_, x, y);  // validates the pixel for every tool
+  const Ray ray = camera::view_ray(camera_, x, y);  // validates the pixel for every tool
   StrokeResult result;
   result.vertices = stroke_.vertices;
   result.displayed.resize(stroke_.vertices.size());

@@ -13,14 +13,8 @@
 
 #include <glm/geometric.hpp>
 
-#include <pointanim/picker.hpp>
-
 namespace pa::picker::detail {
 namespace {
-
-void on_embree_error(void* user, RTCError /*code*/, const char* message) {
-  *static_cast<std::string*>(user) = message != nullptr ? message : "";
-}
 
 // Collects the primitive ids Embree reports; never lets an exception unwind through Embree.
 struct NearCollector {
@@ -40,123 +34,41 @@ bool collect_near(RTCPointQueryFunctionArguments* args) {
 
 }  // namespace
 
-TriangleBvh::TriangleBvh() {
-  device_ = rtcNewDevice(nullptr);
-  if (device_ == nullptr) {
-    const RTCError code = rtcGetDeviceError(nullptr);
-    throw std::runtime_error(std::string("Embree: cannot create a device: ") +
-                             embree_error_name(code));
-  }
-  rtcSetDeviceErrorFunction(device_, on_embree_error, &last_message_);
-}
-
-TriangleBvh::~TriangleBvh() {
-  release_scene();
-  rtcReleaseDevice(device_);
-}
-
-void TriangleBvh::check(const char* what) const {
-  const RTCError code = rtcGetDeviceError(device_);
-  if (code == RTC_ERROR_NONE)
-    return;
-  if (code == RTC_ERROR_OUT_OF_MEMORY)
-    throw std::bad_alloc();
-  std::string message = std::string("Embree: ") + embree_error_name(code) + " while " + what;
-  if (!last_message_.empty())
-    message += ": " + last_message_;
-  throw std::runtime_error(message);
-}
-
-void TriangleBvh::release_scene() {
-  if (geometry_ != nullptr)
-    rtcReleaseGeometry(geometry_);
-  if (scene_ != nullptr)
-    rtcReleaseScene(scene_);
-  geometry_ = nullptr;
-  scene_ = nullptr;
-  vertex_buffer_ = nullptr;
-}
-
 void TriangleBvh::set_triangles(std::span<const glm::uvec3> triangles, uint32_t vertex_count) {
-  release_scene();
+  scene_.reset();
   triangles_.assign(triangles.begin(), triangles.end());
   vertex_count_ = vertex_count;
 }
 
-void TriangleBvh::build(std::span<const glm::vec3> positions) {
-  scene_ = rtcNewScene(device_);
-  check("creating the scene");
-  // DYNAMIC is what makes Embree 3 honour the geometry's REFIT quality: without it a commit
-  // after rtcUpdateGeometryBuffer rebuilds (measured ten times slower at 1M triangles).
-  rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_DYNAMIC);
-  rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_LOW);
-  check("setting the scene flags");
-  if (!triangles_.empty()) {
-    geometry_ = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
-    check("creating the triangle geometry");
-    rtcSetGeometryBuildQuality(geometry_, RTC_BUILD_QUALITY_REFIT);
-    auto* indices = static_cast<uint32_t*>(
-        rtcSetNewGeometryBuffer(geometry_, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                3 * sizeof(uint32_t), triangles_.size()));
-    check("allocating the index buffer");
-    for (size_t t = 0; t < triangles_.size(); ++t) {
-      indices[3 * t + 0] = triangles_[t].x;
-      indices[3 * t + 1] = triangles_[t].y;
-      indices[3 * t + 2] = triangles_[t].z;
-    }
-    // Embree pads a buffer it allocates itself, as its 16-byte vertex loads need.
-    vertex_buffer_ = static_cast<float*>(rtcSetNewGeometryBuffer(
-        geometry_, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), vertex_count_));
-    check("allocating the vertex buffer");
-    std::memcpy(vertex_buffer_, positions.data(), positions.size() * 3 * sizeof(float));
-    rtcCommitGeometry(geometry_);
-    check("committing the triangle geometry");
-    rtcAttachGeometryByID(scene_, geometry_, 0);
-    check("attaching the triangle geometry");
-  }
-  rtcCommitScene(scene_);
-  check("building the BVH");
-  update_extent();
-  ++builds_;
-}
-
 void TriangleBvh::update_extent() {
   extent_ = 0.0;
-  if (geometry_ == nullptr)
+  if (!scene_->has_triangles())
     return;
-  RTCBounds bounds;
-  rtcGetSceneBounds(scene_, &bounds);
-  check("reading the scene bounds");
+  const RTCBounds bounds = scene_->bounds();
   for (float c : {bounds.lower_x, bounds.lower_y, bounds.lower_z, bounds.upper_x, bounds.upper_y,
                   bounds.upper_z}) {
     extent_ = std::max(extent_, static_cast<double>(std::abs(c)));
   }
 }
 
+// The scene: DYNAMIC is what makes Embree 3 honour the geometry's REFIT quality (without it a
+// commit after new positions rebuilds, measured ten times slower at 1M triangles).
+const embree::SceneSettings scene_settings{RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_DYNAMIC,
+                                           RTC_BUILD_QUALITY_LOW, RTC_BUILD_QUALITY_REFIT, false};
+
 void TriangleBvh::set_positions(std::span<const glm::vec3> positions) {
-  static_assert(sizeof(glm::vec3) == 3 * sizeof(float));
   if (positions.size() != vertex_count_) {
     throw std::invalid_argument("picker: " + std::to_string(positions.size()) +
                                 " positions for a mesh of " + std::to_string(vertex_count_) +
                                 " vertices");
   }
-  if (scene_ == nullptr) {
-    try {
-      build(positions);
-    } catch (...) {
-      release_scene();
-      throw;
-    }
+  if (!scene_) {
+    scene_.emplace(device_, scene_settings, triangles_, positions);
+    update_extent();
+    ++builds_;
     return;
   }
-  if (geometry_ != nullptr) {
-    std::memcpy(vertex_buffer_, positions.data(), positions.size() * 3 * sizeof(float));
-    rtcUpdateGeometryBuffer(geometry_, RTC_BUFFER_TYPE_VERTEX, 0);
-    rtcCommitGeometry(geometry_);
-    check("committing the moved vertices");
-  }
-  rtcCommitScene(scene_);
-  check("refitting the BVH");
+  scene_->refit(positions);
   update_extent();
   ++refits_;
 }
@@ -164,31 +76,18 @@ void TriangleBvh::set_positions(std::span<const glm::vec3> positions) {
 std::optional<BvhHit> TriangleBvh::cast(const glm::vec3& origin, const glm::vec3& direction) const {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  RTCRayHit query{};
-  query.ray.org_x = origin.x;
-  query.ray.org_y = origin.y;
-  query.ray.org_z = origin.z;
-  query.ray.dir_x = direction.x;
-  query.ray.dir_y = direction.y;
-  query.ray.dir_z = direction.z;
-  query.ray.tnear = 0.0f;
-  query.ray.tfar = std::numeric_limits<float>::infinity();
-  query.ray.mask = ~0u;
-  query.ray.flags = 0;
-  query.ray.time = 0.0f;
-  query.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  query.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(scene_, &context, &query);
-  if (query.hit.geomID == RTC_INVALID_GEOMETRY_ID)
+  const auto hit = scene_->intersect(origin, direction, context);
+  if (!hit)
     return std::nullopt;
-  return BvhHit{query.hit.primID, query.hit.u, query.hit.v, query.ray.tfar, false};
+  return BvhHit{hit->triangle, hit->u, hit->v, hit->distance, false};
 }
 
 BvhHit TriangleBvh::exact_hit(uint32_t triangle, const glm::dvec3& origin,
                               const glm::dvec3& direction, const BvhHit& fallback) const {
   const glm::uvec3& tri = triangles_[triangle];
+  const float* vertices = scene_->vertices();
   auto corner = [&](uint32_t v) {
-    return glm::dvec3(vertex_buffer_[3 * v], vertex_buffer_[3 * v + 1], vertex_buffer_[3 * v + 2]);
+    return glm::dvec3(vertices[3 * v], vertices[3 * v + 1], vertices[3 * v + 2]);
   };
   const glm::dvec3 a = corner(tri.x);
   const glm::dvec3 edge1 = corner(tri.y) - a;
@@ -217,9 +116,9 @@ BvhHit TriangleBvh::exact_hit(uint32_t triangle, const glm::dvec3& origin,
 
 std::optional<BvhHit> TriangleBvh::intersect(const glm::dvec3& origin,
                                              const glm::dvec3& direction) const {
-  if (scene_ == nullptr)
+  if (!scene_)
     throw std::logic_error("picker: the BVH has not been built");
-  if (geometry_ == nullptr)
+  if (!scene_->has_triangles())
     return std::nullopt;
   const glm::vec3 float_direction(direction);
   std::optional<BvhHit> best = cast(glm::vec3(origin), float_direction);
@@ -254,7 +153,7 @@ std::optional<BvhHit> TriangleBvh::intersect(const glm::dvec3& origin,
 
 void TriangleBvh::triangles_near(const glm::vec3& centre, float radius,
                                  std::vector<uint32_t>& out) const {
-  if (scene_ == nullptr)
+  if (!scene_)
     throw std::logic_error("picker: the BVH has not been built");
   RTCPointQuery query{};
   query.x = centre.x;
@@ -265,7 +164,7 @@ void TriangleBvh::triangles_near(const glm::vec3& centre, float radius,
   RTCPointQueryContext context;
   rtcInitPointQueryContext(&context);
   NearCollector collector{&out, false};
-  rtcPointQuery(scene_, &query, &context, collect_near, &collector);
+  rtcPointQuery(scene_->get(), &query, &context, collect_near, &collector);
   if (collector.out_of_memory)
     throw std::bad_alloc();
 }

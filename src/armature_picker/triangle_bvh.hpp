@@ -8,8 +8,9 @@
 #include <string>
 #include <vector>
 
-#include <embree3/rtcore.h>
 #include <glm/vec3.hpp>
+
+#include "embree_scene.hpp"
 
 namespace pa::picker::detail {
 
@@ -24,8 +25,7 @@ struct BvhHit {
 class TriangleBvh {
  public:
   // Creates the Embree device; throws std::runtime_error with Embree's message on failure.
-  TriangleBvh();
-  ~TriangleBvh();
+  TriangleBvh() = default;
   TriangleBvh(const TriangleBvh&) = delete;
   TriangleBvh& operator=(const TriangleBvh&) = delete;
 
@@ -34,7 +34,7 @@ class TriangleBvh {
   // Uploads the positions (vertex_count of them): builds the first time after set_triangles,
   // refits otherwise.
   void set_positions(std::span<const glm::vec3> positions);
-  bool ready() const { return scene_ != nullptr; }
+  bool ready() const { return scene_.has_value(); }
 
   // Nearest hit along origin + t * direction, t in [0, inf). Embree's robust mode still has
   // ulp-sized cracks at vertices, so four parallel rays a few ulps away are cast too; when one
@@ -50,25 +50,19 @@ class TriangleBvh {
   uint64_t recoveries() const { return recoveries_; }
 
  private:
-  void check(const char* what) const;
-  void release_scene();
-  void build(std::span<const glm::vec3> positions);
   void update_extent();
   std::optional<BvhHit> cast(const glm::vec3& origin, const glm::vec3& direction) const;
   BvhHit exact_hit(uint32_t triangle, const glm::dvec3& origin, const glm::dvec3& direction,
                    const BvhHit& fallback) const;
 
-  RTCDevice device_ = nullptr;
-  RTCScene scene_ = nullptr;
-  RTCGeometry geometry_ = nullptr;
-  float* vertex_buffer_ = nullptr;  // owned by geometry_
+  embree::Device device_;
+  std::optional<embree::TriangleScene> scene_;
   std::vector<glm::uvec3> triangles_;
   uint32_t vertex_count_ = 0;
   double extent_ = 0.0;  // largest |coordinate| of the scene bounds
   uint64_t builds_ = 0;
   uint64_t refits_ = 0;
   mutable uint64_t recoveries_ = 0;  // picks answered by a neighbouring ray (one thread per picker)
-  std::string last_message_;         // filled by Embree's error callback
 };
 
 }  // namespace pa::picker::detail

@@ -215,8 +215,7 @@ render::View camera_for(const Bounds& rest, const Bounds& now) {
 // Points the picker with `view` and returns the pixel whose ray passes through `probe`; a point
 // behind the eye gives a pixel outside the viewport (a miss).
 glm::dvec2 aim_at(const PickerHandle& picker, const render::View& view, const glm::dvec3& probe) {
-  picker.set_camera(view.camera.eye, view.camera.target, view.camera.up, view.camera.fov_y_deg,
-                    view.width, view.height, "camera");
+  picker.set_camera(view, "camera");
   const std::optional<render::Projected> projected = render::project(view, probe);
   return projected ? projected->pixel : glm::dvec2(-1.0);
 }

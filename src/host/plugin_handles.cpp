@@ -120,14 +120,18 @@ void PickerHandle::check(pa_status status, const std::string& context) const {
     fail(status, context, api_.pa_picker_last_error(picker_));
 }
 
-void PickerHandle::set_camera(const glm::dvec3& eye, const glm::dvec3& target, const glm::dvec3& up,
-                              double fov_y_deg, uint32_t width, uint32_t height,
-                              const std::string& context) const {
-  const double eye_xyz[3] = {eye.x, eye.y, eye.z};
-  const double target_xyz[3] = {target.x, target.y, target.z};
-  const double up_xyz[3] = {up.x, up.y, up.z};
-  check(api_.pa_picker_set_camera(picker_, eye_xyz, target_xyz, up_xyz, fov_y_deg, width, height),
-        context);
+void PickerHandle::set_camera(const camera::View& view, const std::string& context) const {
+  const camera::Camera& c = view.camera;
+  const double eye[3] = {c.eye.x, c.eye.y, c.eye.z};
+  const double target[3] = {c.target.x, c.target.y, c.target.z};
+  const double up[3] = {c.up.x, c.up.y, c.up.z};
+  const pa_status status =
+      c.projection == camera::Projection::orthographic
+          ? api_.pa_picker_set_ortho_camera(picker_, eye, target, up, c.ortho_height, view.width,
+                                            view.height)
+          : api_.pa_picker_set_camera(picker_, eye, target, up, c.fov_y_deg, view.width,
+                                      view.height);
+  check(status, context);
 }
 
 }  // namespace pa::host

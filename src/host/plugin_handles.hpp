@@ -7,8 +7,9 @@
 #include <string>
 #include <vector>
 
-#include <glm/ext/vector_double3.hpp>
 #include <glm/vec3.hpp>
+
+#include <pointanim/camera.hpp>
 
 #include "plugin_loader.hpp"
 
@@ -62,10 +63,8 @@ class PickerHandle {
 
   pa_picker* get() const { return picker_; }
   void check(pa_status status, const std::string& context) const;
-  // pa_picker_set_camera with the vectors as glm (floats convert exactly); checked.
-  void set_camera(const glm::dvec3& eye, const glm::dvec3& target, const glm::dvec3& up,
-                  double fov_y_deg, uint32_t width, uint32_t height,
-                  const std::string& context) const;
+  // pa_picker_set_camera or pa_picker_set_ortho_camera, as the view's projection says; checked.
+  void set_camera(const camera::View& view, const std::string& context) const;
 
  private:
   const PluginApi& api_;

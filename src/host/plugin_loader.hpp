@@ -43,12 +43,15 @@ namespace pa::host {
   X(pa_layer_load_file)             \
   X(pa_layer_save_memory)           \
   X(pa_layer_load_memory)           \
+  X(pa_layer_transfer)              \
   X(pa_picker_create)               \
   X(pa_picker_destroy)              \
   X(pa_picker_last_error)           \
   X(pa_picker_set_mesh)             \
   X(pa_picker_set_camera)           \
+  X(pa_picker_set_ortho_camera)     \
   X(pa_picker_ray)                  \
+  X(pa_picker_ray_origin)           \
   X(pa_picker_pick)                 \
   X(pa_picker_set_brush)            \
   X(pa_picker_press)                \
@@ -56,8 +59,7 @@ namespace pa::host {
   X(pa_picker_release)              \
   X(pa_picker_result_count)         \
   X(pa_picker_result_get)           \
-  X(pa_layer_apply_stroke)          \
-  X(pa_layer_transfer)
+  X(pa_layer_apply_stroke)
 
 // The function table: one pointer per ABI function, named like the function.
 struct PluginApi {

@@ -261,15 +261,6 @@ std::vector<int32_t> key_frames(const PluginApi& api, const LayerHandle& layer) 
   return frames;
 }
 
-render::Camera camera_of(const io::CameraEvent& e) {
-  render::Camera c;
-  c.eye = render::DVec3(e.eye);
-  c.target = render::DVec3(e.target);
-  c.up = render::DVec3(e.up);
-  c.fov_y_deg = e.fov_y_deg;
-  return c;
-}
-
 // Up to `count` frames spread evenly over the range, both ends included.
 std::vector<int32_t> sample_frames(FrameRange range, uint32_t count) {
   std::vector<int32_t> frames;
@@ -537,7 +528,7 @@ int RenderCommand::run(const GlobalOptions& global) const {
   if (session) {
     for (const io::Event& event : session->events) {
       if (const auto* camera = std::get_if<io::CameraEvent>(&event))
-        session_camera = camera_of(*camera);
+        session_camera = camera->camera;
     }
   }
   uint32_t base_width = default_width, base_height = default_height;
@@ -570,7 +561,9 @@ int RenderCommand::run(const GlobalOptions& global) const {
   view.camera = session_camera ? *session_camera
                                : render::framing_camera(pictures.bounds(framed),
                                                         static_cast<double>(width) / height);
-  if (o.zoom != 1.0) {
+  if (o.zoom != 1.0 && view.camera.projection == camera::Projection::orthographic) {
+    view.camera.ortho_height /= o.zoom;
+  } else if (o.zoom != 1.0) {
     const double half = view.camera.fov_y_deg * std::numbers::pi / 360.0;
     view.camera.fov_y_deg = std::atan(std::tan(half) / o.zoom) * 360.0 / std::numbers::pi;
   }

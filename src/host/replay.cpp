@@ -98,8 +98,7 @@ class Replayer {
   }
 
   void handle(const io::CameraEvent& e) {
-    picker_.set_camera(e.eye, e.target, e.up, e.fov_y_deg, session_.width, session_.height,
-                       context_);
+    picker_.set_camera(camera::View{e.camera, session_.width, session_.height}, context_);
     has_camera_ = true;
   }
 
@@ -239,7 +238,11 @@ class Replayer {
 
 const char* event_type_name(const io::Event& event) {
   return std::visit(Overloaded{
-                        [](const io::CameraEvent&) { return "camera"; },
+                        [](const io::CameraEvent& e) {
+                          return e.camera.projection == camera::Projection::orthographic
+                                     ? "ortho_camera"
+                                     : "camera";
+                        },
                         [](const io::FrameEvent&) { return "frame"; },
                         [](const io::ToolEvent&) { return "tool"; },
                         [](const io::InterpolationEvent&) { return "interpolation"; },

@@ -292,21 +292,20 @@ class SessionParser {
     fail_event(name + " is \"" + s + "\"; expected one of " + choices);
   }
 
-  CameraEvent camera(const json& event) const {
-    CameraEvent c{vector3(event, "eye"), vector3(event, "target"), vector3(event, "up"),
-                  number(event, "fov_y_deg")};
-    if (!(c.fov_y_deg > 0.0 && c.fov_y_deg < 180.0))
-      fail_event("\"fov_y_deg\" " + std::to_string(c.fov_y_deg) + " is outside (0, 180)");
-    // The ray construction normalises target - eye and forward x up: both must exist.
-    const glm::dvec3 forward = glm::dvec3(c.target) - glm::dvec3(c.eye);
-    const glm::dvec3 up(c.up);
-    const double forward_length = glm::length(forward), up_length = glm::length(up);
-    if (!(forward_length > 0.0))
-      fail_event("\"eye\" and \"target\" are the same point");
-    if (!(up_length > 0.0))
-      fail_event("\"up\" is the zero vector");
-    if (!(glm::length(glm::cross(forward / forward_length, up / up_length)) > 1e-9))
-      fail_event("\"up\" is parallel to the view direction");
+  // `camera` (perspective, fov_y_deg) or `ortho_camera` (orthographic, height), checked by the
+  // one camera rule (pa::camera::camera_problem).
+  CameraEvent camera(const json& event, camera::Projection projection) const {
+    CameraEvent c;
+    c.camera.projection = projection;
+    c.camera.eye = glm::dvec3(vector3(event, "eye"));
+    c.camera.target = glm::dvec3(vector3(event, "target"));
+    c.camera.up = glm::dvec3(vector3(event, "up"));
+    if (projection == camera::Projection::orthographic)
+      c.camera.ortho_height = number(event, "height");
+    else
+      c.camera.fov_y_deg = number(event, "fov_y_deg");
+    if (const auto problem = camera::camera_problem(c.camera))
+      fail_event(*problem);
     return c;
   }
 
@@ -342,9 +341,10 @@ class SessionParser {
       fail_event("not allowed inside the stroke started at event " +
                  std::to_string(*stroke_start_) + " (release it first)");
 
-    if (type == "camera") {
+    if (type == "camera" || type == "ortho_camera") {
       seen_camera_ = true;
-      return camera(event);
+      return camera(event, type == "camera" ? camera::Projection::perspective
+                                            : camera::Projection::orthographic);
     }
     if (type == "frame")
       return FrameEvent{frame(event, "frame")};
@@ -380,14 +380,13 @@ class SessionParser {
     if (type == "redo")
       return RedoEvent{};
     fail_event(
-        "unknown event type (expected camera, frame, tool, interpolation, press, drag, release, "
-        "delete_key, "
-        "undo or redo)");
+        "unknown event type (expected camera, ortho_camera, frame, tool, interpolation, press, "
+        "drag, release, delete_key, undo or redo)");
   }
 
   static bool is_known(const std::string& type) {
-    for (const char* known : {"camera", "frame", "tool", "interpolation", "press", "drag",
-                              "release", "delete_key", "undo", "redo"})
+    for (const char* known : {"camera", "ortho_camera", "frame", "tool", "interpolation", "press",
+                              "drag", "release", "delete_key", "undo", "redo"})
       if (type == known)
         return true;
     return false;

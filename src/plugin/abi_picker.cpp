@@ -75,6 +75,25 @@ void require_stroke(const pa_picker& picker, const char* call) {
   }
 }
 
+// The camera vectors of pa_picker_set_camera / pa_picker_set_ortho_camera and the viewport;
+// the projection's own parameter is the caller's.
+pa::camera::View view_of(const double eye[3], const double target[3], const double up[3],
+                         uint32_t width, uint32_t height) {
+  pa::camera::View view;
+  view.camera.eye = vector3(eye, "eye");
+  view.camera.target = vector3(target, "target");
+  view.camera.up = vector3(up, "up");
+  view.width = width;
+  view.height = height;
+  return view;
+}
+
+pa::camera::Ray pixel_ray(const pa_picker& picker, double x, double y) {
+  require_finite(x, "x");
+  require_finite(y, "y");
+  return pa::camera::view_ray(picker.picker.camera(), x, y);
+}
+
 void write_point(const pa::picker::Hit& hit, pa_surface_point& out) {
   out.triangle = hit.point.triangle;
   out.u = hit.point.u;
@@ -125,22 +144,23 @@ PA_API pa_status pa_picker_set_camera(pa_picker* picker, const double eye[3],
                                       uint32_t width, uint32_t height) {
   return guarded(slot_of(picker), [&] {
     require(picker, "picker");
-    pa::picker::Camera camera;
-    camera.eye = vector3(eye, "eye");
-    camera.target = vector3(target, "target");
-    camera.up = vector3(up, "up");
     require_finite(fov_y_deg, "fov_y_deg");
-    if (!(fov_y_deg > 0.0 && fov_y_deg < 180.0)) {
-      invalid("fov_y_deg " + decimal(fov_y_deg) + " is outside (0, 180)");
-    }
-    if (width == 0 || height == 0) {
-      invalid("viewport " + decimal(static_cast<long long>(width)) + "x" +
-              decimal(static_cast<long long>(height)) + " is empty");
-    }
-    camera.fov_y_deg = fov_y_deg;
-    camera.width = width;
-    camera.height = height;
-    picker->picker.set_camera(camera);  // refuses eye == target and up along the view
+    pa::camera::View view = view_of(eye, target, up, width, height);
+    view.camera.fov_y_deg = fov_y_deg;
+    picker->picker.set_camera(view);  // the one camera rule (pa::camera::validate_view)
+  });
+}
+
+PA_API pa_status pa_picker_set_ortho_camera(pa_picker* picker, const double eye[3],
+                                            const double target[3], const double up[3],
+                                            double view_height, uint32_t width, uint32_t height) {
+  return guarded(slot_of(picker), [&] {
+    require(picker, "picker");
+    require_finite(view_height, "view_height");
+    pa::camera::View view = view_of(eye, target, up, width, height);
+    view.camera.projection = pa::camera::Projection::orthographic;
+    view.camera.ortho_height = view_height;
+    picker->picker.set_camera(view);
   });
 }
 
@@ -149,12 +169,22 @@ PA_API pa_status pa_picker_ray(const pa_picker* picker, double x, double y,
   return guarded(slot_of(picker), [&] {
     require(picker, "picker");
     require(out_direction, "out_direction");
-    require_finite(x, "x");
-    require_finite(y, "y");
-    const pa::picker::Ray ray = pa::picker::camera_ray(picker->picker.camera(), x, y);
+    const pa::camera::Ray ray = pixel_ray(*picker, x, y);
     out_direction[0] = ray.direction.x;
     out_direction[1] = ray.direction.y;
     out_direction[2] = ray.direction.z;
+  });
+}
+
+PA_API pa_status pa_picker_ray_origin(const pa_picker* picker, double x, double y,
+                                      double out_origin[3]) {
+  return guarded(slot_of(picker), [&] {
+    require(picker, "picker");
+    require(out_origin, "out_origin");
+    const pa::camera::Ray ray = pixel_ray(*picker, x, y);
+    out_origin[0] = ray.origin.x;
+    out_origin[1] = ray.origin.y;
+    out_origin[2] = ray.origin.z;
   });
 }
 

@@ -5,6 +5,5 @@ pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 
 add_library(pa_render STATIC image.cpp text.cpp png.cpp camera.cpp raycast.cpp shade.cpp
             heat.cpp layout.cpp trail.cpp axes.cpp)
-# pa_picker only for embree_error_name, so that both Embree users word their errors alike.
-target_link_libraries(pa_render PUBLIC pa_headers PRIVATE pa_warnings pa_io pa_picker embree TBB::tbb
+target_link_libraries(pa_render PUBLIC pa_headers pa_camera PRIVATE pa_warnings pa_io pa_embree TBB::tbb
                       PkgConfig::STB)

@@ -68,7 +68,7 @@ Rgb background_colour(uint32_t y, uint32_t height) {
 }
 
 PixelShader::PixelShader(const Surface& surface, const View& view, const SurfaceStyle& style)
-    : surface_(surface), view_(view), style_(style), rays_((validate_view(view), view)) {
+    : surface_(surface), view_(view), style_(style), rays_(view) {
   if (style.samples < 1 || style.samples > 4)
     throw std::invalid_argument("shading: samples per axis must be 1..4");
   if (!style.heat.empty()) {
@@ -87,7 +87,10 @@ PixelShader::PixelShader(const Surface& surface, const View& view, const Surface
   key_ = in_world(-0.45, 0.70, 0.55);   // upper left, in front
   fill_ = in_world(0.70, -0.15, 0.45);  // right, a little below
   half_key_ = FVec3(glm::normalize(DVec3(key_) - forward));
-  pixel_angle_ = 2.0 * std::tan(view.camera.fov_y_deg * std::numbers::pi / 360.0) / view.height;
+  if (view.camera.projection == camera::Projection::orthographic)
+    pixel_size_ = view.camera.ortho_height / view.height;
+  else
+    pixel_angle_ = 2.0 * std::tan(view.camera.fov_y_deg * std::numbers::pi / 360.0) / view.height;
 }
 
 FVec3 PixelShader::albedo(const glm::uvec3& tri, const double w[3]) const {
@@ -106,7 +109,7 @@ FVec3 PixelShader::albedo(const glm::uvec3& tri, const double w[3]) const {
 // for triangles under about ten pixels across, where lines would be a dark blur.
 float PixelShader::wire(FVec3 a, FVec3 b, FVec3 c, const double w[3], float distance) const {
   const double twice_area = glm::length(glm::cross(b - a, c - a));
-  const double footprint = distance * pixel_angle_;
+  const double footprint = distance * pixel_angle_ + pixel_size_;
   if (!(twice_area > 0.0) || !(footprint > 0.0))
     return 0.0f;
   const double edges[3] = {glm::length(c - b), glm::length(a - c), glm::length(b - a)};

@@ -7,8 +7,6 @@
 
 #include <pointanim/render.hpp>
 
-#include "rays.hpp"
-
 namespace pa::render {
 
 // One sample ray's hit (triangle no_hit: background).
@@ -38,10 +36,12 @@ class PixelShader {
   const Surface& surface_;
   View view_;
   SurfaceStyle style_;
-  RayGenerator rays_;
+  camera::Rays rays_;
   std::vector<Vec3> normals_;
   glm::vec3 key_, fill_, half_key_;  // unit light directions (towards the lights), world space
-  double pixel_angle_;               // world size of one pixel per unit of distance
+  // World size of one pixel: pixel_angle_ per unit of distance (perspective) plus pixel_size_
+  // (orthographic; then pixel_angle_ is 0).
+  double pixel_angle_ = 0.0, pixel_size_ = 0.0;
 };
 
 }  // namespace pa::render

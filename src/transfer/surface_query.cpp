@@ -1,11 +1,10 @@
 // Closest points on a triangle surface: an Embree BVH over the triangles and rtcPointQuery with
 // a callback that computes the exact closest point of each candidate triangle in double.
-#include <embree3/rtcore.h>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -13,6 +12,8 @@
 #include <glm/vec3.hpp>
 
 #include <pointanim/transfer.hpp>
+
+#include "embree_scene.hpp"
 
 namespace pa::transfer {
 namespace {
@@ -96,25 +97,11 @@ Barycentric closest_on_triangle(const DVec3& a, const DVec3& b, const DVec3& c, 
 }  // namespace
 
 struct SurfaceQuery::Impl {
-  RTCDevice device = nullptr;
-  RTCScene scene = nullptr;
+  embree::Device device;
+  std::optional<embree::TriangleScene> scene;
   std::vector<DVec3> positions;
   std::vector<glm::uvec3> triangles;
   std::vector<uint8_t> degenerate;
-
-  ~Impl() {
-    if (scene != nullptr)
-      rtcReleaseScene(scene);
-    if (device != nullptr)
-      rtcReleaseDevice(device);
-  }
-
-  void check(const char* what) const {
-    const RTCError error = rtcGetDeviceError(device);
-    if (error != RTC_ERROR_NONE)
-      throw std::runtime_error(std::string("Embree: ") + what + " failed (error " +
-                               std::to_string(static_cast<int>(error)) + ")");
-  }
 };
 
 namespace {
@@ -189,36 +176,11 @@ SurfaceQuery::SurfaceQuery(const mesh::Topology& topology, std::span<const Vec3>
     }
   }
 
-  impl->device = rtcNewDevice(nullptr);
-  if (impl->device == nullptr)
-    throw std::runtime_error("Embree: cannot create a device");
-  impl->scene = rtcNewScene(impl->device);
-  rtcSetSceneBuildQuality(impl->scene, RTC_BUILD_QUALITY_HIGH);
-  if (!impl->triangles.empty()) {
-    RTCGeometry geometry = rtcNewGeometry(impl->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* vertices = static_cast<float*>(
-        rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                3 * sizeof(float), positions.size()));
-    auto* indices = static_cast<uint32_t*>(
-        rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                3 * sizeof(uint32_t), impl->triangles.size()));
-    impl->check("allocating the geometry buffers");
-    for (size_t v = 0; v < positions.size(); ++v) {
-      vertices[3 * v] = positions[v].x;
-      vertices[3 * v + 1] = positions[v].y;
-      vertices[3 * v + 2] = positions[v].z;
-    }
-    for (size_t t = 0; t < impl->triangles.size(); ++t) {
-      indices[3 * t] = impl->triangles[t].x;
-      indices[3 * t + 1] = impl->triangles[t].y;
-      indices[3 * t + 2] = impl->triangles[t].z;
-    }
-    rtcCommitGeometry(geometry);
-    rtcAttachGeometry(impl->scene, geometry);
-    rtcReleaseGeometry(geometry);
-  }
-  rtcCommitScene(impl->scene);
-  impl->check("building the BVH");
+  // Point queries only: no robust ray flags; a high-quality BVH, built once.
+  impl->scene.emplace(impl->device,
+                      embree::SceneSettings{RTC_SCENE_FLAG_NONE, RTC_BUILD_QUALITY_HIGH,
+                                            RTC_BUILD_QUALITY_MEDIUM, false},
+                      impl->triangles, positions);
   impl_ = impl.release();
 }
 
@@ -243,7 +205,7 @@ ClosestPoint SurfaceQuery::closest(const Vec3& query, double radius) const {
   point.radius = static_cast<float>(std::min(radius + state.slack, 1e30));
   RTCPointQueryContext context;
   rtcInitPointQueryContext(&context);
-  rtcPointQuery(impl_->scene, &point, &context, visit_triangle, &state);
+  rtcPointQuery(impl_->scene->get(), &point, &context, visit_triangle, &state);
   if (!state.found)
     return result;
   result.found = true;

@@ -150,14 +150,14 @@ TEST_F(BrushOnGrid, DragIsAPreviewThatDoesNotAccumulate) {
 // An oblique camera: every vertex at weight 1 (constant falloff) moves by exactly
 // delta = Q - P, with Q on the release ray and in the plane through P perpendicular to f.
 TEST_F(BrushOnGrid, MoveAtWeightOneMovesByExactlyDelta) {
-  Camera camera;
-  camera.eye = {5.5, -3.25, 7.0};
-  camera.target = {2.1, 1.9, 0.0};
-  camera.up = {0.2, 1.0, 0.1};
-  camera.fov_y_deg = 40.0;
-  camera.width = 640;
-  camera.height = 480;
-  picker.set_camera(camera);
+  View view;
+  view.camera.eye = {5.5, -3.25, 7.0};
+  view.camera.target = {2.1, 1.9, 0.0};
+  view.camera.up = {0.2, 1.0, 0.1};
+  view.camera.fov_y_deg = 40.0;
+  view.width = 640;
+  view.height = 480;
+  picker.set_camera(view);
   stroke_setup(Brush{Tool::move, 1.2, 1.0, Falloff::constant}, grid.positions, grid.positions);
   const auto hit = picker.press(331.0, 247.5);
   ASSERT_TRUE(hit.has_value());
@@ -166,8 +166,8 @@ TEST_F(BrushOnGrid, MoveAtWeightOneMovesByExactlyDelta) {
   EXPECT_EQ(result.fallback_count, 0u);
 
   const DVec3 p(hit->position);
-  const DVec3 f = camera_forward(camera);
-  const Ray ray = camera_ray(camera, 402.25, 190.0);
+  const DVec3 f = camera::forward(view.camera);
+  const Ray ray = camera::view_ray(view, 402.25, 190.0);
   const double s = glm::dot(p - ray.origin, f) / glm::dot(ray.direction, f);
   const DVec3 delta = ray.origin + s * ray.direction - p;
   EXPECT_GT(glm::length(delta), 0.5);  // the stroke really moves something
@@ -340,12 +340,12 @@ TEST(BrushTouchedSet, ExactlyTheVerticesInsideTheRadius) {
   for (Vec3& p : grid.positions)
     p.z = static_cast<float>(0.1 * (random.next() - 0.5));
   Picker picker(grid.topology);
-  Camera camera;
-  camera.eye = {0.3, -1.0, 4.0};
-  camera.target = {-0.1, 0.1, 0.0};
-  camera.width = 400;
-  camera.height = 300;
-  picker.set_camera(camera);
+  View view;
+  view.camera.eye = {0.3, -1.0, 4.0};
+  view.camera.target = {-0.1, 0.1, 0.0};
+  view.width = 400;
+  view.height = 300;
+  picker.set_camera(view);
   picker.set_mesh(grid.positions, grid.positions);
   const Falloff falloffs[] = {Falloff::smooth, Falloff::linear, Falloff::constant, Falloff::sphere};
   int strokes = 0;

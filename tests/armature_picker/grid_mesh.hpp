@@ -39,15 +39,15 @@ inline GridMesh make_grid(uint32_t nx, uint32_t ny, float spacing = 1.0f,
 
 // Looking straight down at the 5 x 5 unit grid's centre vertex (2, 2): fov 90 on 100 x 100
 // pixels, so on the plane z = 0 one world unit is 5 pixels and pixel (50, 50) is (2, 2, 0).
-inline Camera top_camera() {
-  Camera camera;
-  camera.eye = {2, 2, 10};
-  camera.target = {2, 2, 0};
-  camera.up = {0, 1, 0};
-  camera.fov_y_deg = 90.0;
-  camera.width = 100;
-  camera.height = 100;
-  return camera;
+inline View top_camera() {
+  View view;
+  view.camera.eye = {2, 2, 10};
+  view.camera.target = {2, 2, 0};
+  view.camera.up = {0, 1, 0};
+  view.camera.fov_y_deg = 90.0;
+  view.width = 100;
+  view.height = 100;
+  return view;
 }
 
 // Deterministic pseudo-random numbers in [0, 1) (no dependence on the standard library's

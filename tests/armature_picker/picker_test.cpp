@@ -296,10 +296,10 @@ TEST(PickerStroke, MoveWhoseRayMissesThePlaneFallsBack) {
   picker.set_mesh(grid.positions, grid.positions);
   picker.set_brush(Brush{Tool::move, 1.5, 1.0, Falloff::linear});
   ASSERT_TRUE(picker.press(50, 50).has_value());
-  Camera side;
-  side.eye = {-5, 2, 0};
-  side.target = {0, 2, 0};
-  side.up = {0, 0, 1};
+  View side;
+  side.camera.eye = {-5, 2, 0};
+  side.camera.target = {0, 2, 0};
+  side.camera.up = {0, 0, 1};
   side.width = side.height = 100;
   picker.set_camera(side);
   const StrokeResult result = picker.release(50, 50);  // direction (1, 0, 0), plane z = 0

@@ -15,7 +15,7 @@ set(PA_HOST_E2E_CASES
   spec_example replay_is_deterministic bake_matches_replay bake_animation_and_obj_dir
   cache_formats obj_dir
   no_events_is_skinned elbow_fix_sample miss_warns_and_ignores undo_redo_and_delete
-  static_obj_scene bad_sessions bad_scenes keys_of_another_topology plugin_problems bad_options
+  static_obj_scene ortho_camera_replay bad_sessions bad_scenes keys_of_another_topology plugin_problems bad_options
   failed_run_keeps_existing_output interrupted_write_keeps_existing_output info_sample_scenes
   version degenerate_mesh_is_reported oversized_output_is_refused_up_front)
 foreach(case IN LISTS PA_HOST_E2E_CASES)

@@ -534,6 +534,79 @@ def static_obj_scene():
     check_close(moved[4][0][0], [0.5, 0.05, 0.0], 1e-6, 'corner vertex outside the brush')
 
 
+def ortho_pixel_and_ray(camera, viewport, world=None, pixel=None):
+    """The spec's orthographic camera (layers-and-poses "Orthographic views"), computed here
+    independently of src/camera: the pixel of a world point, or the ray (origin, direction) of
+    a pixel."""
+    def sub(a, b):
+        return [x - y for x, y in zip(a, b)]
+
+    def dot(a, b):
+        return sum(x * y for x, y in zip(a, b))
+
+    def cross(a, b):
+        return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+    def normalize(a):
+        n = math.sqrt(dot(a, a))
+        return [x / n for x in a]
+
+    f = normalize(sub(camera['target'], camera['eye']))
+    r = normalize(cross(f, camera['up']))
+    u = cross(r, f)
+    half = camera['height'] / 2
+    aspect = viewport['width'] / viewport['height']
+    if world is not None:
+        d = sub(world, camera['eye'])
+        return ((dot(d, r) / (half * aspect) + 1) * viewport['width'] / 2,
+                (1 - dot(d, u) / half) * viewport['height'] / 2)
+    sx = (2 * pixel[0] / viewport['width'] - 1) * half * aspect
+    sy = (1 - 2 * pixel[1] / viewport['height']) * half
+    return [e + sx * a + sy * b for e, a, b in zip(camera['eye'], r, u)], f
+
+
+@case
+def ortho_camera_replay():
+    """A session with an oblique ortho_camera on a static grid: the press pixel computed with the
+    spec's orthographic formula (here, in Python) grabs the centre vertex, and the release moves
+    it to where the release pixel's ray meets the plane through it perpendicular to f. A
+    perspective reading of the same camera would press elsewhere (it is checked that it does)."""
+    lines = []
+    for j in range(7):
+        for i in range(7):
+            lines.append('v %g %g 0' % (0.5 + i * 0.1, 0.05 + j * 0.1))
+    for j in range(6):
+        for i in range(6):
+            a = 1 + j * 7 + i
+            lines.append('f %d %d %d %d' % (a, a + 1, a + 8, a + 7))
+    scene = tmp('ortho_grid.obj')
+    with open(scene, 'w') as f:
+        f.write('\n'.join(lines) + '\n')
+    camera = {'type': 'ortho_camera', 'eye': [1.85, -0.8, 3.0], 'target': [0.65, 0.3, 0.0],
+              'up': [0.0, 0.0, 1.0], 'height': 1.5}
+    grab = [0.8, 0.35, 0.0]  # vertex 24, the centre
+    press = ortho_pixel_and_ray(camera, VIEWPORT, world=grab)
+    release = (press[0] + 37.0, press[1] - 21.5)
+    # Vertex 24 alone is in the brush (the grid spacing is 0.1) and gets weight 1 (constant).
+    events = [camera, {'type': 'frame', 'frame': 0},
+              {'type': 'tool', 'name': 'move', 'radius': 0.05, 'falloff': 'constant'},
+              {'type': 'press', 'x': press[0], 'y': press[1]},
+              {'type': 'release', 'x': release[0], 'y': release[1]}]
+    moved = replay_pc2(scene, session(events), 'ortho_move')
+    origin, f = ortho_pixel_and_ray(camera, VIEWPORT, pixel=release)
+    along = sum((g - o) * d for g, o, d in zip(grab, origin, f))
+    want = [o + along * d for o, d in zip(origin, f)]
+    check(distance(want, grab) > 0.1, 'the test stroke should move the vertex visibly')
+    check_close(moved[4][0][24], want, 1e-4, 'centre vertex after the ortho stroke')
+    check_close(moved[4][0][0], [0.5, 0.05, 0.0], 1e-6, 'corner vertex outside the brush')
+    # Read as a perspective camera, the same pixel does not grab the centre vertex.
+    perspective = dict(camera, type='camera', fov_y_deg=40.0)
+    del perspective['height']
+    wrong_pixel = pixel_of(grab, perspective)
+    check(distance(list(wrong_pixel) + [0], list(press) + [0]) > 20,
+          'ortho and perspective pixels of the grab point should differ: %s %s' % (press, wrong_pixel))
+
+
 @case
 def degenerate_mesh_is_reported():
     """Degenerate geometry is not bad input: a mesh with an isolated vertex and a zero-area
@@ -602,6 +675,16 @@ BAD_SESSIONS = {
                         '"height": 9}, "events": [{"type": "camera", "eye": [0, 0, 1e999], '
                         '"target": [0, 0, 0], "up": [0, 1, 0], "fov_y_deg": 40}]}', ['event 0']),
     'fov_out_of_range': (session([dict(CAMERA, fov_y_deg=180.0)]), ['event 0']),
+    'ortho_height_not_positive': (session([{'type': 'ortho_camera', 'eye': [0, 0, 4],
+                                            'target': [0, 0, 0], 'up': [0, 1, 0], 'height': 0}]),
+                                  ['event 0 (ortho_camera)', '"height"']),
+    'ortho_without_height': (session([{'type': 'ortho_camera', 'eye': [0, 0, 4],
+                                       'target': [0, 0, 0], 'up': [0, 1, 0]}]),
+                             ['event 0 (ortho_camera)', 'missing "height"']),
+    'ortho_up_along_view': (session([CAMERA, {'type': 'ortho_camera', 'eye': [0, 0, 4],
+                                              'target': [0, 0, 0], 'up': [0, 0, 2],
+                                              'height': 1}]),
+                            ['event 1 (ortho_camera)', 'parallel']),
     'radius_not_positive': (session([CAMERA, {'type': 'tool', 'name': 'move', 'radius': 0.0}]),
                             ['event 1']),
     'unknown_tool': (session([CAMERA, {'type': 'tool', 'name': 'chisel', 'radius': 0.1}]), ['event 1']),

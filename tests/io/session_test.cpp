@@ -67,10 +67,12 @@ TEST(Session, WorkedExampleParses) {
   EXPECT_EQ(session.width, 800u);
   EXPECT_EQ(session.height, 600u);
   ASSERT_EQ(session.events.size(), 17u);
-  const auto& cam = std::get<CameraEvent>(session.events[0]);
-  EXPECT_EQ(cam.eye, Vec3(0.8f, 0.6f, 4.5f));
-  EXPECT_EQ(cam.target, Vec3(1.0f, 0.1f, 0.0f));
-  EXPECT_EQ(cam.up, Vec3(0, 1, 0));
+  const camera::Camera& cam = std::get<CameraEvent>(session.events[0]).camera;
+  EXPECT_EQ(cam.projection, camera::Projection::perspective);
+  // The file's numbers rounded to float, as the C ABI's callers pass them.
+  EXPECT_EQ(cam.eye, glm::dvec3(Vec3(0.8f, 0.6f, 4.5f)));
+  EXPECT_EQ(cam.target, glm::dvec3(Vec3(1.0f, 0.1f, 0.0f)));
+  EXPECT_EQ(cam.up, glm::dvec3(0, 1, 0));
   EXPECT_DOUBLE_EQ(cam.fov_y_deg, 35.0);
   EXPECT_EQ(std::get<InterpolationEvent>(session.events[1]).mode, "catmull-rom");
   EXPECT_EQ(std::get<FrameEvent>(session.events[2]).frame, 8);
@@ -230,6 +232,58 @@ TEST(Session, CameraFields) {
   expect_error(session_with({c}), "\"up\" is parallel to the view direction");
   c["up"] = {0, 0, 0};
   expect_error(session_with({c}), "\"up\" is the zero vector");
+}
+
+json ortho_camera() {
+  return {{"type", "ortho_camera"},
+          {"eye", {0, 0, 5}},
+          {"target", {0, 0, 0}},
+          {"up", {0, 1, 0}},
+          {"height", 2.5}};
+}
+
+TEST(Session, OrthoCameraParses) {
+  const Session session =
+      parse(session_with({ortho_camera(), tool(), pointer("press"), pointer("release")}).dump());
+  const camera::Camera& cam = std::get<CameraEvent>(session.events[0]).camera;
+  EXPECT_EQ(cam.projection, camera::Projection::orthographic);
+  EXPECT_EQ(cam.eye, glm::dvec3(0, 0, 5));
+  EXPECT_EQ(cam.target, glm::dvec3(0, 0, 0));
+  EXPECT_EQ(cam.up, glm::dvec3(0, 1, 0));
+  EXPECT_DOUBLE_EQ(cam.ortho_height, 2.5);
+}
+
+// The bad forms of ortho_camera name the file, the event and the field.
+TEST(Session, OrthoCameraFields) {
+  json c = ortho_camera();
+  c.erase("height");
+  expect_error(session_with({c}), "event 0 (ortho_camera): missing \"height\"");
+  c["height"] = 0;
+  expect_error(session_with({c}), "event 0 (ortho_camera): \"height\" must be a finite number > 0");
+  c["height"] = -2;
+  expect_error(session_with({c}), "\"height\" must be a finite number > 0");
+  c["height"] = "tall";
+  expect_error(session_with({c}), "event 0 (ortho_camera): \"height\" must be a number");
+  c = ortho_camera();
+  c["target"] = c["eye"];
+  expect_error(session_with({c}),
+               "event 0 (ortho_camera): \"eye\" and \"target\" are the same point");
+  c = ortho_camera();
+  c["up"] = {0, 0, 3};
+  expect_error(session_with({c}),
+               "event 0 (ortho_camera): \"up\" is parallel to the view direction");
+  c = ortho_camera();
+  c["eye"] = {0, 0};
+  expect_error(session_with({c}), "event 0 (ortho_camera): \"eye\" must be an array of 3 numbers");
+  // A fov_y_deg is not read (it is the perspective camera's field).
+  c = ortho_camera();
+  c["fov_y_deg"] = 500;
+  EXPECT_NO_THROW(parse(session_with({c}).dump()));
+  // An ortho camera counts as the camera a press needs; inside a stroke it is refused.
+  EXPECT_NO_THROW(
+      parse(session_with({ortho_camera(), tool(), pointer("press"), pointer("release")}).dump()));
+  expect_error(session_with({camera(), tool(), pointer("press"), ortho_camera()}),
+               "event 3 (ortho_camera): not allowed inside the stroke started at event 2");
 }
 
 TEST(Session, ToolFields) {

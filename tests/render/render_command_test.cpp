@@ -222,7 +222,7 @@ TEST_F(RenderCommand, HeatIsOffClayExactlyWhereTheLayerMovesVertices) {
   const io::Session session = io::load_session(elbow_fix);
   const auto& camera = std::get<io::CameraEvent>(session.events.front());
   View view;
-  view.camera = {DVec3(camera.eye), DVec3(camera.target), DVec3(camera.up), camera.fov_y_deg};
+  view.camera = camera.camera;
   view.width = session.width;
   view.height = session.height;
   const auto triangles =
