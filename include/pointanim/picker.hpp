@@ -36,9 +36,9 @@ struct Hit {
 
 enum class Tool : uint8_t { move, smooth, inflate, erase };
 enum class Falloff : uint8_t { smooth, linear, constant, sphere };
-// "move" / "smooth" / "inflate" / "erase"; nullopt for anything else.
+// The names of pointanim/names.hpp's tables ("move", ...); nullopt for anything else.
 std::optional<Tool> parse_tool(std::string_view name);
-// "smooth" / "linear" / "constant" / "sphere"; nullopt for anything else.
+// "smooth" / "linear" / "constant" / "sphere" (names::falloffs); nullopt for anything else.
 std::optional<Falloff> parse_falloff(std::string_view name);
 // falloff(t) for 0 <= t < 1 as the spec's table defines; 0 for t >= 1 (and for t < 0, NaN).
 double falloff_value(Falloff falloff, double t);

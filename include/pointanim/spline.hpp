@@ -17,7 +17,8 @@ using Vec3 = glm::vec3;
 
 enum class Interpolation : uint8_t { step = 0, linear = 1, catmull_rom = 2 };
 
-// Parses "step", "linear" or "catmull-rom"; nullopt for anything else.
+// Parses a name of pointanim/names.hpp's interpolations table ("step", "linear",
+// "catmull-rom"); nullopt for anything else.
 std::optional<Interpolation> parse_interpolation(std::string_view name);
 // The spec's spelling of a mode ("catmull-rom", ...).
 std::string_view interpolation_name(Interpolation mode);

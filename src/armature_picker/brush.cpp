@@ -5,32 +5,30 @@
 
 #include <glm/geometric.hpp>
 
+#include <pointanim/names.hpp>
+
 #include "brush_tools.hpp"
 
 namespace pa::picker {
 
+// The picker's enums are the C ABI's values (names.hpp's tables are keyed by those).
+static_assert(static_cast<int>(Tool::move) == PA_TOOL_MOVE &&
+              static_cast<int>(Tool::smooth) == PA_TOOL_SMOOTH &&
+              static_cast<int>(Tool::inflate) == PA_TOOL_INFLATE &&
+              static_cast<int>(Tool::erase) == PA_TOOL_ERASE);
+static_assert(static_cast<int>(Falloff::smooth) == PA_FALLOFF_SMOOTH &&
+              static_cast<int>(Falloff::linear) == PA_FALLOFF_LINEAR &&
+              static_cast<int>(Falloff::constant) == PA_FALLOFF_CONSTANT &&
+              static_cast<int>(Falloff::sphere) == PA_FALLOFF_SPHERE);
+
 std::optional<Tool> parse_tool(std::string_view name) {
-  if (name == "move")
-    return Tool::move;
-  if (name == "smooth")
-    return Tool::smooth;
-  if (name == "inflate")
-    return Tool::inflate;
-  if (name == "erase")
-    return Tool::erase;
-  return std::nullopt;
+  const auto tool = names::parse(names::tools, name);
+  return tool ? std::optional(static_cast<Tool>(*tool)) : std::nullopt;
 }
 
 std::optional<Falloff> parse_falloff(std::string_view name) {
-  if (name == "smooth")
-    return Falloff::smooth;
-  if (name == "linear")
-    return Falloff::linear;
-  if (name == "constant")
-    return Falloff::constant;
-  if (name == "sphere")
-    return Falloff::sphere;
-  return std::nullopt;
+  const auto falloff = names::parse(names::falloffs, name);
+  return falloff ? std::optional(static_cast<Falloff>(*falloff)) : std::nullopt;
 }
 
 double falloff_value(Falloff falloff, double t) {

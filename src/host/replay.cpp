@@ -5,6 +5,8 @@
 #include <type_traits>
 #include <vector>
 
+#include <pointanim/names.hpp>
+
 #include "host_error.hpp"
 
 namespace pa::host {
@@ -17,40 +19,6 @@ struct Overloaded : F... {
 };
 template <class... F>
 Overloaded(F...) -> Overloaded<F...>;
-
-std::optional<pa_tool> tool_of(const std::string& name) {
-  if (name == "move")
-    return PA_TOOL_MOVE;
-  if (name == "smooth")
-    return PA_TOOL_SMOOTH;
-  if (name == "inflate")
-    return PA_TOOL_INFLATE;
-  if (name == "erase")
-    return PA_TOOL_ERASE;
-  return std::nullopt;
-}
-
-std::optional<pa_falloff> falloff_of(const std::string& name) {
-  if (name == "smooth")
-    return PA_FALLOFF_SMOOTH;
-  if (name == "linear")
-    return PA_FALLOFF_LINEAR;
-  if (name == "constant")
-    return PA_FALLOFF_CONSTANT;
-  if (name == "sphere")
-    return PA_FALLOFF_SPHERE;
-  return std::nullopt;
-}
-
-std::optional<pa_interpolation> interpolation_of(const std::string& mode) {
-  if (mode == "catmull-rom")
-    return PA_INTERPOLATION_CATMULL_ROM;
-  if (mode == "linear")
-    return PA_INTERPOLATION_LINEAR;
-  if (mode == "step")
-    return PA_INTERPOLATION_STEP;
-  return std::nullopt;
-}
 
 // The replay's state between events.
 class Replayer {
@@ -105,21 +73,22 @@ class Replayer {
   void handle(const io::FrameEvent& e) { frame_ = e.frame; }
 
   void handle(const io::ToolEvent& e) {
-    const auto tool = tool_of(e.name);
+    const auto tool = names::parse(names::tools, e.name);
     if (!tool)
-      refuse("unknown tool '" + e.name + "' (move, smooth, inflate or erase)");
-    const auto falloff = falloff_of(e.falloff);
+      refuse("unknown tool '" + e.name + "' (" + names::choices(names::tools) + ")");
+    const auto falloff = names::parse(names::falloffs, e.falloff);
     if (!falloff)
-      refuse("unknown falloff '" + e.falloff + "' (smooth, linear, constant or sphere)");
+      refuse("unknown falloff '" + e.falloff + "' (" + names::choices(names::falloffs) + ")");
     picker_.check(api_.pa_picker_set_brush(picker_.get(), *tool, e.radius, e.strength, *falloff),
                   context_);
     has_tool_ = true;
   }
 
   void handle(const io::InterpolationEvent& e) {
-    const auto mode = interpolation_of(e.mode);
+    const auto mode = names::parse(names::interpolations, e.mode);
     if (!mode)
-      refuse("unknown interpolation mode '" + e.mode + "' (catmull-rom, linear or step)");
+      refuse("unknown interpolation mode '" + e.mode + "' (" +
+             names::choices(names::interpolations) + ")");
     layer_.check(api_.pa_layer_set_interpolation(layer_.get(), *mode), context_);
   }
 

@@ -1,5 +1,6 @@
 // Click session v1 (docs/session-format.md): JSON parsing and full validation of the document,
 // every event's fields, and the stroke structure.
+#include <array>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -10,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include <pointanim/io.hpp>
+#include <pointanim/names.hpp>
 #include "json_depth.hpp"
 
 namespace pa::io {
@@ -273,7 +275,10 @@ class SessionParser {
     return Vec3(v);
   }
 
-  std::string text(const json& event, const char* key, std::initializer_list<const char*> allowed,
+  // A name of `table` (pointanim/names.hpp); `fallback` when the key is absent and one is given.
+  template <class Enum, size_t N>
+  std::string text(const json& event, const char* key,
+                   const std::array<names::Named<Enum>, N>& table,
                    const char* fallback = nullptr) const {
     const auto found = event.find(key);
     if (found == event.end() && fallback)
@@ -283,13 +288,9 @@ class SessionParser {
     if (!value.is_string())
       fail_event(name + " must be a string, not " + value.dump());
     const std::string s = value.get<std::string>();
-    std::string choices;
-    for (const char* a : allowed) {
-      if (s == a)
-        return s;
-      choices += std::string(choices.empty() ? "" : ", ") + a;
-    }
-    fail_event(name + " is \"" + s + "\"; expected one of " + choices);
+    if (!names::parse(table, s))
+      fail_event(name + " is \"" + s + "\"; expected one of " + names::choices(table));
+    return s;
   }
 
   // `camera` (perspective, fov_y_deg) or `ortho_camera` (orthographic, height), checked by the
@@ -311,12 +312,12 @@ class SessionParser {
 
   ToolEvent tool(const json& event) const {
     ToolEvent t;
-    t.name = text(event, "name", {"move", "smooth", "inflate", "erase"});
+    t.name = text(event, "name", names::tools);
     t.radius = number(event, "radius");
     if (!(t.radius > 0.0))
       fail_event("\"radius\" must be > 0, not " + std::to_string(t.radius));
     t.strength = event.contains("strength") ? number(event, "strength") : 1.0;
-    t.falloff = text(event, "falloff", {"smooth", "linear", "constant", "sphere"}, "smooth");
+    t.falloff = text(event, "falloff", names::falloffs, "smooth");
     return t;
   }
 
@@ -353,7 +354,7 @@ class SessionParser {
       return tool(event);
     }
     if (type == "interpolation")
-      return InterpolationEvent{text(event, "mode", {"catmull-rom", "linear", "step"})};
+      return InterpolationEvent{text(event, "mode", names::interpolations)};
     if (type == "press") {
       if (!seen_camera_)
         fail_event("a press before any camera event");

@@ -161,6 +161,12 @@ PA_API pa_status pa_layer_set_interpolation(pa_layer* layer, pa_interpolation mo
                              " is not one of PA_INTERPOLATION_STEP (0), _LINEAR (1), "
                              "_CATMULL_ROM (2)");
     }
+    static_assert(
+        static_cast<int>(pa::spline::Interpolation::step) == PA_INTERPOLATION_STEP &&
+            static_cast<int>(pa::spline::Interpolation::linear) == PA_INTERPOLATION_LINEAR &&
+            static_cast<int>(pa::spline::Interpolation::catmull_rom) ==
+                PA_INTERPOLATION_CATMULL_ROM,
+        "the casts between pa_interpolation and spline::Interpolation");
     layer->layer.set_interpolation(static_cast<pa::spline::Interpolation>(value));
   });
 }

@@ -224,6 +224,8 @@ PA_API pa_status pa_picker_set_brush(pa_picker* picker, pa_tool tool, double rad
     if (!(radius > 0.0))
       invalid("radius " + decimal(radius) + " is not > 0");
     require_finite(strength, "strength");
+    // The casts below: pa::picker's enums mirror pa_tool and pa_falloff value for value
+    // (static_asserts in src/armature_picker/brush.cpp, all four of each).
     static_assert(static_cast<int>(pa::picker::Tool::erase) == PA_TOOL_ERASE);
     static_assert(static_cast<int>(pa::picker::Falloff::sphere) == PA_FALLOFF_SPHERE);
     picker->picker.set_brush(pa::picker::Brush{static_cast<pa::picker::Tool>(tool_value), radius,

@@ -8,30 +8,25 @@
 
 #include <glm/vec3.hpp>
 
+#include <pointanim/names.hpp>
 #include <pointanim/spline.hpp>
 
 namespace pa::spline {
 
+// The spline's modes are the C ABI's values (names.hpp's table is keyed by those).
+static_assert(static_cast<int>(Interpolation::step) == PA_INTERPOLATION_STEP &&
+              static_cast<int>(Interpolation::linear) == PA_INTERPOLATION_LINEAR &&
+              static_cast<int>(Interpolation::catmull_rom) == PA_INTERPOLATION_CATMULL_ROM);
+
 std::optional<Interpolation> parse_interpolation(std::string_view name) {
-  if (name == "step")
-    return Interpolation::step;
-  if (name == "linear")
-    return Interpolation::linear;
-  if (name == "catmull-rom")
-    return Interpolation::catmull_rom;
-  return std::nullopt;
+  const auto mode = names::parse(names::interpolations, name);
+  return mode ? std::optional(static_cast<Interpolation>(*mode)) : std::nullopt;
 }
 
 std::string_view interpolation_name(Interpolation mode) {
-  switch (mode) {
-    case Interpolation::step:
-      return "step";
-    case Interpolation::linear:
-      return "linear";
-    case Interpolation::catmull_rom:
-      return "catmull-rom";
-  }
-  return "unknown";
+  const std::string_view name =
+      names::name_of(names::interpolations, static_cast<pa_interpolation>(mode));
+  return name.empty() ? "unknown" : name;
 }
 
 KeyTrack::Weights KeyTrack::weights(double frame, Interpolation mode) const {

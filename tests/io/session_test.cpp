@@ -321,7 +321,7 @@ TEST(Session, ToolFields) {
 TEST(Session, InterpolationAndFrameFields) {
   expect_error(
       session_with({{{"type", "interpolation"}, {"mode", "bezier"}}}),
-      "event 0 (interpolation): \"mode\" is \"bezier\"; expected one of catmull-rom, linear, step");
+      "event 0 (interpolation): \"mode\" is \"bezier\"; expected one of step, linear, catmull-rom");
   expect_error(session_with({{{"type", "interpolation"}}}),
                "event 0 (interpolation): missing \"mode\"");
   expect_error(session_with({{{"type", "frame"}, {"frame", 2.5}}}),

@@ -23,3 +23,9 @@ pa_add_test(pa_plugin_picker_abi_test SOURCES picker_abi_test.cpp
 # pa_set_thread_count / pa_thread_count / pa_layer_memory (docs/performance.md).
 pa_add_test(pa_plugin_performance_abi_test SOURCES performance_abi_test.cpp
             LIBS pointanim_plugin pa_headers pa_test_support TBB::tbb)
+
+# One name table per enum: pointanim.h, include/pointanim/names.hpp and the Blender add-on's
+# binding and menus agree (a plain Python check; Blender is not needed).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME PluginNames.TableHeaderAndAddonAgree
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/names_agree.py ${PROJECT_SOURCE_DIR})

@@ -18,23 +18,40 @@ from bpy.props import (
 
 from . import abi
 
-INTERPOLATION_ITEMS = [
-    ("catmull-rom", "Catmull-Rom", "Smooth spline through the keys (default)"),
-    ("linear", "Linear", "Straight lines between keys"),
-    ("step", "Step", "Hold each key until the next"),
-]
-TOOL_ITEMS = [
-    ("move", "Move", "Grab the surface and move it in the view plane", "BRUSH_GRAB", 0),
-    ("smooth", "Smooth", "Move vertices towards the mean of their neighbours", "BRUSH_SMOOTH", 1),
-    ("inflate", "Inflate", "Push vertices along their normals", "BRUSH_INFLATE", 2),
-    ("erase", "Erase", "Scale the layer's offsets towards none", "BRUSH_DISPLACEMENT_ERASER", 3),
-]
-FALLOFF_ITEMS = [
-    ("smooth", "Smooth", "1 - 3t^2 + 2t^3"),
-    ("linear", "Linear", "1 - t"),
-    ("constant", "Constant", "1"),
-    ("sphere", "Sphere", "sqrt(1 - t^2)"),
-]
+# The names and values are the binding's (abi.py, checked against pointanim.h and
+# include/pointanim/names.hpp by tests/plugin/names_agree.py); here only their words, in menu order.
+_INTERPOLATION_TEXT = {
+    "catmull-rom": ("Catmull-Rom", "Smooth spline through the keys (default)"),
+    "linear": ("Linear", "Straight lines between keys"),
+    "step": ("Step", "Hold each key until the next"),
+}
+_TOOL_TEXT = {
+    "move": ("Move", "Grab the surface and move it in the view plane", "BRUSH_GRAB"),
+    "smooth": ("Smooth", "Move vertices towards the mean of their neighbours", "BRUSH_SMOOTH"),
+    "inflate": ("Inflate", "Push vertices along their normals", "BRUSH_INFLATE"),
+    "erase": ("Erase", "Scale the layer's offsets towards none", "BRUSH_DISPLACEMENT_ERASER"),
+}
+_FALLOFF_TEXT = {
+    "smooth": ("Smooth", "1 - 3t^2 + 2t^3"),
+    "linear": ("Linear", "1 - t"),
+    "constant": ("Constant", "1"),
+    "sphere": ("Sphere", "sqrt(1 - t^2)"),
+}
+
+
+def _items(text, names, with_value=False):
+    """Enum items for `names` (the binding's name -> value dict), worded by `text`; a name of
+    one without the other is an error at import, not a menu that silently lacks an entry."""
+    if set(text) != set(names):
+        raise RuntimeError(f"menu words {sorted(text)} do not match the binding's {sorted(names)}")
+    if with_value:
+        return [(name, *words, names[name]) for name, words in text.items()]
+    return [(name, *words) for name, words in text.items()]
+
+
+INTERPOLATION_ITEMS = _items(_INTERPOLATION_TEXT, abi.INTERPOLATIONS)
+TOOL_ITEMS = _items(_TOOL_TEXT, abi.TOOLS, with_value=True)
+FALLOFF_ITEMS = _items(_FALLOFF_TEXT, abi.FALLOFFS)
 
 
 def _layer_state(settings):

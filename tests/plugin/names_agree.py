@@ -1,0 +1,79 @@
+#!/usr/bin/env python3
+"""The names of the ABI's enums agree everywhere they are written: the values of pointanim.h,
+the one table per enum (include/pointanim/names.hpp), the Blender binding's dictionaries
+(hosts/blender/pointanim/abi.py) and the add-on's menu words (props.py). Any disagreement fails.
+
+usage: names_agree.py REPO
+"""
+import ast
+import os
+import re
+import sys
+
+ENUMS = {  # C prefix -> (names.hpp table, abi.py dict, props.py words)
+    "PA_TOOL_": ("tools", "TOOLS", "_TOOL_TEXT"),
+    "PA_FALLOFF_": ("falloffs", "FALLOFFS", "_FALLOFF_TEXT"),
+    "PA_INTERPOLATION_": ("interpolations", "INTERPOLATIONS", "_INTERPOLATION_TEXT"),
+}
+
+
+def read(repo, *parts):
+    with open(os.path.join(repo, *parts), encoding="utf-8") as f:
+        return f.read()
+
+
+def header_values(text, prefix):
+    """{PA_TOOL_MOVE: 0, ...} without the MIN/MAX sentinels."""
+    found = {}
+    for name, value in re.findall(r"\b(%s\w+)\s*=\s*(-?0x[0-9a-fA-F]+|-?\d+)" % prefix, text):
+        if not name.endswith(("_MIN_ENUM", "_MAX_ENUM")):
+            found[name] = int(value, 0)
+    return found
+
+
+def table_entries(text, table):
+    """{"move": "PA_TOOL_MOVE", ...} of one names.hpp table, in order."""
+    body = re.search(r"\b%s\{\{(.*?)\}\};" % table, text, flags=re.S)
+    if not body:
+        raise SystemExit("names.hpp: no table %s" % table)
+    return dict((n, c) for c, n in re.findall(r"\{(PA_\w+),\s*\"([^\"]+)\"\}", body.group(1)))
+
+
+def python_dict(text, name, path):
+    for node in ast.walk(ast.parse(text)):
+        if isinstance(node, ast.Assign) and any(
+                isinstance(t, ast.Name) and t.id == name for t in node.targets):
+            return ast.literal_eval(node.value)
+    raise SystemExit("%s: no %s" % (path, name))
+
+
+def main():
+    repo = sys.argv[1]
+    header = read(repo, "include", "pointanim", "pointanim.h")
+    names = read(repo, "include", "pointanim", "names.hpp")
+    abi = read(repo, "hosts", "blender", "pointanim", "abi.py")
+    props = read(repo, "hosts", "blender", "pointanim", "props.py")
+    problems = []
+    for prefix, (table, binding, words) in ENUMS.items():
+        values = header_values(header, prefix)
+        entries = table_entries(names, table)
+        if sorted(entries.values()) != sorted(values):
+            problems.append("names.hpp %s names %s, pointanim.h declares %s"
+                            % (table, sorted(entries.values()), sorted(values)))
+        expected = {name: values.get(constant) for name, constant in entries.items()}
+        bound = python_dict(abi, binding, "abi.py")
+        if bound != expected:
+            problems.append("abi.py %s = %s, but names.hpp and pointanim.h give %s"
+                            % (binding, bound, expected))
+        menu = python_dict(props, words, "props.py")
+        if set(menu) != set(expected):
+            problems.append("props.py %s words %s, the table names %s"
+                            % (words, sorted(menu), sorted(expected)))
+        print("%s: %s" % (table, expected))
+    for p in problems:
+        print("MISMATCH: " + p)
+    return 1 if problems else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
