@@ -70,3 +70,8 @@ foreach(case IN ITEMS fox_json animation_by_index_and_name deterministic table b
                    --exe $<TARGET_FILE:pointanim_host> --source-dir ${PROJECT_SOURCE_DIR} ${case})
   set_tests_properties(host.frames_report.${case} PROPERTIES LABELS "host;e2e" TIMEOUT 600)
 endforeach()
+
+# The host's X-macro function table (plugin_loader.hpp) lists exactly pointanim.h's functions.
+add_test(NAME HostPluginTable.MatchesTheHeader
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/plugin_table_agrees.py
+                 ${PROJECT_SOURCE_DIR})
