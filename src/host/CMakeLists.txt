@@ -5,7 +5,7 @@ target_include_directories(pa_host_frames_report PUBLIC ${CMAKE_CURRENT_SOURCE_D
 target_link_libraries(pa_host_frames_report PUBLIC pa_headers pa_io PRIVATE pa_warnings)
 
 # The reference host: reaches the plugin only through dlopen + pointanim.h (never links it).
-add_executable(pointanim_host main.cpp commands.cpp plugin_loader.cpp plugin_handles.cpp
+add_executable(pointanim_host main.cpp commands.cpp scene_commands.cpp plugin_loader.cpp plugin_handles.cpp
                animated_scene.cpp replay.cpp frame_outputs.cpp progress.cpp transfer_command.cpp
                render_command.cpp bench_command.cpp frames_report_command.cpp)
 set_target_properties(pointanim_host PROPERTIES

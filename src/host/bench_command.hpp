@@ -7,7 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "commands.hpp"
+#include "command.hpp"
 
 namespace pa::host {
 
@@ -25,16 +25,16 @@ struct BenchOptions {
 };
 
 // Registers the `bench` subcommand on `app` and runs it when it was the parsed command.
-class BenchCommand {
+class BenchCommand final : public Command {
  public:
   explicit BenchCommand(CLI::App& app);
   BenchCommand(const BenchCommand&) = delete;
   BenchCommand& operator=(const BenchCommand&) = delete;
 
-  bool parsed() const { return command_->parsed(); }
+  bool parsed() const override { return command_->parsed(); }
   // Runs the measurements and prints them (one JSON object with --json); throws HostError /
   // io::InputError like the other commands (bad options and scenes are exit status 2).
-  int run(const GlobalOptions& global) const;
+  int run(const GlobalOptions& global) const override;
 
  private:
   CLI::App* command_ = nullptr;

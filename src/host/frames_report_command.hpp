@@ -7,21 +7,21 @@
 
 #include <CLI/CLI.hpp>
 
-#include "commands.hpp"
+#include "command.hpp"
 
 namespace pa::host {
 
 // Registers the `frames-report` subcommand on `app` and runs it when it was the parsed command.
-class FramesReportCommand {
+class FramesReportCommand final : public Command {
  public:
   explicit FramesReportCommand(CLI::App& app);
   FramesReportCommand(const FramesReportCommand&) = delete;
   FramesReportCommand& operator=(const FramesReportCommand&) = delete;
 
-  bool parsed() const { return command_->parsed(); }
+  bool parsed() const override { return command_->parsed(); }
   // Measures and prints the report (one JSON object with --json); throws HostError /
   // io::InputError like the other commands (bad scenes and options are exit status 2).
-  int run(const GlobalOptions& global) const;
+  int run(const GlobalOptions& global) const override;
 
  private:
   CLI::App* command_ = nullptr;

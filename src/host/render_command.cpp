@@ -411,7 +411,7 @@ class Pictures {
 RenderCommand::RenderCommand(CLI::App& app) {
   command_ = app.add_subcommand("render", "draw the displayed mesh: before/after, heat, trails");
   RenderOptions& o = options_;
-  command_->add_option("scene", o.scene, "glTF (.gltf/.glb) or OBJ scene")->required();
+  command_->add_option("scene", o.scene, "glTF (.gltf/.glb), OBJ or PLY scene")->required();
   command_->add_option("input", o.input,
                        "click session (its camera is used) or layer file; none: the skinned mesh");
   command_->add_option("--frame", o.frame, "the frame to draw (required without --frames-sheet)");

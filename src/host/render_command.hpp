@@ -7,7 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "commands.hpp"
+#include "command.hpp"
 
 namespace pa::host {
 
@@ -31,15 +31,15 @@ struct RenderOptions {
 };
 
 // Registers the `render` subcommand on `app` and runs it when it was the parsed command.
-class RenderCommand {
+class RenderCommand final : public Command {
  public:
   explicit RenderCommand(CLI::App& app);
   RenderCommand(const RenderCommand&) = delete;
   RenderCommand& operator=(const RenderCommand&) = delete;
 
-  bool parsed() const { return command_->parsed(); }
+  bool parsed() const override { return command_->parsed(); }
   // Renders and writes the pictures; throws HostError / io::InputError like the other commands.
-  int run(const GlobalOptions& global) const;
+  int run(const GlobalOptions& global) const override;
 
  private:
   CLI::App* command_ = nullptr;

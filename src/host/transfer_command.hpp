@@ -7,20 +7,20 @@
 
 #include <CLI/CLI.hpp>
 
-#include "commands.hpp"
+#include "command.hpp"
 
 namespace pa::host {
 
 // Registers the `transfer` subcommand on `app` and runs it when it was the parsed command.
-class TransferCommand {
+class TransferCommand final : public Command {
  public:
   explicit TransferCommand(CLI::App& app);
   TransferCommand(const TransferCommand&) = delete;
   TransferCommand& operator=(const TransferCommand&) = delete;
 
-  bool parsed() const { return command_->parsed(); }
+  bool parsed() const override { return command_->parsed(); }
   // Runs the command; returns the exit status (throws HostError / io::InputError on failure).
-  int run(const GlobalOptions& global) const;
+  int run(const GlobalOptions& global) const override;
 
  private:
   CLI::App* command_ = nullptr;
