@@ -261,6 +261,269 @@ std::vector<int32_t> key_frames(const FrameRange& range) {
   return frames;
 }
 
+// One run of the bench, in the order it measures: the scene, the bind, the synthetic layer, the
+// frame loop (skin, evaluate, refit, pick), the strokes, the memory; then the report.
+class BenchRun {
+ public:
+  BenchRun(const BenchOptions& options, const PluginApi& api) : o_(options), api_(api) {}
+
+  void load_scene() {
+    const Clock::time_point start = Clock::now();
+    scene_.emplace(io::load_scene(o_.scene),
+                   o_.animation.empty() ? std::nullopt : std::optional<std::string>(o_.animation),
+                   o_.fps);
+    load_ms_ = milliseconds_since(start);
+    range_ = o_.frames.empty() ? scene_->default_range() : parse_frame_range(o_.frames);
+    n_ = scene_->vertex_count();
+    rest_bounds_ = bounds_of(scene_->scene().rest_positions);
+    probe_ = central_vertex(scene_->scene().rest_positions, rest_bounds_);
+    skinned_.resize(n_);
+    displayed_.resize(n_);
+  }
+
+  void bind() {
+    const std::string context = scene_->source();
+    layer_.emplace(api_, scene_->mesh(), context + ": the plugin refuses the mesh");
+    const Clock::time_point start = Clock::now();
+    const std::vector<uint64_t> keys = pa::io::weld_keys(scene_->scene());
+    layer_->bind(scene_->scene().rest_positions, keys,
+                 context + ": the plugin cannot bind the mesh");
+    bind_ms_ = milliseconds_since(start);
+    layer_->check(api_.pa_layer_fallback_count(layer_->get(), &fallbacks_), "fallback count");
+    layer_->check(api_.pa_layer_get_relax(layer_->get(), &relax_iterations_, &relax_strength_),
+                  "relax");
+    if (o_.relax >= 0) {
+      relax_iterations_ = static_cast<uint32_t>(o_.relax);
+      layer_->check(api_.pa_layer_set_relax(layer_->get(), relax_iterations_, relax_strength_),
+                    "--relax");
+    }
+  }
+
+  // The synthetic layer: a connected region of --edited of the vertices, a smooth bump of 2% of
+  // the mesh's size in another direction at each of up to four keys.
+  void add_synthetic_keys() {
+    const auto edited_count =
+        static_cast<uint32_t>(std::llround(o_.edited * static_cast<double>(n_)));
+    if (edited_count > 0) {
+      const EditedRegion region =
+          grow_region(edge_graph(scene_->scene()), n_, probe_, edited_count);
+      std::vector<uint32_t> order(region.vertices.size());
+      std::iota(order.begin(), order.end(), 0u);
+      std::sort(order.begin(), order.end(),
+                [&](uint32_t a, uint32_t b) { return region.vertices[a] < region.vertices[b]; });
+      std::vector<uint32_t> vertices(order.size());
+      for (size_t i = 0; i < order.size(); ++i)
+        vertices[i] = region.vertices[order[i]];
+      edited_vertices_ = static_cast<uint32_t>(vertices.size());
+      const std::vector<int32_t> keys = key_frames(range_);
+      const double amplitude = 0.02 * rest_bounds_.diagonal();
+      for (size_t k = 0; k < keys.size(); ++k) {
+        scene_->skin_into(keys[k], skinned_);
+        const glm::dvec3 direction = glm::normalize(
+            glm::dvec3(k % 4 == 0 ? 1.0 : 0.3, k % 4 == 1 ? 1.0 : 0.2, k % 4 >= 2 ? 1.0 : 0.1));
+        std::vector<Vec3> moved(vertices.size());
+        for (size_t i = 0; i < order.size(); ++i) {
+          const double t = region.max_depth == 0
+                               ? 0.0
+                               : static_cast<double>(region.depth[order[i]]) / region.max_depth;
+          const double bump = amplitude * (1.0 - t * t) * (k % 2 == 0 ? 1.0 : -0.5);
+          moved[i] = Vec3(glm::dvec3(skinned_[vertices[i]]) + bump * direction);
+        }
+        const Clock::time_point start = Clock::now();
+        layer_->check(
+            api_.pa_layer_set_displayed(layer_->get(), keys[k], const_floats(skinned_),
+                                        edited_vertices_, vertices.data(), const_floats(moved)),
+            "synthetic key");
+        edit_samples_.push_back(milliseconds_since(start));
+      }
+    }
+    layer_->check(api_.pa_layer_key_count(layer_->get(), &key_count_), "key count");
+  }
+
+  // The frame loop: skin, evaluate, refit (the first set_mesh builds the BVH), one pick; the
+  // checksum covers the first pass's displayed positions.
+  void frame_loop() {
+    picker_.emplace(api_, scene_->mesh(), scene_->source() + ": the plugin refuses the mesh");
+    bool built = false;
+    for (int64_t pass = 0; pass < o_.passes; ++pass) {
+      for (int32_t frame = range_.first; frame <= range_.last; ++frame) {
+        Clock::time_point start = Clock::now();
+        scene_->skin_into(frame, skinned_);
+        skin_samples_.push_back(milliseconds_since(start));
+
+        start = Clock::now();
+        layer_->evaluate(frame, skinned_, displayed_, "evaluate");
+        evaluate_samples_.push_back(milliseconds_since(start));
+        if (pass == 0)
+          checksum_.add(displayed_);
+
+        const glm::dvec2 pixel = aim_at(*picker_, camera_for(rest_bounds_, bounds_of(displayed_)),
+                                        glm::dvec3(displayed_[probe_]));
+        start = Clock::now();
+        picker_->check(api_.pa_picker_set_mesh(picker_->get(), const_floats(displayed_),
+                                               const_floats(skinned_)),
+                       "refit");
+        if (built) {
+          refit_samples_.push_back(milliseconds_since(start));
+        } else {
+          build_ms_ = milliseconds_since(start);
+          built = true;
+        }
+
+        int hit = 0;
+        pa_surface_point point{};
+        start = Clock::now();
+        picker_->check(api_.pa_picker_pick(picker_->get(), pixel[0], pixel[1], &hit, &point),
+                       "pick");
+        pick_samples_.push_back(1000.0 * milliseconds_since(start));
+        pick_hits_ += hit != 0 ? 1u : 0u;
+      }
+    }
+  }
+
+  // Strokes: a move stroke at the probe's pixel (press, a 20-pixel drag, release, commit into
+  // the layer) on up to 20 frames of the range, each undone afterwards so the layer stays as is.
+  void strokes() {
+    frame_count_ = range_.count();
+    const uint32_t stroke_frames = std::min<uint32_t>(frame_count_, 20);
+    picker_->check(api_.pa_picker_set_brush(picker_->get(), PA_TOOL_MOVE,
+                                            0.05 * rest_bounds_.diagonal(), 1.0, PA_FALLOFF_SMOOTH),
+                   "brush");
+    for (uint32_t s = 0; s < stroke_frames; ++s) {
+      const auto frame =
+          static_cast<int32_t>(range_.first + int64_t{s} * frame_count_ / stroke_frames);
+      scene_->skin_into(frame, skinned_);
+      layer_->evaluate(frame, skinned_, displayed_, "evaluate");
+      const glm::dvec2 pixel = aim_at(*picker_, camera_for(rest_bounds_, bounds_of(displayed_)),
+                                      glm::dvec3(displayed_[probe_]));
+      picker_->check(
+          api_.pa_picker_set_mesh(picker_->get(), const_floats(displayed_), const_floats(skinned_)),
+          "refit");
+      int hit = 0;
+      pa_surface_point point{};
+      const Clock::time_point start = Clock::now();
+      picker_->check(api_.pa_picker_press(picker_->get(), pixel[0], pixel[1], &hit, &point),
+                     "press");
+      if (hit == 0)
+        continue;  // the probe is not on screen at this frame
+      picker_->check(api_.pa_picker_drag(picker_->get(), pixel[0] + 10.0, pixel[1]), "drag");
+      picker_->check(api_.pa_picker_release(picker_->get(), pixel[0] + 20.0, pixel[1]), "release");
+      layer_->check(
+          api_.pa_layer_apply_stroke(layer_->get(), picker_->get(), frame, const_floats(skinned_)),
+          "stroke");
+      stroke_samples_.push_back(milliseconds_since(start));
+      layer_->check(api_.pa_layer_undo(layer_->get()), "undo");
+    }
+  }
+
+  void read_memory() {
+    layer_->check(api_.pa_layer_memory(layer_->get(), &bind_bytes_, &scratch_bytes_, &key_bytes_,
+                                       &history_bytes_),
+                  "memory");
+  }
+
+  // The measurements as one JSON object (docs/performance.md lists the fields).
+  nlohmann::ordered_json json() const;
+  // The same for people, one line a measurement.
+  void print() const;
+
+ private:
+  double per_vertex() const { return n_ == 0 ? 0.0 : 1.0 / static_cast<double>(n_); }
+
+  const BenchOptions& o_;
+  const PluginApi& api_;
+  std::optional<AnimatedScene> scene_;
+  std::optional<LayerHandle> layer_;
+  std::optional<PickerHandle> picker_;
+  FrameRange range_{};
+  uint32_t n_ = 0, probe_ = 0;
+  Bounds rest_bounds_;
+  std::vector<Vec3> skinned_, displayed_;
+  double load_ms_ = 0.0, bind_ms_ = 0.0, build_ms_ = 0.0;
+  uint32_t fallbacks_ = 0, relax_iterations_ = 0, edited_vertices_ = 0, key_count_ = 0;
+  uint32_t pick_hits_ = 0, frame_count_ = 0;
+  float relax_strength_ = 0.0f;
+  std::vector<double> edit_samples_, skin_samples_, evaluate_samples_, refit_samples_,
+      pick_samples_, stroke_samples_;
+  Checksum checksum_;
+  uint64_t bind_bytes_ = 0, scratch_bytes_ = 0, key_bytes_ = 0, history_bytes_ = 0;
+};
+
+nlohmann::ordered_json BenchRun::json() const {
+  const Summary skin = summarise(skin_samples_);
+  const Summary evaluate = summarise(evaluate_samples_);
+  const Summary refit = summarise(refit_samples_);
+  const Summary pick = summarise(pick_samples_);
+  const Summary stroke = summarise(stroke_samples_);
+  const Summary edit = summarise(edit_samples_);
+  nlohmann::ordered_json doc;
+  doc["scene"] = o_.scene;
+  doc["vertices"] = n_;
+  doc["triangles"] = scene_->scene().triangle_count;
+  doc["edited_vertices"] = edited_vertices_;
+  doc["keys"] = key_count_;
+  doc["relax_iterations"] = relax_iterations_;
+  doc["relax_strength"] = relax_strength_;
+  doc["threads"] = api_.pa_thread_count();
+  doc["frames"] = frame_count_;
+  doc["passes"] = o_.passes;
+  doc["load_ms"] = load_ms_;
+  doc["bind_ms"] = bind_ms_;
+  doc["fallback_vertices"] = fallbacks_;
+  doc["edit_median_ms"] = edit.median;
+  doc["skin_median_ms"] = skin.median;
+  doc["skin_p90_ms"] = skin.p90;
+  doc["evaluate_median_ms"] = evaluate.median;
+  doc["evaluate_p90_ms"] = evaluate.p90;
+  doc["evaluate_samples"] = evaluate.count;
+  doc["bvh_build_ms"] = build_ms_;
+  doc["refit_median_ms"] = refit.median;
+  doc["refit_p90_ms"] = refit.p90;
+  doc["pick_median_us"] = pick.median;
+  doc["pick_p90_us"] = pick.p90;
+  doc["pick_hits"] = pick_hits_;
+  doc["stroke_median_ms"] = stroke.median;
+  doc["stroke_p90_ms"] = stroke.p90;
+  doc["strokes"] = stroke.count;
+  doc["bind_bytes_per_vertex"] = static_cast<double>(bind_bytes_) * per_vertex();
+  doc["scratch_bytes_per_vertex"] = static_cast<double>(scratch_bytes_) * per_vertex();
+  doc["key_bytes"] = key_bytes_;
+  doc["history_bytes"] = history_bytes_;
+  doc["peak_rss_mb"] = peak_rss_mb();
+  doc["displayed_checksum"] = checksum_.hex();
+  return doc;
+}
+
+void BenchRun::print() const {
+  const Summary skin = summarise(skin_samples_);
+  const Summary evaluate = summarise(evaluate_samples_);
+  const Summary refit = summarise(refit_samples_);
+  const Summary pick = summarise(pick_samples_);
+  const Summary stroke = summarise(stroke_samples_);
+  std::printf("scene          %s\n", o_.scene.c_str());
+  std::printf("mesh           %u vertices, %u triangles; %u edited vertices, %u keys\n", n_,
+              scene_->scene().triangle_count, edited_vertices_, key_count_);
+  std::printf("settings       %u relax iterations (strength %g), %u threads, %u frames x %lld\n",
+              relax_iterations_, static_cast<double>(relax_strength_), api_.pa_thread_count(),
+              frame_count_, static_cast<long long>(o_.passes));
+  std::printf("bind           %10.3f ms\n", bind_ms_);
+  std::printf("skinning       %10.3f ms median  %10.3f ms p90\n", skin.median, skin.p90);
+  std::printf("evaluate       %10.3f ms median  %10.3f ms p90\n", evaluate.median, evaluate.p90);
+  std::printf("bvh refit      %10.3f ms median  %10.3f ms p90  (build %.3f ms)\n", refit.median,
+              refit.p90, build_ms_);
+  std::printf("pick           %10.3f us median  %10.3f us p90  (%u of %zu hit)\n", pick.median,
+              pick.p90, pick_hits_, pick.count);
+  std::printf("stroke         %10.3f ms median  %10.3f ms p90  (%zu strokes)\n", stroke.median,
+              stroke.p90, stroke.count);
+  std::printf(
+      "memory         %.1f B/vertex bind, %.1f B/vertex scratch, %llu B keys; peak RSS "
+      "%.1f MB\n",
+      static_cast<double>(bind_bytes_) * per_vertex(),
+      static_cast<double>(scratch_bytes_) * per_vertex(),
+      static_cast<unsigned long long>(key_bytes_), peak_rss_mb());
+  std::printf("checksum       %s\n", checksum_.hex().c_str());
+}
+
 }  // namespace
 
 BenchCommand::BenchCommand(CLI::App& app) {
@@ -282,227 +545,24 @@ BenchCommand::BenchCommand(CLI::App& app) {
 }
 
 int BenchCommand::run(const GlobalOptions& global) const {
-  const BenchOptions& o = options_;
-  check_options(o);
+  check_options(options_);
   const Plugin plugin = open_bench_plugin(global);
   const PluginApi& api = plugin.api();
-  if (o.threads > 0 && api.pa_set_thread_count(static_cast<uint32_t>(o.threads)) != PA_OK) {
+  if (options_.threads > 0 &&
+      api.pa_set_thread_count(static_cast<uint32_t>(options_.threads)) != PA_OK) {
     throw HostError(exit_bad_input, std::string("--threads: ") + api.pa_last_error());
   }
-
-  const Clock::time_point load_start = Clock::now();
-  AnimatedScene scene(io::load_scene(o.scene),
-                      o.animation.empty() ? std::nullopt : std::optional<std::string>(o.animation),
-                      o.fps);
-  const double load_ms = milliseconds_since(load_start);
-  const FrameRange range = o.frames.empty() ? scene.default_range() : parse_frame_range(o.frames);
-  const uint32_t n = scene.vertex_count();
-  const std::span<const Vec3> rest = scene.scene().rest_positions;
-  const std::string context = scene.source();
-
-  // Bind.
-  LayerHandle layer(api, scene.mesh(), context + ": the plugin refuses the mesh");
-  const Clock::time_point bind_start = Clock::now();
-  const std::vector<uint64_t> keys = pa::io::weld_keys(scene.scene());
-  layer.bind(rest, keys, context + ": the plugin cannot bind the mesh");
-  const double bind_ms = milliseconds_since(bind_start);
-  uint32_t fallbacks = 0;
-  layer.check(api.pa_layer_fallback_count(layer.get(), &fallbacks), "fallback count");
-  uint32_t relax_iterations = 0;
-  float relax_strength = 0.0f;
-  layer.check(api.pa_layer_get_relax(layer.get(), &relax_iterations, &relax_strength), "relax");
-  if (o.relax >= 0) {
-    relax_iterations = static_cast<uint32_t>(o.relax);
-    layer.check(api.pa_layer_set_relax(layer.get(), relax_iterations, relax_strength), "--relax");
-  }
-
-  // The synthetic layer: a connected region of --edited of the vertices, a smooth bump of 2% of
-  // the mesh's size in another direction at each of up to four keys.
-  const Bounds rest_bounds = bounds_of(rest);
-  const uint32_t probe = central_vertex(rest, rest_bounds);
-  const auto edited_count = static_cast<uint32_t>(std::llround(o.edited * static_cast<double>(n)));
-  std::vector<Vec3> skinned(n), displayed(n);
-  std::vector<double> edit_samples;
-  uint32_t edited_vertices = 0;
-  if (edited_count > 0) {
-    const EditedRegion region = grow_region(edge_graph(scene.scene()), n, probe, edited_count);
-    std::vector<uint32_t> order(region.vertices.size());
-    std::iota(order.begin(), order.end(), 0u);
-    std::sort(order.begin(), order.end(),
-              [&](uint32_t a, uint32_t b) { return region.vertices[a] < region.vertices[b]; });
-    std::vector<uint32_t> vertices(order.size());
-    for (size_t i = 0; i < order.size(); ++i)
-      vertices[i] = region.vertices[order[i]];
-    edited_vertices = static_cast<uint32_t>(vertices.size());
-    const std::vector<int32_t> keys = key_frames(range);
-    const double amplitude = 0.02 * rest_bounds.diagonal();
-    for (size_t k = 0; k < keys.size(); ++k) {
-      scene.skin_into(keys[k], skinned);
-      const glm::dvec3 direction = glm::normalize(
-          glm::dvec3(k % 4 == 0 ? 1.0 : 0.3, k % 4 == 1 ? 1.0 : 0.2, k % 4 >= 2 ? 1.0 : 0.1));
-      std::vector<Vec3> moved(vertices.size());
-      for (size_t i = 0; i < order.size(); ++i) {
-        const double t = region.max_depth == 0
-                             ? 0.0
-                             : static_cast<double>(region.depth[order[i]]) / region.max_depth;
-        const double bump = amplitude * (1.0 - t * t) * (k % 2 == 0 ? 1.0 : -0.5);
-        moved[i] = Vec3(glm::dvec3(skinned[vertices[i]]) + bump * direction);
-      }
-      const Clock::time_point edit_start = Clock::now();
-      layer.check(api.pa_layer_set_displayed(layer.get(), keys[k], const_floats(skinned),
-                                             edited_vertices, vertices.data(), const_floats(moved)),
-                  "synthetic key");
-      edit_samples.push_back(milliseconds_since(edit_start));
-    }
-  }
-  uint32_t key_count = 0;
-  layer.check(api.pa_layer_key_count(layer.get(), &key_count), "key count");
-
-  // The frame loop: skin, evaluate, refit (the first set_mesh builds the BVH), one pick.
-  PickerHandle picker(api, scene.mesh(), context + ": the plugin refuses the mesh");
-  std::vector<double> skin_samples, evaluate_samples, refit_samples, pick_samples;
-  double build_ms = 0.0;
-  bool built = false;
-  uint32_t pick_hits = 0;
-  Checksum checksum;
-  for (int64_t pass = 0; pass < o.passes; ++pass) {
-    for (int32_t frame = range.first; frame <= range.last; ++frame) {
-      Clock::time_point start = Clock::now();
-      scene.skin_into(frame, skinned);
-      skin_samples.push_back(milliseconds_since(start));
-
-      start = Clock::now();
-      layer.evaluate(frame, skinned, displayed, "evaluate");
-      evaluate_samples.push_back(milliseconds_since(start));
-      if (pass == 0)
-        checksum.add(displayed);
-
-      const glm::dvec2 pixel = aim_at(picker, camera_for(rest_bounds, bounds_of(displayed)),
-                                      glm::dvec3(displayed[probe]));
-      start = Clock::now();
-      picker.check(
-          api.pa_picker_set_mesh(picker.get(), const_floats(displayed), const_floats(skinned)),
-          "refit");
-      if (built) {
-        refit_samples.push_back(milliseconds_since(start));
-      } else {
-        build_ms = milliseconds_since(start);
-        built = true;
-      }
-
-      int hit = 0;
-      pa_surface_point point{};
-      start = Clock::now();
-      picker.check(api.pa_picker_pick(picker.get(), pixel[0], pixel[1], &hit, &point), "pick");
-      pick_samples.push_back(1000.0 * milliseconds_since(start));
-      pick_hits += hit != 0 ? 1u : 0u;
-    }
-  }
-
-  // Strokes: a move stroke at the probe's pixel (press, a 20-pixel drag, release, commit into
-  // the layer) on up to 20 frames of the range, each undone afterwards so the layer stays as is.
-  std::vector<double> stroke_samples;
-  const uint32_t frame_count = range.count();
-  const uint32_t stroke_frames = std::min<uint32_t>(frame_count, 20);
-  picker.check(api.pa_picker_set_brush(picker.get(), PA_TOOL_MOVE, 0.05 * rest_bounds.diagonal(),
-                                       1.0, PA_FALLOFF_SMOOTH),
-               "brush");
-  for (uint32_t s = 0; s < stroke_frames; ++s) {
-    const auto frame = static_cast<int32_t>(range.first + int64_t{s} * frame_count / stroke_frames);
-    scene.skin_into(frame, skinned);
-    layer.evaluate(frame, skinned, displayed, "evaluate");
-    const glm::dvec2 pixel =
-        aim_at(picker, camera_for(rest_bounds, bounds_of(displayed)), glm::dvec3(displayed[probe]));
-    picker.check(
-        api.pa_picker_set_mesh(picker.get(), const_floats(displayed), const_floats(skinned)),
-        "refit");
-    int hit = 0;
-    pa_surface_point point{};
-    const Clock::time_point start = Clock::now();
-    picker.check(api.pa_picker_press(picker.get(), pixel[0], pixel[1], &hit, &point), "press");
-    if (hit == 0)
-      continue;  // the probe is not on screen at this frame
-    picker.check(api.pa_picker_drag(picker.get(), pixel[0] + 10.0, pixel[1]), "drag");
-    picker.check(api.pa_picker_release(picker.get(), pixel[0] + 20.0, pixel[1]), "release");
-    layer.check(api.pa_layer_apply_stroke(layer.get(), picker.get(), frame, const_floats(skinned)),
-                "stroke");
-    stroke_samples.push_back(milliseconds_since(start));
-    layer.check(api.pa_layer_undo(layer.get()), "undo");
-  }
-
-  uint64_t bind_bytes = 0, scratch_bytes = 0, key_bytes = 0, history_bytes = 0;
-  layer.check(
-      api.pa_layer_memory(layer.get(), &bind_bytes, &scratch_bytes, &key_bytes, &history_bytes),
-      "memory");
-  const Summary skin = summarise(skin_samples);
-  const Summary evaluate = summarise(evaluate_samples);
-  const Summary refit = summarise(refit_samples);
-  const Summary pick = summarise(pick_samples);
-  const Summary stroke = summarise(stroke_samples);
-  const Summary edit = summarise(edit_samples);
-  const double per_vertex = n == 0 ? 0.0 : 1.0 / static_cast<double>(n);
-
-  nlohmann::ordered_json doc;
-  doc["scene"] = o.scene;
-  doc["vertices"] = n;
-  doc["triangles"] = scene.scene().triangle_count;
-  doc["edited_vertices"] = edited_vertices;
-  doc["keys"] = key_count;
-  doc["relax_iterations"] = relax_iterations;
-  doc["relax_strength"] = relax_strength;
-  doc["threads"] = api.pa_thread_count();
-  doc["frames"] = frame_count;
-  doc["passes"] = o.passes;
-  doc["load_ms"] = load_ms;
-  doc["bind_ms"] = bind_ms;
-  doc["fallback_vertices"] = fallbacks;
-  doc["edit_median_ms"] = edit.median;
-  doc["skin_median_ms"] = skin.median;
-  doc["skin_p90_ms"] = skin.p90;
-  doc["evaluate_median_ms"] = evaluate.median;
-  doc["evaluate_p90_ms"] = evaluate.p90;
-  doc["evaluate_samples"] = evaluate.count;
-  doc["bvh_build_ms"] = build_ms;
-  doc["refit_median_ms"] = refit.median;
-  doc["refit_p90_ms"] = refit.p90;
-  doc["pick_median_us"] = pick.median;
-  doc["pick_p90_us"] = pick.p90;
-  doc["pick_hits"] = pick_hits;
-  doc["stroke_median_ms"] = stroke.median;
-  doc["stroke_p90_ms"] = stroke.p90;
-  doc["strokes"] = stroke.count;
-  doc["bind_bytes_per_vertex"] = static_cast<double>(bind_bytes) * per_vertex;
-  doc["scratch_bytes_per_vertex"] = static_cast<double>(scratch_bytes) * per_vertex;
-  doc["key_bytes"] = key_bytes;
-  doc["history_bytes"] = history_bytes;
-  doc["peak_rss_mb"] = peak_rss_mb();
-  doc["displayed_checksum"] = checksum.hex();
-
-  if (o.json) {
-    std::cout << doc.dump() << '\n';
-    return exit_ok;
-  }
-  std::printf("scene          %s\n", o.scene.c_str());
-  std::printf("mesh           %u vertices, %u triangles; %u edited vertices, %u keys\n", n,
-              scene.scene().triangle_count, edited_vertices, key_count);
-  std::printf("settings       %u relax iterations (strength %g), %u threads, %u frames x %lld\n",
-              relax_iterations, static_cast<double>(relax_strength), api.pa_thread_count(),
-              frame_count, static_cast<long long>(o.passes));
-  std::printf("bind           %10.3f ms\n", bind_ms);
-  std::printf("skinning       %10.3f ms median  %10.3f ms p90\n", skin.median, skin.p90);
-  std::printf("evaluate       %10.3f ms median  %10.3f ms p90\n", evaluate.median, evaluate.p90);
-  std::printf("bvh refit      %10.3f ms median  %10.3f ms p90  (build %.3f ms)\n", refit.median,
-              refit.p90, build_ms);
-  std::printf("pick           %10.3f us median  %10.3f us p90  (%u of %zu hit)\n", pick.median,
-              pick.p90, pick_hits, pick.count);
-  std::printf("stroke         %10.3f ms median  %10.3f ms p90  (%zu strokes)\n", stroke.median,
-              stroke.p90, stroke.count);
-  std::printf(
-      "memory         %.1f B/vertex bind, %.1f B/vertex scratch, %llu B keys; peak RSS "
-      "%.1f MB\n",
-      static_cast<double>(bind_bytes) * per_vertex, static_cast<double>(scratch_bytes) * per_vertex,
-      static_cast<unsigned long long>(key_bytes), peak_rss_mb());
-  std::printf("checksum       %s\n", checksum.hex().c_str());
+  BenchRun bench(options_, api);
+  bench.load_scene();
+  bench.bind();
+  bench.add_synthetic_keys();
+  bench.frame_loop();
+  bench.strokes();
+  bench.read_memory();
+  if (options_.json)
+    std::cout << bench.json().dump() << '\n';
+  else
+    bench.print();
   return exit_ok;
 }
 
