@@ -406,6 +406,266 @@ class Pictures {
   std::vector<glm::uvec3> triangles_;
 };
 
+// One `render`, in named steps: the options (checked before any work), the scene and its layer,
+// the view, the pictures, and last the writes.
+class RenderRun {
+ public:
+  RenderRun(const RenderOptions& options, const CLI::App& command, const GlobalOptions& global)
+      : o_(options), command_(command), global_(global) {}
+
+  bool given(const char* option) const { return command_.count(option) != 0; }
+
+  void check_options() {
+    if (!std::isfinite(o_.fps) || o_.fps <= 0.0)
+      bad("--fps " + render::format_number(o_.fps) + ": must be a positive number");
+    if (!std::isfinite(o_.zoom) || o_.zoom <= 0.0 || o_.zoom > 1000.0)
+      bad("--zoom " + render::format_number(o_.zoom) + ": must be a number in (0, 1000]");
+    sheet_ = given("--frames-sheet");
+    if (!sheet_ && !given("--frame"))
+      bad("render: --frame F is required (or --frames-sheet A:B:STEP)");
+    if (given("--frame") && !is_frame(o_.frame))
+      bad("--frame " + std::to_string(o_.frame) + ": outside the 32-bit frame numbers");
+    if (sheet_)
+      sheet_frames_ = parse_sheet(o_.sheet);
+    for (const char* option : {"--width", "--height"}) {
+      const int64_t value = std::string(option) == "--width" ? o_.width : o_.height;
+      if (given(option) && (value < min_side || value > max_side)) {
+        bad(std::string(option) + " " + std::to_string(value) + ": must be " +
+            std::to_string(min_side) + ".." + std::to_string(max_side) + " pixels");
+      }
+    }
+    out_ = o_.out;
+    if (lower_extension(out_) != ".png")
+      bad("--out " + o_.out + ": pictures are written as PNG (a .png path)");
+    check_picture_output("--out", out_);
+    trail_ = given("--trail");
+    if (given("--trail-out")) {
+      if (!trail_)
+        bad("--trail-out needs --trail VERTEX");
+      trail_out_ = fs::path(o_.trail_out);
+      const std::string extension = lower_extension(*trail_out_);
+      if (extension != ".svg" && extension != ".png")
+        bad("--trail-out " + o_.trail_out + ": a .svg or .png path");
+      check_picture_output("--trail-out", *trail_out_);
+      if (fs::weakly_canonical(*trail_out_) == fs::weakly_canonical(out_))
+        bad("--trail-out " + o_.trail_out + ": the same file as --out");
+    }
+    if (given("--frames"))
+      range_option_ = parse_frame_range(o_.frames);
+  }
+
+  // The scene, the options that need it (vertex numbers, the range), and the layer: bound, then
+  // replayed from the session or loaded from the layer file.
+  void load_scene_and_layer(const PluginApi& api) {
+    scene_.emplace(io::load_scene(o_.scene),
+                   given("--animation") ? std::optional<std::string>(o_.animation) : std::nullopt,
+                   o_.fps);
+    AnimatedScene& scene = *scene_;
+    if (!global_.quiet) {
+      for (const std::string& note : scene.scene().notes)
+        std::cerr << "pointanim: warning: " << scene.source() << ": " << note << '\n';
+    }
+    const uint32_t n = scene.vertex_count();
+    if (trail_ && (o_.trail_vertex < 0 || o_.trail_vertex >= n))
+      bad("--trail " + std::to_string(o_.trail_vertex) + ": " + vertex_range(n));
+    if (given("--frames-axes"))
+      axes_ = parse_vertices(o_.axes, n);
+    range_ = range_option_.value_or(scene.default_range());
+    if (!range_option_ && int64_t{range_.last} - range_.first + 1 > max_frame_count)
+      bad(scene.source() + ": the animation is longer than " + std::to_string(max_frame_count) +
+          " frames; choose a range with --frames A:B");
+    if (trail_ && range_.count() > max_trail_frames) {
+      bad("--trail: the frame range " + std::to_string(range_.first) + ".." +
+          std::to_string(range_.last) + " has more than " + std::to_string(max_trail_frames) +
+          " frames; choose a range with --frames A:B");
+    }
+
+    const std::string refused = scene.source() + ": the plugin refuses the mesh";
+    layer_.emplace(api, scene.mesh(), refused);
+    layer_->bind(scene.scene().rest_positions, pa::io::weld_keys(scene.scene()),
+                 scene.source() + ": the plugin cannot bind the mesh");
+    if (!o_.input.empty()) {
+      const fs::path input = o_.input;
+      if (detect_input(input) == InputKind::session) {
+        session_ = io::load_session(input);
+        PickerHandle picker(api, scene.mesh(), refused);
+        const WarningSink warn = [&](const std::string& message) {
+          if (!global_.quiet)
+            std::cerr << "pointanim: warning: " << message << '\n';
+        };
+        replay_session(*session_, input.string(), scene, api, *layer_, picker, warn);
+      } else {
+        load_layer_file(api, *layer_, input, scene);
+      }
+    }
+    keys_ = key_frames(api, *layer_);
+    drawn_ = sheet_ ? sheet_frames_.frames : std::vector<int32_t>{static_cast<int32_t>(o_.frame)};
+  }
+
+  // The session's last camera at its viewport, or the framing default; --width, --height and
+  // --zoom applied.
+  void choose_view(const Pictures& pictures) {
+    std::optional<render::Camera> session_camera;
+    if (session_) {
+      for (const io::Event& event : session_->events) {
+        if (const auto* camera = std::get_if<io::CameraEvent>(&event))
+          session_camera = camera->camera;
+      }
+    }
+    uint32_t base_width = default_width, base_height = default_height;
+    if (session_camera) {
+      base_width = session_->width;
+      base_height = session_->height;
+    }
+    uint32_t width = base_width, height = base_height;
+    if (given("--width") && given("--height")) {
+      width = static_cast<uint32_t>(o_.width);
+      height = static_cast<uint32_t>(o_.height);
+    } else if (given("--width")) {
+      width = static_cast<uint32_t>(o_.width);
+      height = static_cast<uint32_t>(std::clamp<int64_t>(
+          std::llround(static_cast<double>(width) * base_height / base_width), min_side, max_side));
+    } else if (given("--height")) {
+      height = static_cast<uint32_t>(o_.height);
+      width = static_cast<uint32_t>(
+          std::clamp<int64_t>(std::llround(static_cast<double>(height) * base_width / base_height),
+                              min_side, max_side));
+    }
+    std::vector<int32_t> framed = sample_frames(range_, framing_frames);
+    framed.insert(framed.end(), drawn_.begin(), drawn_.end());
+    view_.width = width;
+    view_.height = height;
+    view_.camera = session_camera ? *session_camera
+                                  : render::framing_camera(pictures.bounds(framed),
+                                                           static_cast<double>(width) / height);
+    if (o_.zoom != 1.0 && view_.camera.projection == camera::Projection::orthographic) {
+      view_.camera.ortho_height /= o_.zoom;
+    } else if (o_.zoom != 1.0) {
+      const double half = view_.camera.fov_y_deg * std::numbers::pi / 360.0;
+      view_.camera.fov_y_deg = std::atan(std::tan(half) / o_.zoom) * 360.0 / std::numbers::pi;
+    }
+    try {
+      render::validate_view(view_);
+    } catch (const std::invalid_argument& e) {
+      bad(o_.input + ": " + e.what());
+    }
+  }
+
+  // The poses of the drawn frames, the heat range over all of them, and the overlays.
+  Pictures::Overlays gather_poses(const Pictures& pictures) {
+    render::BoundsAccumulator drawn_bounds;
+    for (int32_t f : drawn_) {
+      poses_.push_back(pictures.pose(f, !axes_.empty()));
+      drawn_bounds.add(poses_.back().displayed);
+      for (float length : poses_.back().offsets) {
+        heat_max_ = std::max(heat_max_, length);
+        if (length > 0.0f && (heat_min_ == 0.0f || length < heat_min_))
+          heat_min_ = length;
+      }
+    }
+    const float radius = static_cast<float>(drawn_bounds.sphere().radius);
+    if (trail_)
+      trail_data_ = pictures.trail(static_cast<uint32_t>(o_.trail_vertex), range_, keys_);
+    Pictures::Overlays overlays;
+    overlays.axes = axes_;
+    overlays.axis_length = axis_length_fraction * (radius > 0.0f ? radius : 1.0f);
+    overlays.depth_tolerance = depth_tolerance_fraction * (radius > 0.0f ? radius : 1.0f);
+    overlays.trail = trail_data_ && !trail_out_ ? &*trail_data_ : nullptr;
+    return overlays;
+  }
+
+  // The picture (one frame or a contact sheet, with the heat legend) and the trail file's bytes.
+  void draw(const Pictures& pictures, const Pictures::Overlays& overlays) {
+    const render::Raycaster raycaster;
+    std::string heat_title;
+    if (!sheet_) {
+      picture_ = pictures.frame_picture(raycaster, view_, poses_.front(), heat_max_, overlays,
+                                        frame_label(poses_.front().frame, keys_));
+      heat_title = "offset length at frame " + std::to_string(poses_.front().frame);
+    } else {
+      const uint32_t columns = render::sheet_columns(poses_.size());
+      const uint32_t panels = columns * (o_.compare ? 2 : 1);
+      render::View cell = view_;
+      cell.width = std::max<uint32_t>(min_side, view_.width / panels);
+      cell.height = std::max<uint32_t>(
+          min_side, static_cast<uint32_t>(
+                        std::lround(static_cast<double>(cell.width) * view_.height / view_.width)));
+      std::vector<render::SheetCell> cells;
+      for (const Pose& p : poses_) {
+        const bool keyed = std::find(keys_.begin(), keys_.end(), p.frame) != keys_.end();
+        cells.push_back({pictures.frame_picture(raycaster, cell, p, heat_max_, overlays, ""),
+                         "frame " + std::to_string(p.frame), keyed});
+      }
+      picture_ = render::contact_sheet(cells, columns);
+      heat_title = "offset length, frames " + std::to_string(drawn_.front()) + ".." +
+                   std::to_string(drawn_.back()) + " (step " + std::to_string(sheet_frames_.step) +
+                   ")";
+    }
+    if (o_.heat)
+      picture_ =
+          render::with_heat_legend(picture_, heat_max_, heat_min_, heat_title + ", scene units");
+
+    if (trail_out_) {
+      Pictures::Overlays background = overlays;
+      background.trail = nullptr;
+      const Pose& p = poses_.front();
+      render::Image panel = pictures.panel(raycaster, view_, p, true, heat_max_, background);
+      render::draw_caption(panel, frame_label(p.frame, keys_));
+      if (lower_extension(*trail_out_) == ".svg") {
+        const std::string svg = render::trail_svg(view_, *trail_data_, panel);
+        trail_bytes_.emplace(svg.begin(), svg.end());
+      } else {
+        render::Trail t = *trail_data_;
+        t.current = p.frame;
+        render::draw_trail(panel, view_, t);
+        trail_bytes_ = render::encode_png(panel);
+      }
+    }
+  }
+
+  // Everything is made: only now does anything reach the disk.
+  void write() const {
+    render::write_png(out_, picture_);
+    if (trail_out_)
+      io::write_file_atomic(*trail_out_, *trail_bytes_);
+    if (!global_.quiet) {
+      std::cout << "rendered " << out_.string() << " (" << picture_.width() << "x"
+                << picture_.height() << ", "
+                << (sheet_ ? std::to_string(drawn_.size()) + " frames"
+                           : "frame " + std::to_string(drawn_.front()))
+                << (o_.heat ? ", largest offset " + render::format_number(heat_max_) : "") << ")";
+      if (trail_out_)
+        std::cout << "; trail of vertex " << o_.trail_vertex << " in " << trail_out_->string();
+      std::cout << '\n';
+    }
+  }
+
+  AnimatedScene& scene() { return *scene_; }
+  LayerHandle& layer() { return *layer_; }
+
+ private:
+  const RenderOptions& o_;
+  const CLI::App& command_;
+  const GlobalOptions& global_;
+  bool sheet_ = false, trail_ = false;
+  SheetFrames sheet_frames_{};
+  fs::path out_;
+  std::optional<fs::path> trail_out_;
+  std::optional<FrameRange> range_option_;
+  std::optional<AnimatedScene> scene_;
+  std::optional<LayerHandle> layer_;
+  std::optional<io::Session> session_;
+  std::vector<uint32_t> axes_;
+  FrameRange range_{};
+  std::vector<int32_t> keys_, drawn_;
+  render::View view_;
+  std::vector<Pose> poses_;
+  float heat_max_ = 0.0f, heat_min_ = 0.0f;  // over every drawn frame
+  std::optional<render::Trail> trail_data_;
+  render::Image picture_;
+  std::optional<std::vector<char>> trail_bytes_;
+};
+
 }  // namespace
 
 RenderCommand::RenderCommand(CLI::App& app) {
@@ -434,228 +694,18 @@ RenderCommand::RenderCommand(CLI::App& app) {
 }
 
 int RenderCommand::run(const GlobalOptions& global) const {
-  const RenderOptions& o = options_;
-  const auto given = [&](const char* option) { return command_->count(option) != 0; };
-
-  // ---- options, checked before any work
-  if (!std::isfinite(o.fps) || o.fps <= 0.0)
-    bad("--fps " + render::format_number(o.fps) + ": must be a positive number");
-  if (!std::isfinite(o.zoom) || o.zoom <= 0.0 || o.zoom > 1000.0)
-    bad("--zoom " + render::format_number(o.zoom) + ": must be a number in (0, 1000]");
-  const bool sheet = given("--frames-sheet");
-  if (!sheet && !given("--frame"))
-    bad("render: --frame F is required (or --frames-sheet A:B:STEP)");
-  if (given("--frame") && !is_frame(o.frame))
-    bad("--frame " + std::to_string(o.frame) + ": outside the 32-bit frame numbers");
-  const SheetFrames sheet_frames = sheet ? parse_sheet(o.sheet) : SheetFrames{};
-  for (const char* option : {"--width", "--height"}) {
-    const int64_t value = std::string(option) == "--width" ? o.width : o.height;
-    if (given(option) && (value < min_side || value > max_side)) {
-      bad(std::string(option) + " " + std::to_string(value) + ": must be " +
-          std::to_string(min_side) + ".." + std::to_string(max_side) + " pixels");
-    }
-  }
-  const fs::path out = o.out;
-  if (lower_extension(out) != ".png")
-    bad("--out " + o.out + ": pictures are written as PNG (a .png path)");
-  check_picture_output("--out", out);
-  const bool trail = given("--trail");
-  std::optional<fs::path> trail_out;
-  if (given("--trail-out")) {
-    if (!trail)
-      bad("--trail-out needs --trail VERTEX");
-    trail_out = fs::path(o.trail_out);
-    const std::string extension = lower_extension(*trail_out);
-    if (extension != ".svg" && extension != ".png")
-      bad("--trail-out " + o.trail_out + ": a .svg or .png path");
-    check_picture_output("--trail-out", *trail_out);
-    if (fs::weakly_canonical(*trail_out) == fs::weakly_canonical(out))
-      bad("--trail-out " + o.trail_out + ": the same file as --out");
-  }
-  std::optional<FrameRange> range_option;
-  if (given("--frames"))
-    range_option = parse_frame_range(o.frames);
-
-  // ---- the scene and the layer
-  const Plugin plugin = open_plugin(global);
-  const PluginApi& api = plugin.api();
-  AnimatedScene scene(io::load_scene(o.scene),
-                      given("--animation") ? std::optional<std::string>(o.animation) : std::nullopt,
-                      o.fps);
-  if (!global.quiet) {
-    for (const std::string& note : scene.scene().notes)
-      std::cerr << "pointanim: warning: " << scene.source() << ": " << note << '\n';
-  }
-  const uint32_t n = scene.vertex_count();
-  if (trail && (o.trail_vertex < 0 || o.trail_vertex >= n))
-    bad("--trail " + std::to_string(o.trail_vertex) + ": " + vertex_range(n));
-  const std::vector<uint32_t> axes =
-      given("--frames-axes") ? parse_vertices(o.axes, n) : std::vector<uint32_t>{};
-  FrameRange range = range_option.value_or(scene.default_range());
-  if (!range_option && int64_t{range.last} - range.first + 1 > max_frame_count)
-    bad(scene.source() + ": the animation is longer than " + std::to_string(max_frame_count) +
-        " frames; choose a range with --frames A:B");
-
-  if (trail && range.count() > max_trail_frames) {
-    bad("--trail: the frame range " + std::to_string(range.first) + ".." +
-        std::to_string(range.last) + " has more than " + std::to_string(max_trail_frames) +
-        " frames; choose a range with --frames A:B");
-  }
-
-  const std::string refused = scene.source() + ": the plugin refuses the mesh";
-  LayerHandle layer(api, scene.mesh(), refused);
-  layer.bind(scene.scene().rest_positions, pa::io::weld_keys(scene.scene()),
-             scene.source() + ": the plugin cannot bind the mesh");
-  std::optional<io::Session> session;
-  if (!o.input.empty()) {
-    const fs::path input = o.input;
-    if (detect_input(input) == InputKind::session) {
-      session = io::load_session(input);
-      PickerHandle picker(api, scene.mesh(), refused);
-      const WarningSink warn = [&](const std::string& message) {
-        if (!global.quiet)
-          std::cerr << "pointanim: warning: " << message << '\n';
-      };
-      replay_session(*session, input.string(), scene, api, layer, picker, warn);
-    } else {
-      load_layer_file(api, layer, input, scene);
-    }
-  }
-  const std::vector<int32_t> keys = key_frames(api, layer);
-
-  // ---- the view
-  std::optional<render::Camera> session_camera;
-  if (session) {
-    for (const io::Event& event : session->events) {
-      if (const auto* camera = std::get_if<io::CameraEvent>(&event))
-        session_camera = camera->camera;
-    }
-  }
-  uint32_t base_width = default_width, base_height = default_height;
-  if (session_camera) {
-    base_width = session->width;
-    base_height = session->height;
-  }
-  uint32_t width = base_width, height = base_height;
-  if (given("--width") && given("--height")) {
-    width = static_cast<uint32_t>(o.width);
-    height = static_cast<uint32_t>(o.height);
-  } else if (given("--width")) {
-    width = static_cast<uint32_t>(o.width);
-    height = static_cast<uint32_t>(std::clamp<int64_t>(
-        std::llround(static_cast<double>(width) * base_height / base_width), min_side, max_side));
-  } else if (given("--height")) {
-    height = static_cast<uint32_t>(o.height);
-    width = static_cast<uint32_t>(std::clamp<int64_t>(
-        std::llround(static_cast<double>(height) * base_width / base_height), min_side, max_side));
-  }
-  const std::vector<int32_t> drawn =
-      sheet ? sheet_frames.frames : std::vector<int32_t>{static_cast<int32_t>(o.frame)};
-
-  const Pictures pictures(o, api, layer, scene);
-  std::vector<int32_t> framed = sample_frames(range, framing_frames);
-  framed.insert(framed.end(), drawn.begin(), drawn.end());
-  render::View view;
-  view.width = width;
-  view.height = height;
-  view.camera = session_camera ? *session_camera
-                               : render::framing_camera(pictures.bounds(framed),
-                                                        static_cast<double>(width) / height);
-  if (o.zoom != 1.0 && view.camera.projection == camera::Projection::orthographic) {
-    view.camera.ortho_height /= o.zoom;
-  } else if (o.zoom != 1.0) {
-    const double half = view.camera.fov_y_deg * std::numbers::pi / 360.0;
-    view.camera.fov_y_deg = std::atan(std::tan(half) / o.zoom) * 360.0 / std::numbers::pi;
-  }
-  try {
-    render::validate_view(view);
-  } catch (const std::invalid_argument& e) {
-    bad(o.input + ": " + e.what());
-  }
-
-  // ---- the pictures
-  std::vector<Pose> poses;
-  float heat_max = 0.0f, heat_min = 0.0f;  // over every drawn frame
-  render::BoundsAccumulator drawn_bounds;
-  for (int32_t f : drawn) {
-    poses.push_back(pictures.pose(f, !axes.empty()));
-    drawn_bounds.add(poses.back().displayed);
-    for (float length : poses.back().offsets) {
-      heat_max = std::max(heat_max, length);
-      if (length > 0.0f && (heat_min == 0.0f || length < heat_min))
-        heat_min = length;
-    }
-  }
-  const float radius = static_cast<float>(drawn_bounds.sphere().radius);
-  std::optional<render::Trail> trail_data;
-  if (trail)
-    trail_data = pictures.trail(static_cast<uint32_t>(o.trail_vertex), range, keys);
-  Pictures::Overlays overlays;
-  overlays.axes = axes;
-  overlays.axis_length = axis_length_fraction * (radius > 0.0f ? radius : 1.0f);
-  overlays.depth_tolerance = depth_tolerance_fraction * (radius > 0.0f ? radius : 1.0f);
-  overlays.trail = trail_data && !trail_out ? &*trail_data : nullptr;
-
-  const render::Raycaster raycaster;
-  render::Image picture;
-  std::string heat_title;
-  if (!sheet) {
-    picture = pictures.frame_picture(raycaster, view, poses.front(), heat_max, overlays,
-                                     frame_label(poses.front().frame, keys));
-    heat_title = "offset length at frame " + std::to_string(poses.front().frame);
-  } else {
-    const uint32_t columns = render::sheet_columns(poses.size());
-    const uint32_t panels = columns * (o.compare ? 2 : 1);
-    render::View cell = view;
-    cell.width = std::max<uint32_t>(min_side, width / panels);
-    cell.height = std::max<uint32_t>(
-        min_side,
-        static_cast<uint32_t>(std::lround(static_cast<double>(cell.width) * height / width)));
-    std::vector<render::SheetCell> cells;
-    for (const Pose& p : poses) {
-      const bool keyed = std::find(keys.begin(), keys.end(), p.frame) != keys.end();
-      cells.push_back({pictures.frame_picture(raycaster, cell, p, heat_max, overlays, ""),
-                       "frame " + std::to_string(p.frame), keyed});
-    }
-    picture = render::contact_sheet(cells, columns);
-    heat_title = "offset length, frames " + std::to_string(drawn.front()) + ".." +
-                 std::to_string(drawn.back()) + " (step " + std::to_string(sheet_frames.step) + ")";
-  }
-  if (o.heat)
-    picture = render::with_heat_legend(picture, heat_max, heat_min, heat_title + ", scene units");
-
-  std::optional<std::vector<char>> trail_bytes;
-  if (trail_out) {
-    Pictures::Overlays background = overlays;
-    background.trail = nullptr;
-    const Pose& p = poses.front();
-    render::Image panel = pictures.panel(raycaster, view, p, true, heat_max, background);
-    render::draw_caption(panel, frame_label(p.frame, keys));
-    if (lower_extension(*trail_out) == ".svg") {
-      const std::string svg = render::trail_svg(view, *trail_data, panel);
-      trail_bytes.emplace(svg.begin(), svg.end());
-    } else {
-      render::Trail t = *trail_data;
-      t.current = p.frame;
-      render::draw_trail(panel, view, t);
-      trail_bytes = render::encode_png(panel);
-    }
-  }
-
-  // ---- everything is made: only now does anything reach the disk
-  render::write_png(out, picture);
-  if (trail_out)
-    io::write_file_atomic(*trail_out, *trail_bytes);
-  if (!global.quiet) {
-    std::cout << "rendered " << out.string() << " (" << picture.width() << "x" << picture.height()
-              << ", "
-              << (sheet ? std::to_string(drawn.size()) + " frames"
-                        : "frame " + std::to_string(drawn.front()))
-              << (o.heat ? ", largest offset " + render::format_number(heat_max) : "") << ")";
-    if (trail_out)
-      std::cout << "; trail of vertex " << o.trail_vertex << " in " << trail_out->string();
-    std::cout << '\n';
-  }
+  // Declared first so that it is closed last, after the run's plugin handles are destroyed.
+  std::optional<Plugin> plugin;
+  RenderRun run(options_, *command_, global);
+  run.check_options();
+  plugin.emplace(open_plugin(global));
+  const PluginApi& api = plugin->api();
+  run.load_scene_and_layer(api);
+  const Pictures pictures(options_, api, run.layer(), run.scene());
+  run.choose_view(pictures);
+  const Pictures::Overlays overlays = run.gather_poses(pictures);
+  run.draw(pictures, overlays);
+  run.write();
   return exit_ok;
 }
 
