@@ -1,5 +1,5 @@
-// Files: glTF/OBJ scenes with skinning and animation, PC2/MDD/OBJ caches, click sessions, and
-// atomic writes. Used by hosts and tests; never by the per-frame core.
+// Files: glTF scenes with skinning and animation, static OBJ and PLY scenes, PC2/MDD/OBJ caches,
+// click sessions, and atomic writes (docs/scenes.md, docs/session-format.md). Used by hosts and tests; never by the per-frame core.
 #pragma once
 
 #include <cstdint>
@@ -97,7 +97,7 @@ struct Scene {
   std::string source;  // the file it came from, for messages
   uint32_t vertex_count = 0;
   std::vector<Vec3> rest_positions;     // mesh space, as stored in POSITION
-  std::vector<uint32_t> polygon_sizes;  // all 3 for glTF; OBJ keeps its polygons
+  std::vector<uint32_t> polygon_sizes;  // all 3 for glTF; OBJ and PLY keep their polygons
   std::vector<uint32_t> polygon_indices;
   uint32_t triangle_count = 0;
   // Skinning: up to 8 influences per vertex (JOINTS_0/1, WEIGHTS_0/1), weights renormalised.
@@ -116,7 +116,7 @@ struct Scene {
   bool is_static() const { return !skin.has_value(); }
 };
 
-// Loads a .gltf/.glb (skinned or static) or .obj. Throws InputError naming the file and what is
+// Loads a .gltf/.glb (skinned or static), .obj or .ply (static). Throws InputError naming the file and what is
 // wrong (accessor index, buffer range, index past the vertex count, ...). Never crashes.
 Scene load_scene(const std::filesystem::path& path);
 

@@ -2,7 +2,9 @@
 // camera (pointanim/camera.hpp) with barycentric coordinates, and brush strokes that produce new
 // displayed positions.
 // Knows nothing of keys: a stroke's result is handed to the deformer as a WorldEdit-like list.
-// Conventions and the choices the spec leaves open are in docs/picking.md.
+// Conventions and the choices the spec leaves open are in docs/picking.md. The folder keeps the
+// design's module name (src/armature_picker); the namespace is the shorter pa::picker because
+// every call site reads picker::Brush, picker::Picker (the armature is the host's, not ours).
 #pragma once
 
 #include <cstdint>

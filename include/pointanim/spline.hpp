@@ -1,5 +1,6 @@
 // Key tracks: sparse per-vertex offsets at integer frames, interpolated in time exactly as
-// ../docs/click-session-v1 "Keys and interpolation" defines (step, linear, Catmull-Rom Hermite).
+// click-session-v1 "Keys and interpolation" defines (step, linear, Catmull-Rom Hermite; written
+// out in docs/spline.md and docs/session-format.md).
 // Pure: no I/O, no knowledge of meshes beyond vertex indices.
 #pragma once
 
