@@ -60,6 +60,8 @@ add_subdirectory(src/render)
 add_subdirectory(src/io)
 add_subdirectory(src/plugin)
 add_subdirectory(src/host)
+# The Blender add-on's zip (with libpointanim.so), built with the default target.
+add_subdirectory(hosts/blender)
 add_subdirectory(tools)
 
 if(PA_BUILD_TESTS)

@@ -2,10 +2,8 @@
 # test_*.py with the add-on from hosts/blender, the plugin and the reference host of this build.
 # Registered only when `blender` is on PATH (scripts/install-deps.sh --blender installs it).
 
-# The add-on zip is built whether or not Blender is here (the root does not list hosts/blender).
-if(NOT TARGET pointanim_blender_addon)
-  add_subdirectory(${PROJECT_SOURCE_DIR}/hosts/blender ${PROJECT_BINARY_DIR}/hosts/blender)
-endif()
+# The add-on zip (target pointanim_blender_addon, PA_BLENDER_ADDON_ZIP) comes from the root
+# CMakeLists.txt, so a build with the tests off produces it too.
 
 # pa_add_skipped_test(NAME REASON): a test that only says why its suite cannot run, and reports
 # itself as skipped (exit 77): the reason is in its output and in scripts/test.sh's list of
