@@ -88,10 +88,19 @@ pa::camera::View view_of(const double eye[3], const double target[3], const doub
   return view;
 }
 
-pa::camera::Ray pixel_ray(const pa_picker& picker, double x, double y) {
-  require_finite(x, "x");
-  require_finite(y, "y");
-  return pa::camera::view_ray(picker.picker.camera(), x, y);
+// pa_picker_ray and pa_picker_ray_origin: one part of the pixel's ray into `out`.
+pa_status write_ray_part(const pa_picker* picker, double x, double y, double out[3],
+                         const char* out_name, pa::camera::DVec3 pa::camera::Ray::*part) {
+  return guarded(slot_of(picker), [&] {
+    require(picker, "picker");
+    require(out, out_name);
+    require_finite(x, "x");
+    require_finite(y, "y");
+    const pa::camera::DVec3 v = pa::camera::view_ray(picker->picker.camera(), x, y).*part;
+    out[0] = v.x;
+    out[1] = v.y;
+    out[2] = v.z;
+  });
 }
 
 void write_point(const pa::picker::Hit& hit, pa_surface_point& out) {
@@ -166,26 +175,12 @@ PA_API pa_status pa_picker_set_ortho_camera(pa_picker* picker, const double eye[
 
 PA_API pa_status pa_picker_ray(const pa_picker* picker, double x, double y,
                                double out_direction[3]) {
-  return guarded(slot_of(picker), [&] {
-    require(picker, "picker");
-    require(out_direction, "out_direction");
-    const pa::camera::Ray ray = pixel_ray(*picker, x, y);
-    out_direction[0] = ray.direction.x;
-    out_direction[1] = ray.direction.y;
-    out_direction[2] = ray.direction.z;
-  });
+  return write_ray_part(picker, x, y, out_direction, "out_direction", &pa::camera::Ray::direction);
 }
 
 PA_API pa_status pa_picker_ray_origin(const pa_picker* picker, double x, double y,
                                       double out_origin[3]) {
-  return guarded(slot_of(picker), [&] {
-    require(picker, "picker");
-    require(out_origin, "out_origin");
-    const pa::camera::Ray ray = pixel_ray(*picker, x, y);
-    out_origin[0] = ray.origin.x;
-    out_origin[1] = ray.origin.y;
-    out_origin[2] = ray.origin.z;
-  });
+  return write_ray_part(picker, x, y, out_origin, "out_origin", &pa::camera::Ray::origin);
 }
 
 PA_API pa_status pa_picker_pick(const pa_picker* picker, double x, double y, int* out_hit,

@@ -13,6 +13,7 @@
 #include <pointanim/picker.hpp>
 
 #include "test_meshes.hpp"
+#include "views.hpp"
 
 namespace pa::picker::test {
 
@@ -37,17 +38,9 @@ inline GridMesh make_grid(uint32_t nx, uint32_t ny, float spacing = 1.0f,
   return grid;
 }
 
-// Looking straight down at the 5 x 5 unit grid's centre vertex (2, 2): fov 90 on 100 x 100
-// pixels, so on the plane z = 0 one world unit is 5 pixels and pixel (50, 50) is (2, 2, 0).
+// Looking straight down at the 5 x 5 unit grid's centre vertex (2, 2) (tests/support/views.hpp).
 inline View top_camera() {
-  View view;
-  view.camera.eye = {2, 2, 10};
-  view.camera.target = {2, 2, 0};
-  view.camera.up = {0, 1, 0};
-  view.camera.fov_y_deg = 90.0;
-  view.width = 100;
-  view.height = 100;
-  return view;
+  return pa::test::top_view();
 }
 
 // Deterministic pseudo-random numbers in [0, 1) (no dependence on the standard library's

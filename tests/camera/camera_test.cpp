@@ -10,6 +10,8 @@
 
 #include <pointanim/camera.hpp>
 
+#include "views.hpp"
+
 namespace pa::camera {
 namespace {
 
@@ -25,17 +27,7 @@ View example_camera() {
   return view;
 }
 
-// Looking straight down at (2, 2, 0) from (2, 2, 10): fov 90 on 100 x 100.
-View top_camera() {
-  View view;
-  view.camera.eye = {2, 2, 10};
-  view.camera.target = {2, 2, 0};
-  view.camera.up = {0, 1, 0};
-  view.camera.fov_y_deg = 90.0;
-  view.width = 100;
-  view.height = 100;
-  return view;
-}
+
 
 void expect_direction(const Ray& ray, const DVec3& expected) {
   EXPECT_NEAR(ray.direction.x, expected.x, 1e-9);
@@ -70,7 +62,7 @@ TEST(CameraRay, OriginIsTheEyeAndDirectionIsUnit) {
 // Looking down -z with fov 90 on a square viewport: r = +x, u = +y, t = 1, so pixel (x, y)
 // has direction (2x/w - 1, 1 - 2y/h, -1) normalised; the centre pixel is the view axis.
 TEST(CameraRay, HandComputedTopDownCamera) {
-  const View camera = top_camera();  // eye (2, 2, 10), target (2, 2, 0), 100 x 100
+  const View camera = test::top_view();  // eye (2, 2, 10), target (2, 2, 0), 100 x 100
   expect_direction(view_ray(camera, 50, 50), {0, 0, -1});
   const double n = std::sqrt(0.1 * 0.1 + 1.0);
   expect_direction(view_ray(camera, 55, 50), {0.1 / n, 0, -1 / n});

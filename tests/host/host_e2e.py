@@ -158,24 +158,33 @@ def session(events, **top):
     return document
 
 
-def pixel_of(world, camera=CAMERA, viewport=VIEWPORT):
-    """Inverse of the spec's ray formula: the pixel whose ray passes through `world`."""
-    def sub(a, b):
-        return [x - y for x, y in zip(a, b)]
+def sub(a, b):
+    return [x - y for x, y in zip(a, b)]
 
-    def dot(a, b):
-        return sum(x * y for x, y in zip(a, b))
 
-    def cross(a, b):
-        return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+def dot(a, b):
+    return sum(x * y for x, y in zip(a, b))
 
-    def normalize(a):
-        n = math.sqrt(dot(a, a))
-        return [x / n for x in a]
 
+def cross(a, b):
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def normalize(a):
+    n = math.sqrt(dot(a, a))
+    return [x / n for x in a]
+
+
+def camera_basis(camera):
+    """f, r, u of click-session-v1 "Camera and rays"."""
     f = normalize(sub(camera['target'], camera['eye']))
     r = normalize(cross(f, camera['up']))
-    u = cross(r, f)
+    return f, r, cross(r, f)
+
+
+def pixel_of(world, camera=CAMERA, viewport=VIEWPORT):
+    """Inverse of the spec's ray formula: the pixel whose ray passes through `world`."""
+    f, r, u = camera_basis(camera)
     d = sub(world, camera['eye'])
     t = math.tan(math.radians(camera['fov_y_deg']) / 2)
     aspect = viewport['width'] / viewport['height']
@@ -538,22 +547,7 @@ def ortho_pixel_and_ray(camera, viewport, world=None, pixel=None):
     """The spec's orthographic camera (layers-and-poses "Orthographic views"), computed here
     independently of src/camera: the pixel of a world point, or the ray (origin, direction) of
     a pixel."""
-    def sub(a, b):
-        return [x - y for x, y in zip(a, b)]
-
-    def dot(a, b):
-        return sum(x * y for x, y in zip(a, b))
-
-    def cross(a, b):
-        return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-
-    def normalize(a):
-        n = math.sqrt(dot(a, a))
-        return [x / n for x in a]
-
-    f = normalize(sub(camera['target'], camera['eye']))
-    r = normalize(cross(f, camera['up']))
-    u = cross(r, f)
+    f, r, u = camera_basis(camera)
     half = camera['height'] / 2
     aspect = viewport['width'] / viewport['height']
     if world is not None:
