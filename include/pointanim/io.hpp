@@ -1,5 +1,6 @@
 // Files: glTF scenes with skinning and animation, static OBJ and PLY scenes, PC2/MDD/OBJ caches,
-// click sessions, and atomic writes (docs/scenes.md, docs/session-format.md). Used by hosts and tests; never by the per-frame core.
+// click sessions, and atomic writes (docs/scenes.md, docs/session-format.md). Used by hosts and
+// tests; never by the per-frame core.
 #pragma once
 
 #include <cstdint>
@@ -116,8 +117,9 @@ struct Scene {
   bool is_static() const { return !skin.has_value(); }
 };
 
-// Loads a .gltf/.glb (skinned or static), .obj or .ply (static). Throws InputError naming the file and what is
-// wrong (accessor index, buffer range, index past the vertex count, ...). Never crashes.
+// Loads a .gltf/.glb (skinned or static), .obj or .ply (static). Throws InputError naming the file
+// and what is wrong (accessor index, buffer range, index past the vertex count, ...). Never
+// crashes.
 Scene load_scene(const std::filesystem::path& path);
 
 // The value of one channel at `time` (clamped to its key range): translation/scale as x, y, z
@@ -180,7 +182,8 @@ PointCache read_pc2(const std::filesystem::path& path);
 PointCache read_mdd(const std::filesystem::path& path);
 
 // The bytes of a Wavefront OBJ of one frame (v and f lines); std::invalid_argument as write_obj.
-std::vector<char> obj_bytes(std::span<const Vec3> positions, std::span<const uint32_t> polygon_sizes,
+std::vector<char> obj_bytes(std::span<const Vec3> positions,
+                            std::span<const uint32_t> polygon_sizes,
                             std::span<const uint32_t> polygon_indices);
 
 // A Wavefront OBJ of one frame (v and f lines), written atomically.

@@ -27,8 +27,6 @@ View example_camera() {
   return view;
 }
 
-
-
 void expect_direction(const Ray& ray, const DVec3& expected) {
   EXPECT_NEAR(ray.direction.x, expected.x, 1e-9);
   EXPECT_NEAR(ray.direction.y, expected.y, 1e-9);

@@ -515,10 +515,9 @@ def undo_redo_and_delete():
     check('nothing.json: event 2 (redo): nothing to redo' in run.stderr, 'redo warning: %s' % run.stderr)
 
 
-@case
-def static_obj_scene():
-    """An OBJ quad grid is a static scene: one frame (0..0) of the rest pose, and a stroke on it
-    moves the grabbed vertex by the drag."""
+def write_grid_obj(name):
+    """A 7 x 7 vertex quad grid in the plane z = 0, spacing 0.1, from (0.5, 0.05): vertex 24, the
+    centre, is at (0.8, 0.35, 0). Returns its path."""
     lines = []
     for j in range(7):
         for i in range(7):
@@ -527,9 +526,17 @@ def static_obj_scene():
         for i in range(6):
             a = 1 + j * 7 + i
             lines.append('f %d %d %d %d' % (a, a + 1, a + 8, a + 7))
-    scene = tmp('grid.obj')
+    scene = tmp(name)
     with open(scene, 'w') as f:
         f.write('\n'.join(lines) + '\n')
+    return scene
+
+
+@case
+def static_obj_scene():
+    """An OBJ quad grid is a static scene: one frame (0..0) of the rest pose, and a stroke on it
+    moves the grabbed vertex by the drag."""
+    scene = write_grid_obj('grid.obj')
     info = json.loads(pointanim('info', scene, '--json').stdout)
     check((info['vertices'], info['triangles'], info['polygons'], info['joints'], info['animations']) ==
           (49, 72, 36, 0, []), 'info of the grid: %s' % info)
@@ -565,17 +572,7 @@ def ortho_camera_replay():
     spec's orthographic formula (here, in Python) grabs the centre vertex, and the release moves
     it to where the release pixel's ray meets the plane through it perpendicular to f. A
     perspective reading of the same camera would press elsewhere (it is checked that it does)."""
-    lines = []
-    for j in range(7):
-        for i in range(7):
-            lines.append('v %g %g 0' % (0.5 + i * 0.1, 0.05 + j * 0.1))
-    for j in range(6):
-        for i in range(6):
-            a = 1 + j * 7 + i
-            lines.append('f %d %d %d %d' % (a, a + 1, a + 8, a + 7))
-    scene = tmp('ortho_grid.obj')
-    with open(scene, 'w') as f:
-        f.write('\n'.join(lines) + '\n')
+    scene = write_grid_obj('ortho_grid.obj')
     camera = {'type': 'ortho_camera', 'eye': [1.85, -0.8, 3.0], 'target': [0.65, 0.3, 0.0],
               'up': [0.0, 0.0, 1.0], 'height': 1.5}
     grab = [0.8, 0.35, 0.0]  # vertex 24, the centre
