@@ -49,6 +49,8 @@ endif()
 
 # Modules, in dependency order (see docs/architecture.md).
 add_subdirectory(src/mesh)
+add_subdirectory(src/camera)
+add_subdirectory(src/embree)
 add_subdirectory(src/spline)
 add_subdirectory(src/tangent_space)
 add_subdirectory(src/deformer)
@@ -58,6 +60,8 @@ add_subdirectory(src/render)
 add_subdirectory(src/io)
 add_subdirectory(src/plugin)
 add_subdirectory(src/host)
+# The Blender add-on's zip (with libpointanim.so), built with the default target.
+add_subdirectory(hosts/blender)
 add_subdirectory(tools)
 
 if(PA_BUILD_TESTS)

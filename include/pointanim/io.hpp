@@ -1,5 +1,6 @@
-// Files: glTF/OBJ scenes with skinning and animation, PC2/MDD/OBJ caches, click sessions, and
-// atomic writes. Used by hosts and tests; never by the per-frame core.
+// Files: glTF scenes with skinning and animation, static OBJ and PLY scenes, PC2/MDD/OBJ caches,
+// click sessions, and atomic writes (docs/scenes.md, docs/session-format.md). Used by hosts and
+// tests; never by the per-frame core.
 #pragma once
 
 #include <cstdint>
@@ -16,6 +17,8 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
+
+#include <pointanim/camera.hpp>
 
 namespace pa::io {
 
@@ -95,7 +98,7 @@ struct Scene {
   std::string source;  // the file it came from, for messages
   uint32_t vertex_count = 0;
   std::vector<Vec3> rest_positions;     // mesh space, as stored in POSITION
-  std::vector<uint32_t> polygon_sizes;  // all 3 for glTF; OBJ keeps its polygons
+  std::vector<uint32_t> polygon_sizes;  // all 3 for glTF; OBJ and PLY keep their polygons
   std::vector<uint32_t> polygon_indices;
   uint32_t triangle_count = 0;
   // Skinning: up to 8 influences per vertex (JOINTS_0/1, WEIGHTS_0/1), weights renormalised.
@@ -114,8 +117,9 @@ struct Scene {
   bool is_static() const { return !skin.has_value(); }
 };
 
-// Loads a .gltf/.glb (skinned or static) or .obj. Throws InputError naming the file and what is
-// wrong (accessor index, buffer range, index past the vertex count, ...). Never crashes.
+// Loads a .gltf/.glb (skinned or static), .obj or .ply (static). Throws InputError naming the file
+// and what is wrong (accessor index, buffer range, index past the vertex count, ...). Never
+// crashes.
 Scene load_scene(const std::filesystem::path& path);
 
 // The value of one channel at `time` (clamped to its key range): translation/scale as x, y, z
@@ -178,7 +182,8 @@ PointCache read_pc2(const std::filesystem::path& path);
 PointCache read_mdd(const std::filesystem::path& path);
 
 // The bytes of a Wavefront OBJ of one frame (v and f lines); std::invalid_argument as write_obj.
-std::vector<char> obj_bytes(std::span<const Vec3> positions, std::span<const uint32_t> polygon_sizes,
+std::vector<char> obj_bytes(std::span<const Vec3> positions,
+                            std::span<const uint32_t> polygon_sizes,
                             std::span<const uint32_t> polygon_indices);
 
 // A Wavefront OBJ of one frame (v and f lines), written atomically.
@@ -187,9 +192,10 @@ void write_obj(const std::filesystem::path& path, std::span<const Vec3> position
 
 // ---------------------------------------------------------------- click sessions (v1)
 
+// A `camera` (perspective) or `ortho_camera` (orthographic) event; eye, target and up are the
+// file's numbers rounded to float, as the C ABI's callers pass them.
 struct CameraEvent {
-  Vec3 eye, target, up;
-  double fov_y_deg;
+  camera::Camera camera;
 };
 struct FrameEvent {
   int32_t frame;

@@ -1,5 +1,6 @@
 // Key tracks: sparse per-vertex offsets at integer frames, interpolated in time exactly as
-// ../docs/click-session-v1 "Keys and interpolation" defines (step, linear, Catmull-Rom Hermite).
+// click-session-v1 "Keys and interpolation" defines (step, linear, Catmull-Rom Hermite; written
+// out in docs/spline.md and docs/session-format.md).
 // Pure: no I/O, no knowledge of meshes beyond vertex indices.
 #pragma once
 
@@ -17,7 +18,8 @@ using Vec3 = glm::vec3;
 
 enum class Interpolation : uint8_t { step = 0, linear = 1, catmull_rom = 2 };
 
-// Parses "step", "linear" or "catmull-rom"; nullopt for anything else.
+// Parses a name of pointanim/names.hpp's interpolations table ("step", "linear",
+// "catmull-rom"); nullopt for anything else.
 std::optional<Interpolation> parse_interpolation(std::string_view name);
 // The spec's spelling of a mode ("catmull-rom", ...).
 std::string_view interpolation_name(Interpolation mode);

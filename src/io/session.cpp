@@ -1,5 +1,6 @@
 // Click session v1 (docs/session-format.md): JSON parsing and full validation of the document,
 // every event's fields, and the stroke structure.
+#include <array>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -10,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include <pointanim/io.hpp>
+#include <pointanim/names.hpp>
 #include "json_depth.hpp"
 
 namespace pa::io {
@@ -273,7 +275,10 @@ class SessionParser {
     return Vec3(v);
   }
 
-  std::string text(const json& event, const char* key, std::initializer_list<const char*> allowed,
+  // A name of `table` (pointanim/names.hpp); `fallback` when the key is absent and one is given.
+  template <class Enum, size_t N>
+  std::string text(const json& event, const char* key,
+                   const std::array<names::Named<Enum>, N>& table,
                    const char* fallback = nullptr) const {
     const auto found = event.find(key);
     if (found == event.end() && fallback)
@@ -283,41 +288,36 @@ class SessionParser {
     if (!value.is_string())
       fail_event(name + " must be a string, not " + value.dump());
     const std::string s = value.get<std::string>();
-    std::string choices;
-    for (const char* a : allowed) {
-      if (s == a)
-        return s;
-      choices += std::string(choices.empty() ? "" : ", ") + a;
-    }
-    fail_event(name + " is \"" + s + "\"; expected one of " + choices);
+    if (!names::parse(table, s))
+      fail_event(name + " is \"" + s + "\"; expected one of " + names::choices(table));
+    return s;
   }
 
-  CameraEvent camera(const json& event) const {
-    CameraEvent c{vector3(event, "eye"), vector3(event, "target"), vector3(event, "up"),
-                  number(event, "fov_y_deg")};
-    if (!(c.fov_y_deg > 0.0 && c.fov_y_deg < 180.0))
-      fail_event("\"fov_y_deg\" " + std::to_string(c.fov_y_deg) + " is outside (0, 180)");
-    // The ray construction normalises target - eye and forward x up: both must exist.
-    const glm::dvec3 forward = glm::dvec3(c.target) - glm::dvec3(c.eye);
-    const glm::dvec3 up(c.up);
-    const double forward_length = glm::length(forward), up_length = glm::length(up);
-    if (!(forward_length > 0.0))
-      fail_event("\"eye\" and \"target\" are the same point");
-    if (!(up_length > 0.0))
-      fail_event("\"up\" is the zero vector");
-    if (!(glm::length(glm::cross(forward / forward_length, up / up_length)) > 1e-9))
-      fail_event("\"up\" is parallel to the view direction");
+  // `camera` (perspective, fov_y_deg) or `ortho_camera` (orthographic, height), checked by the
+  // one camera rule (pa::camera::camera_problem).
+  CameraEvent camera(const json& event, camera::Projection projection) const {
+    CameraEvent c;
+    c.camera.projection = projection;
+    c.camera.eye = glm::dvec3(vector3(event, "eye"));
+    c.camera.target = glm::dvec3(vector3(event, "target"));
+    c.camera.up = glm::dvec3(vector3(event, "up"));
+    if (projection == camera::Projection::orthographic)
+      c.camera.ortho_height = number(event, "height");
+    else
+      c.camera.fov_y_deg = number(event, "fov_y_deg");
+    if (const auto problem = camera::camera_problem(c.camera))
+      fail_event(*problem);
     return c;
   }
 
   ToolEvent tool(const json& event) const {
     ToolEvent t;
-    t.name = text(event, "name", {"move", "smooth", "inflate", "erase"});
+    t.name = text(event, "name", names::tools);
     t.radius = number(event, "radius");
     if (!(t.radius > 0.0))
       fail_event("\"radius\" must be > 0, not " + std::to_string(t.radius));
     t.strength = event.contains("strength") ? number(event, "strength") : 1.0;
-    t.falloff = text(event, "falloff", {"smooth", "linear", "constant", "sphere"}, "smooth");
+    t.falloff = text(event, "falloff", names::falloffs, "smooth");
     return t;
   }
 
@@ -342,9 +342,10 @@ class SessionParser {
       fail_event("not allowed inside the stroke started at event " +
                  std::to_string(*stroke_start_) + " (release it first)");
 
-    if (type == "camera") {
+    if (type == "camera" || type == "ortho_camera") {
       seen_camera_ = true;
-      return camera(event);
+      return camera(event, type == "camera" ? camera::Projection::perspective
+                                            : camera::Projection::orthographic);
     }
     if (type == "frame")
       return FrameEvent{frame(event, "frame")};
@@ -353,7 +354,7 @@ class SessionParser {
       return tool(event);
     }
     if (type == "interpolation")
-      return InterpolationEvent{text(event, "mode", {"catmull-rom", "linear", "step"})};
+      return InterpolationEvent{text(event, "mode", names::interpolations)};
     if (type == "press") {
       if (!seen_camera_)
         fail_event("a press before any camera event");
@@ -380,14 +381,13 @@ class SessionParser {
     if (type == "redo")
       return RedoEvent{};
     fail_event(
-        "unknown event type (expected camera, frame, tool, interpolation, press, drag, release, "
-        "delete_key, "
-        "undo or redo)");
+        "unknown event type (expected camera, ortho_camera, frame, tool, interpolation, press, "
+        "drag, release, delete_key, undo or redo)");
   }
 
   static bool is_known(const std::string& type) {
-    for (const char* known : {"camera", "frame", "tool", "interpolation", "press", "drag",
-                              "release", "delete_key", "undo", "redo"})
+    for (const char* known : {"camera", "ortho_camera", "frame", "tool", "interpolation", "press",
+                              "drag", "release", "delete_key", "undo", "redo"})
       if (type == known)
         return true;
     return false;

@@ -75,6 +75,34 @@ void require_stroke(const pa_picker& picker, const char* call) {
   }
 }
 
+// The camera vectors of pa_picker_set_camera / pa_picker_set_ortho_camera and the viewport;
+// the projection's own parameter is the caller's.
+pa::camera::View view_of(const double eye[3], const double target[3], const double up[3],
+                         uint32_t width, uint32_t height) {
+  pa::camera::View view;
+  view.camera.eye = vector3(eye, "eye");
+  view.camera.target = vector3(target, "target");
+  view.camera.up = vector3(up, "up");
+  view.width = width;
+  view.height = height;
+  return view;
+}
+
+// pa_picker_ray and pa_picker_ray_origin: one part of the pixel's ray into `out`.
+pa_status write_ray_part(const pa_picker* picker, double x, double y, double out[3],
+                         const char* out_name, pa::camera::DVec3 pa::camera::Ray::*part) {
+  return guarded(slot_of(picker), [&] {
+    require(picker, "picker");
+    require(out, out_name);
+    require_finite(x, "x");
+    require_finite(y, "y");
+    const pa::camera::DVec3 v = pa::camera::view_ray(picker->picker.camera(), x, y).*part;
+    out[0] = v.x;
+    out[1] = v.y;
+    out[2] = v.z;
+  });
+}
+
 void write_point(const pa::picker::Hit& hit, pa_surface_point& out) {
   out.triangle = hit.point.triangle;
   out.u = hit.point.u;
@@ -125,37 +153,34 @@ PA_API pa_status pa_picker_set_camera(pa_picker* picker, const double eye[3],
                                       uint32_t width, uint32_t height) {
   return guarded(slot_of(picker), [&] {
     require(picker, "picker");
-    pa::picker::Camera camera;
-    camera.eye = vector3(eye, "eye");
-    camera.target = vector3(target, "target");
-    camera.up = vector3(up, "up");
     require_finite(fov_y_deg, "fov_y_deg");
-    if (!(fov_y_deg > 0.0 && fov_y_deg < 180.0)) {
-      invalid("fov_y_deg " + decimal(fov_y_deg) + " is outside (0, 180)");
-    }
-    if (width == 0 || height == 0) {
-      invalid("viewport " + decimal(static_cast<long long>(width)) + "x" +
-              decimal(static_cast<long long>(height)) + " is empty");
-    }
-    camera.fov_y_deg = fov_y_deg;
-    camera.width = width;
-    camera.height = height;
-    picker->picker.set_camera(camera);  // refuses eye == target and up along the view
+    pa::camera::View view = view_of(eye, target, up, width, height);
+    view.camera.fov_y_deg = fov_y_deg;
+    picker->picker.set_camera(view);  // the one camera rule (pa::camera::validate_view)
+  });
+}
+
+PA_API pa_status pa_picker_set_ortho_camera(pa_picker* picker, const double eye[3],
+                                            const double target[3], const double up[3],
+                                            double view_height, uint32_t width, uint32_t height) {
+  return guarded(slot_of(picker), [&] {
+    require(picker, "picker");
+    require_finite(view_height, "view_height");
+    pa::camera::View view = view_of(eye, target, up, width, height);
+    view.camera.projection = pa::camera::Projection::orthographic;
+    view.camera.ortho_height = view_height;
+    picker->picker.set_camera(view);
   });
 }
 
 PA_API pa_status pa_picker_ray(const pa_picker* picker, double x, double y,
                                double out_direction[3]) {
-  return guarded(slot_of(picker), [&] {
-    require(picker, "picker");
-    require(out_direction, "out_direction");
-    require_finite(x, "x");
-    require_finite(y, "y");
-    const pa::picker::Ray ray = pa::picker::camera_ray(picker->picker.camera(), x, y);
-    out_direction[0] = ray.direction.x;
-    out_direction[1] = ray.direction.y;
-    out_direction[2] = ray.direction.z;
-  });
+  return write_ray_part(picker, x, y, out_direction, "out_direction", &pa::camera::Ray::direction);
+}
+
+PA_API pa_status pa_picker_ray_origin(const pa_picker* picker, double x, double y,
+                                      double out_origin[3]) {
+  return write_ray_part(picker, x, y, out_origin, "out_origin", &pa::camera::Ray::origin);
 }
 
 PA_API pa_status pa_picker_pick(const pa_picker* picker, double x, double y, int* out_hit,
@@ -194,6 +219,8 @@ PA_API pa_status pa_picker_set_brush(pa_picker* picker, pa_tool tool, double rad
     if (!(radius > 0.0))
       invalid("radius " + decimal(radius) + " is not > 0");
     require_finite(strength, "strength");
+    // The casts below: pa::picker's enums mirror pa_tool and pa_falloff value for value
+    // (static_asserts in src/armature_picker/brush.cpp, all four of each).
     static_assert(static_cast<int>(pa::picker::Tool::erase) == PA_TOOL_ERASE);
     static_assert(static_cast<int>(pa::picker::Falloff::sphere) == PA_FALLOFF_SPHERE);
     picker->picker.set_brush(pa::picker::Brush{static_cast<pa::picker::Tool>(tool_value), radius,

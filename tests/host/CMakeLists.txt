@@ -15,7 +15,7 @@ set(PA_HOST_E2E_CASES
   spec_example replay_is_deterministic bake_matches_replay bake_animation_and_obj_dir
   cache_formats obj_dir
   no_events_is_skinned elbow_fix_sample miss_warns_and_ignores undo_redo_and_delete
-  static_obj_scene bad_sessions bad_scenes keys_of_another_topology plugin_problems bad_options
+  static_obj_scene ortho_camera_replay bad_sessions bad_scenes keys_of_another_topology plugin_problems bad_options
   failed_run_keeps_existing_output interrupted_write_keeps_existing_output info_sample_scenes
   version degenerate_mesh_is_reported oversized_output_is_refused_up_front)
 foreach(case IN LISTS PA_HOST_E2E_CASES)
@@ -70,3 +70,8 @@ foreach(case IN ITEMS fox_json animation_by_index_and_name deterministic table b
                    --exe $<TARGET_FILE:pointanim_host> --source-dir ${PROJECT_SOURCE_DIR} ${case})
   set_tests_properties(host.frames_report.${case} PROPERTIES LABELS "host;e2e" TIMEOUT 600)
 endforeach()
+
+# The host's X-macro function table (plugin_loader.hpp) lists exactly pointanim.h's functions.
+add_test(NAME HostPluginTable.MatchesTheHeader
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/plugin_table_agrees.py
+                 ${PROJECT_SOURCE_DIR})
