@@ -14,6 +14,8 @@
 
 #include <pointanim/mesh.hpp>
 
+#include "memory.hpp"
+
 namespace pa::mesh {
 
 namespace {

@@ -3,6 +3,8 @@
 
 #include <pointanim/mesh.hpp>
 
+#include "memory.hpp"
+
 #if defined(__linux__)
 #include <sys/mman.h>
 #endif

@@ -18,6 +18,7 @@
 
 #include <pointanim/tangent_space.hpp>
 
+#include "mesh/memory.hpp"
 #include "patch_field.hpp"
 #include "runs.hpp"
 #include "weld.hpp"
@@ -340,8 +341,7 @@ BindData bind(const mesh::Topology& topology, std::span<const Vec3> rest_positio
           detail::welded_topology(topology, data.weld_representative));
     }
   }
-  const mesh::Topology& frame_topology =
-      data.welded_topology ? *data.welded_topology : topology;
+  const mesh::Topology& frame_topology = data.welded_topology ? *data.welded_topology : topology;
   data.adjacency = mesh::build_adjacency(frame_topology);
   data.origin_vertex = central_vertex(rest_positions);
 
@@ -360,8 +360,8 @@ BindData bind(const mesh::Topology& topology, std::span<const Vec3> rest_positio
         for (uint32_t v = range.begin(); v != range.end(); ++v) {
           if (data.frame_vertex(v) != v) {
             // Takes its representative's frame; its own anchors are never read.
-            data.anchor_positive[v] = to_anchor(
-                frame_topology, mesh::SurfacePoint{mesh::no_triangle, 0.0f, 0.0f}, v);
+            data.anchor_positive[v] =
+                to_anchor(frame_topology, mesh::SurfacePoint{mesh::no_triangle, 0.0f, 0.0f}, v);
             data.anchor_negative[v] = data.anchor_positive[v];
             data.fallback[v] = Fallback::none;
             continue;
@@ -401,9 +401,9 @@ BindData bind(const mesh::Topology& topology, std::span<const Vec3> rest_positio
     std::vector<Frame> rest_frames(n);
     Scratch scratch;
     compute_frames(topology, data, options.rest_relax, rest_positions, rest_frames, scratch);
-    data.patch_field = std::make_shared<const detail::PatchField>(detail::build_patch_field(
-        frame_topology, full_adjacency ? *full_adjacency : data.adjacency, data, rest_positions,
-        rest_frames));
+    data.patch_field = std::make_shared<const detail::PatchField>(
+        detail::build_patch_field(frame_topology, full_adjacency ? *full_adjacency : data.adjacency,
+                                  data, rest_positions, rest_frames));
   }
   return data;
 }
