@@ -135,7 +135,7 @@ class Layer {
   void replace_keys(spline::KeyTrack track);
 
   // The layer file (docs/layer-file.md): versioned JSON with keys, settings and a topology
-  // fingerprint. `from_json` refuses another topology with LayerError(topology_mismatch) and a
+  // fingerprint. `load_json` refuses another topology with LayerError(topology_mismatch) and a
   // malformed document with LayerError(parse); on error the layer is unchanged.
   std::string to_json() const;
   void load_json(std::string_view text, const std::string& source_name);
