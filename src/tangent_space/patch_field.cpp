@@ -344,51 +344,56 @@ PatchField build_patch_field(const mesh::Topology& frame_topology, const mesh::A
   }
 
   // Patches: the clusters within patch_reach spacings along the cluster graph (Dijkstra), one
-  // search per cluster, in parallel (each writes only its own patch).
+  // search per cluster, in parallel (each writes only its own patch), in chunks of cluster_grain
+  // with a static partition as everywhere else here. (ThreadSanitizer cannot see the join of
+  // Debian's uninstrumented TBB: a worker's writes read after parallel_for look like races to
+  // it. The concurrency tests' meshes fit in one chunk, which the calling thread runs.)
   std::vector<std::vector<std::pair<uint32_t, double>>> patches(clusters);
-  tbb::parallel_for(tbb::blocked_range<uint32_t>(0, clusters, 64),
-                    [&](const tbb::blocked_range<uint32_t>& range) {
-                      std::vector<double> distance(clusters, INFINITY);
-                      std::vector<uint32_t> touched;
-                      using Entry = std::pair<double, uint32_t>;
-                      std::vector<Entry> heap_storage;
-                      for (uint32_t c = range.begin(); c != range.end(); ++c) {
-                        const double radius = patch_reach * spacing[c];
-                        std::vector<std::pair<uint32_t, double>>& found =
-                            patches[c];  // (cluster, distance), c first
-                        heap_storage.clear();
-                        std::priority_queue<Entry, std::vector<Entry>, std::greater<>> heap(
-                            std::greater<>(), std::move(heap_storage));
-                        distance[c] = 0.0;
-                        touched.assign(1, c);
-                        heap.emplace(0.0, c);
-                        while (!heap.empty()) {
-                          const auto [d, u] = heap.top();
-                          heap.pop();
-                          if (d > distance[u])
-                            continue;
-                          found.emplace_back(u, d);
-                          for (const uint32_t w : linked[u]) {
-                            const double through = d + glm::length(centroid[w] - centroid[u]);
-                            if (through < radius && through < distance[w]) {
-                              if (distance[w] == INFINITY)
-                                touched.push_back(w);
-                              distance[w] = through;
-                              heap.emplace(through, w);
-                            }
-                          }
-                        }
-                        for (const uint32_t t : touched)
-                          distance[t] = INFINITY;
-                        // Found in order of distance: the nearest max_patch_clusters are kept (a
-                        // bound for the per-frame patch mean's buffer; patches on ordinary meshes
-                        // hold 20-60).
-                        if (found.size() > max_patch_clusters)
-                          found.resize(max_patch_clusters);
-                        std::sort(found.begin() + 1,
-                                  found.end());  // c first, then ascending cluster index
-                      }
-                    });
+  tbb::parallel_for(
+      tbb::blocked_range<uint32_t>(0, clusters, cluster_grain),
+      [&](const tbb::blocked_range<uint32_t>& range) {
+        std::vector<double> distance(clusters, INFINITY);
+        std::vector<uint32_t> touched;
+        using Entry = std::pair<double, uint32_t>;
+        std::vector<Entry> heap_storage;
+        for (uint32_t c = range.begin(); c != range.end(); ++c) {
+          const double radius = patch_reach * spacing[c];
+          std::vector<std::pair<uint32_t, double>>& found =
+              patches[c];  // (cluster, distance), c first
+          heap_storage.clear();
+          std::priority_queue<Entry, std::vector<Entry>, std::greater<>> heap(
+              std::greater<>(), std::move(heap_storage));
+          distance[c] = 0.0;
+          touched.assign(1, c);
+          heap.emplace(0.0, c);
+          while (!heap.empty()) {
+            const auto [d, u] = heap.top();
+            heap.pop();
+            if (d > distance[u])
+              continue;
+            found.emplace_back(u, d);
+            for (const uint32_t w : linked[u]) {
+              const double through = d + glm::length(centroid[w] - centroid[u]);
+              if (through < radius && through < distance[w]) {
+                if (distance[w] == INFINITY)
+                  touched.push_back(w);
+                distance[w] = through;
+                heap.emplace(through, w);
+              }
+            }
+          }
+          for (const uint32_t t : touched)
+            distance[t] = INFINITY;
+          // Found in order of distance: the nearest max_patch_clusters are kept (a
+          // bound for the per-frame patch mean's buffer; patches on ordinary meshes
+          // hold 20-60).
+          if (found.size() > max_patch_clusters)
+            found.resize(max_patch_clusters);
+          std::sort(found.begin() + 1,
+                    found.end());  // c first, then ascending cluster index
+        }
+      },
+      tbb::static_partitioner());
   field.patch_offsets.assign(1, 0u);
   for (uint32_t c = 0; c < clusters; ++c) {
     const double radius = patch_reach * spacing[c];
