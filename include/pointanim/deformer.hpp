@@ -73,6 +73,13 @@ class Layer {
   // position alone): vertices weld where rest positions and keys are equal. Rebinds when bound.
   // Throws LayerError(invalid_argument) for a size other than 0 or vertex_count.
   void set_weld_keys(std::span<const uint64_t> keys);
+  // The skin as a hint of what moves as one for the fold guard (`influences` joints and weights
+  // per vertex, as glTF's JOINTS_0/WEIGHTS_0; 0 and empty spans: none). Rebinds when bound.
+  // Throws LayerError(invalid_argument) for more than max_skin_influences, sizes other than
+  // vertex_count * influences or a weight outside [0, 1].
+  static constexpr uint32_t max_skin_influences = 64;
+  void set_skin_hint(uint32_t influences, std::span<const uint32_t> joints,
+                     std::span<const float> weights);
   // Chooses the frame method; rebinds when bound. Keys are kept as they are (their offsets are
   // read in the new frames).
   void set_frame_method(FrameMethod method);
@@ -161,6 +168,9 @@ class Layer {
   tangent_space::BindData bind_data_;
   std::vector<Vec3> rest_;
   std::vector<uint64_t> weld_keys_;
+  uint32_t skin_influences_ = 0;
+  std::vector<uint32_t> skin_joints_;
+  std::vector<float> skin_weights_;
   FrameMethod frame_method_ = FrameMethod::guarded;
   // Weld groups of two or more vertices: group_members[group_offsets[g] .. [g + 1]), and per
   // vertex its group (no_group when alone).

@@ -142,6 +142,16 @@ std::vector<glm::mat4> node_world_transforms(const Scene& scene, std::optional<u
 // that share a rest position but not their skin are not welded. Empty for a static mesh.
 std::vector<uint64_t> weld_keys(const Scene& scene);
 
+// The scene's skin as a hint of what moves as one (Layer::set_skin_hint, pa_layer_set_skin_hint):
+// its influences per vertex, joint indices widened to 32 bits, weights. Influences 0 and empty
+// for a static mesh.
+struct SkinHint {
+  uint32_t influences = 0;
+  std::vector<uint32_t> joints;  // vertex_count * influences
+  std::vector<float> weights;    // vertex_count * influences
+};
+SkinHint skin_hint(const Scene& scene);
+
 // World-space positions at `time` (glTF skinning; a static mesh gets its node's world transform
 // of the rest pose). Deterministic: one pass per vertex, no cross-vertex sums.
 void skin(const Scene& scene, std::optional<uint32_t> animation, double time, std::span<Vec3> out);

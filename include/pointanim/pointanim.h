@@ -30,7 +30,7 @@ extern "C" {
 #endif
 
 /* The ABI version this header describes; compare with pa_abi_version() after dlopen. */
-#define PA_ABI_VERSION 2
+#define PA_ABI_VERSION 3
 
 typedef enum pa_status {
   PA_OK = 0,
@@ -127,6 +127,12 @@ PA_API pa_status pa_layer_bind(pa_layer* layer, const float* rest_xyz);
  * null: position alone): vertices weld where rest positions and keys are equal. Rebinds a bound
  * layer. */
 PA_API pa_status pa_layer_set_weld_keys(pa_layer* layer, const uint64_t* keys);
+/* The skin as a hint of what moves as one, for the fold guard's clusters and patches
+ * (docs/tangent-space.md): per vertex `influences` joint indices (joints) and weights in [0, 1]
+ * (weights), vertex_count * influences of each, as glTF's JOINTS_0/WEIGHTS_0; influences 0 (the
+ * pointers ignored): none, the default. Rebinds a bound layer. */
+PA_API pa_status pa_layer_set_skin_hint(pa_layer* layer, uint32_t influences,
+                                        const uint32_t* joints, const float* weights);
 /* Number of vertices welded to a lower-index vertex (they share its frame and offsets). */
 PA_API pa_status pa_layer_welded_count(const pa_layer* layer, uint32_t* out_count);
 /* Number of vertices whose tangent frame uses a fallback (isolated, degenerate ring). */

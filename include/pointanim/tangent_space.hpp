@@ -81,6 +81,13 @@ struct BindOptions {
   // Empty, or one key per vertex saying what moves together (e.g. a hash of the skin's joints and
   // weights): only vertices with equal keys weld. Empty: position alone decides.
   std::span<const uint64_t> weld_keys;
+  // Empty, or the skin as a hint of what moves as one: `skin_influences` joints per vertex
+  // (skin_joints and skin_weights hold vertex_count * skin_influences). The fold guard's
+  // clusters then hold one dominant joint each, and a patch weighs its clusters by the skin they
+  // share with it, so that a small limb's patch is not the body's (docs/tangent-space.md).
+  uint32_t skin_influences = 0;
+  std::span<const uint32_t> skin_joints;
+  std::span<const float> skin_weights;
   bool keep_small_pieces = true;  // pieces below small_piece_vertices are not relaxed
   // Frames are held near the rotation of a wider patch where the relaxed surface folds.
   bool fold_guard = true;
@@ -183,7 +190,7 @@ inline Vec3 offset_to_world(const Frame& m, Vec3 offset) {
 struct Scratch {
   std::vector<Vec3> relaxed;
   std::vector<Vec3> relaxed_next;
-  std::vector<float> cluster_states;  // fold guard: per cluster its rotation and rigidity
+  std::vector<float> cluster_states;     // fold guard: per cluster its rotation and rigidity
   std::vector<float> cluster_rotations;  // fold guard: per cluster a quaternion, w = 2 if invalid
 };
 

@@ -309,6 +309,9 @@ void Layer::rebind() {
   // the flat anchors): 24 bytes per vertex less (docs/performance.md, memory).
   options.with_surface_points = false;
   options.weld_keys = weld_keys_;
+  options.skin_influences = skin_influences_;
+  options.skin_joints = skin_joints_;
+  options.skin_weights = skin_weights_;
   options.rest_relax = relax_;
   bind_data_ = tangent_space::bind(topology_, rest_, options);
   cache_->clear_regions();  // they index the adjacency of the previous bind
@@ -350,6 +353,33 @@ void Layer::set_weld_keys(std::span<const uint64_t> keys) {
                                                  std::to_string(vertex_count()) + " vertices");
   }
   weld_keys_.assign(keys.begin(), keys.end());
+  rebind();
+}
+
+void Layer::set_skin_hint(uint32_t influences, std::span<const uint32_t> joints,
+                          std::span<const float> weights) {
+  if (influences > max_skin_influences) {
+    fail(LayerError::Kind::invalid_argument, "a skin hint of " + std::to_string(influences) +
+                                                 " influences per vertex (at most " +
+                                                 std::to_string(max_skin_influences) + ")");
+  }
+  const size_t expected = size_t{vertex_count()} * influences;
+  if (joints.size() != expected || weights.size() != expected) {
+    fail(LayerError::Kind::invalid_argument,
+         "a skin hint of " + std::to_string(joints.size()) + " joints and " +
+             std::to_string(weights.size()) + " weights for " + std::to_string(vertex_count()) +
+             " vertices of " + std::to_string(influences) + " influences");
+  }
+  for (size_t k = 0; k < weights.size(); ++k) {
+    if (!(weights[k] >= 0.0f && weights[k] <= 1.0f)) {
+      fail(LayerError::Kind::invalid_argument, "skin weight " + std::to_string(k % influences) +
+                                                   " of vertex " + std::to_string(k / influences) +
+                                                   " is not in [0, 1]");
+    }
+  }
+  skin_influences_ = influences;
+  skin_joints_.assign(joints.begin(), joints.end());
+  skin_weights_.assign(weights.begin(), weights.end());
   rebind();
 }
 

@@ -285,9 +285,7 @@ class BenchRun {
     const std::string context = scene_->source();
     layer_.emplace(api_, scene_->mesh(), context + ": the plugin refuses the mesh");
     const Clock::time_point start = Clock::now();
-    const std::vector<uint64_t> keys = pa::io::weld_keys(scene_->scene());
-    layer_->bind(scene_->scene().rest_positions, keys,
-                 context + ": the plugin cannot bind the mesh");
+    layer_->bind(scene_->scene(), context + ": the plugin cannot bind the mesh");
     bind_ms_ = milliseconds_since(start);
     layer_->check(api_.pa_layer_fallback_count(layer_->get(), &fallbacks_), "fallback count");
     layer_->check(api_.pa_layer_get_relax(layer_->get(), &relax_iterations_, &relax_strength_),

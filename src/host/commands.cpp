@@ -53,8 +53,7 @@ FrameRange frame_range(const AnimatedScene& scene, const RunOptions& run) {
 // Degenerate geometry is not an error, but what fell back is reported (unless --quiet).
 void bind_to_rest(const GlobalOptions& global, const PluginApi& api, LayerHandle& layer,
                   const AnimatedScene& scene) {
-  layer.bind(scene.scene().rest_positions, pa::io::weld_keys(scene.scene()),
-             scene.source() + ": the plugin cannot bind the mesh");
+  layer.bind(scene.scene(), scene.source() + ": the plugin cannot bind the mesh");
   uint32_t fallbacks = 0;
   layer.check(api.pa_layer_fallback_count(layer.get(), &fallbacks), "fallback count");
   if (fallbacks != 0 && !global.quiet) {

@@ -109,8 +109,7 @@ int FramesReportCommand::run(const GlobalOptions& global) const {
   const Plugin plugin = open_report_plugin(global);
   const PluginApi& api = plugin.api();
   LayerHandle layer(api, animated.mesh(), scene.source + ": the plugin refuses the mesh");
-  layer.bind(scene.rest_positions, pa::io::weld_keys(scene),
-             scene.source + ": the plugin cannot bind the mesh");
+  layer.bind(scene, scene.source + ": the plugin cannot bind the mesh");
   uint32_t fallbacks = 0;
   layer.check(api.pa_layer_fallback_count(layer.get(), &fallbacks), "fallback count");
   if (fallbacks != 0 && !global.quiet) {

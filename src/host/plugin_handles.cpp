@@ -83,14 +83,19 @@ void LayerHandle::check(pa_status status, const std::string& context) const {
     fail(status, context, api_.pa_layer_last_error(layer_));
 }
 
-void LayerHandle::bind(std::span<const Vec3> rest, std::span<const uint64_t> weld_keys,
-                       const std::string& context) {
-  if (rest.size() != vertex_count_ || (!weld_keys.empty() && weld_keys.size() != vertex_count_)) {
+void LayerHandle::bind(const io::Scene& scene, const std::string& context) {
+  if (scene.rest_positions.size() != vertex_count_) {
     throw HostError(exit_failure, context + ": rest positions do not match the vertex count");
   }
+  const std::vector<uint64_t> weld_keys = io::weld_keys(scene);
   check(api_.pa_layer_set_weld_keys(layer_, weld_keys.empty() ? nullptr : weld_keys.data()),
         context);
-  check(api_.pa_layer_bind(layer_, floats(rest)), context);
+  const io::SkinHint skin = io::skin_hint(scene);
+  check(api_.pa_layer_set_skin_hint(layer_, skin.influences,
+                                    skin.joints.empty() ? nullptr : skin.joints.data(),
+                                    skin.weights.empty() ? nullptr : skin.weights.data()),
+        context);
+  check(api_.pa_layer_bind(layer_, floats(scene.rest_positions)), context);
 }
 
 void LayerHandle::evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3> displayed,

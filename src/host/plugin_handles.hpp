@@ -10,6 +10,7 @@
 #include <glm/vec3.hpp>
 
 #include <pointanim/camera.hpp>
+#include <pointanim/io.hpp>
 
 #include "plugin_loader.hpp"
 
@@ -42,9 +43,10 @@ class LayerHandle {
   // Throws HostError("CONTEXT: MESSAGE") with the layer's last error when `status` is not PA_OK.
   void check(pa_status status, const std::string& context) const;
 
-  // Binds to `rest`, welding only vertices with equal `weld_keys` (empty: position alone).
-  void bind(std::span<const Vec3> rest, std::span<const uint64_t> weld_keys,
-            const std::string& context);
+  // Binds to the scene's rest positions with its hints of what moves together: vertices weld
+  // only where their skins are equal too (io::weld_keys), and the fold guard's clusters follow
+  // the skin (io::skin_hint). A static scene binds on positions alone.
+  void bind(const io::Scene& scene, const std::string& context);
   void evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3> displayed,
                 const std::string& context) const;
 

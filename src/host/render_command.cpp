@@ -482,8 +482,7 @@ class RenderRun {
 
     const std::string refused = scene.source() + ": the plugin refuses the mesh";
     layer_.emplace(api, scene.mesh(), refused);
-    layer_->bind(scene.scene().rest_positions, pa::io::weld_keys(scene.scene()),
-                 scene.source() + ": the plugin cannot bind the mesh");
+    layer_->bind(scene.scene(), scene.source() + ": the plugin cannot bind the mesh");
     if (!o_.input.empty()) {
       const fs::path input = o_.input;
       if (detect_input(input) == InputKind::session) {

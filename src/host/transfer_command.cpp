@@ -80,8 +80,7 @@ int TransferCommand::run(const GlobalOptions& global) const {
 
   LayerHandle target(api, mesh_of(new_scene), new_scene.source + ": the plugin refuses the mesh");
   // Bound so that the degenerate geometry of the new mesh is counted and reported.
-  target.bind(new_scene.rest_positions, pa::io::weld_keys(new_scene),
-              new_scene.source + ": the plugin cannot bind the mesh");
+  target.bind(new_scene, new_scene.source + ": the plugin cannot bind the mesh");
   uint32_t fallbacks = 0;
   target.check(api.pa_layer_fallback_count(target.get(), &fallbacks), "fallback count");
 

@@ -50,6 +50,16 @@ void require_finite_skin(const Scene& scene, std::optional<uint32_t> animation, 
 
 }  // namespace
 
+SkinHint skin_hint(const Scene& scene) {
+  SkinHint hint;
+  if (scene.is_static() || scene.influences == 0)
+    return hint;
+  hint.influences = scene.influences;
+  hint.joints.assign(scene.joint_indices.begin(), scene.joint_indices.end());
+  hint.weights = scene.joint_weights;
+  return hint;
+}
+
 std::vector<uint64_t> weld_keys(const Scene& scene) {
   if (scene.is_static() || scene.influences == 0)
     return {};

@@ -97,6 +97,22 @@ PA_API pa_status pa_layer_set_weld_keys(pa_layer* layer, const uint64_t* keys) {
   });
 }
 
+PA_API pa_status pa_layer_set_skin_hint(pa_layer* layer, uint32_t influences,
+                                        const uint32_t* joints, const float* weights) {
+  return guarded(slot_of(layer), [&] {
+    require_layer(layer);
+    if (influences == 0) {
+      layer->layer.set_skin_hint(0, {}, {});
+      return;
+    }
+    require(joints, "joints");
+    require(weights, "weights");
+    const size_t count = size_t{layer->layer.vertex_count()} * influences;
+    layer->layer.set_skin_hint(influences, std::span<const uint32_t>(joints, count),
+                               std::span<const float>(weights, count));
+  });
+}
+
 PA_API pa_status pa_layer_welded_count(const pa_layer* layer, uint32_t* out_count) {
   return guarded(slot_of(layer), [&] {
     require_layer(layer);

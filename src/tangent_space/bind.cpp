@@ -321,6 +321,23 @@ BindData bind(const mesh::Topology& topology, std::span<const Vec3> rest_positio
                                 " weld keys for a mesh of " +
                                 std::to_string(topology.vertex_count) + " vertices");
   }
+  if (options.skin_influences > 0) {
+    const size_t expected = size_t{topology.vertex_count} * options.skin_influences;
+    if (options.skin_joints.size() != expected || options.skin_weights.size() != expected) {
+      throw std::invalid_argument("bind: a skin hint of " +
+                                  std::to_string(options.skin_joints.size()) + " joints and " +
+                                  std::to_string(options.skin_weights.size()) + " weights for " +
+                                  std::to_string(topology.vertex_count) + " vertices of " +
+                                  std::to_string(options.skin_influences) + " influences");
+    }
+    for (size_t k = 0; k < expected; ++k) {
+      if (!(options.skin_weights[k] >= 0.0f && options.skin_weights[k] <= 1.0f)) {
+        throw std::invalid_argument(
+            "bind: skin weight " + std::to_string(k % options.skin_influences) + " of vertex " +
+            std::to_string(k / options.skin_influences) + " is not in [0, 1]");
+      }
+    }
+  }
   if (!(options.rest_relax.strength >= 0.0f && options.rest_relax.strength <= 1.0f) ||
       options.rest_relax.iterations > max_relax_iterations) {
     throw std::invalid_argument("bind: rest relax settings out of range");
@@ -403,7 +420,7 @@ BindData bind(const mesh::Topology& topology, std::span<const Vec3> rest_positio
     compute_frames(topology, data, options.rest_relax, rest_positions, rest_frames, scratch);
     data.patch_field = std::make_shared<const detail::PatchField>(
         detail::build_patch_field(frame_topology, full_adjacency ? *full_adjacency : data.adjacency,
-                                  data, rest_positions, rest_frames));
+                                  data, rest_positions, rest_frames, detail::skin_hint(options)));
   }
   return data;
 }

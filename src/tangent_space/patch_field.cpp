@@ -217,6 +217,90 @@ bool top_eigenvector(const double m[3][3], const double n[4][4], double start, d
   return true;
 }
 
+// A cluster of fewer vertices than this joins a neighbour (merge_small_clusters): two points
+// fit any turn about their line, three barely determine one. (The fold sweep passes with 3 to 5,
+// not with 2 or 6: docs/frame-checks.md.)
+constexpr uint32_t min_cluster_members = 4;
+
+// Weights closer than this to a vertex's heaviest count as its heaviest too.
+constexpr float skin_tie = 1e-4f;
+
+// The skin two vertices share: the sum over joints of the smaller of their weights (1 for the
+// same skin, 0 for none in common).
+double shared_skin(const SkinHint& skin, uint32_t a, uint32_t b) {
+  double shared = 0.0;
+  for (uint32_t i = 0; i < skin.influences; ++i) {
+    const size_t ka = size_t{a} * skin.influences + i;
+    if (!(skin.weights[ka] > 0.0f))
+      continue;
+    for (uint32_t j = 0; j < skin.influences; ++j) {
+      const size_t kb = size_t{b} * skin.influences + j;
+      if (skin.joints[kb] == skin.joints[ka])
+        shared += std::min(skin.weights[ka], skin.weights[kb]);
+    }
+  }
+  return shared;
+}
+
+// Moves every cluster of fewer than min_cluster_members into the neighbouring cluster (joined by
+// mesh edges) that shares most skin with it over those edges, smallest clusters first;
+// renumbers the clusters left in order of their lowest member and returns their count.
+uint32_t merge_small_clusters(const mesh::Adjacency& adjacency, const SkinHint& skin,
+                              std::vector<uint32_t>& cluster_of, uint32_t clusters) {
+  const auto n = static_cast<uint32_t>(cluster_of.size());
+  std::vector<std::vector<uint32_t>> members(clusters);
+  for (uint32_t v = 0; v < n; ++v)
+    if (cluster_of[v] != unreached)
+      members[cluster_of[v]].push_back(v);
+  std::vector<uint32_t> order(clusters);
+  for (uint32_t c = 0; c < clusters; ++c)
+    order[c] = c;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](uint32_t a, uint32_t b) { return members[a].size() < members[b].size(); });
+  std::vector<std::pair<uint32_t, double>> score;  // (neighbour cluster, its affinity)
+  for (const uint32_t c : order) {
+    if (members[c].empty() || members[c].size() >= min_cluster_members)
+      continue;
+    score.clear();
+    for (const uint32_t v : members[c]) {
+      for (const uint32_t w : adjacency.ring(v)) {
+        const uint32_t d = cluster_of[w];
+        if (d == unreached || d == c)
+          continue;
+        const double affinity = shared_skin(skin, v, w);
+        auto at =
+            std::find_if(score.begin(), score.end(), [d](const auto& e) { return e.first == d; });
+        if (at == score.end())
+          score.emplace_back(d, affinity);
+        else
+          at->second += affinity;
+      }
+    }
+    if (score.empty())
+      continue;  // a piece of its own: it stays as it is
+    const auto target =
+        std::max_element(score.begin(), score.end(), [](const auto& a, const auto& b) {
+          return a.second != b.second ? a.second < b.second : a.first > b.first;
+        });
+    const uint32_t into = target->first;
+    for (const uint32_t v : members[c])
+      cluster_of[v] = into;
+    members[into].insert(members[into].end(), members[c].begin(), members[c].end());
+    members[c].clear();
+  }
+  std::vector<uint32_t> renumbered(clusters, unreached);
+  uint32_t count = 0;
+  for (uint32_t v = 0; v < n; ++v) {
+    const uint32_t c = cluster_of[v];
+    if (c == unreached)
+      continue;
+    if (renumbered[c] == unreached)
+      renumbered[c] = count++;
+    cluster_of[v] = renumbered[c];
+  }
+  return count;
+}
+
 }  // namespace
 
 bool fit_rotation(const double m[3][3], glm::dquat& out, double& lambda, double upper_bound) {
@@ -241,14 +325,37 @@ size_t PatchField::bytes() const {
 
 PatchField build_patch_field(const mesh::Topology& frame_topology, const mesh::Adjacency& adjacency,
                              const BindData& bind_data, std::span<const Vec3> rest,
-                             std::span<const Frame> rest_frames) {
+                             std::span<const Frame> rest_frames, const SkinHint& skin) {
   const uint32_t n = frame_topology.vertex_count;
   PatchField field;
   field.vertex_count = n;
   auto active = [&](uint32_t v) {
     return bind_data.frame_vertex(v) == v && !adjacency.incident_triangles(v).empty();
   };
-
+  // With a skin, a cluster does not cross from one dominant joint to another, so that it moves
+  // rigidly even where a coarse mesh has a ring or two of vertices per bone: vertices a and b
+  // may share a cluster when a joint is (within skin_tie of) the heaviest of both. Without a
+  // skin, always. (Ties are kept so: a joint's index, which differs between hosts, decides
+  // nothing.)
+  std::vector<float> heaviest(skin.influences > 0 ? n : 0, 0.0f);
+  for (uint32_t v = 0; v < heaviest.size(); ++v)
+    for (uint32_t i = 0; i < skin.influences; ++i)
+      heaviest[v] = std::max(heaviest[v], skin.weights[size_t{v} * skin.influences + i]);
+  auto together = [&](uint32_t a, uint32_t b) {
+    if (skin.influences == 0)
+      return true;
+    for (uint32_t i = 0; i < skin.influences; ++i) {
+      const size_t ka = size_t{a} * skin.influences + i;
+      if (skin.weights[ka] < heaviest[a] - skin_tie)
+        continue;
+      for (uint32_t j = 0; j < skin.influences; ++j) {
+        const size_t kb = size_t{b} * skin.influences + j;
+        if (skin.joints[kb] == skin.joints[ka] && skin.weights[kb] >= heaviest[b] - skin_tie)
+          return true;
+      }
+    }
+    return false;
+  };
   // Seeds: in index order, a vertex with no seed within seed_spacing_edges edges.
   std::vector<uint32_t> seed_distance(n, unreached);
   std::vector<uint32_t> seeds;
@@ -263,11 +370,9 @@ PatchField build_patch_field(const mesh::Topology& frame_topology, const mesh::A
       next.clear();
       for (const uint32_t u : frontier) {
         for (const uint32_t w : adjacency.ring(u)) {
-          if (seed_distance[w] == unreached || seed_distance[w] > hop) {
-            if (seed_distance[w] == unreached || seed_distance[w] > hop) {
-              seed_distance[w] = hop;
-              next.push_back(w);
-            }
+          if ((seed_distance[w] == unreached || seed_distance[w] > hop) && together(u, w)) {
+            seed_distance[w] = hop;
+            next.push_back(w);
           }
         }
       }
@@ -286,13 +391,18 @@ PatchField build_patch_field(const mesh::Topology& frame_topology, const mesh::A
   for (size_t head = 0; head < queue.size(); ++head) {
     const uint32_t u = queue[head];
     for (const uint32_t w : adjacency.ring(u)) {
-      if (cluster_of[w] == unreached && active(w)) {
+      if (cluster_of[w] == unreached && active(w) && together(u, w)) {
         cluster_of[w] = cluster_of[u];
         queue.push_back(w);
       }
     }
   }
-  const auto clusters = static_cast<uint32_t>(seeds.size());
+  // With a skin, a joint's stretch of a coarse or jagged mesh can leave a cluster of a few
+  // vertices, whose best rotation is barely determined (two points fit any turn about their line
+  // with no residual): such a cluster joins the neighbouring cluster it shares most skin with.
+  uint32_t clusters = static_cast<uint32_t>(seeds.size());
+  if (skin.influences > 0)
+    clusters = merge_small_clusters(adjacency, skin, cluster_of, clusters);
   field.cluster_count = clusters;
   field.member_offsets.assign(clusters + size_t{1}, 0u);
   for (uint32_t v = 0; v < n; ++v)
@@ -394,13 +504,59 @@ PatchField build_patch_field(const mesh::Topology& frame_topology, const mesh::A
         }
       },
       tbb::static_partitioner());
+  // With a skin: each cluster's mean skin (joint, weight), and a patch's clusters weigh by the
+  // skin they share with its own (sum of the smaller weights: 1 for the same skin, 0 for none in
+  // common). A paw's patch is then the paw's, an elbow's both bones' in its own proportion.
+  std::vector<std::vector<std::pair<uint32_t, double>>> cluster_skin(skin.influences > 0 ? clusters
+                                                                                         : 0);
+  for (uint32_t c = 0; c < cluster_skin.size(); ++c) {
+    std::vector<std::pair<uint32_t, double>>& profile = cluster_skin[c];
+    const uint32_t begin = field.member_offsets[c], end = field.member_offsets[c + 1];
+    for (uint32_t k = begin; k < end; ++k) {
+      for (uint32_t i = 0; i < skin.influences; ++i) {
+        const size_t at = size_t{field.members[k]} * skin.influences + i;
+        if (skin.weights[at] > 0.0f)
+          profile.emplace_back(skin.joints[at], skin.weights[at]);
+      }
+    }
+    std::sort(profile.begin(), profile.end());
+    size_t out = 0;
+    for (size_t k = 0; k < profile.size(); ++k) {
+      if (out > 0 && profile[out - 1].first == profile[k].first)
+        profile[out - 1].second += profile[k].second;
+      else
+        profile[out++] = profile[k];
+    }
+    profile.resize(out);
+    for (auto& entry : profile)
+      entry.second /= static_cast<double>(end - begin);
+  }
+  auto clusters_share = [&](uint32_t a, uint32_t b) {
+    if (cluster_skin.empty())
+      return 1.0;
+    double shared = 0.0;
+    auto i = cluster_skin[a].begin(), j = cluster_skin[b].begin();
+    while (i != cluster_skin[a].end() && j != cluster_skin[b].end()) {
+      if (i->first < j->first) {
+        ++i;
+      } else if (j->first < i->first) {
+        ++j;
+      } else {
+        shared += std::min(i->second, j->second);
+        ++i;
+        ++j;
+      }
+    }
+    return std::min(1.0, shared);
+  };
   field.patch_offsets.assign(1, 0u);
   for (uint32_t c = 0; c < clusters; ++c) {
     const double radius = patch_reach * spacing[c];
     for (const auto& [d, along] : patches[c]) {
       const double t = radius > 0.0 ? along / radius : 0.0;
       field.patch_clusters.push_back(d);
-      field.patch_weights.push_back(static_cast<float>((1.0 - t * t) * (1.0 - t * t)));
+      field.patch_weights.push_back(
+          static_cast<float>((1.0 - t * t) * (1.0 - t * t) * clusters_share(c, d)));
     }
     field.patch_offsets.push_back(static_cast<uint32_t>(field.patch_clusters.size()));
     std::vector<std::pair<uint32_t, double>>().swap(patches[c]);

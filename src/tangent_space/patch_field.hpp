@@ -52,11 +52,22 @@ struct PatchField {
   size_t bytes() const;
 };
 
+// The skin a bind was given as a hint of what moves as one (BindOptions::skin_*); influences 0
+// for none.
+struct SkinHint {
+  uint32_t influences = 0;
+  std::span<const uint32_t> joints;
+  std::span<const float> weights;
+};
+inline SkinHint skin_hint(const BindOptions& options) {
+  return {options.skin_influences, options.skin_joints, options.skin_weights};
+}
+
 // Builds the field on the welded topology of a bind and its full adjacency (small pieces' rings
 // not emptied) from the rest positions and the frames compute_frames gives at rest.
 PatchField build_patch_field(const mesh::Topology& frame_topology, const mesh::Adjacency& adjacency,
                              const BindData& bind_data, std::span<const Vec3> rest,
-                             std::span<const Frame> rest_frames);
+                             std::span<const Frame> rest_frames, const SkinHint& skin = {});
 
 // The topology a bind's frames are built on: its welded topology, or the caller's.
 inline const mesh::Topology& frame_topology(const mesh::Topology& topology,

@@ -37,10 +37,10 @@ using pa::deformer::Layer;
 using pa::deformer::WorldEdit;
 using pa::host::FrameMeasurement;
 using pa::host::FrameSource;
-using pa::test::layer_frames;
 using pa::host::PoseSequence;
 using pa::host::TangentFrame;
 using pa::host::Vec3;
+using pa::test::layer_frames;
 
 // The tube of sample_scenes/arm: radius 0.25, length 2, a ring every 0.05 (0.2 of the radius),
 // 24 segments, the elbow at x = 1 with the pivot on the axis.
@@ -210,6 +210,18 @@ class TubeSweep final : public PoseSequence {
   std::vector<float> weights_;
 };
 
+// The rig's skin (parent joint 0, child joint 1 by weight) as the layer's skin hint, as a host
+// that knows the skin passes it (io::skin_hint).
+void set_rig_skin_hint(Layer& layer, const TubeSweep& poses) {
+  std::vector<uint32_t> joints;
+  std::vector<float> weights;
+  for (const float w : poses.weights()) {
+    joints.insert(joints.end(), {0u, 1u});
+    weights.insert(weights.end(), {1.0f - w, w});
+  }
+  layer.set_skin_hint(2, joints, weights);
+}
+
 // ---------------------------------------------------------------- the table
 
 struct Row {
@@ -299,8 +311,10 @@ TEST_P(FoldSweep, OffsetsNeitherFlipNorJump) {
   const Rig rig = GetParam();
   const fx::TestMesh mesh = make_rig_mesh(rig.mesh);
   Layer layer(mesh.topology);
-  layer.bind(mesh.positions);
   const TubeSweep poses(mesh, rig.motion, 0.01f * rig.half_width_percent * radius);
+  // As hosts bind a skinned mesh: with its skin as the fold guard's hint.
+  set_rig_skin_hint(layer, poses);
+  layer.bind(mesh.positions);
   const std::vector<uint32_t> welded = pa::host::weld_representatives(mesh.positions);
   ASSERT_EQ(pa::host::welded_vertex_count(welded) > 0, has_co_located_vertices(rig.mesh));
   const uint32_t keys[] = {0, bent_key};
@@ -340,6 +354,7 @@ TEST_P(FoldSweepWeld, CoLocatedVerticesNeverSeparate) {
   std::vector<TangentFrame> frames(n);
   for (const uint32_t key : {0u, bent_key}) {
     Layer layer(mesh.topology);
+    set_rig_skin_hint(layer, poses);
     layer.bind(mesh.positions);
     poses.skin(key, skinned);
     layer_frames(layer)(skinned, frames);

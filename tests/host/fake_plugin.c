@@ -3,8 +3,10 @@
  * version it lacks every other entry point. */
 #include <stdint.h>
 
+#include <pointanim/pointanim.h>
+
 #ifndef FAKE_ABI_VERSION
-#error "define FAKE_ABI_VERSION"
+#define FAKE_ABI_VERSION PA_ABI_VERSION
 #endif
 
 __attribute__((visibility("default"))) uint32_t pa_abi_version(void) {

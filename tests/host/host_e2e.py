@@ -13,6 +13,7 @@ import glob
 import json
 import math
 import os
+import re
 import resource
 import shutil
 import signal
@@ -1071,8 +1072,10 @@ def version():
     """--version names the host's and the plugin's versions; the executable does not link the
     plugin (readelf NEEDED entries)."""
     run = pointanim('--version')
-    check(run.stdout.startswith('pointanim ') and 'plugin ' in run.stdout and 'ABI 2' in run.stdout,
-          run.describe())
+    with open(repo('include', 'pointanim', 'pointanim.h')) as header:
+        abi = re.search(r'#define PA_ABI_VERSION (\d+)', header.read()).group(1)
+    check(run.stdout.startswith('pointanim ') and 'plugin ' in run.stdout and
+          'ABI %s' % abi in run.stdout, run.describe())
     check('unavailable' not in run.stdout, 'the built plugin did not load: %s' % run.stdout)
     # The host reaches the plugin only through dlopen: it must not be linked against it.
     dynamic = subprocess.run(['readelf', '-d', ARGS.exe], capture_output=True, text=True, check=True)

@@ -655,6 +655,39 @@ static void save_and_load(pa_layer* layer) {
   pa_free(data);
 }
 
+/* pa_layer_set_skin_hint: a valid hint rebinds and frames stay right-handed unit frames; bad
+ * hints are refused naming what is wrong; influences 0 clears it. */
+static void skin_hint(void) {
+  pa_layer* layer = new_bound_layer();
+  if (layer == NULL)
+    return;
+  static uint32_t joints[2 * VERTICES];
+  static float weights[2 * VERTICES];
+  for (uint32_t v = 0; v < VERTICES; ++v) {
+    const float t = rest[3 * v] < 0.5f ? 0.0f : 1.0f;
+    joints[2 * v] = 0;
+    joints[2 * v + 1] = 1;
+    weights[2 * v] = 1.0f - t;
+    weights[2 * v + 1] = t;
+  }
+  CHECK_OK(pa_layer_set_skin_hint(layer, 2, joints, weights));
+  static float frames[9 * VERTICES];
+  CHECK_OK(pa_layer_frames(layer, rest, frames));
+  for (uint32_t v = 0; v < VERTICES; ++v)
+    CHECK(frame_is_right_handed(frames + 9 * v));
+  CHECK_ERROR(pa_layer_set_skin_hint(layer, 2, NULL, weights), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "joints is null");
+  CHECK_ERROR(pa_layer_set_skin_hint(layer, 2, joints, NULL), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "weights is null");
+  CHECK_ERROR(pa_layer_set_skin_hint(layer, 65, joints, weights), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "at most 64");
+  weights[7] = 1.5f;
+  CHECK_ERROR(pa_layer_set_skin_hint(layer, 2, joints, weights), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "skin weight 1 of vertex 3 is not in [0, 1]");
+  CHECK_OK(pa_layer_set_skin_hint(layer, 0, NULL, NULL));
+  pa_layer_destroy(layer);
+}
+
 int main(void) {
   make_mesh();
   library_calls();
@@ -664,6 +697,7 @@ int main(void) {
   if (layer == NULL)
     return 1;
   layer_errors(layer);
+  skin_hint();
   frames_match_independent_values();
   edit_evaluate_undo(layer);
   save_and_load(layer);

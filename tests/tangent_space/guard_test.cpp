@@ -175,6 +175,117 @@ TEST(FoldGuard, SparseAndThreadedFramesAreTheDenseBits) {
         << "vertex " << targets[i];
 }
 
+// A coarse tube skinned rigidly to three joints by x (thirds of its length), with a thin blend
+// of joints 0 and 1 at the first border: the skin hint's inputs.
+struct SkinnedTube {
+  TestMesh tube = test::make_tube(13, 8, 0.25f, 3.0f);
+  std::vector<uint32_t> joints;
+  std::vector<float> weights;
+  SkinnedTube() {
+    for (const Vec3& p : tube.positions) {
+      const uint32_t joint = p.x < 1.0f ? 0u : (p.x < 2.0f ? 1u : 2u);
+      const float blend = std::fabs(p.x - 1.0f) < 0.05f ? 0.5f : 0.0f;
+      joints.insert(joints.end(), {joint, joint == 0 ? 1u : joint - 1});
+      weights.insert(weights.end(), {1.0f - blend, blend});
+    }
+  }
+  BindData bind(std::span<const uint32_t> joint_indices) const {
+    BindOptions options;
+    options.skin_influences = 2;
+    options.skin_joints = joint_indices;
+    options.skin_weights = weights;
+    return tangent_space::bind(tube.topology, tube.positions, options);
+  }
+};
+
+// With a skin hint no cluster holds vertices of two dominant joints (the blend ring's ties may
+// side with either), none has fewer than four vertices, and a patch gives no weight to a cluster
+// that shares no skin with its own. Without it, clusters cross the joints (the hint matters).
+TEST(FoldGuardSkinHint, ClustersKeepToOneJointAndPatchesToSharedSkin) {
+  const SkinnedTube skinned;
+  const BindData data = skinned.bind(skinned.joints);
+  const detail::PatchField& field = *data.patch_field;
+  auto dominant = [&](uint32_t v) {
+    return skinned.weights[2 * v] >= skinned.weights[2 * v + 1] ? skinned.joints[2 * v]
+                                                                : skinned.joints[2 * v + 1];
+  };
+  auto tied = [&](uint32_t v) { return skinned.weights[2 * v] == skinned.weights[2 * v + 1]; };
+  std::vector<std::vector<uint32_t>> joints_of(field.cluster_count);
+  for (uint32_t c = 0; c < field.cluster_count; ++c) {
+    const uint32_t begin = field.member_offsets[c], end = field.member_offsets[c + 1];
+    EXPECT_GE(end - begin, 4u) << "cluster " << c;
+    for (uint32_t k = begin; k < end; ++k) {
+      const uint32_t v = field.members[k];
+      if (!tied(v))
+        joints_of[c].push_back(dominant(v));
+    }
+    std::sort(joints_of[c].begin(), joints_of[c].end());
+    // A cluster crosses joints only where a joint's few vertices (under four, too few for a
+    // rotation) were merged into it.
+    uint32_t small_parts = 0;
+    for (auto at = joints_of[c].begin(); at != joints_of[c].end();) {
+      const auto next = std::upper_bound(at, joints_of[c].end(), *at);
+      small_parts += next - at < 4 ? 1u : 0u;
+      at = next;
+    }
+    joints_of[c].erase(std::unique(joints_of[c].begin(), joints_of[c].end()), joints_of[c].end());
+    EXPECT_LE(joints_of[c].size(), 1u + small_parts) << "cluster " << c << " crosses joints";
+  }
+  uint32_t zero_weights = 0;
+  for (uint32_t c = 0; c < field.cluster_count; ++c) {
+    for (uint32_t k = field.patch_offsets[c]; k < field.patch_offsets[c + 1]; ++k) {
+      const uint32_t d = field.patch_clusters[k];
+      const bool disjoint = joints_of[c].size() == 1 && joints_of[d].size() == 1 &&
+                            std::abs(int(joints_of[c][0]) - int(joints_of[d][0])) == 2;
+      if (disjoint) {
+        EXPECT_EQ(field.patch_weights[k], 0.0f) << "clusters " << c << " and " << d;
+        ++zero_weights;
+      }
+    }
+  }
+  EXPECT_GT(zero_weights, 0u);  // the patches do reach across a whole third
+  const BindData plain = tangent_space::bind(skinned.tube.topology, skinned.tube.positions);
+  bool crosses = false;
+  const detail::PatchField& unhinted = *plain.patch_field;
+  for (uint32_t c = 0; c < unhinted.cluster_count && !crosses; ++c) {
+    for (uint32_t k = unhinted.member_offsets[c] + 1; k < unhinted.member_offsets[c + 1]; ++k) {
+      const uint32_t a = unhinted.members[unhinted.member_offsets[c]], b = unhinted.members[k];
+      crosses = crosses || (!tied(a) && !tied(b) && dominant(a) != dominant(b));
+    }
+  }
+  EXPECT_TRUE(crosses);
+}
+
+// Hosts number joints differently (glTF joint order, Blender vertex groups): the bind data
+// depends on which vertices share a joint, not on the joints' numbers.
+TEST(FoldGuardSkinHint, RenumberedJointsBindTheSameField) {
+  const SkinnedTube skinned;
+  std::vector<uint32_t> renumbered(skinned.joints);
+  for (uint32_t& j : renumbered)
+    j = 7 - 3 * j;  // 0, 1, 2 -> 7, 4, 1: the order reversed too
+  const BindData a = skinned.bind(skinned.joints), b = skinned.bind(renumbered);
+  EXPECT_EQ(a.patch_field->members, b.patch_field->members);
+  EXPECT_EQ(a.patch_field->member_offsets, b.patch_field->member_offsets);
+  EXPECT_EQ(a.patch_field->patch_clusters, b.patch_field->patch_clusters);
+  EXPECT_EQ(a.patch_field->patch_weights, b.patch_field->patch_weights);
+}
+
+TEST(FoldGuardSkinHint, BadHintsAreRefused) {
+  const SkinnedTube skinned;
+  BindOptions options;
+  options.skin_influences = 2;
+  options.skin_joints = skinned.joints;
+  const std::vector<float> short_weights(skinned.weights.begin(), skinned.weights.end() - 1);
+  options.skin_weights = short_weights;
+  EXPECT_THROW(tangent_space::bind(skinned.tube.topology, skinned.tube.positions, options),
+               std::invalid_argument);
+  std::vector<float> heavy(skinned.weights);
+  heavy[5] = 1.5f;
+  options.skin_weights = heavy;
+  EXPECT_THROW(tangent_space::bind(skinned.tube.topology, skinned.tube.positions, options),
+               std::invalid_argument);
+}
+
 // The eight-lane test keeps only frames guard_frame keeps, and nearly all of those well inside
 // the inner angle: frames turned from their patch frame by 0 to 30 degrees about random axes.
 // Planted: the outer angle as the threshold, or the rest quaternion read in the wrong order,

@@ -13,7 +13,7 @@ import os
 
 import numpy as np
 
-ABI_VERSION = 2
+ABI_VERSION = 3
 
 # pa_status
 OK = 0
@@ -104,6 +104,7 @@ PROTOTYPES = {
     "pa_layer_vertex_count": (_status, [_vp, _pu32]),
     "pa_layer_bind": (_status, [_vp, _pf32]),
     "pa_layer_set_weld_keys": (_status, [_vp, _pu64]),
+    "pa_layer_set_skin_hint": (_status, [_vp, _u32, _pu32, _pf32]),
     "pa_layer_welded_count": (_status, [_vp, _pu32]),
     "pa_layer_fallback_count": (_status, [_vp, _pu32]),
     "pa_layer_memory": (_status, [_vp, _pu64, _pu64, _pu64, _pu64]),
@@ -295,6 +296,33 @@ class Layer(_Handle):
                 )
             pointer = keys.ctypes.data_as(_pu64)
         self._check(self.lib.pa_layer_set_weld_keys(self.handle, pointer), "pa_layer_set_weld_keys")
+
+    def set_skin_hint(self, joints, weights):
+        """The skin as a hint of what moves as one: (vertex_count, influences) joint indices and
+        weights in [0, 1]; None or zero influences: none."""
+        if joints is None or weights is None or np.shape(joints)[1:] == (0,):
+            self._check(
+                self.lib.pa_layer_set_skin_hint(self.handle, 0, None, None),
+                "pa_layer_set_skin_hint",
+            )
+            return
+        joints = np.ascontiguousarray(joints, dtype=np.uint32)
+        weights = np.ascontiguousarray(weights, dtype=np.float32)
+        if (
+            joints.ndim != 2
+            or joints.shape[0] != self.vertex_count
+            or weights.shape != joints.shape
+        ):
+            raise PluginError(
+                f"pa_layer_set_skin_hint: joints {joints.shape} and weights {weights.shape} "
+                f"for {self.vertex_count} vertices"
+            )
+        self._check(
+            self.lib.pa_layer_set_skin_hint(
+                self.handle, joints.shape[1], joints.ctypes.data_as(_pu32), _f32_ptr(weights)
+            ),
+            "pa_layer_set_skin_hint",
+        )
 
     def welded_count(self):
         count = ctypes.c_uint32()

@@ -110,6 +110,28 @@ def topology_signature(vertex_count, sizes, corners):
     )
 
 
+def skin_hint(mesh, max_influences=8):
+    """Per vertex its vertex groups (index, weight), the heaviest max_influences of them, weights
+    normalised to sum 1 as the Armature modifier does: the fold guard's hint of what moves as one
+    (pa_layer_set_skin_hint). Returns (joints, weights) arrays of shape (vertex_count, k), k = 0
+    when no vertex has a group."""
+    rows = []
+    for vertex in mesh.vertices:
+        groups = sorted(
+            ((float(g.weight), g.group) for g in vertex.groups if g.weight > 0.0), reverse=True
+        )[:max_influences]
+        rows.append(groups)
+    influences = max((len(r) for r in rows), default=0)
+    joints = np.zeros((len(rows), influences), dtype=np.uint32)
+    weights = np.zeros((len(rows), influences), dtype=np.float32)
+    for index, groups in enumerate(rows):
+        total = sum(w for w, _ in groups)
+        for slot, (weight, group) in enumerate(groups):
+            joints[index, slot] = group
+            weights[index, slot] = min(1.0, weight / total)
+    return joints, weights
+
+
 def weld_keys(mesh):
     """Per vertex a key of its vertex groups and weights (what moves together under an Armature
     modifier), so that vertices sharing a position but not their weights are not welded."""

@@ -80,6 +80,7 @@ class Runtime:
         self.signature = geometry.topology_signature(self.vertex_count, sizes, corners)
         self.layer = abi.Layer(lib, self.vertex_count, sizes, corners)
         self.layer.set_weld_keys(geometry.weld_keys(mesh))
+        self.layer.set_skin_hint(*geometry.skin_hint(mesh))
         self.layer.bind(geometry.to_gltf(geometry.vertex_positions(mesh)))
         self.picker = None
         self.snapshot = None  # the stored text the layer currently holds
