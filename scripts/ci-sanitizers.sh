@@ -45,18 +45,18 @@ run_asan() {
   log "ASan+UBSan: build"
   cmake --build "$build" -j"$jobs"
   log "ASan+UBSan: run the test suite"
-  (cd "$build" && ctest --output-on-failure -j"$jobs" -LE 'blender|frames')
-  # The frames label (issue 13's fold sweep and real-character checks, not all passing yet)
+  (cd "$build" && ctest --output-on-failure -j"$jobs" -LE 'blender|open')
+  # The open label (checks of an open issue that still fail: issue 13's real-character jumps)
   # runs for sanitizer reports only: a memory or undefined-behaviour error fails the stage, a
-  # flip or jump over its limit does not (scripts/test.sh reports those).
-  log "ASan+UBSan: the frames label, for sanitizer reports"
-  local frames_log="$build/frames-sanitizers.log"
-  (cd "$build" && ctest --output-on-failure -j"$jobs" -L frames >"$frames_log" 2>&1) || true
+  # jump over its limit does not (scripts/test.sh reports those).
+  log "ASan+UBSan: the open label, for sanitizer reports"
+  local frames_log="$build/open-sanitizers.log"
+  (cd "$build" && ctest --output-on-failure -j"$jobs" -L open >"$frames_log" 2>&1) || true
   if grep -qE "AddressSanitizer|LeakSanitizer|runtime error:" "$frames_log"; then
     cat "$frames_log"
     return 1
   fi
-  echo "ci-sanitizers: frames label: no sanitizer report ($(grep -c '\*\*\*Failed' "$frames_log" || true) checks over their limits, issue 13)" >&2
+  echo "ci-sanitizers: open label: no sanitizer report ($(grep -c '\*\*\*Failed' "$frames_log" || true) checks over their limits, issue 13)" >&2
 }
 
 run_tsan() {

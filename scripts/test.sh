@@ -28,13 +28,14 @@ if [[ -z "${PA_REQUIRE_LABELS+set}" ]]; then
     PA_REQUIRE_LABELS="blender sessions e2e"
   fi
 fi
-# The fold sweep and real-character frame checks (label frames) are the target of issue 13,
-# still open: some rigs fail with today's frames. A default run leaves them out of the verdict,
-# then runs them and prints their summary.
-frames_report=""
+# Checks of an open issue that still fail (label open: the real characters' jump check of
+# issue 13) are left out of a default run's verdict, then run apart and summarised. The rest of
+# the frame checks (label frames: the fold sweep, the characters' flips, cracks and continuity)
+# are in the verdict.
+open_report=""
 if (($# == 0)); then
-  set -- -LE frames
-  frames_report=1
+  set -- -LE open
+  open_report=1
 fi
 junit="$build/Testing/ctest-run.xml"
 rm -f "$junit"
@@ -44,11 +45,11 @@ if [[ -f "$junit" ]]; then
   python3 "$root/tests/check_ctest_run.py" --build "$build" --junit "$junit" \
     --require-labels "$PA_REQUIRE_LABELS" || status=1
 fi
-if [[ -n "$frames_report" ]]; then
+if [[ -n "$open_report" ]]; then
   # Printed without ctest's closing line: these results are a report, not the run's verdict.
-  ctest -j"$(nproc)" -L frames 2>&1 | grep -E '\*\*\*Failed' | sed 's/^ *[0-9]*\/[0-9]* //' ||
+  ctest -j"$(nproc)" -L open 2>&1 | grep -E '\*\*\*Failed' | sed 's/^ *[0-9]*\/[0-9]* //' ||
     true
-  echo "frames: the lines above (if any) are fold-sweep or real-character checks over their" \
-    "limits (issue 13 open; ctest -L frames for the tables)"
+  echo "open: the lines above (if any) are checks of an open issue over their limits" \
+    "(issue 13: the real characters' jumps; ctest -L 'frames|open' for the tables)"
 fi
 exit "$status"

@@ -1,14 +1,22 @@
 include(GoogleTest)
 
-# pa_add_test(NAME SOURCES... LIBS ... [LABELS ...]): one gtest executable per module test file.
-# LABELS become ctest labels of every test it holds (`ctest -L frames`, `ctest -LE frames`).
+# pa_add_test(NAME SOURCES... LIBS ... [LABELS ...] [OPEN PATTERN]): one gtest executable per
+# module test file. LABELS become ctest labels of every test it holds (`ctest -L frames`), except
+# the tests matching the gtest filter PATTERN, labelled `open` instead: checks of an open issue
+# that still fail, left out of scripts/test.sh's verdict and reported apart (`ctest -L open`).
 function(pa_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "OPEN" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE pa_warnings ${ARG_LIBS} GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     PA_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PA_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  if(ARG_LABELS)
+  if(ARG_OPEN)
+    # One label each: a list value does not survive gtest_discover_tests' PROPERTIES.
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${ARG_OPEN}"
+                         PROPERTIES LABELS open)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${ARG_OPEN}"
+                         PROPERTIES LABELS "${ARG_LABELS}")
+  elseif(ARG_LABELS)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
   else()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)

@@ -6,7 +6,7 @@ pa_add_test(pa_deformer_layer_file_test SOURCES layer_file_test.cpp
 pa_add_test(pa_deformer_sparse_evaluate_test SOURCES sparse_evaluate_test.cpp
             LIBS pa_deformer pa_test_support TBB::tbb)
 # The fold sweep of issue 13 (label `frames`: it measures the frame method against the issue's
-# limits; `ctest -LE frames` leaves it out).
+# limits; `ctest -L frames` prints the tables).
 pa_add_test(pa_deformer_fold_sweep_test SOURCES fold_sweep_test.cpp
             LIBS pa_deformer pa_test_support pa_host_frames_report LABELS frames)
 # The sparse-evaluation test switches the layer's private frame path (src/deformer/frame_path.hpp).
