@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The names of the ABI's enums agree everywhere they are written: the values of pointanim.h,
 the one table per enum (include/pointanim/names.hpp), the Blender binding's dictionaries
-(hosts/blender/pointanim/abi.py) and the add-on's menu words (props.py). Any disagreement fails.
+(hosts/blender/pointanim/abi.py) and the add-on's menu words (props.py), and the binding's
+defaults (abi.py DEFAULT_*) with the plugin's. Any disagreement fails.
 
 usage: names_agree.py REPO
 """
@@ -15,6 +16,16 @@ ENUMS = {  # C prefix -> (names.hpp table, abi.py dict, props.py words)
     "PA_FALLOFF_": ("falloffs", "FALLOFFS", "_FALLOFF_TEXT"),
     "PA_INTERPOLATION_": ("interpolations", "INTERPOLATIONS", "_INTERPOLATION_TEXT"),
 }
+
+
+# The binding's defaults (abi.py) and where the plugin states them: (abi.py name, enum prefix,
+# file, pattern whose group is the default as the C++ enum's member or as its table name).
+DEFAULTS = (
+    ("DEFAULT_INTERPOLATION", "PA_INTERPOLATION_", ("include", "pointanim", "deformer.hpp"),
+     r"\binterpolation_ = spline::Interpolation::(\w+);"),
+    ("DEFAULT_FALLOFF", "PA_FALLOFF_", ("src", "io", "session.cpp"),
+     r'"falloff", names::falloffs, "([^"]+)"'),
+)
 
 
 def read(repo, *parts):
@@ -70,6 +81,21 @@ def main():
             problems.append("props.py %s words %s, the table names %s"
                             % (words, sorted(menu), sorted(expected)))
         print("%s: %s" % (table, expected))
+        for default, default_prefix, where, pattern in DEFAULTS:
+            if default_prefix != prefix:
+                continue
+            found = re.search(pattern, read(repo, *where))
+            if not found:
+                problems.append("%s: no default matching %s" % (os.path.join(*where), pattern))
+                continue
+            stated = found.group(1)
+            by_member = {c[len(prefix):].lower(): n for n, c in entries.items()}
+            plugin = stated if stated in entries else by_member.get(stated)
+            bound = python_dict(abi, default, "abi.py")
+            if bound != plugin:
+                problems.append("abi.py %s = %r, the plugin's default (%s) is %r"
+                                % (default, bound, os.path.join(*where), plugin))
+            print("%s: %r" % (default, bound))
     for p in problems:
         print("MISMATCH: " + p)
     return 1 if problems else 0

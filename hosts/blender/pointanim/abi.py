@@ -579,3 +579,10 @@ def load(path):
         library = Library(key)
         _loaded[key] = library
     return library
+
+
+# The defaults of click-session-v1 for a field left out, spelled by the tables above: the mode
+# a new pa_layer interpolates with, and a `tool` event's falloff. tests/plugin/names_agree.py
+# checks them against the plugin's (deformer.hpp, src/io/session.cpp) and names.hpp.
+DEFAULT_INTERPOLATION = "catmull-rom"
+DEFAULT_FALLOFF = "smooth"

@@ -104,14 +104,14 @@ def _parse_event(raw, where):
         if event["radius"] <= 0.0:
             raise SessionError(f"{where}: 'radius' must be > 0")
         event["strength"] = _number(raw.get("strength", 1.0), where, "strength")
-        falloff = raw.get("falloff", "smooth")
+        falloff = raw.get("falloff", abi.DEFAULT_FALLOFF)
         if falloff not in abi.FALLOFFS:
             raise SessionError(
                 f"{where}: unknown falloff '{falloff}' (one of {', '.join(abi.FALLOFFS)})"
             )
         event["falloff"] = falloff
     elif kind == "interpolation":
-        mode = raw.get("mode", "catmull-rom")
+        mode = raw.get("mode", abi.DEFAULT_INTERPOLATION)
         if mode not in abi.INTERPOLATIONS:
             raise SessionError(
                 f"{where}: unknown interpolation '{mode}' (one of {', '.join(abi.INTERPOLATIONS)})"
