@@ -410,11 +410,13 @@ class Drawing(t.unittest.TestCase):
                 "radius": 0.2,
                 "strength": 0.5,
                 "falloff": "linear",
+                "mode": "INVERT",
             },
         )()
         stroke.draw(fake, bpy.context)
         self.assertEqual(
-            [e[1] for e in log if e[0] == "prop"], ["tool", "radius", "strength", "falloff"]
+            [e[1] for e in log if e[0] == "prop"],
+            ["tool", "radius", "strength", "falloff", "mode"],
         )
         self.assertIn("3 points", " ".join(e[1] for e in log if e[0] == "label"))
 
@@ -476,6 +478,7 @@ class Drawing(t.unittest.TestCase):
                     yield from idnames(item)
 
         self.assertIn("pointanim.sculpt_tool", list(idnames(cls._tools["OBJECT"])))
+        self.assertIn("pointanim.sculpt_tool", list(idnames(cls._tools["POSE"])))
 
 
 t.run()

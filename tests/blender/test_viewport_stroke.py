@@ -296,14 +296,5 @@ class ViewportStrokes(t.unittest.TestCase):
         np.testing.assert_allclose(hit, positions[vertex], atol=1e-4)
         stroke.cancel()
 
-    def test_orthographic_view_is_refused_with_a_message(self):
-        region = types.SimpleNamespace(width=100, height=100)
-        region_3d = types.SimpleNamespace(
-            is_perspective=False, view_matrix=Matrix(), window_matrix=Matrix()
-        )
-        with self.assertRaises(self.addon.camera.ViewError) as caught:
-            self.addon.sculpt.ViewportStroke(bpy.context, self.source, region, region_3d)
-        self.assertIn("orthographic", str(caught.exception))
-
 
 t.run()

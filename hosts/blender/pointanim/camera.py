@@ -10,8 +10,18 @@ view-space ray through region pixel (mx, my) (origin bottom-left) is (xv, yv, -1
     xv = (2 mx / W - 1 + P[0][2]) / P[0][0],   yv = (2 my / H - 1 + P[1][2]) / P[1][1].
 The session camera takes the view's eye and axes and t = 1 / P[1][1]; a region pixel is then
 mapped to the session pixel whose ray is the same (any viewport size, so one recorded session
-can hold strokes made in regions of different sizes). Orthographic views have no eye; they
-are refused (a session camera is perspective).
+can hold strokes made in regions of different sizes).
+
+An orthographic view (front, side, top, or an orthographic camera) is the `ortho_camera` of
+layers-and-poses.md: eye, target, up and `height`, the view's vertical extent; the ray through
+session pixel (x, y) starts at eye + sx r + sy u, sx = (2x/w - 1)(height/2)(w/h),
+sy = (1 - 2y/h)(height/2), and runs along f. For an orthographic projection P the view-space
+offset of region pixel (mx, my) is
+    xv = (2 mx / W - 1 - P[0][3]) / P[0][0],   yv = (2 my / H - 1 - P[1][3]) / P[1][1],
+so height = 2 / P[1][1] and the session pixel is x = w/2 (xv / ((height/2) w/h) + 1),
+y = h/2 (1 - yv / (height/2)). Blender draws what lies behind an orthographic view's origin
+too (its clipping starts behind it), while a session's rays start at the eye: the eye is the
+view's origin moved back along -f by `behind` (the caller's distance, enough for the mesh).
 """
 
 import math
@@ -42,20 +52,58 @@ class SessionCamera:
         }
 
     def key(self):
-        return self.eye + self.target + self.up + (self.fov_y_deg,)
+        return ("camera",) + self.eye + self.target + self.up + (self.fov_y_deg,)
+
+    def apply(self, picker, viewport):
+        picker.set_camera(self.eye, self.target, self.up, self.fov_y_deg, *viewport)
+
+
+class OrthoSessionCamera:
+    """An `ortho_camera` (layers-and-poses.md) in glTF axes: eye, target, up, height."""
+
+    def __init__(self, eye, target, up, height):
+        self.eye = tuple(float(v) for v in eye)
+        self.target = tuple(float(v) for v in target)
+        self.up = tuple(float(v) for v in up)
+        self.height = float(height)
+
+    def event(self):
+        return {
+            "type": "ortho_camera",
+            "eye": list(self.eye),
+            "target": list(self.target),
+            "up": list(self.up),
+            "height": self.height,
+        }
+
+    def key(self):
+        return ("ortho_camera",) + self.eye + self.target + self.up + (self.height,)
+
+    def apply(self, picker, viewport):
+        """pa_picker_set_ortho_camera (abi.py declares it; its Picker has no method for it)."""
+        import ctypes
+
+        def vector(values):
+            return (ctypes.c_double * 3)(*[float(v) for v in values])
+
+        status = picker.lib.pa_picker_set_ortho_camera(
+            picker.handle,
+            vector(self.eye),
+            vector(self.target),
+            vector(self.up),
+            self.height,
+            int(viewport[0]),
+            int(viewport[1]),
+        )
+        picker.lib.check(status, "pa_picker_set_ortho_camera", picker.last_error)
 
 
 class RegionView:
     """A 3D view region's camera: SessionCamera plus the region-to-session pixel mapping."""
 
-    def __init__(self, region, region_3d):
+    def __init__(self, region, region_3d, behind=0.0):
         if region is None or region_3d is None:
             raise ViewError("no 3D view region: run this from a 3D Viewport")
-        if not region_3d.is_perspective:
-            raise ViewError(
-                "the view is orthographic; Point Animation picks with perspective cameras "
-                "(switch with View > Perspective/Orthographic, Numpad 5)"
-            )
         self.width, self.height = int(region.width), int(region.height)
         if self.width <= 0 or self.height <= 0:
             raise ViewError("the 3D view region has no size")
@@ -65,9 +113,23 @@ class RegionView:
         up = view_to_world.col[1].xyz.normalized()
         p = region_3d.window_matrix
         self.p00, self.p11 = float(p[0][0]), float(p[1][1])
-        self.p02, self.p12 = float(p[0][2]), float(p[1][2])
+        self.orthographic = not region_3d.is_perspective
+        if self.orthographic:  # the offsets are the projection's translation
+            self.p02, self.p12 = -float(p[0][3]), -float(p[1][3])
+        else:
+            self.p02, self.p12 = float(p[0][2]), float(p[1][2])
         if self.p00 <= 0 or self.p11 <= 0:
             raise ViewError("the view's projection matrix is degenerate")
+        if self.orthographic:
+            self.half_height = 1.0 / self.p11
+            eye = eye - float(behind) * forward
+            self.camera = OrthoSessionCamera(
+                geometry.vector_to_gltf(eye),
+                geometry.vector_to_gltf(eye + forward),
+                geometry.vector_to_gltf(up),
+                2.0 * self.half_height,
+            )
+            return
         self.tan_half_fov = 1.0 / self.p11
         fov = math.degrees(2.0 * math.atan(self.tan_half_fov))
         self.camera = SessionCamera(
@@ -78,7 +140,8 @@ class RegionView:
         )
 
     def view_ray(self, mx, my):
-        """(xv, yv): the view-space ray (xv, yv, -1) through region pixel (mx, my)."""
+        """(xv, yv): the view-space ray (xv, yv, -1) through region pixel (mx, my); in an
+        orthographic view, the ray's view-space offset (xv, yv, 0) from the view's axis."""
         xv = (2.0 * mx / self.width - 1.0 + self.p02) / self.p00
         yv = (2.0 * my / self.height - 1.0 + self.p12) / self.p11
         return xv, yv
@@ -89,6 +152,7 @@ class RegionView:
         width, height = viewport
         xv, yv = self.view_ray(mx, my)
         aspect = width / height
-        x = 0.5 * width * (xv / (self.tan_half_fov * aspect) + 1.0)
-        y = 0.5 * height * (1.0 - yv / self.tan_half_fov)
+        half = self.half_height if self.orthographic else self.tan_half_fov
+        x = 0.5 * width * (xv / (half * aspect) + 1.0)
+        y = 0.5 * height * (1.0 - yv / half)
         return x, y

@@ -11,6 +11,7 @@ from bpy.props import (
     BoolProperty,
     EnumProperty,
     FloatProperty,
+    FloatVectorProperty,
     IntProperty,
     PointerProperty,
     StringProperty,
@@ -176,6 +177,16 @@ class PointAnimObjectSettings(bpy.types.PropertyGroup):
     )
 
 
+def _get_radius_zoom(self):
+    """Pixels per world unit at the brush's depth in the 3D view of the context (1 where
+    there is none): wm.radial_control's zoom_path, so that F shows and sets the world radius
+    as the circle cursor draws it."""
+    from . import sculpt
+
+    scale = sculpt.pixels_per_unit(bpy.context) or 1.0
+    return (scale, scale)
+
+
 class PointAnimBrush(bpy.types.PropertyGroup):
     tool: EnumProperty(name="Tool", items=TOOL_ITEMS, default="move")
     radius: FloatProperty(
@@ -189,12 +200,19 @@ class PointAnimBrush(bpy.types.PropertyGroup):
     )
     strength: FloatProperty(
         name="Strength",
-        description="Weight at the brush centre",
+        description="Weight at the brush centre (Ctrl held at the press inverts the tool)",
         default=1.0,
         min=0.0,
         soft_max=1.0,
+        subtype="FACTOR",  # the radial control (Shift+F) shows a factor as a ring
     )
     falloff: EnumProperty(name="Falloff", items=FALLOFF_ITEMS, default="smooth")
+    radius_zoom: FloatVectorProperty(
+        name="Radius Zoom",
+        description="Pixels per world unit at the brush in the view (for the radial control)",
+        size=2,
+        get=_get_radius_zoom,
+    )
 
 
 class PointAnimStrokePoint(bpy.types.PropertyGroup):

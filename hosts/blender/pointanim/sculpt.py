@@ -7,7 +7,14 @@ matrices, region pixels mapped to session pixels, see camera.py) through the sam
 replay uses, and the operator returns FINISHED on release: one Blender undo step per stroke.
 The operator also keeps the stroke's region pixels in its `stroke` property, so a script (or
 Blender's redo) can run the same stroke again with execute().
+
+Sculpt mode's habits: Ctrl held at the press inverts the tool (stroke_brush, INVERTED), Shift
+smooths; F and Shift+F are Blender's radial control on the brush's radius and strength. The
+tool exists in Object Mode and in Pose Mode, where a stroke sculpts the layered mesh under the
+mouse (the armature stays active).
 """
+
+import math
 
 import bpy
 from bpy.props import CollectionProperty, EnumProperty, FloatProperty
@@ -22,13 +29,57 @@ def brush_settings(scene):
     return (brush.tool, float(brush.radius), float(brush.strength), brush.falloff)
 
 
+# What Ctrl (invert) makes of a tool, as in sculpt mode: (the tool the stroke runs, the factor
+# of its strength). A negative strength reverses a tool (docs/picking.md): move goes against
+# the mouse, inflate deflates, smooth sharpens. Erase has no inverse (Ctrl leaves it as it
+# is); a `mask` tool would map to ("unmask", 1.0).
+INVERTED = {"move": ("move", -1.0), "smooth": ("smooth", -1.0), "inflate": ("inflate", -1.0)}
+STROKE_MODES = (
+    ("NORMAL", "Normal", "The brush as it is set"),
+    ("INVERT", "Invert", "The tool's inverse (Ctrl held): move against, deflate, sharpen"),
+    ("SMOOTH", "Smooth", "The Smooth tool with the brush's radius and strength (Shift held)"),
+)
+
+
+def stroke_brush(brush, mode):
+    """The brush a stroke in `mode` runs with: what it does, and what a session records."""
+    tool, radius, strength, falloff = brush
+    if mode == "INVERT" and tool in INVERTED:
+        inverse, factor = INVERTED[tool]
+        return (inverse, radius, factor * strength, falloff)
+    if mode == "SMOOTH":
+        return ("smooth", radius, strength, falloff)
+    return brush
+
+
+def _behind(obj, region_3d):
+    """How far an orthographic view's eye goes back along -f so that the layered mesh lies in
+    front of it (a session's rays start at the eye; Blender also shows what is behind the
+    view's origin): the output's bounding box plus its diagonal, rounded up to a power of two
+    so that the eye, and the recorded `ortho_camera`, stay the same from stroke to stroke."""
+    from mathutils import Vector
+
+    output = obj.pointanim.output or obj
+    corners = [output.matrix_world @ Vector(c) for c in output.bound_box]
+    view_to_world = region_3d.view_matrix.inverted()
+    eye = view_to_world.translation
+    forward = -view_to_world.col[2].xyz.normalized()
+    diagonal = (corners[6] - corners[0]).length
+    needed = max((eye - c).dot(forward) for c in corners) + diagonal
+    return 2.0 ** math.ceil(math.log2(needed)) if needed > 0 else 0.0
+
+
 class ViewportStroke:
     """One stroke in a 3D view region; press/drag/release take region pixels (origin bottom
     left, as event.mouse_region_x/y)."""
 
     def __init__(self, context, obj, region=None, region_3d=None, brush=None):
         self.obj = obj
-        self.view = camera.RegionView(region or context.region, region_3d or context.region_data)
+        region, region_3d = region or context.region, region_3d or context.region_data
+        behind = 0.0
+        if region_3d is not None and not region_3d.is_perspective:
+            behind = _behind(obj, region_3d)
+        self.view = camera.RegionView(region, region_3d, behind)
         self.sculptor = session.Sculptor(context, obj)
         self.brush = brush if brush is not None else brush_settings(context.scene)
         self.frame = context.scene.frame_current
@@ -93,8 +144,49 @@ class ViewportStroke:
         return {"RUNNING_MODAL"}
 
 
-def _stroke_object(context):
-    return layers.source_of(context.active_object)
+def _posing(context):
+    """The armature in Pose Mode, if that is the mode."""
+    obj = context.active_object
+    return obj if context.mode == "POSE" and obj is not None and obj.type == "ARMATURE" else None
+
+
+def _deformed_by(armature, scene):
+    """The layered objects an Armature modifier of which uses `armature` (else all)."""
+    objects = layers.layered_objects(scene)
+    mine = [
+        obj
+        for obj in objects
+        if any(m.type == "ARMATURE" and m.object == armature for m in obj.modifiers)
+    ]
+    return mine or objects
+
+
+def object_under(context, mx, my, region=None, region_3d=None):
+    """The layered object whose output Blender shows under region pixel (mx, my), or None."""
+    from bpy_extras import view3d_utils
+
+    region, region_3d = region or context.region, region_3d or context.region_data
+    if region is None or region_3d is None:
+        return None
+    origin = view3d_utils.region_2d_to_origin_3d(region, region_3d, (mx, my))
+    direction = view3d_utils.region_2d_to_vector_3d(region, region_3d, (mx, my))
+    hit, _, _, _, obj, _ = context.scene.ray_cast(
+        context.evaluated_depsgraph_get(), origin, direction
+    )
+    return layers.source_of(getattr(obj, "original", obj)) if hit else None
+
+
+def _stroke_object(context, point=None):
+    """The layered object a stroke edits: the active one (or the source of the active output);
+    in Pose Mode the one under `point` (region pixels), or without a point the first the
+    armature deforms (poll, the cursor's depth)."""
+    armature = _posing(context)
+    if armature is None:
+        return layers.source_of(context.active_object)
+    if point is not None:
+        return object_under(context, *point)
+    objects = _deformed_by(armature, context.scene)
+    return objects[0] if objects else None
 
 
 class POINTANIM_OT_stroke(bpy.types.Operator):
@@ -123,6 +215,12 @@ class POINTANIM_OT_stroke(bpy.types.Operator):
     )
     strength: FloatProperty(name="Strength", min=0.0, soft_max=1.0, options={"SKIP_SAVE"})
     falloff: EnumProperty(name="Falloff", items=props.FALLOFF_ITEMS, options={"SKIP_SAVE"})
+    mode: EnumProperty(
+        name="Mode",
+        description="Normal, inverted (Ctrl held at the press) or smoothing (Shift held)",
+        items=STROKE_MODES,
+        options={"SKIP_SAVE"},
+    )
 
     @classmethod
     def poll(cls, context):
@@ -133,13 +231,15 @@ class POINTANIM_OT_stroke(bpy.types.Operator):
         )
 
     def _brush(self, context):
-        """The brush of the operator's properties where they are set, else the scene's."""
+        """The brush of the operator's properties where they are set, else the scene's, in
+        the operator's mode (inverted, smoothing)."""
         scene_brush = brush_settings(context.scene)
         names = ("tool", "radius", "strength", "falloff")
-        return tuple(
+        brush = tuple(
             getattr(self, name) if self.properties.is_property_set(name) else value
             for name, value in zip(names, scene_brush)
         )
+        return stroke_brush(brush, getattr(self, "mode", "NORMAL"))
 
     def draw(self, context):
         layout = self.layout
@@ -147,15 +247,18 @@ class POINTANIM_OT_stroke(bpy.types.Operator):
         layout.prop(self, "radius")
         layout.prop(self, "strength")
         layout.prop(self, "falloff")
+        layout.prop(self, "mode")
         layout.label(text=f"{len(self.stroke)} points, frame {context.scene.frame_current}")
 
     def invoke(self, context, event):
         self.tool, self.radius, self.strength, self.falloff = brush_settings(context.scene)
+        mouse = (event.mouse_region_x, event.mouse_region_y)
+        obj = _stroke_object(context, mouse)
+        if obj is None:  # Pose Mode, no layered mesh under the mouse: Blender's click
+            return {"CANCELLED", "PASS_THROUGH"}
         try:
-            self._stroke = ViewportStroke(
-                context, _stroke_object(context), brush=self._brush(context)
-            )
-            hit = self._stroke.press(event.mouse_region_x, event.mouse_region_y)
+            self._stroke = ViewportStroke(context, obj, brush=self._brush(context))
+            hit = self._stroke.press(*mouse)
         except ERRORS as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
@@ -191,8 +294,12 @@ class POINTANIM_OT_stroke(bpy.types.Operator):
         if len(points) < 2:
             self.report({"ERROR"}, "a stroke needs at least a press and a release point")
             return {"CANCELLED"}
+        obj = _stroke_object(context, points[0])
+        if obj is None:
+            self.report({"WARNING"}, "no layered mesh under the stroke's start; nothing changed")
+            return {"CANCELLED"}
         try:
-            stroke = ViewportStroke(context, _stroke_object(context), brush=self._brush(context))
+            stroke = ViewportStroke(context, obj, brush=self._brush(context))
             if not stroke.press(*points[0]):
                 self.report({"WARNING"}, "the stroke starts off the mesh; nothing changed")
                 return {"CANCELLED"}
@@ -248,16 +355,17 @@ def _tool_active(context):
     return tool is not None and tool.idname == POINTANIM_TL_sculpt.bl_idname
 
 
-def _draw_cursor():
-    context = bpy.context
+def pixels_per_unit(context):
+    """Region pixels per world unit where the brush is measured in the region of `context`
+    (the depth of the stroke's hit, else of the layered object's centre); None without a 3D
+    view region or a layered object. The circle cursor and the radial control (F, as the
+    brush's `radius_zoom`) draw the world radius with it."""
     region, region_3d = context.region, context.region_data
-    if cursor.position is None or region is None or region_3d is None:
-        return
-    if region.as_pointer() != cursor.region or not _tool_active(context):
-        return
+    if region is None or region_3d is None or not hasattr(region_3d, "view_matrix"):
+        return None
     obj = _stroke_object(context)
     if obj is None:
-        return
+        return None
     from bpy_extras import view3d_utils
     from mathutils import Vector
 
@@ -270,17 +378,27 @@ def _draw_cursor():
         corners = [output.matrix_world @ Vector(c) for c in output.bound_box]
         centre = sum(corners, Vector()) / 8.0
     right = region_3d.view_matrix.inverted().col[0].xyz.normalized()
-    radius = context.scene.pointanim_brush.radius
     a = view3d_utils.location_3d_to_region_2d(region, region_3d, centre)
-    b = view3d_utils.location_3d_to_region_2d(region, region_3d, centre + radius * right)
+    b = view3d_utils.location_3d_to_region_2d(region, region_3d, centre + right)
     if a is None or b is None:
-        return
-    import math
+        return None
+    return (b - a).length
 
+
+def _draw_cursor():
+    context = bpy.context
+    region, region_3d = context.region, context.region_data
+    if cursor.position is None or region is None or region_3d is None:
+        return
+    if region.as_pointer() != cursor.region or not _tool_active(context):
+        return
+    scale = pixels_per_unit(context)
+    if scale is None:
+        return
     import gpu
     from gpu_extras.batch import batch_for_shader
 
-    pixels = (b - a).length
+    pixels = scale * context.scene.pointanim_brush.radius
     x, y = cursor.position
     segments = 48
     circle = [
@@ -312,6 +430,15 @@ class POINTANIM_OT_brush_cursor(bpy.types.Operator):
         return {"PASS_THROUGH"}
 
 
+def _radial_control(prop, **paths):
+    """Keymap properties of wm.radial_control on the scene brush's `prop`, as sculpt mode's
+    F / Shift+F on its brush."""
+    path = "scene.pointanim_brush."
+    items = [("data_path_primary", path + prop)]
+    items += [(name, path + value) for name, value in paths.items()]
+    return {"properties": items}
+
+
 class POINTANIM_TL_sculpt(bpy.types.WorkSpaceTool):
     bl_space_type = "VIEW_3D"
     bl_context_mode = "OBJECT"
@@ -319,12 +446,33 @@ class POINTANIM_TL_sculpt(bpy.types.WorkSpaceTool):
     bl_label = "Point Animation"
     bl_description = (
         "Sculpt the Point Animation layer of the selected character at the current frame: "
-        "each stroke edits (or creates) the key of this frame"
+        "each stroke edits (or creates) the key of this frame. Ctrl inverts the tool, Shift "
+        "smooths; F / Shift+F set radius and strength"
     )
     bl_icon = "brush.sculpt.grab"
     bl_widget = None
     bl_keymap = (
         ("pointanim.stroke", {"type": "LEFTMOUSE", "value": "PRESS"}, None),
+        (
+            "pointanim.stroke",
+            {"type": "LEFTMOUSE", "value": "PRESS", "ctrl": True},
+            {"properties": [("mode", "INVERT")]},
+        ),
+        (
+            "pointanim.stroke",
+            {"type": "LEFTMOUSE", "value": "PRESS", "shift": True},
+            {"properties": [("mode", "SMOOTH")]},
+        ),
+        (
+            "wm.radial_control",
+            {"type": "F", "value": "PRESS"},
+            _radial_control("radius", zoom_path="radius_zoom"),
+        ),
+        (
+            "wm.radial_control",
+            {"type": "F", "value": "PRESS", "shift": True},
+            _radial_control("strength"),
+        ),
         ("pointanim.brush_cursor", {"type": "MOUSEMOVE", "value": "ANY"}, None),
     )
 
@@ -336,6 +484,13 @@ class POINTANIM_TL_sculpt(bpy.types.WorkSpaceTool):
         layout.prop(brush, "falloff", text="")
 
 
+class POINTANIM_TL_sculpt_pose(POINTANIM_TL_sculpt):
+    """The same tool in Pose Mode: a stroke sculpts the layered mesh under the mouse."""
+
+    bl_context_mode = "POSE"
+
+
+TOOLS = (POINTANIM_TL_sculpt, POINTANIM_TL_sculpt_pose)
 classes = (POINTANIM_OT_stroke, POINTANIM_OT_brush_cursor)
 
 _tool_registered = False
@@ -361,7 +516,8 @@ def register_tool():
     """Registers the toolbar tool when there are key configurations; True when it is."""
     global _tool_registered
     if not _tool_registered and keyconfigs_ready():
-        bpy.utils.register_tool(POINTANIM_TL_sculpt, separator=True)
+        for tool in TOOLS:
+            bpy.utils.register_tool(tool, separator=True)
         _tool_registered = True
     return _tool_registered
 
@@ -391,7 +547,8 @@ def unregister():
     if bpy.app.timers.is_registered(_register_tool_later):
         bpy.app.timers.unregister(_register_tool_later)
     if _tool_registered:
-        bpy.utils.unregister_tool(POINTANIM_TL_sculpt)
+        for tool in reversed(TOOLS):
+            bpy.utils.unregister_tool(tool)
         _tool_registered = False
     for cls in reversed(classes):
         bpy.utils.unregister_class(cls)

@@ -93,6 +93,13 @@ def _parse_event(raw, where):
         if not 0.0 < fov < 180.0:
             raise SessionError(f"{where}: 'fov_y_deg' must be between 0 and 180, not {fov}")
         event["fov_y_deg"] = fov
+    elif kind == "ortho_camera":  # layers-and-poses.md, "Orthographic views"
+        event["eye"] = _vector(_field(raw, "eye", where), where, "eye")
+        event["target"] = _vector(_field(raw, "target", where), where, "target")
+        event["up"] = _vector(_field(raw, "up", where), where, "up")
+        event["height"] = _number(_field(raw, "height", where), where, "height")
+        if not event["height"] > 0.0:
+            raise SessionError(f"{where}: 'height' must be > 0, not {event['height']}")
     elif kind in ("frame", "delete_key"):
         event["frame"] = _integer(_field(raw, "frame", where), where, "frame")
     elif kind == "tool":
@@ -159,7 +166,7 @@ def parse_session(text, source):
         where = f"{source}: event {index}"
         event = _parse_event(raw, where)
         kind = event["type"]
-        if kind == "camera":
+        if kind in ("camera", "ortho_camera"):
             have_camera = True
         elif kind == "tool":
             have_tool = True
@@ -206,8 +213,8 @@ class Sculptor:
         self.stroke = None  # (frame, skinned, displayed) while a stroke is in progress
 
     def set_camera(self, session_camera, viewport):
-        c = session_camera
-        self.picker.set_camera(c.eye, c.target, c.up, c.fov_y_deg, viewport[0], viewport[1])
+        """A camera.SessionCamera (perspective) or camera.OrthoSessionCamera."""
+        session_camera.apply(self.picker, viewport)
 
     def set_brush(self, tool, radius, strength, falloff):
         self.picker.set_brush(tool, radius, strength, falloff)
@@ -292,6 +299,13 @@ def replay(context, obj, path, reset=True):
                         sculptor.set_camera(
                             camera.SessionCamera(
                                 event["eye"], event["target"], event["up"], event["fov_y_deg"]
+                            ),
+                            viewport,
+                        )
+                    elif kind == "ortho_camera":
+                        sculptor.set_camera(
+                            camera.OrthoSessionCamera(
+                                event["eye"], event["target"], event["up"], event["height"]
                             ),
                             viewport,
                         )
