@@ -65,9 +65,12 @@ if(PA_XVFB_RUN)
                    --plugin $<TARGET_FILE:pointanim_plugin> --host $<TARGET_FILE:pointanim_host>
                    --source ${PROJECT_SOURCE_DIR} --work ${work})
   set_tests_properties(blender.ui_modal PROPERTIES LABELS blender TIMEOUT 300)
+  # The add-on from the zip, enabled in a user configuration's preferences, in a window.
+  pa_add_blender_test(ui_habits test_ui_habits.py ENVIRONMENT PA_XVFB_RUN=${PA_XVFB_RUN})
 else()
   set(reason "no xvfb-run on PATH at configure time (apt-get install xvfb xauth): the modal \
 operator is not tested through the event loop; the headless stroke tests still run")
   message(WARNING "Blender test blender.ui_modal SKIPPED: ${reason}")
   pa_add_skipped_test(blender.ui_modal "${reason}")
+  pa_add_skipped_test(blender.ui_habits "${reason}")
 endif()
