@@ -188,7 +188,12 @@ class Drawing(t.unittest.TestCase):
         for frame, count in keys:
             self.assertIn(str(count), labels)
         props = [entry[1] for entry in log if entry[0] == "prop"]
-        self.assertEqual(props, ["interpolation", "relax_iterations", "relax_strength"])
+        self.assertEqual(
+            props, ["interpolation", "relax_iterations", "relax_strength", "onion_skin"]
+        )
+        source.pointanim.onion_skin = True  # its count and step appear while it is on
+        props = [entry[1] for entry in draw_panel(bpy.context) if entry[0] == "prop"]
+        self.assertEqual(props[-3:], ["onion_skin", "onion_count", "onion_step"])
         for idname in (
             "pointanim.bake_pc2",
             "pointanim.record_session",
@@ -280,6 +285,8 @@ class Drawing(t.unittest.TestCase):
         bpy.ops.pointanim.bake_pc2(filepath=t.work("fits.pc2"), frame_start=0, frame_end=48)
         self.assertFits(bpy.context, "a bake shown")
         bpy.ops.pointanim.show_live()
+        source.pointanim.onion_skin = True
+        self.assertFits(bpy.context, "onion skin on")
         source.pointanim.relax_iterations = 3
         bpy.ops.pointanim.record_session(filepath=t.work("fits.json"))
         try:

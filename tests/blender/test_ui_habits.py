@@ -4,7 +4,8 @@
 own, enabled and saved in its preferences; then a Blender with a window on a virtual display
 (xvfb-run, no --factory-startup, --enable-event-simulate) runs ui_habits_probe.py, which
 drives Blender's keymaps with simulated events: F / Shift+F (the radial control), a Ctrl and a
-Shift stroke, a stroke in View > Front, a stroke in Pose Mode. Each of the probe's checks is a
+Shift stroke, a stroke in View > Front, a stroke in Pose Mode, the onion skin drawn (item 8).
+Each of the probe's checks is a
 check here; the session it recorded, replayed by the reference host, gives the positions
 Blender showed (its PC2 bake) to 1e-5 of the model's size."""
 
@@ -89,7 +90,7 @@ class InTheWindow(t.unittest.TestCase):
             cls.checks = json.load(file)
 
     def test_every_check_of_the_probe(self):
-        self.assertGreaterEqual(len(self.checks), 15)
+        self.assertGreaterEqual(len(self.checks), 25)
         failed = [(what, detail) for what, passed, detail in self.checks if not passed]
         self.assertEqual(failed, [])
         self.assertNotIn("Traceback", self.probe.stdout + self.probe.stderr)

@@ -6,7 +6,8 @@ that enables the add-on from the user's preferences (the zip installed there, no
 - F and Shift+F: wm.radial_control on the brush's radius and strength (the tool's keymap);
 - a Ctrl stroke (inverted move) and a Shift stroke (smoothing), recorded in a session;
 - a stroke in Blender's front view (View > Viewpoint > Front, orthographic), recorded;
-- in Pose Mode, the tool sculpts the mesh under the mouse.
+- in Pose Mode, the tool sculpts the mesh under the mouse;
+- the onion skin: ghosts computed after the event loop runs, drawn by its gpu draw handler.
 
 It writes what it saw to a JSON file (the checks, the session, a PC2 bake of what Blender
 shows) and exits with os._exit (a timer cannot return an exit status): the test compares.
@@ -282,6 +283,50 @@ def steps():
         bpy.context.mode == "POSE" and bpy.context.view_layer.objects.active == armature,
         "the armature stays active in Pose Mode",
     )
+    # Onion skin: off until switched on; then ghosts are computed after the event loop runs
+    # and drawn by the gpu draw handler; the frame and the shown mesh stay as they were.
+    onion = pointanim.onion
+    check(onion.draw_handle is not None, "a window's Blender has the onion skin draw handler")
+    ghosts = onion._ghosts.get(bpy.data.objects[name].pointanim.uid)
+    check(ghosts is None or not ghosts.frames, "no ghosts while the onion skin is off")
+    shown = displayed()
+    draws = onion.draw_count
+    settings = bpy.data.objects[name].pointanim
+    settings.onion_skin, settings.onion_count, settings.onion_step = True, 2, 3
+
+    def ghost_frames():
+        ghosts = onion._ghosts.get(bpy.data.objects[name].pointanim.uid)
+        return [(g, offset) for g, offset, _ in ghosts.frames] if ghosts else []
+
+    def until(condition):
+        """The event loop runs (a loaded machine's software GL may take a second a turn)."""
+        for _ in range(40):
+            if condition():
+                return
+            area.tag_redraw()
+            yield 0.25
+
+    yield from until(lambda: ghost_frames() and onion.draw_count > draws)
+    ghosts = onion._ghosts.get(bpy.data.objects[name].pointanim.uid)
+    frames = [(g, offset) for g, offset, _ in ghosts.frames] if ghosts else []
+    check(frames == [(6, -2), (9, -1), (15, 1), (18, 2)], "ghosts at 12 -/+ 3 and 6", frames)
+    check(onion.draw_count > draws, "the ghosts are drawn", onion.draw_count - draws)
+    check(scene.frame_current == 12, "the frame stays", scene.frame_current)
+    check(np.abs(displayed() - shown).max() == 0.0, "the shown mesh stays")
+    scene.frame_set(20)
+    yield from until(lambda: [g for g, _ in ghost_frames()] == [14, 17, 23, 26])
+    ghosts = onion._ghosts.get(bpy.data.objects[name].pointanim.uid)
+    frames = [g for g, _, _ in ghosts.frames] if ghosts else []
+    check(frames == [14, 17, 23, 26], "the ghosts follow a frame change", frames)
+    ghost = dict((g, p) for g, _, p in ghosts.frames)[17]
+    scene.frame_set(17)
+    check(np.abs(displayed() - ghost).max() < 1e-5, "a ghost is the mesh shown at its frame")
+    settings.onion_skin = False
+    yield from until(lambda: not ghost_frames())
+    draws = onion.draw_count
+    area.tag_redraw()
+    yield 1.0
+    check(onion.draw_count == draws, "switched off, nothing is drawn")
     with open(ARGUMENTS["work"] + ".layer.json", "w") as file:
         file.write(bpy.data.objects[name].pointanim.layer_text.as_string())
 

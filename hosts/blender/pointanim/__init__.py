@@ -30,6 +30,7 @@ if "bpy" in locals():  # reloading the add-on (F3 > Reload Scripts)
         props,
         session,
         bake,
+        onion,
         sculpt,
         operators,
         ui,
@@ -47,6 +48,7 @@ else:
         props,
         session,
         bake,
+        onion,
         sculpt,
         operators,
         ui,
@@ -60,7 +62,7 @@ import bpy  # noqa: E402  (after the reload check above)
 
 # Handlers come before the viewport parts: a frame change must show the layer wherever the
 # add-on is enabled (a background render too), whatever else that Blender lacks.
-_modules = (compat, props, prefs, operators, handlers, sculpt, ui)
+_modules = (compat, props, prefs, operators, handlers, onion, sculpt, ui)
 
 
 def documentation_path():

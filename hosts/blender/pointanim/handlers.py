@@ -18,7 +18,7 @@ import traceback
 import bpy
 from bpy.app.handlers import persistent
 
-from . import layers, session
+from . import layers, onion, session
 
 
 def _guarded(function):
@@ -42,7 +42,12 @@ def _scene_and_depsgraph(args):
 @_guarded
 def on_frame_change_post(*args):
     scene, depsgraph = _scene_and_depsgraph(args)
-    layers.update_all(scene, depsgraph or bpy.context.evaluated_depsgraph_get())
+    depsgraph = depsgraph or bpy.context.evaluated_depsgraph_get()
+    layers.update_all(scene, depsgraph)
+    if not layers.is_suspended() and onion.any_enabled(scene):
+        for obj in layers.layered_objects(scene):
+            onion.note_frame(obj, depsgraph, layers.current_frame(scene))
+        onion.request(gather=True)
 
 
 @_guarded
@@ -68,6 +73,10 @@ def on_depsgraph_update_post(*args):
         if obj.data.name in edited_meshes:  # the rest mesh itself: check its topology
             layers.verify(obj)
         layers.update_output(obj, depsgraph, frame)
+    if onion.any_enabled(scene):
+        if any(isinstance(u.id, bpy.types.Action) for u in depsgraph.updates):
+            onion.mark_stale(scene)  # an animation edit: other frames changed
+        onion.request()
 
 
 @_guarded
@@ -75,6 +84,8 @@ def on_undo_post(*args):
     scene, _ = _scene_and_depsgraph(args)
     layers.update_all(scene, bpy.context.evaluated_depsgraph_get(), verify=True)
     session.recorder_note_undo_redo(scene)
+    onion.mark_stale(scene)
+    onion.request(gather=True)
 
 
 @_guarded
@@ -86,8 +97,10 @@ def on_load_post(*args):
         )
         session.stop_recording()
     scene = bpy.context.scene
+    onion.clear()
     if scene is not None:
         layers.update_all(scene, bpy.context.evaluated_depsgraph_get(), verify=True)
+        onion.request(gather=True)
 
 
 _HANDLERS = (

@@ -113,6 +113,12 @@ def _set_relax_iterations(self, value):
     _change_relax(self, iterations=value)
 
 
+def _onion_changed(self, context):
+    from . import onion
+
+    onion.request(gather=True)
+
+
 def _get_relax_strength(self):
     state = _layer_state(self)
     return state.layer.relax()[1] if state is not None else 0.0
@@ -123,6 +129,29 @@ def _set_relax_strength(self, value):
 
 
 class PointAnimObjectSettings(bpy.types.PropertyGroup):
+    onion_skin: BoolProperty(
+        name="Onion Skin",
+        description="Draw ghosts of the displayed mesh at frames before (red) and after "
+        "(green) the current one",
+        default=False,
+        update=_onion_changed,
+    )
+    onion_count: IntProperty(
+        name="Ghosts",
+        description="Ghosts before and after the current frame (each)",
+        default=2,
+        min=1,
+        max=10,
+        update=_onion_changed,
+    )
+    onion_step: IntProperty(
+        name="Step",
+        description="Frames between the ghosts",
+        default=2,
+        min=1,
+        soft_max=24,
+        update=_onion_changed,
+    )
     uid: StringProperty(
         name="Layer id", description="Identifies the layer's runtime data; empty: no layer"
     )

@@ -64,6 +64,11 @@ class VIEW3D_PT_pointanim(bpy.types.Panel):
         column.label(text="Relax")
         column.prop(settings, "relax_iterations", text="Iterations")
         column.prop(settings, "relax_strength", text="Strength")
+        column = layout.column(align=True)
+        column.prop(settings, "onion_skin")
+        if settings.onion_skin:
+            column.prop(settings, "onion_count")
+            column.prop(settings, "onion_step")
 
         column = layout.column(align=True)
         column.operator("pointanim.bake_pc2", icon="EXPORT")
