@@ -90,6 +90,14 @@ class OnionSkin(t.unittest.TestCase):
             bpy.context.scene.frame_set(FRAME)
             ghosts = self.onion.compute(bpy.context, self.obj(), allow_frame_changes=False)
             self.assertEqual([g for g, _, _ in ghosts], [29])
+            # The cache keeps the frames within twice the ghosts' reach (2 x 5 frames).
+            bpy.context.scene.frame_set(47)
+            bpy.context.scene.frame_set(FRAME)
+            cached = self.onion.ghosts_of(self.obj()).skinned
+            self.assertIn(47, cached)
+            self.onion.compute(bpy.context, self.obj(), allow_frame_changes=False)
+            self.assertNotIn(47, cached)
+            self.assertIn(29, cached)
         finally:
             bpy.app.handlers.frame_change_post.remove(count)
 

@@ -14,7 +14,7 @@ bone's transform channels) is kept and put back. The skinned frames are cached; 
 are gathered again at the next frame change), the layer's part is evaluated again whenever
 the ghosts are, so strokes and undo show at once. While the animation plays only cached
 frames are used (setting frames would stop the playback's pace); the frames played fill the
-cache.
+cache, which keeps the frames within twice the ghosts' reach of the current one.
 
 In a background Blender there is no GPU to draw with: no draw handler is added, the ghosts
 can still be computed (the tests check their positions)."""
@@ -34,6 +34,7 @@ class Ghosts:
         self.skinned = {}  # frame -> skinned positions (world, glTF axes, float32 (n, 3))
         self.frames = []  # [(frame, offset: -k before, +k after, Blender world positions)]
         self.edges = None  # (m, 2) uint32 vertex indices of the output's edges
+        self.version = 0  # of `frames`, for the draw handler's batches
         self.batch_key = None
         self.batches = []
         self.stale = False  # the animation changed: gather the skinned frames again
@@ -145,13 +146,23 @@ def compute(context, obj, allow_frame_changes=True):
         displayed = state.layer.evaluate(g, skinned)
         result.append((g, offset, geometry.to_blender(displayed)))
     ghosts.frames = result
-    ghosts.batch_key = None
+    ghosts.version += 1
+    # Only the frames near this one are kept (a playback would otherwise cache every frame).
+    reach = max(1, settings.onion_count) * max(1, settings.onion_step)
+    for g in [g for g in ghosts.skinned if abs(g - frame) > 2 * reach]:
+        del ghosts.skinned[g]
     return result
 
 
 def _playing(context):
-    screen = getattr(context, "screen", None)
-    return screen is not None and screen.is_animation_playing
+    """Whether a window plays the animation (a timer's context has no screen of its own)."""
+    window_manager = getattr(context, "window_manager", None)
+    if window_manager is None:
+        return False
+    return any(
+        window.screen is not None and window.screen.is_animation_playing
+        for window in window_manager.windows
+    )
 
 
 _gather = False  # the pending refresh may set frames (after a frame or settings change)
@@ -247,7 +258,7 @@ def draw_ghosts():
         output = obj.pointanim.output
         if output is None or not output.visible_get():
             continue
-        key = (id(ghosts.frames), len(output.data.edges))
+        key = (ghosts.version, len(output.data.edges))
         if ghosts.batch_key != key:
             edges = _edges(obj)
             ghosts.batches = [
