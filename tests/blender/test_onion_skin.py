@@ -122,12 +122,20 @@ class OnionSkin(t.unittest.TestCase):
         self.assertEqual(tuple(bone.rotation_quaternion), rotation)
         np.testing.assert_allclose(self.displayed(), posed, atol=1e-6)
         self.assertEqual(bpy.context.scene.frame_current, FRAME)
+        # Posing at this frame changes no ghost: they are not evaluated again.
+        version = self.onion.ghosts_of(self.obj()).version
+        bone.rotation_quaternion = bone.rotation_quaternion @ Quaternion((1, 0, 0), 0.2)
+        self.displayed()  # the depsgraph update, as while a bone is dragged
+        self.onion.compute(bpy.context, self.obj(), allow_frame_changes=False)
+        self.assertEqual(self.onion.ghosts_of(self.obj()).version, version)
 
     def test_layer_edits_show_without_setting_frames(self):
         self.switch_on()
         before = self.onion.compute(bpy.context, self.obj())
+        version = self.onion.ghosts_of(self.obj()).version
         bpy.ops.pointanim.delete_key(frame=12)
         after = self.onion.compute(bpy.context, self.obj(), allow_frame_changes=False)
+        self.assertGreater(self.onion.ghosts_of(self.obj()).version, version)
         self.assertEqual([g for g, _, _ in after], [g for g, _, _ in before])
         ghost = after[0][2]  # frame 18, between the keys 12 and 48: it changes
         self.assertGreater(np.abs(ghost - before[0][2]).max(), 1e-3)

@@ -72,6 +72,7 @@ def on_depsgraph_update_post(*args):
     for obj in changed:
         if obj.data.name in edited_meshes:  # the rest mesh itself: check its topology
             layers.verify(obj)
+            onion.changed(obj)
         layers.update_output(obj, depsgraph, frame)
     if onion.any_enabled(scene):
         if any(isinstance(u.id, bpy.types.Action) for u in depsgraph.updates):

@@ -38,6 +38,7 @@ class Ghosts:
         self.batch_key = None
         self.batches = []
         self.stale = False  # the animation changed: gather the skinned frames again
+        self.key = None  # what `frames` were computed from (see compute)
 
 
 _ghosts = {}  # uid -> Ghosts
@@ -62,6 +63,14 @@ def enabled(obj):
 def ghosts_of(obj):
     """The Ghosts of `obj` (created empty)."""
     return _ghosts.setdefault(obj.pointanim.uid, Ghosts())
+
+
+def changed(obj):
+    """The layer changed without a new stored text (a rebind after Edit Mode): the ghosts are
+    evaluated again."""
+    ghosts = _ghosts.get(obj.pointanim.uid)
+    if ghosts is not None:
+        ghosts.key = None
 
 
 def mark_stale(scene):
@@ -137,7 +146,22 @@ def compute(context, obj, allow_frame_changes=True):
                 _restore_poses(kept)
                 context.view_layer.update()
             _computing = False
+    # Only the frames near this one are kept (a playback would otherwise cache every frame).
+    reach = max(1, settings.onion_count) * max(1, settings.onion_step)
+    for g in [g for g in ghosts.skinned if abs(g - frame) > 2 * reach]:
+        del ghosts.skinned[g]
     state = layers.runtime(obj, verify=False)
+    # The ghosts depend on the frame, the settings, the layer (its stored text, replaced by
+    # every edit) and the cached skinned frames: a pose edit at this frame, which fires
+    # depsgraph updates all along, changes none of them and costs no evaluation.
+    key = (
+        frame,
+        tuple(wanted),
+        state.snapshot,
+        tuple(id(ghosts.skinned.get(g)) for g, _ in wanted),
+    )
+    if key == ghosts.key:
+        return ghosts.frames
     result = []
     for g, offset in wanted:
         skinned = ghosts.skinned.get(g)
@@ -146,11 +170,8 @@ def compute(context, obj, allow_frame_changes=True):
         displayed = state.layer.evaluate(g, skinned)
         result.append((g, offset, geometry.to_blender(displayed)))
     ghosts.frames = result
+    ghosts.key = key
     ghosts.version += 1
-    # Only the frames near this one are kept (a playback would otherwise cache every frame).
-    reach = max(1, settings.onion_count) * max(1, settings.onion_step)
-    for g in [g for g in ghosts.skinned if abs(g - frame) > 2 * reach]:
-        del ghosts.skinned[g]
     return result
 
 
