@@ -10,11 +10,15 @@ suspended (the output's mesh is never written, so what is shown, and the frame, 
 were), outside any draw callback: in a timer after a frame change or a change of the
 settings, or compute() from a script. Going back to the frame re-evaluates the animation,
 which would drop a pose not keyed yet: the pose of the armatures deforming the source (each
-bone's transform channels) is kept and put back. The skinned frames are cached; an edit of an Action marks them stale (they
-are gathered again at the next frame change), the layer's part is evaluated again whenever
-the ghosts are, so strokes and undo show at once. While the animation plays only cached
+bone's transform channels) is kept and put back.
+
+The skinned frames are cached (those within twice the ghosts' reach of the current frame); an
+edit of an Action marks them stale (they are gathered again at the next frame change). The
+ghosts are evaluated again when what they depend on changes: the frame, the settings, the
+layer's stored text (every edit, undo) or the cached frames; so strokes and undo show at once
+and a bone dragged at the current frame costs nothing. While the animation plays only cached
 frames are used (setting frames would stop the playback's pace); the frames played fill the
-cache, which keeps the frames within twice the ghosts' reach of the current one.
+cache.
 
 In a background Blender there is no GPU to draw with: no draw handler is added, the ghosts
 can still be computed (the tests check their positions)."""
@@ -33,7 +37,6 @@ class Ghosts:
     def __init__(self):
         self.skinned = {}  # frame -> skinned positions (world, glTF axes, float32 (n, 3))
         self.frames = []  # [(frame, offset: -k before, +k after, Blender world positions)]
-        self.edges = None  # (m, 2) uint32 vertex indices of the output's edges
         self.version = 0  # of `frames`, for the draw handler's batches
         self.batch_key = None
         self.batches = []
