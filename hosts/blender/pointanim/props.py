@@ -11,6 +11,7 @@ from bpy.props import (
     BoolProperty,
     EnumProperty,
     FloatProperty,
+    FloatVectorProperty,
     IntProperty,
     PointerProperty,
     StringProperty,
@@ -112,6 +113,12 @@ def _set_relax_iterations(self, value):
     _change_relax(self, iterations=value)
 
 
+def _onion_changed(self, context):
+    from . import onion
+
+    onion.request(gather=True)
+
+
 def _get_relax_strength(self):
     state = _layer_state(self)
     return state.layer.relax()[1] if state is not None else 0.0
@@ -122,6 +129,29 @@ def _set_relax_strength(self, value):
 
 
 class PointAnimObjectSettings(bpy.types.PropertyGroup):
+    onion_skin: BoolProperty(
+        name="Onion Skin",
+        description="Draw ghosts of the displayed mesh at frames before (red) and after "
+        "(green) the current one",
+        default=False,
+        update=_onion_changed,
+    )
+    onion_count: IntProperty(
+        name="Ghosts",
+        description="Ghosts before and after the current frame (each)",
+        default=2,
+        min=1,
+        max=10,
+        update=_onion_changed,
+    )
+    onion_step: IntProperty(
+        name="Step",
+        description="Frames between the ghosts",
+        default=2,
+        min=1,
+        soft_max=24,
+        update=_onion_changed,
+    )
     uid: StringProperty(
         name="Layer id", description="Identifies the layer's runtime data; empty: no layer"
     )
@@ -176,6 +206,16 @@ class PointAnimObjectSettings(bpy.types.PropertyGroup):
     )
 
 
+def _get_radius_zoom(self):
+    """Pixels per world unit at the brush's depth in the 3D view of the context (1 where
+    there is none): wm.radial_control's zoom_path, so that F shows and sets the world radius
+    as the circle cursor draws it."""
+    from . import sculpt
+
+    scale = sculpt.pixels_per_unit(bpy.context) or 1.0
+    return (scale, scale)
+
+
 class PointAnimBrush(bpy.types.PropertyGroup):
     tool: EnumProperty(name="Tool", items=TOOL_ITEMS, default="move")
     radius: FloatProperty(
@@ -189,12 +229,19 @@ class PointAnimBrush(bpy.types.PropertyGroup):
     )
     strength: FloatProperty(
         name="Strength",
-        description="Weight at the brush centre",
+        description="Weight at the brush centre (Ctrl held at the press inverts the tool)",
         default=1.0,
         min=0.0,
         soft_max=1.0,
+        subtype="FACTOR",  # the radial control (Shift+F) shows a factor as a ring
     )
     falloff: EnumProperty(name="Falloff", items=FALLOFF_ITEMS, default="smooth")
+    radius_zoom: FloatVectorProperty(
+        name="Radius Zoom",
+        description="Pixels per world unit at the brush in the view (for the radial control)",
+        size=2,
+        get=_get_radius_zoom,
+    )
 
 
 class PointAnimStrokePoint(bpy.types.PropertyGroup):
