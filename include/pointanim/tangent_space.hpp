@@ -44,27 +44,14 @@ enum class Fallback : uint8_t {
   other_axis = 3,       // the longest flattened axis gave coinciding anchors, a shorter one did not
 };
 
-// Vertices a relax pass computes together: consecutive indices [begin, end). Meshes number
-// their vertices coherently (rings, strips), so a pass over runs streams its adjacency instead of
-// reading an index per vertex. `degree` is the ring size every vertex of the run has when that is
-// 4 or 6 (the regular quad and triangle cases, relaxed without reading per-vertex ring offsets),
-// else 0 (mixed degrees, read per vertex). Runs are at most max_run_length long, so that threads
-// can share a pass's runs evenly. A region also has list runs (degree == list_run): vertices
-// too scattered for runs of their own, [begin, end) then indexing Region::pass_list.
-struct VertexRun {
-  uint32_t begin = 0;
-  uint32_t end = 0;
-  uint32_t degree = 0;
-
-  bool operator==(const VertexRun&) const = default;
-};
-inline constexpr uint32_t list_run = 0xFFFFFFFFu;
-inline constexpr uint32_t max_run_length = 1024;
-
 namespace detail {
 // The fold guard's bind-time data (clusters, patches, rest frames): private to the module
 // (src/tangent_space/patch_field.hpp).
 struct PatchField;
+// The runs a relax pass walks, of a bind (every vertex) and of a region's passes: private to the
+// module (src/tangent_space/runs.hpp).
+struct RelaxRuns;
+struct RegionPasses;
 }  // namespace detail
 
 // A piece (connected part of the welded mesh) with fewer vertices than this is not relaxed: ten
@@ -118,7 +105,7 @@ struct BindData {
   std::vector<Fallback> fallback;
   uint32_t fallback_count = 0;  // vertices whose fallback != none
   // Every vertex as runs, ascending (what a relax pass over the whole mesh walks).
-  std::vector<VertexRun> relax_runs;
+  std::shared_ptr<const detail::RelaxRuns> relax_runs;
 
   // Weld: weld_representative[v] is the lowest index of v's weld group (v itself when alone);
   // empty when no two vertices weld. welded_topology is the topology with every corner replaced
@@ -221,18 +208,17 @@ struct Region {
   // refuses other targets).
   uint32_t target_count = 0;
   uint64_t target_checksum = 0;
-  // Pass p (0 = first) relaxes the vertices of pass_runs[pass_offsets[p] .. pass_offsets[p + 1]),
-  // ascending and disjoint (VertexRun); or every vertex when pass_dense[p] is 1 (then its range
-  // is empty). pass_list holds the vertices of the list runs, ascending within each.
-  std::vector<uint32_t> pass_offsets;
-  std::vector<VertexRun> pass_runs;
-  std::vector<uint32_t> pass_list;
-  std::vector<uint8_t> pass_dense;
+  // The vertices each relax pass computes (null: no pass).
+  std::shared_ptr<const detail::RegionPasses> passes;
   // Fold guard: the clusters whose rotations the targets blend, and those whose sums these
   // rotations read, ascending (empty without a guard).
   std::vector<uint32_t> guard_clusters;
   std::vector<uint32_t> guard_sum_clusters;
 
+  // Relax passes it holds (its iterations, or 0).
+  uint32_t pass_count() const;
+  // Whether pass p relaxes every vertex.
+  bool pass_is_dense(uint32_t pass) const;
   // The vertices pass p relaxes, ascending (empty for a dense pass): for inspection and tests.
   std::vector<uint32_t> pass_vertices(uint32_t pass) const;
   // Vertex updates of pass p (a dense pass counts every vertex).

@@ -408,12 +408,16 @@ BindData bind(const mesh::Topology& topology, std::span<const Vec3> rest_positio
     full_adjacency = data.adjacency;
   if (options.keep_small_pieces)
     data.small_piece_vertex_count = detail::unlink_small_pieces(data.adjacency);
-  detail::RunBuilder runs(data.relax_runs);
-  for (uint32_t v = 0; v < n; ++v) {
-    runs.append(v, detail::RunBuilder::run_degree(data.adjacency, v));
+  {
+    auto relax_runs = std::make_shared<detail::RelaxRuns>();
+    detail::RunBuilder runs(relax_runs->runs);
+    for (uint32_t v = 0; v < n; ++v) {
+      runs.append(v, detail::RunBuilder::run_degree(data.adjacency, v));
+    }
+    runs.finish();
+    relax_runs->runs.shrink_to_fit();
+    data.relax_runs = std::move(relax_runs);
   }
-  runs.finish();
-  data.relax_runs.shrink_to_fit();
   if (options.fold_guard && n > 0) {
     std::vector<Frame> rest_frames(n);
     Scratch scratch;

@@ -16,6 +16,7 @@
 #include "patch_field.hpp"
 #include "region_checks.hpp"
 #include "relax.hpp"
+#include "runs.hpp"
 #include "simd.hpp"
 #include "simd_wide.hpp"
 
@@ -478,8 +479,8 @@ void check_region_inputs(const mesh::Topology& topology, const BindData& bind_da
   check_relax(relax, caller);
   const detail::TargetScan scan = detail::scan_targets(targets, n);
   if (region.vertex_count != n || region.triangle_count != topology.triangles.size() ||
-      region.iterations != relax.iterations || region.pass_dense.size() != relax.iterations ||
-      region.pass_offsets.size() != size_t{relax.iterations} + 1 ||
+      region.iterations != relax.iterations || region.pass_count() != relax.iterations ||
+      (region.passes && region.passes->pass_offsets.size() != size_t{relax.iterations} + 1) ||
       region.target_count != targets.size() || region.target_checksum != scan.checksum) {
     throw std::invalid_argument(std::string(caller) +
                                 ": the region was built for other targets, relax iterations or "
@@ -571,7 +572,8 @@ void check_bind_data(const mesh::Topology& topology, const BindData& bind_data,
       bind_data.fallback.size() != n ||
       bind_data.adjacency.neighbour_offsets.size() != n + size_t{1} ||
       bind_data.adjacency.triangle_offsets.size() != n + size_t{1} ||
-      (n > 0 && (bind_data.relax_runs.empty() || bind_data.relax_runs.back().end != n))) {
+      (n > 0 && (!bind_data.relax_runs || bind_data.relax_runs->runs.empty() ||
+                 bind_data.relax_runs->runs.back().end != n))) {
     throw std::invalid_argument(
         std::string(caller) + ": bind data of " + std::to_string(bind_data.vertex_count) +
         " vertices and " + std::to_string(bind_data.triangle_count) + " triangles for a mesh of " +
@@ -670,7 +672,7 @@ size_t bind_data_bytes(const BindData& bind_data) {
           bind_data.anchor_negative_points.capacity()) *
              sizeof(mesh::SurfacePoint) +
          bind_data.fallback.capacity() * sizeof(Fallback) +
-         bind_data.relax_runs.capacity() * sizeof(VertexRun) +
+         (bind_data.relax_runs ? bind_data.relax_runs->runs.capacity() * sizeof(VertexRun) : 0) +
          bind_data.weld_representative.capacity() * sizeof(uint32_t) +
          (bind_data.welded_topology
               ? bind_data.welded_topology->triangles.capacity() * sizeof(glm::uvec3) +

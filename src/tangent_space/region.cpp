@@ -60,44 +60,60 @@ void add_guard_clusters(const detail::PatchField& field, const BindData& bind_da
 
 }  // namespace
 
+uint32_t Region::pass_count() const {
+  return passes ? static_cast<uint32_t>(passes->pass_dense.size()) : 0u;
+}
+
+bool Region::pass_is_dense(uint32_t pass) const {
+  return pass < pass_count() && passes->pass_dense[pass] != 0;
+}
+
 std::vector<uint32_t> Region::pass_vertices(uint32_t pass) const {
   std::vector<uint32_t> vertices;
-  if (pass + size_t{1} >= pass_offsets.size()) {
+  if (pass >= pass_count()) {
     return vertices;
   }
-  for (uint32_t r = pass_offsets[pass]; r < pass_offsets[pass + 1]; ++r) {
-    const VertexRun run = pass_runs[r];
+  const detail::RegionPasses& p = *passes;
+  for (uint32_t r = p.pass_offsets[pass]; r < p.pass_offsets[pass + 1]; ++r) {
+    const VertexRun run = p.pass_runs[r];
     for (uint32_t i = run.begin; i < run.end; ++i) {
-      vertices.push_back(run.degree == list_run ? pass_list[i] : i);
+      vertices.push_back(run.degree == list_run ? p.pass_list[i] : i);
     }
   }
   return vertices;
 }
 
 uint64_t Region::pass_updates(uint32_t pass) const {
-  if (pass_dense[pass] != 0) {
+  if (pass >= pass_count()) {
+    return 0;
+  }
+  const detail::RegionPasses& p = *passes;
+  if (p.pass_dense[pass] != 0) {
     return vertex_count;
   }
   uint64_t total = 0;
-  for (uint32_t r = pass_offsets[pass]; r < pass_offsets[pass + 1]; ++r) {
-    total += pass_runs[r].end - pass_runs[r].begin;
+  for (uint32_t r = p.pass_offsets[pass]; r < p.pass_offsets[pass + 1]; ++r) {
+    total += p.pass_runs[r].end - p.pass_runs[r].begin;
   }
   return total;
 }
 
 uint64_t Region::relaxed_vertex_updates() const {
   uint64_t total = 0;
-  for (uint32_t pass = 0; pass < pass_dense.size(); ++pass) {
+  for (uint32_t pass = 0; pass < pass_count(); ++pass) {
     total += pass_updates(pass);
   }
   return total;
 }
 
 size_t Region::bytes() const {
-  return (pass_offsets.capacity() + pass_list.capacity() + guard_clusters.capacity() +
-          guard_sum_clusters.capacity()) *
-             sizeof(uint32_t) +
-         pass_runs.capacity() * sizeof(VertexRun) + pass_dense.capacity() * sizeof(uint8_t);
+  size_t total = (guard_clusters.capacity() + guard_sum_clusters.capacity()) * sizeof(uint32_t);
+  if (passes) {
+    total += (passes->pass_offsets.capacity() + passes->pass_list.capacity()) * sizeof(uint32_t) +
+             passes->pass_runs.capacity() * sizeof(VertexRun) +
+             passes->pass_dense.capacity() * sizeof(uint8_t);
+  }
+  return total;
 }
 
 Region build_region(const mesh::Topology& topology, const BindData& bind_data, uint32_t iterations,
@@ -119,17 +135,20 @@ Region build_region(const mesh::Topology& topology, const BindData& bind_data, u
   region.iterations = iterations;
   region.target_count = static_cast<uint32_t>(targets.size());
   region.target_checksum = detail::target_checksum(targets);
-  region.pass_offsets.assign(1, 0u);
+  auto passes = std::make_shared<detail::RegionPasses>();
+  passes->pass_offsets.assign(1, 0u);
   if (const detail::PatchField* field = bind_data.patch_field.get()) {
     add_guard_clusters(*field, bind_data, targets, region);
   }
   if (iterations == 0) {
+    region.passes = std::move(passes);
     return region;  // frames read the deformed positions themselves
   }
   if (targets.size() == n) {
     // Every vertex (strictly ascending below n: exactly 0 .. n-1): every pass is dense.
-    region.pass_dense.assign(iterations, 1);
-    region.pass_offsets.assign(size_t{iterations} + 1, 0u);
+    passes->pass_dense.assign(iterations, 1);
+    passes->pass_offsets.assign(size_t{iterations} + 1, 0u);
+    region.passes = std::move(passes);
     return region;
   }
 
@@ -186,7 +205,7 @@ Region build_region(const mesh::Topology& topology, const BindData& bind_data, u
   }
 
   // Pass p (of k) computes the vertices of level <= k - 1 - p.
-  region.pass_dense.assign(iterations, 0);
+  passes->pass_dense.assign(iterations, 0);
   size_t count = reached.size();  // of level <= deepest, for the first pass every vertex
   for (uint32_t pass = 0; pass < iterations; ++pass) {
     const uint32_t deepest = iterations - 1 - pass;
@@ -195,10 +214,10 @@ Region build_region(const mesh::Topology& topology, const BindData& bind_data, u
     }
     // (Runs or a list that would outgrow 32-bit offsets make a dense pass too.)
     if (static_cast<double>(count) > dense_pass_fraction * static_cast<double>(n) ||
-        std::max(region.pass_runs.size(), region.pass_list.size()) + count > UINT32_MAX) {
-      region.pass_dense[pass] = 1;
+        std::max(passes->pass_runs.size(), passes->pass_list.size()) + count > UINT32_MAX) {
+      passes->pass_dense[pass] = 1;
     } else {
-      detail::RunBuilder runs(region.pass_runs, &region.pass_list);
+      detail::RunBuilder runs(passes->pass_runs, &passes->pass_list);
       for (size_t i = 0; i < reached.size(); ++i) {
         if (reached_level[i] <= deepest) {
           runs.append(reached[i], reached_degree[i]);
@@ -206,10 +225,11 @@ Region build_region(const mesh::Topology& topology, const BindData& bind_data, u
       }
       runs.finish();
     }
-    region.pass_offsets.push_back(static_cast<uint32_t>(region.pass_runs.size()));
+    passes->pass_offsets.push_back(static_cast<uint32_t>(passes->pass_runs.size()));
   }
-  region.pass_runs.shrink_to_fit();
-  region.pass_list.shrink_to_fit();
+  passes->pass_runs.shrink_to_fit();
+  passes->pass_list.shrink_to_fit();
+  region.passes = std::move(passes);
   return region;
 }
 

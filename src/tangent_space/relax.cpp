@@ -2,6 +2,7 @@
 // result does not depend on how the vertices are split across threads, nor on which other
 // vertices a pass computes (a region's pass gives its vertices the same bits as a full pass).
 #include "relax.hpp"
+#include "runs.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -326,13 +327,14 @@ std::span<const Vec3> relax_positions(const BindData& bind_data, const RelaxSett
   const bool wide = detail::wide_simd_enabled();
   simd::Float3 origin = simd::from_vec3(local_origin(bind_data.origin_vertex, deformed));
   for (uint32_t pass = 0; pass < relax.iterations; ++pass) {
-    const bool dense = region == nullptr || region->pass_dense[pass] != 0;
+    const bool dense = region == nullptr || region->pass_is_dense(pass);
     const std::span<const VertexRun> runs =
-        dense ? std::span<const VertexRun>(bind_data.relax_runs)
-              : std::span<const VertexRun>(region->pass_runs)
-                    .subspan(region->pass_offsets[pass],
-                             region->pass_offsets[pass + 1] - region->pass_offsets[pass]);
-    const uint32_t* list = dense ? nullptr : region->pass_list.data();
+        dense ? std::span<const VertexRun>(bind_data.relax_runs->runs)
+              : std::span<const VertexRun>(region->passes->pass_runs)
+                    .subspan(region->passes->pass_offsets[pass],
+                             region->passes->pass_offsets[pass + 1] -
+                                 region->passes->pass_offsets[pass]);
+    const uint32_t* list = dense ? nullptr : region->passes->pass_list.data();
     const uint64_t updates = region == nullptr ? n : region->pass_updates(pass);
     if (pass == 0) {
       relax_pass<false>(offsets, neighbours, source, target, steps, origin, runs, list, updates,

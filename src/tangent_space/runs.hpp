@@ -8,7 +8,42 @@
 
 #include <pointanim/tangent_space.hpp>
 
-namespace pa::tangent_space::detail {
+namespace pa::tangent_space {
+
+// Vertices a relax pass computes together: consecutive indices [begin, end). Meshes number
+// their vertices coherently (rings, strips), so a pass over runs streams its adjacency instead of
+// reading an index per vertex. `degree` is the ring size every vertex of the run has when that is
+// 4 or 6 (the regular quad and triangle cases, relaxed without reading per-vertex ring offsets),
+// else 0 (mixed degrees, read per vertex). Runs are at most max_run_length long, so that threads
+// can share a pass's runs evenly. A region also has list runs (degree == list_run): vertices
+// too scattered for runs of their own, [begin, end) then indexing RegionPasses::pass_list.
+struct VertexRun {
+  uint32_t begin = 0;
+  uint32_t end = 0;
+  uint32_t degree = 0;
+
+  bool operator==(const VertexRun&) const = default;
+};
+inline constexpr uint32_t list_run = 0xFFFFFFFFu;
+inline constexpr uint32_t max_run_length = 1024;
+
+namespace detail {
+
+// Every vertex of a bind as runs, ascending (BindData::relax_runs).
+struct RelaxRuns {
+  std::vector<VertexRun> runs;
+};
+
+// A region's passes (Region::passes): pass p (0 = first) relaxes the vertices of
+// pass_runs[pass_offsets[p] .. pass_offsets[p + 1]), ascending and disjoint; or every vertex when
+// pass_dense[p] is 1 (then its range is empty). pass_list holds the vertices of the list runs,
+// ascending within each.
+struct RegionPasses {
+  std::vector<uint32_t> pass_offsets;
+  std::vector<VertexRun> pass_runs;
+  std::vector<uint32_t> pass_list;
+  std::vector<uint8_t> pass_dense;
+};
 
 // Appends ascending vertices as runs to the end of `runs`. Consecutive vertices share a run; a
 // stretch of at least min_uniform_length consecutive vertices of one ring size 4 or 6 becomes a
@@ -116,4 +151,5 @@ class RunBuilder {
   uint32_t stretch_length_ = 0;
 };
 
-}  // namespace pa::tangent_space::detail
+}  // namespace detail
+}  // namespace pa::tangent_space

@@ -62,12 +62,12 @@ void expect_consistent_anchors(const mesh::Topology& topology, const BindData& d
 // (run_checks.hpp); returns how many vertices are in runs of degree 4 or 6.
 size_t expect_relax_runs_cover_the_mesh(const BindData& data) {
   uint32_t next = 0;
-  for (const VertexRun& run : data.relax_runs) {
+  for (const VertexRun& run : data.relax_runs->runs) {
     EXPECT_EQ(run.begin, next);
     next = run.end;
   }
   EXPECT_EQ(next, data.vertex_count);
-  return test::expect_valid_runs(data.adjacency, data.relax_runs);
+  return test::expect_valid_runs(data.adjacency, data.relax_runs->runs);
 }
 
 TEST(Bind, RelaxRunsCoverEveryVertexWithTheirRingSize) {
@@ -81,7 +81,7 @@ TEST(Bind, RelaxRunsCoverEveryVertexWithTheirRingSize) {
   EXPECT_GT(expect_relax_runs_cover_the_mesh(tube_data), 3000u);
   // 3600 vertices, nearly all of degree 6 and numbered ring by ring: long runs, split at the
   // maximum length.
-  EXPECT_LT(tube_data.relax_runs.size(), 20u);
+  EXPECT_LT(tube_data.relax_runs->runs.size(), 20u);
   const test::TestMesh sphere = test::make_icosphere(3);
   expect_relax_runs_cover_the_mesh(tangent_space::bind(sphere.topology, sphere.positions, thesis_options()));
 }

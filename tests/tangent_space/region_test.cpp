@@ -187,9 +187,9 @@ TEST(Region, GrowsWithTheEditNotWithTheMesh) {
   const Region small = region_of_centre(60, 10);
   const Region large = region_of_centre(300, 10);
   EXPECT_EQ(small.relaxed_vertex_updates(), large.relaxed_vertex_updates());
-  ASSERT_EQ(large.pass_dense.size(), 10u);
+  ASSERT_EQ(large.passes->pass_dense.size(), 10u);
   for (uint32_t pass = 0; pass < 10; ++pass) {
-    EXPECT_EQ(large.pass_dense[pass], 0);
+    EXPECT_EQ(large.passes->pass_dense[pass], 0);
     const std::vector<uint32_t> vertices = large.pass_vertices(pass);
     EXPECT_TRUE(std::is_sorted(vertices.begin(), vertices.end()));
     if (pass + 1 < 10) {
@@ -205,8 +205,8 @@ TEST(Region, GrowsWithTheEditNotWithTheMesh) {
   EXPECT_GE(large.pass_vertices(0).size(), 181u);
   // Stored as runs of consecutive indices: a diamond of radius 9 or more on a grid numbered row
   // by row is one run per row it crosses (19 rows or more), never one run per vertex.
-  EXPECT_GE(large.pass_offsets[1] - large.pass_offsets[0], 19u);
-  EXPECT_LT(large.pass_offsets[1] - large.pass_offsets[0], 40u);
+  EXPECT_GE(large.passes->pass_offsets[1] - large.passes->pass_offsets[0], 19u);
+  EXPECT_LT(large.passes->pass_offsets[1] - large.passes->pass_offsets[0], 40u);
   EXPECT_LT(large.relaxed_vertex_updates(), 10u * 1000u);  // of 906,010 for dense passes
   // Every vertex a target: every pass dense, no lists.
   const test::TestMesh grid = test::make_grid(10, 10);
@@ -216,11 +216,11 @@ TEST(Region, GrowsWithTheEditNotWithTheMesh) {
     all[v] = v;
   }
   const Region dense = build_region(grid.topology, data, 4, all);
-  EXPECT_EQ(dense.pass_runs.size(), 0u);
-  EXPECT_EQ(std::count(dense.pass_dense.begin(), dense.pass_dense.end(), 1), 4);
+  EXPECT_EQ(dense.passes->pass_runs.size(), 0u);
+  EXPECT_EQ(std::count(dense.passes->pass_dense.begin(), dense.passes->pass_dense.end(), 1), 4);
   EXPECT_EQ(dense.relaxed_vertex_updates(), 4u * 121u);
   // No relax: no passes at all.
-  EXPECT_EQ(build_region(grid.topology, data, 0, all).pass_dense.size(), 0u);
+  EXPECT_EQ(build_region(grid.topology, data, 0, all).pass_count(), 0u);
 }
 
 TEST(Region, EveryPassHoldsWhatTheNextOneAndTheFramesRead) {
@@ -254,7 +254,7 @@ TEST(Region, EveryPassHoldsWhatTheNextOneAndTheFramesRead) {
   }
   std::sort(rings_of_targets.begin(), rings_of_targets.end());
   const std::vector<uint32_t> read_by_frames = corners_around(rings_of_targets);
-  ASSERT_EQ(region.pass_dense, std::vector<uint8_t>(k, 0));
+  ASSERT_EQ(region.passes->pass_dense, std::vector<uint8_t>(k, 0));
   const std::vector<uint32_t> last = pass(k - 1);
   EXPECT_TRUE(
       std::includes(last.begin(), last.end(), read_by_frames.begin(), read_by_frames.end()));
@@ -289,29 +289,29 @@ TEST(Region, PassesAreAscendingDisjointRunsOfBoundedLength) {
   }
   const RelaxSettings relax{3, 0.5f};
   const Region region = build_region(grid.topology, data, relax.iterations, targets);
-  ASSERT_EQ(region.pass_dense, std::vector<uint8_t>(3, 0));
+  ASSERT_EQ(region.passes->pass_dense, std::vector<uint8_t>(3, 0));
   size_t split_runs = 0;
   for (uint32_t p = 0; p < 3; ++p) {
     uint32_t previous_end = 0;
     uint64_t covered = 0;
-    for (uint32_t r = region.pass_offsets[p]; r < region.pass_offsets[p + 1]; ++r) {
+    for (uint32_t r = region.passes->pass_offsets[p]; r < region.passes->pass_offsets[p + 1]; ++r) {
       // (Order, bounds and ring sizes: expect_valid_runs below.)
-      const VertexRun run = region.pass_runs[r];
+      const VertexRun run = region.passes->pass_runs[r];
       covered += run.end - run.begin;
       if (run.degree == list_run)
         continue;
-      split_runs += run.begin == previous_end && r > region.pass_offsets[p] ? 1 : 0;
+      split_runs += run.begin == previous_end && r > region.passes->pass_offsets[p] ? 1 : 0;
       previous_end = run.end;
     }
     EXPECT_EQ(covered, region.pass_vertices(p).size());
     const std::span<const VertexRun> pass_runs(
-        region.pass_runs.data() + region.pass_offsets[p],
-        region.pass_runs.data() + region.pass_offsets[p + 1]);
-    EXPECT_GT(test::expect_valid_runs(data.adjacency, pass_runs, region.pass_list), covered / 2);
+        region.passes->pass_runs.data() + region.passes->pass_offsets[p],
+        region.passes->pass_runs.data() + region.passes->pass_offsets[p + 1]);
+    EXPECT_GT(test::expect_valid_runs(data.adjacency, pass_runs, region.passes->pass_list), covered / 2);
   }
   // The last pass holds rows 8 to 12 (two triangle rings around row 10): 5 x 1501 consecutive
   // vertices, so at least 7 runs of which 6 continue the previous one.
-  EXPECT_GE(region.pass_offsets[3] - region.pass_offsets[2], 7u);
+  EXPECT_GE(region.passes->pass_offsets[3] - region.passes->pass_offsets[2], 7u);
   EXPECT_GT(split_runs, 0u);
   const std::vector<Frame> dense = dense_frames(grid.topology, data, relax, pose);
   std::vector<Frame> sparse(targets.size());

@@ -14,6 +14,7 @@
 #include <pointanim/tangent_space.hpp>
 
 #include "relax.hpp"
+#include "runs.hpp"
 #include "test_meshes.hpp"
 
 namespace pa::tangent_space {
@@ -202,7 +203,7 @@ TEST(SimdRelax, TwoVertexAndFourLaneLoopsAreTheScalarFormulaBitForBit) {
                                      tube_with_last_vertex_moved()}) {
     const auto vertices = static_cast<uint32_t>(tube.positions.size());  // (names the case)
     const BindData data = tangent_space::bind(tube.topology, tube.positions, thesis_options());
-    for (const VertexRun& run : data.relax_runs) {
+    for (const VertexRun& run : data.relax_runs->runs) {
       if (run.degree == 6) {
         odd_run |= (run.end - run.begin) % 2 == 1;
         even_run |= (run.end - run.begin) % 2 == 0;
