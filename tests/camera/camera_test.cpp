@@ -1,5 +1,6 @@
 // The one camera (src/camera): perspective rays against click-session-v1's worked example and
-// hand-computed directions, orthographic rays against hand-computed origins, the one rule.
+// hand-computed directions, orthographic rays against hand-computed origins, the one rule, and
+// the projection that inverts the rays (the renderer's).
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -200,6 +201,44 @@ TEST(OrthoRay, HeightMustBePositiveAndFovIsNotRead) {
   view = ortho_view();
   view.camera.up = {0, 0, 1};
   EXPECT_EQ(camera_problem(view.camera), "\"up\" is parallel to the view direction");
+}
+
+// A camera 10 from its target, fov 90 on 200 x 100 pixels.
+View sample_view() {
+  View view;
+  view.camera.eye = {1.0, 2.0, 10.0};
+  view.camera.target = {1.0, 2.0, 0.0};
+  view.camera.up = {0.0, 1.0, 0.0};
+  view.camera.fov_y_deg = 90.0;
+  view.width = 200;
+  view.height = 100;
+  return view;
+}
+
+TEST(CameraProject, InvertsTheRays) {
+  const View view = sample_view();
+  for (const glm::dvec2 pixel :
+       {glm::dvec2(0.5, 0.5), glm::dvec2(123.25, 77.75), glm::dvec2(199.5, 10.0)}) {
+    const Ray ray = view_ray(view, pixel.x, pixel.y);
+    const auto p = project(view, ray.origin + 3.5 * ray.direction);
+    ASSERT_TRUE(p.has_value());
+    EXPECT_NEAR(p->pixel.x, pixel.x, 1e-9);
+    EXPECT_NEAR(p->pixel.y, pixel.y, 1e-9);
+    EXPECT_NEAR(p->distance, 3.5, 1e-12);
+  }
+  // A point at the target is the picture's centre, 10 away.
+  const auto centre = project(view, view.camera.target);
+  ASSERT_TRUE(centre.has_value());
+  EXPECT_NEAR(centre->pixel.x, 100.0, 1e-12);
+  EXPECT_NEAR(centre->pixel.y, 50.0, 1e-12);
+  EXPECT_NEAR(centre->distance, 10.0, 1e-12);
+}
+
+TEST(CameraProject, PointsBehindTheEyeDoNotProject) {
+  const View view = sample_view();
+  EXPECT_FALSE(project(view, {1.0, 2.0, 11.0}).has_value());
+  EXPECT_FALSE(project(view, {5.0, 2.0, 10.0}).has_value());  // in the eye's plane
+  EXPECT_FALSE(project(view, {std::nan(""), 0.0, 0.0}).has_value());
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
-// The session camera's rays, their inverse, bounds and the framing default (camera.cpp).
+// The renderer's bounds, framing default and triangulation (camera.cpp); the camera's rays and
+// projection are tests/camera's.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,81 +12,10 @@
 namespace pa::render {
 namespace {
 
-View sample_view() {
-  View view;
-  view.camera.eye = {1.0, 2.0, 10.0};
-  view.camera.target = {1.0, 2.0, 0.0};
-  view.camera.up = {0.0, 1.0, 0.0};
-  view.camera.fov_y_deg = 90.0;
-  view.width = 200;
-  view.height = 100;
-  return view;
-}
-
 void expect_near(DVec3 a, DVec3 b, double tolerance = 1e-12) {
   EXPECT_NEAR(a.x, b.x, tolerance);
   EXPECT_NEAR(a.y, b.y, tolerance);
   EXPECT_NEAR(a.z, b.z, tolerance);
-}
-
-TEST(RenderCamera, RaysFollowTheSpecFormula) {
-  const View view = sample_view();
-  // forward (0,0,-1), right (1,0,0), up (0,1,0); tan(45) = 1, aspect 2.
-  expect_near(view_ray(view, 100.0, 50.0).direction, {0.0, 0.0, -1.0});
-  // Pixel (0, 0): sx = -2, sy = 1: normalize(-2, 1, -1).
-  expect_near(view_ray(view, 0.0, 0.0).direction, glm::normalize(DVec3(-2.0, 1.0, -1.0)));
-  // Pixel (200, 100): sx = 2, sy = -1.
-  expect_near(view_ray(view, 200.0, 100.0).direction, glm::normalize(DVec3(2.0, -1.0, -1.0)));
-  expect_near(view_ray(view, 3.0, 4.0).origin, view.camera.eye);
-}
-
-TEST(RenderCamera, ProjectInvertsTheRays) {
-  const View view = sample_view();
-  for (const glm::dvec2 pixel :
-       {glm::dvec2(0.5, 0.5), glm::dvec2(123.25, 77.75), glm::dvec2(199.5, 10.0)}) {
-    const Ray ray = view_ray(view, pixel.x, pixel.y);
-    const auto p = project(view, ray.origin + 3.5 * ray.direction);
-    ASSERT_TRUE(p.has_value());
-    EXPECT_NEAR(p->pixel.x, pixel.x, 1e-9);
-    EXPECT_NEAR(p->pixel.y, pixel.y, 1e-9);
-    EXPECT_NEAR(p->distance, 3.5, 1e-12);
-  }
-  // A point at the target is the picture's centre, 10 away.
-  const auto centre = project(view, view.camera.target);
-  ASSERT_TRUE(centre.has_value());
-  EXPECT_NEAR(centre->pixel.x, 100.0, 1e-12);
-  EXPECT_NEAR(centre->pixel.y, 50.0, 1e-12);
-  EXPECT_NEAR(centre->distance, 10.0, 1e-12);
-}
-
-TEST(RenderCamera, PointsBehindTheEyeDoNotProject) {
-  const View view = sample_view();
-  EXPECT_FALSE(project(view, {1.0, 2.0, 11.0}).has_value());
-  EXPECT_FALSE(project(view, {5.0, 2.0, 10.0}).has_value());  // in the eye's plane
-  EXPECT_FALSE(project(view, {std::nan(""), 0.0, 0.0}).has_value());
-}
-
-TEST(RenderCamera, UnusableViewsAreRefused) {
-  View view = sample_view();
-  EXPECT_NO_THROW(validate_view(view));
-  View v = view;
-  v.camera.target = v.camera.eye;
-  EXPECT_THROW(validate_view(v), std::invalid_argument);
-  v = view;
-  v.camera.up = {0.0, 0.0, 2.0};  // along the view direction
-  EXPECT_THROW(validate_view(v), std::invalid_argument);
-  v = view;
-  v.camera.up = {0.0, 0.0, 0.0};
-  EXPECT_THROW(validate_view(v), std::invalid_argument);
-  v = view;
-  v.camera.fov_y_deg = 180.0;
-  EXPECT_THROW(validate_view(v), std::invalid_argument);
-  v = view;
-  v.camera.eye.x = std::numeric_limits<double>::infinity();
-  EXPECT_THROW(validate_view(v), std::invalid_argument);
-  v = view;
-  v.width = 0;
-  EXPECT_THROW(validate_view(v), std::invalid_argument);
 }
 
 TEST(RenderBounds, BoxCentreAndHalfDiagonalIgnoringNonFinite) {
