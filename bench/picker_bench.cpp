@@ -12,6 +12,7 @@
 #include <pointanim/picker.hpp>
 
 #include "test_meshes.hpp"
+#include "views.hpp"
 
 namespace {
 
@@ -33,14 +34,7 @@ uint32_t cells_of(int64_t triangles) {
 }
 
 pa::camera::View top_camera() {
-  pa::camera::View view;
-  view.camera.eye = {0.5, 0.5, 2.0};
-  view.camera.target = {0.5, 0.5, 0.0};
-  view.camera.up = {0, 1, 0};
-  view.camera.fov_y_deg = 40.0;
-  view.width = 1000;
-  view.height = 1000;
-  return view;
+  return pa::test::perspective_view({0.5, 0.5, 2.0}, {0.5, 0.5, 0.0}, {0, 1, 0}, 40.0, 1000, 1000);
 }
 
 void set_labels(benchmark::State& state, const pa::test::TestMesh& grid) {

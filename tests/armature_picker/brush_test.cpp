@@ -12,6 +12,7 @@
 #include <pointanim/picker.hpp>
 
 #include "grid_mesh.hpp"
+#include "views.hpp"
 
 namespace pa::picker {
 namespace {
@@ -150,13 +151,8 @@ TEST_F(BrushOnGrid, DragIsAPreviewThatDoesNotAccumulate) {
 // An oblique camera: every vertex at weight 1 (constant falloff) moves by exactly
 // delta = Q - P, with Q on the release ray and in the plane through P perpendicular to f.
 TEST_F(BrushOnGrid, MoveAtWeightOneMovesByExactlyDelta) {
-  View view;
-  view.camera.eye = {5.5, -3.25, 7.0};
-  view.camera.target = {2.1, 1.9, 0.0};
-  view.camera.up = {0.2, 1.0, 0.1};
-  view.camera.fov_y_deg = 40.0;
-  view.width = 640;
-  view.height = 480;
+  const View view = pa::test::perspective_view({5.5, -3.25, 7.0}, {2.1, 1.9, 0.0}, {0.2, 1.0, 0.1},
+                                               40.0, 640, 480);
   picker.set_camera(view);
   stroke_setup(Brush{Tool::move, 1.2, 1.0, Falloff::constant}, grid.positions, grid.positions);
   const auto hit = picker.press(331.0, 247.5);

@@ -18,14 +18,7 @@ namespace {
 
 // The camera of click-session-v1 examples/arm_rigid_three_keys.json (800 x 600 viewport).
 View example_camera() {
-  View view;
-  view.camera.eye = {0.8, 0.6, 4.5};
-  view.camera.target = {1.0, 0.1, 0.0};
-  view.camera.up = {0.0, 1.0, 0.0};
-  view.camera.fov_y_deg = 35.0;
-  view.width = 800;
-  view.height = 600;
-  return view;
+  return test::perspective_view({0.8, 0.6, 4.5}, {1.0, 0.1, 0.0}, {0.0, 1.0, 0.0}, 35.0, 800, 600);
 }
 
 void expect_direction(const Ray& ray, const DVec3& expected) {
@@ -131,15 +124,7 @@ TEST(CameraRay, RefusesNonFinitePixels) {
 // Looking down -z from (1, 2, 10), a view 4 units high on 200 x 100 pixels (aspect 2): r = +x,
 // u = +y, sx = (2x/200 - 1) * 2 * 2, sy = (1 - 2y/100) * 2.
 View ortho_view() {
-  View view;
-  view.camera.projection = Projection::orthographic;
-  view.camera.eye = {1, 2, 10};
-  view.camera.target = {1, 2, 0};
-  view.camera.up = {0, 1, 0};
-  view.camera.ortho_height = 4.0;
-  view.width = 200;
-  view.height = 100;
-  return view;
+  return test::orthographic_view({1, 2, 10}, {1, 2, 0}, {0, 1, 0}, 4.0, 200, 100);
 }
 
 TEST(OrthoRay, HandComputedOriginsAndOneDirection) {
@@ -205,14 +190,7 @@ TEST(OrthoRay, HeightMustBePositiveAndFovIsNotRead) {
 
 // A camera 10 from its target, fov 90 on 200 x 100 pixels.
 View sample_view() {
-  View view;
-  view.camera.eye = {1.0, 2.0, 10.0};
-  view.camera.target = {1.0, 2.0, 0.0};
-  view.camera.up = {0.0, 1.0, 0.0};
-  view.camera.fov_y_deg = 90.0;
-  view.width = 200;
-  view.height = 100;
-  return view;
+  return test::perspective_view({1.0, 2.0, 10.0}, {1.0, 2.0, 0.0}, {0.0, 1.0, 0.0}, 90.0, 200, 100);
 }
 
 TEST(CameraProject, InvertsTheRays) {

@@ -9,6 +9,7 @@
 #include <pointanim/render.hpp>
 
 #include "test_meshes.hpp"
+#include "views.hpp"
 
 namespace pa::render {
 namespace {
@@ -16,14 +17,7 @@ namespace {
 // A camera 2 above (0.25, 0.25, 0) looking down -Z; 65 px square, so pixel 32's centre (32.5)
 // is the picture's centre and its ray is exactly -Z.
 View down_view(DVec3 at = {0.25, 0.25, 0.0}) {
-  View view;
-  view.camera.eye = at + DVec3(0.0, 0.0, 2.0);
-  view.camera.target = at;
-  view.camera.up = {0.0, 1.0, 0.0};
-  view.camera.fov_y_deg = 40.0;
-  view.width = 65;
-  view.height = 65;
-  return view;
+  return pa::test::perspective_view(at + DVec3(0.0, 0.0, 2.0), at, {0.0, 1.0, 0.0}, 40.0, 65, 65);
 }
 
 const std::vector<Vec3> triangle_positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
