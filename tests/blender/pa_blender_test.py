@@ -182,6 +182,30 @@ def evaluated_positions(obj):
     return co.reshape(-1, 3).astype(np.float64) @ m[:3, :3].T + m[:3, 3]
 
 
+def sculpt_set_up(case, frame):
+    """A viewport-stroke test's set-up: the layered arm at `frame` (case.addon, case.source,
+    case.name), its 3D view (case.window, area, region, rv3d) and a smooth move brush of radius
+    0.3 and strength 1 (case.brush)."""
+    case.addon, case.source = layered_scene()
+    case.name = case.source.name
+    bpy.context.scene.frame_set(frame)
+    case.window, case.area, case.region, case.rv3d = view3d_region()
+    case.brush = bpy.context.scene.pointanim_brush
+    case.brush.tool, case.brush.radius, case.brush.strength = "move", 0.3, 1.0
+    case.brush.falloff = "smooth"
+
+
+def install_addon_script(zip_path):
+    """The Python a fresh Blender runs, as a user does once, to install and enable the add-on zip
+    and save the preferences."""
+    return (
+        "import bpy\n"
+        f"bpy.ops.preferences.addon_install(filepath={zip_path!r}, overwrite=True)\n"
+        "bpy.ops.preferences.addon_enable(module='pointanim')\n"
+        "bpy.ops.wm.save_userpref()\n"
+    )
+
+
 def view3d_region():
     """(window, area, region, region_3d) of the factory startup's Layout 3D view. In
     background mode Blender never redraws, so its matrices are those stored in the startup

@@ -63,10 +63,7 @@ class RenderFarm(t.unittest.TestCase):
             "--python-exit-code",
             "1",
             "--python-expr",
-            "import bpy\n"
-            f"bpy.ops.preferences.addon_install(filepath={t.OPTIONS.zip!r}, overwrite=True)\n"
-            "bpy.ops.preferences.addon_enable(module='pointanim')\n"
-            "bpy.ops.wm.save_userpref()\n",
+            t.install_addon_script(t.OPTIONS.zip),
         )
         cls.scenes = {}
         for name, scene, session, frame in (

@@ -208,12 +208,7 @@ class OrthographicViews(t.unittest.TestCase):
 
 class PoseMode(t.unittest.TestCase):
     def setUp(self):
-        self.addon, self.source = t.layered_scene()
-        self.name = self.source.name
-        bpy.context.scene.frame_set(FRAME)
-        self.window, self.area, self.region, self.rv3d = t.view3d_region()
-        brush = bpy.context.scene.pointanim_brush
-        brush.tool, brush.radius, brush.strength, brush.falloff = "move", 0.3, 1.0, "smooth"
+        t.sculpt_set_up(self, FRAME)
         armatures = [o for o in bpy.context.scene.objects if o.type == "ARMATURE"]
         self.assertEqual(len(armatures), 1)
         self.armature = armatures[0]

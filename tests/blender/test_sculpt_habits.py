@@ -26,12 +26,7 @@ KEYMAP = "3D View Tool: {}, Point Animation"
 
 class SculptHabits(t.unittest.TestCase):
     def setUp(self):
-        self.addon, self.source = t.layered_scene()
-        self.name = self.source.name
-        bpy.context.scene.frame_set(FRAME)
-        self.window, self.area, self.region, self.rv3d = t.view3d_region()
-        brush = bpy.context.scene.pointanim_brush
-        brush.tool, brush.radius, brush.strength, brush.falloff = "move", 0.3, 1.0, "smooth"
+        t.sculpt_set_up(self, FRAME)
 
     def override(self):
         return bpy.context.temp_override(window=self.window, area=self.area, region=self.region)

@@ -32,13 +32,7 @@ def event(kind, value, x, y):
 
 class ViewportStrokes(t.unittest.TestCase):
     def setUp(self):
-        self.addon, self.source = t.layered_scene()
-        self.name = self.source.name
-        bpy.context.scene.frame_set(FRAME)
-        self.window, self.area, self.region, self.rv3d = t.view3d_region()
-        self.brush = bpy.context.scene.pointanim_brush
-        self.brush.tool, self.brush.radius, self.brush.falloff = "move", 0.3, "smooth"
-        self.brush.strength = 1.0
+        t.sculpt_set_up(self, FRAME)
 
     def override(self):
         return bpy.context.temp_override(window=self.window, area=self.area, region=self.region)
