@@ -1,6 +1,10 @@
-// The point-animation layer: topology, bind data, key track, interpolation, relax settings and
-// undo history. Evaluates `displayed = skinned + M(frame) * interpolate(keys, frame)` and turns
-// world-space edits at a frame into keys. Knows nothing of Embree, cameras, hosts or files.
+// The point-animation deformer of one mesh (class Layer, the C ABI's pa_layer): topology, bind
+// data, relax settings, a stack of named layers (StackLayer: keys, interpolation, weight track,
+// mask, mute, solo) and one undo history for the stack. Evaluates
+// `displayed = skinned + M(frame) * sum over active layers of W(frame) * mask * interpolate(keys)`
+// with one set of frames for the whole stack, and turns world-space edits at a frame into keys of
+// the current layer so that the displayed mesh is what the brush produced
+// (docs/layer-stacks.md). Knows nothing of Embree, cameras, hosts or files.
 #pragma once
 
 #include <cstdint>
@@ -26,7 +30,16 @@ using Vec3 = glm::vec3;
 // topology, malformed layer file). The C ABI turns it into a status code and message.
 class LayerError : public std::runtime_error {
  public:
-  enum class Kind { invalid_argument, not_bound, not_found, topology_mismatch, parse };
+  // inactive_layer: an edit, key deletion, weight key or mask stroke on a layer that is muted or
+  // not solo while another is (hosts ignore it with a warning; nothing changed).
+  enum class Kind {
+    invalid_argument,
+    not_bound,
+    not_found,
+    topology_mismatch,
+    parse,
+    inactive_layer
+  };
   LayerError(Kind kind, const std::string& message) : std::runtime_error(message), kind_(kind) {}
   Kind kind() const { return kind_; }
 
@@ -49,13 +62,42 @@ enum class FrameMethod : uint8_t { guarded, thesis };
 std::optional<FrameMethod> parse_frame_method(std::string_view name);
 const char* frame_method_name(FrameMethod method);
 
+// What drives a layer's keys: `time` (keys by frame). Issue 15 adds `pose`.
+enum class Driver : uint8_t { time };
+
+// Below this |W(F) * mask| a vertex is not edited by a stroke (the division would blow it up).
+inline constexpr double min_edit_factor = 1e-6;
+
+// One layer of a stack. Read through Layer::stack_layer; changed only through Layer's calls.
+struct StackLayer {
+  std::string name;  // non-empty, unique in the stack
+  spline::KeyTrack track;
+  spline::Interpolation interpolation = spline::Interpolation::catmull_rom;
+  spline::ScalarTrack weights;  // no keys: weight 1
+  // Empty (every vertex 1: an unmasked layer holds no per-vertex memory), else one value per
+  // vertex in [0, 1].
+  std::vector<float> mask;
+  bool mute = false;
+  bool solo = false;
+  Driver driver = Driver::time;
+  uint32_t id = 0;  // identity for the undo history, unique within its Layer object
+
+  // W(frame): the weight keys interpolated with the layer's interpolation, 1 without keys.
+  double weight_at(double frame) const { return weights.evaluate(frame, interpolation, 1.0); }
+  float mask_at(uint32_t vertex) const { return mask.empty() ? 1.0f : mask[vertex]; }
+  // Vertices whose mask is below 1.
+  uint32_t masked_vertex_count() const;
+};
+
 namespace detail {
 struct LayerFramePath;
 }  // namespace detail
 
+// The deformer of one mesh: its bind data and a stack of one or more layers, bottom to top. The
+// calls of a single layer (track, interpolation, edits, delete_key) act on the current layer.
 class Layer {
  public:
-  // A layer on this topology, not yet bound.
+  // A deformer on this topology, not yet bound, with one empty layer named "Layer 1".
   explicit Layer(mesh::Topology topology);
   ~Layer();
   Layer(Layer&& other) noexcept;
@@ -86,41 +128,89 @@ class Layer {
 
   void set_relax(tangent_space::RelaxSettings relax);
   const tangent_space::RelaxSettings& relax() const { return relax_; }
-  void set_interpolation(spline::Interpolation mode) { interpolation_ = mode; }
-  spline::Interpolation interpolation() const { return interpolation_; }
+  // The current layer's interpolation (a setting, not an undo step).
+  void set_interpolation(spline::Interpolation mode) { current().interpolation = mode; }
+  spline::Interpolation interpolation() const { return current().interpolation; }
 
-  // displayed = skinned + M(frame) * interpolated offset, for every vertex. Const and safe to
-  // call from several threads at once (each call uses its own scratch). Only the vertices with
-  // an entry in the influencing keys get frames, relaxed on their region (tangent_space::Region,
-  // cached per set of those vertices); the rest is a copy. A non-finite skinned position is
-  // an error found during that copy: `displayed` may then hold part of it.
+  // ---- the stack (settings, not undo steps; indices bottom to top)
+
+  size_t layer_count() const { return layers_.size(); }
+  const StackLayer& stack_layer(size_t index) const;  // LayerError(invalid_argument) past the end
+  size_t current_layer() const { return current_; }
+  // The index of the layer named `name`, or nullopt.
+  std::optional<size_t> find_layer(std::string_view name) const;
+  // A new empty layer on top (weight 1, mask 1, catmull-rom, time-driven), made current; returns
+  // its index. LayerError(invalid_argument) for an empty name or one the stack already has.
+  size_t add_layer(std::string name);
+  void select_layer(size_t index);
+  void rename_layer(size_t index, std::string name);  // the same name rules as add_layer
+  // Removes a layer and its steps of the undo history. LayerError(invalid_argument) for the last
+  // remaining layer (a stack always has one). The current layer stays current (the one below
+  // when it is removed).
+  void remove_layer(size_t index);
+  // Moves the layer at `from` to position `to` (the others keep their order).
+  void move_layer(size_t from, size_t to);
+  void set_mute(size_t index, bool mute);
+  void set_solo(size_t index, bool solo);
+  // Not muted and, when any layer is solo, solo.
+  bool is_active(size_t index) const;
+
+  // ---- the current layer's weight track and mask (undo steps)
+
+  // Sets or replaces the weight key at `frame`; LayerError(invalid_argument) for a non-finite
+  // value, LayerError(inactive_layer) when the current layer is not active.
+  void set_weight_key(int32_t frame, double value);
+  // LayerError(not_found) when there is no weight key at `frame`; inactive_layer as above.
+  void delete_weight_key(int32_t frame);
+  // Replaces the whole mask (vertex_count values in [0, 1]; empty: 1 everywhere).
+  void set_mask(std::span<const float> mask);
+  // A mask stroke: per vertex its brush weight w; `mask`: m <- m (1 - w), unmask:
+  // m <- m + (1 - m) w, clamped to [0, 1]. LayerError(inactive_layer) as above.
+  void paint_mask(std::span<const uint32_t> vertices, std::span<const float> weights, bool unmask);
+
+  // displayed = skinned + M(frame) * sum of W * mask * offset over the active layers, for every
+  // vertex, with one set of frames for the stack. Const and safe to call from several threads at
+  // once (each call uses its own scratch). Only the vertices with an entry in the influencing
+  // keys get frames, relaxed on their region (tangent_space::Region, cached per set of those
+  // vertices); the rest is a copy. A non-finite skinned position is an error found during that
+  // copy: `displayed` may then hold part of it.
   void evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3> displayed) const;
+  // The same without the current layer: what `erase` scales the displayed mesh toward (so that
+  // it scales the current layer's offset by 1 - w). For a stack whose only active layer is the
+  // current one, a copy of `skinned`.
+  void evaluate_without_current(double frame, std::span<const Vec3> skinned,
+                                std::span<Vec3> displayed) const;
 
   // The world-space tangent frames at this skinned pose (what evaluate uses).
   tangent_space::FrameStats frames(std::span<const Vec3> skinned,
                                    std::span<tangent_space::Frame> out) const;
 
-  // Commits an edit as one undo step: creates the key at edit.frame if missing (holding the
-  // interpolated value there), then stores M(frame)^T * (displayed - skinned) for the edited
-  // vertices, so that evaluate(edit.frame) reproduces the edit exactly.
+  // Commits an edit of the current layer L as one undo step: creates L's key at edit.frame if
+  // missing (holding L's interpolated value there), then stores for each edited vertex the offset
+  // that makes evaluate(edit.frame) show the edit: (M^T (displayed - skinned) - the other active
+  // layers' W m O) / (W_L m_L), skipping vertices with |W_L m_L| < min_edit_factor. Throws
+  // LayerError(inactive_layer) when L is not active (nothing changes).
   void apply_edit(const WorldEdit& edit, std::span<const Vec3> skinned);
 
-  // Removes the key at `frame` as one undo step; throws LayerError(not_found) when none.
+  // Removes the current layer's key at `frame` as one undo step; throws LayerError(not_found)
+  // when none, LayerError(inactive_layer) when the layer is not active.
   void delete_key(int32_t frame);
 
-  // Undo / redo the last committed edit or deletion; false when there is nothing to undo/redo.
+  // Undo / redo the last committed step of the stack (edits, mask strokes, key deletions,
+  // weight keys), on whichever layer it was; false when there is nothing to undo/redo.
   bool undo();
   bool redo();
   bool can_undo() const { return !undo_stack_.empty(); }
   bool can_redo() const { return !redo_stack_.empty(); }
 
-  const spline::KeyTrack& track() const { return track_; }
+  // The current layer's keys.
+  const spline::KeyTrack& track() const { return current().track; }
 
   // Heap bytes the layer holds beyond its topology.
   struct MemoryUsage {
     size_t bind_bytes = 0;     // adjacency, anchors, fallbacks
     size_t scratch_bytes = 0;  // evaluation buffers and cached regions kept for reuse
-    size_t key_bytes = 0;      // the keys' entries
+    size_t key_bytes = 0;      // the keys' entries, weight keys and painted masks
     size_t history_bytes = 0;  // undo and redo steps
   };
   MemoryUsage memory_usage() const;
@@ -128,26 +218,45 @@ class Layer {
   // Per-layer evaluation buffers and cached regions (opaque, defined in layer.cpp; thread safe).
   struct EvaluationCache;
 
-  // Replaces every key at once (a layer transferred from another mesh): not an undo step, and the
-  // undo history is cleared as by load_json. Throws LayerError(invalid_argument) naming the key
-  // when its offsets break the SparseOffsets invariant, name a vertex >= vertex_count or are not
-  // finite; on error the layer is unchanged.
+  // Replaces every key of the current layer at once (a layer transferred from another mesh): not
+  // an undo step, and the undo history is cleared as by load_json. Throws
+  // LayerError(invalid_argument) naming the key when its offsets break the SparseOffsets invariant,
+  // name a vertex >= vertex_count or are not finite; on error the layer is unchanged.
   void replace_keys(spline::KeyTrack track);
 
-  // The layer file (docs/layer-file.md): versioned JSON with keys, settings and a topology
-  // fingerprint. `load_json` refuses another topology with LayerError(topology_mismatch) and a
-  // malformed document with LayerError(parse); on error the layer is unchanged.
+  // The stack file (docs/layer-file.md): versioned, checksummed JSON with every layer, the
+  // settings and a topology fingerprint; a version 1 or 2 layer file loads as a one-layer stack.
+  // `load_json` refuses another topology with LayerError(topology_mismatch) and a malformed
+  // document with LayerError(parse); on error the stack is unchanged.
   std::string to_json() const;
   void load_json(std::string_view text, const std::string& source_name);
 
  private:
+  // One undo step on the layer with this id: a key (nullopt: no key at that frame), a weight key,
+  // or mask values of some vertices (mask_vertices ascending).
   struct HistoryStep {
-    int32_t frame;
-    std::optional<spline::SparseOffsets> before;  // nullopt: no key at that frame
+    enum class What : uint8_t { key, weight, mask } what = What::key;
+    uint32_t layer_id = 0;
+    int32_t frame = 0;
+    std::optional<spline::SparseOffsets> before;
     std::optional<spline::SparseOffsets> after;
+    std::optional<double> weight_before;
+    std::optional<double> weight_after;
+    std::vector<uint32_t> mask_vertices;
+    std::vector<float> mask_before;
+    std::vector<float> mask_after;
   };
-  void apply_state(int32_t frame, const std::optional<spline::SparseOffsets>& state);
+  void apply_state(const HistoryStep& step, bool after);
+  StackLayer& current() { return layers_[current_]; }
+  const StackLayer& current() const { return layers_[current_]; }
+  void require_current_active(const char* what) const;
+  void check_new_name(const std::string& name, std::optional<size_t> except) const;
+  // The stack's displayed positions, without the layer at `excluded` (npos: none).
+  void evaluate_stack(double frame, std::span<const Vec3> skinned, std::span<Vec3> displayed,
+                      size_t excluded) const;
   void rebind();
+  // Turns the stack's offsets that `edited` asks for at `frame` into the current layer's.
+  void solve_for_current(spline::SparseOffsets& edited, int32_t frame) const;
   // Every vertex of a weld group gets the mean of the group's edited offsets.
   void weld_offsets(spline::SparseOffsets& edited, std::span<const Vec3> skinned) const;
   void commit(HistoryStep step);
@@ -168,8 +277,9 @@ class Layer {
   std::vector<uint32_t> group_members_;
   std::vector<uint32_t> group_of_;
   tangent_space::RelaxSettings relax_;
-  spline::Interpolation interpolation_ = spline::Interpolation::catmull_rom;
-  spline::KeyTrack track_;
+  std::vector<StackLayer> layers_;  // never empty
+  size_t current_ = 0;
+  uint32_t next_layer_id_ = 1;
   std::vector<HistoryStep> undo_stack_;
   std::vector<HistoryStep> redo_stack_;
   // Where frames come from (detail::FramePath, src/deformer/frame_path.hpp: a knob for tests).

@@ -85,4 +85,28 @@ class KeyTrack {
   std::vector<Key> keys_;
 };
 
+// A scalar value per key frame (a layer's weight track), interpolated by exactly KeyTrack's
+// formulas (the same weights() over the same frames), holding outside the key range.
+class ScalarTrack {
+ public:
+  // Inserts a key at `frame`, or replaces the value already there.
+  void set_key(int32_t frame, double value);
+  // Removes the key at `frame`; false when there is none.
+  bool remove_key(int32_t frame);
+  // The value of the key at `frame`, or nullopt.
+  std::optional<double> find_key(int32_t frame) const;
+  size_t size() const { return values_.size(); }
+  bool empty() const { return values_.empty(); }
+  // Key `index` (ascending by frame): its frame and value.
+  int32_t frame(size_t index) const { return frames_.keys()[index].frame; }
+  double value(size_t index) const { return values_[index]; }
+  // `without_keys` when there is no key, else the interpolated value at `frame` (summed in
+  // double in key order, as KeyTrack sums offsets).
+  double evaluate(double frame, Interpolation mode, double without_keys) const;
+
+ private:
+  KeyTrack frames_;  // keys without offsets: only their frames, for KeyTrack::weights
+  std::vector<double> values_;
+};
+
 }  // namespace pa::spline

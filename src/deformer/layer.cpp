@@ -5,6 +5,7 @@
 #include <bit>
 #include <cstdint>
 #include <cstring>
+#include <iterator>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -35,12 +36,18 @@ using tangent_space::Frame;
 struct FrameScratch {
   std::vector<Frame> frames;  // dense path, in-place evaluation and edits
   tangent_space::Scratch tangent;
-  spline::SparseOffsets offsets;
+  spline::SparseOffsets offsets;  // the stack's (or the one layer's) interpolated offsets
+  // Per contributing layer of a stack its interpolated offsets, merged into `offsets`.
+  std::vector<spline::SparseOffsets> layer_offsets;
 
   size_t bytes() const {
-    return frames.capacity() * sizeof(Frame) + tangent_space::scratch_bytes(tangent) +
-           offsets.vertices.capacity() * sizeof(uint32_t) +
-           offsets.values.capacity() * sizeof(Vec3);
+    size_t total = frames.capacity() * sizeof(Frame) + tangent_space::scratch_bytes(tangent) +
+                   offsets.vertices.capacity() * sizeof(uint32_t) +
+                   offsets.values.capacity() * sizeof(Vec3);
+    for (const spline::SparseOffsets& layer : layer_offsets)
+      total +=
+          layer.vertices.capacity() * sizeof(uint32_t) + layer.values.capacity() * sizeof(Vec3);
+    return total;
   }
 };
 
@@ -112,6 +119,112 @@ bool ranges_overlap(const void* a, const void* b, size_t bytes) {
   const auto pa = reinterpret_cast<std::uintptr_t>(a);
   const auto pb = reinterpret_cast<std::uintptr_t>(b);
   return pa < pb + bytes && pb < pa + bytes;
+}
+
+// A layer's interpolated offsets at one frame: a view of a key's entries or of `storage`.
+struct OffsetsView {
+  std::span<const uint32_t> targets;
+  std::span<const Vec3> values;
+};
+
+// The interpolated offsets: at a key (or holding before the first / after the last) that key's
+// own entries; between keys over the same vertices (a dense layer, or keys of one region) their
+// weighted sum in parallel over those vertices; otherwise the merge of the influencing keys
+// (KeyTrack::evaluate_into). Each is the same arithmetic: a vertex's terms summed in double in
+// key order and rounded once.
+OffsetsView interpolated(const spline::KeyTrack& track, spline::Interpolation mode, double frame,
+                         uint32_t n, spline::SparseOffsets& storage) {
+  const spline::KeyTrack::Weights weights = track.weights(frame, mode);
+  if (weights.count == 1 && weights.terms[0].weight == 1.0) {
+    const spline::SparseOffsets& key = track.keys()[weights.terms[0].key_index].offsets;
+    return {key.vertices, key.values};
+  }
+  if (weights.count > 0 && same_vertices(track, weights, n)) {
+    const spline::SparseOffsets& first = track.keys()[weights.terms[0].key_index].offsets;
+    storage.values.resize(first.size());
+    weighted_sum(track, weights, storage.values);
+    return {first.vertices, storage.values};
+  }
+  track.evaluate_into(frame, mode, storage);
+  return {storage.vertices, storage.values};
+}
+
+// One layer's part of a stack evaluation: its offsets, weight and mask (null: 1).
+struct Contribution {
+  OffsetsView offsets;
+  double weight = 1.0;
+  const float* mask = nullptr;
+};
+
+// out = the union of the parts' vertices, each with sum over parts of weight * mask * offset,
+// summed in double bottom to top and rounded once. The lists are sorted, so a run of one part
+// below every other part's next vertex is scaled in one sweep (layers placed apart merge at the
+// cost of a copy); only vertices in several parts are summed term by term.
+void merge_contributions(std::span<const Contribution> parts, spline::SparseOffsets& out) {
+  size_t total = 0;
+  for (const Contribution& part : parts)
+    total += part.offsets.targets.size();
+  out.vertices.resize(total);
+  out.values.resize(total);
+  std::vector<size_t> at(parts.size(), 0);  // at most a few layers: no per-vertex memory
+  size_t written = 0;
+  constexpr uint32_t none = 0xFFFFFFFFu;
+  const auto head = [&](size_t p) {
+    return at[p] < parts[p].offsets.targets.size() ? parts[p].offsets.targets[at[p]] : none;
+  };
+  const auto scaled = [](const Contribution& part, size_t e) {
+    const uint32_t v = part.offsets.targets[e];
+    const double factor =
+        part.mask == nullptr ? part.weight : part.weight * static_cast<double>(part.mask[v]);
+    return factor * glm::dvec3(part.offsets.values[e]);
+  };
+  for (;;) {
+    // The part with the lowest next vertex, and the lowest next vertex of the others.
+    size_t lowest = parts.size();
+    uint32_t lowest_vertex = none;
+    uint32_t second_vertex = none;
+    for (size_t p = 0; p < parts.size(); ++p) {
+      const uint32_t v = head(p);
+      if (v < lowest_vertex) {
+        second_vertex = lowest_vertex;
+        lowest_vertex = v;
+        lowest = p;
+      } else if (v < second_vertex) {
+        second_vertex = v;
+      }
+    }
+    if (lowest == parts.size() || lowest_vertex == none)
+      break;
+    if (lowest_vertex < second_vertex) {
+      // A run of `lowest` alone: every vertex below the others' next one.
+      const Contribution& part = parts[lowest];
+      const std::span<const uint32_t> targets = part.offsets.targets;
+      const auto end = static_cast<size_t>(
+          std::lower_bound(targets.begin() + static_cast<std::ptrdiff_t>(at[lowest]), targets.end(),
+                           second_vertex) -
+          targets.begin());
+      for (size_t e = at[lowest]; e < end; ++e) {
+        out.vertices[written] = targets[e];
+        out.values[written] = Vec3(scaled(part, e));
+        ++written;
+      }
+      at[lowest] = end;
+      continue;
+    }
+    // The vertex is in several parts: their terms in stack order.
+    glm::dvec3 sum(0.0);
+    for (size_t p = 0; p < parts.size(); ++p) {
+      if (head(p) == lowest_vertex) {
+        sum += scaled(parts[p], at[p]);
+        ++at[p];
+      }
+    }
+    out.vertices[written] = lowest_vertex;
+    out.values[written] = Vec3(sum);
+    ++written;
+  }
+  out.vertices.resize(written);
+  out.values.resize(written);
 }
 
 }  // namespace
@@ -273,7 +386,12 @@ void require_finite_parallel(std::span<const Vec3> positions, const char* what) 
 Layer::Layer(mesh::Topology topology)
     : topology_(std::move(topology)),
       fingerprint_(mesh::topology_fingerprint(topology_)),
-      cache_(std::make_unique<EvaluationCache>()) {}
+      cache_(std::make_unique<EvaluationCache>()) {
+  StackLayer first;
+  first.name = "Layer 1";
+  first.id = next_layer_id_++;
+  layers_.push_back(std::move(first));
+}
 
 Layer::~Layer() = default;
 Layer::Layer(Layer&& other) noexcept = default;
@@ -418,19 +536,36 @@ Layer::MemoryUsage Layer::memory_usage() const {
   MemoryUsage usage;
   usage.bind_bytes = tangent_space::bind_data_bytes(bind_data_);
   usage.scratch_bytes = cache_->bytes();
-  for (const spline::Key& key : track_.keys())
-    usage.key_bytes += sizeof(spline::Key) + offsets_bytes(key.offsets);
+  for (const StackLayer& layer : layers_) {
+    usage.key_bytes += layer.mask.capacity() * sizeof(float) +
+                       layer.weights.size() * (sizeof(spline::Key) + sizeof(double));
+    for (const spline::Key& key : layer.track.keys())
+      usage.key_bytes += sizeof(spline::Key) + offsets_bytes(key.offsets);
+  }
   for (const std::vector<HistoryStep>* stack : {&undo_stack_, &redo_stack_}) {
     usage.history_bytes += stack->capacity() * sizeof(HistoryStep);
     for (const HistoryStep& step : *stack) {
-      usage.history_bytes += (step.before ? offsets_bytes(*step.before) : 0) +
-                             (step.after ? offsets_bytes(*step.after) : 0);
+      usage.history_bytes +=
+          (step.before ? offsets_bytes(*step.before) : 0) +
+          (step.after ? offsets_bytes(*step.after) : 0) +
+          step.mask_vertices.capacity() * sizeof(uint32_t) +
+          (step.mask_before.capacity() + step.mask_after.capacity()) * sizeof(float);
     }
   }
   return usage;
 }
 
 void Layer::evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3> displayed) const {
+  evaluate_stack(frame, skinned, displayed, static_cast<size_t>(-1));
+}
+
+void Layer::evaluate_without_current(double frame, std::span<const Vec3> skinned,
+                                     std::span<Vec3> displayed) const {
+  evaluate_stack(frame, skinned, displayed, current_);
+}
+
+void Layer::evaluate_stack(double frame, std::span<const Vec3> skinned, std::span<Vec3> displayed,
+                           size_t excluded) const {
   if (!bound_)
     fail(LayerError::Kind::not_bound, "evaluate needs a bound layer (bind first)");
   detail::require_finite_frame(frame);
@@ -442,29 +577,48 @@ void Layer::evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3
          "displayed and skinned buffers overlap without being the same buffer");
   }
 
-  // The interpolated offsets: at a key (or holding before the first / after the last) that
-  // key's own entries; between keys over the same vertices (a dense layer, or keys of one
-  // region) their weighted sum in parallel over those vertices; otherwise the merge of the
-  // influencing keys (KeyTrack::evaluate_into). Each is the same arithmetic: a vertex's terms
-  // summed in double in key order and rounded once.
+  // The stack's tangent-space offsets: the layers are summed here, so that the frames (the
+  // cost) are built once for the union of their vertices. Layers that are inactive, empty or at
+  // weight 0 take no part; a single part at weight 1 without a mask is that layer's offsets as
+  // they are (what a one-layer deformer always did, bit for bit).
   ScratchLease lease(*cache_);
   FrameScratch& scratch = *lease;
   const uint32_t n = vertex_count();
-  const spline::KeyTrack::Weights weights = track_.weights(frame, interpolation_);
+  Contribution parts_storage[8];
+  std::vector<Contribution> parts_overflow;
+  size_t part_count = 0;
+  const auto add_part = [&](const Contribution& part) {
+    if (part_count < std::size(parts_storage)) {
+      parts_storage[part_count] = part;
+    } else {
+      if (parts_overflow.empty())
+        parts_overflow.assign(parts_storage, parts_storage + part_count);
+      parts_overflow.push_back(part);
+    }
+    ++part_count;
+  };
+  if (scratch.layer_offsets.size() < layers_.size())
+    scratch.layer_offsets.resize(layers_.size());
+  for (size_t l = 0; l < layers_.size(); ++l) {
+    const StackLayer& layer = layers_[l];
+    if (l == excluded || layer.track.empty() || !is_active(l))
+      continue;
+    const double weight = layer.weight_at(frame);
+    if (weight == 0.0)
+      continue;
+    add_part({interpolated(layer.track, layer.interpolation, frame, n, scratch.layer_offsets[l]),
+              weight, layer.mask.empty() ? nullptr : layer.mask.data()});
+  }
+  const std::span<const Contribution> parts =
+      parts_overflow.empty() ? std::span<const Contribution>(parts_storage, part_count)
+                             : std::span<const Contribution>(parts_overflow);
   std::span<const uint32_t> targets;
   std::span<const Vec3> values;
-  if (weights.count == 1 && weights.terms[0].weight == 1.0) {
-    const spline::SparseOffsets& key = track_.keys()[weights.terms[0].key_index].offsets;
-    targets = key.vertices;
-    values = key.values;
-  } else if (weights.count > 0 && same_vertices(track_, weights, n)) {
-    const spline::SparseOffsets& first = track_.keys()[weights.terms[0].key_index].offsets;
-    scratch.offsets.values.resize(first.size());
-    weighted_sum(track_, weights, scratch.offsets.values);
-    targets = first.vertices;
-    values = scratch.offsets.values;
-  } else {
-    track_.evaluate_into(frame, interpolation_, scratch.offsets);
+  if (parts.size() == 1 && parts[0].weight == 1.0 && parts[0].mask == nullptr) {
+    targets = parts[0].offsets.targets;
+    values = parts[0].offsets.values;
+  } else if (!parts.empty()) {
+    merge_contributions(parts, scratch.offsets);
     targets = scratch.offsets.vertices;
     values = scratch.offsets.values;
   }

@@ -1,6 +1,7 @@
 // Edits and history: world-space edits at a frame become the key there (through M(frame)^T);
 // every commit is one undo step (frame, state before, state after).
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <utility>
 #include <vector>
@@ -66,6 +67,7 @@ void Layer::apply_edit(const WorldEdit& edit, std::span<const Vec3> skinned) {
     }
   }
   detail::require_finite(skinned, "skinned positions");
+  require_current_active("an edit");
 
   // Entries in vertex order; a vertex given twice is refused rather than silently resolved.
   std::vector<uint32_t> order(edit.vertices.size());
@@ -96,18 +98,64 @@ void Layer::apply_edit(const WorldEdit& edit, std::span<const Vec3> skinned) {
     const tangent_space::Frame& m = frames[k];
     edited.values.push_back(Vec3(glm::dot(m.x, delta), glm::dot(m.y, delta), glm::dot(m.z, delta)));
   }
+  // `edited` holds the stack's whole offset each vertex must show; what you see is made by the
+  // current layer alone (docs/layer-stacks.md, "Editing is what you see").
+  solve_for_current(edited, edit.frame);
 
   weld_offsets(edited, skinned);
 
-  HistoryStep step{edit.frame, std::nullopt, std::nullopt};
-  if (const spline::Key* key = track_.find_key(edit.frame))
+  HistoryStep step;
+  step.layer_id = current().id;
+  step.frame = edit.frame;
+  if (const spline::Key* key = current().track.find_key(edit.frame))
     step.before = key->offsets;
   // A missing key is created holding the interpolated value, so untouched vertices keep
   // exactly what they showed at this frame.
   const SparseOffsets base =
-      step.before ? *step.before : track_.evaluate(edit.frame, interpolation_);
+      step.before ? *step.before : current().track.evaluate(edit.frame, current().interpolation);
   step.after = overlay(base, edited);
   commit(std::move(step));
+}
+
+void Layer::solve_for_current(SparseOffsets& edited, int32_t frame) const {
+  // The other active layers' weighted, masked offsets at `frame` (at most a few layers).
+  struct Other {
+    SparseOffsets offsets;
+    double weight;
+    const StackLayer* layer;
+  };
+  std::vector<Other> others;
+  for (size_t l = 0; l < layers_.size(); ++l) {
+    if (l == current_ || layers_[l].track.empty() || !is_active(l))
+      continue;
+    const double weight = layers_[l].weight_at(frame);
+    if (weight == 0.0)
+      continue;
+    others.push_back(
+        {layers_[l].track.evaluate(frame, layers_[l].interpolation), weight, &layers_[l]});
+  }
+  const StackLayer& layer = current();
+  const double weight = layer.weight_at(frame);
+  // The current layer alone at weight 1 without a mask: the stack's offset is the layer's, as
+  // it always was for one layer (bit for bit).
+  if (others.empty() && weight == 1.0 && layer.mask.empty())
+    return;
+  SparseOffsets solved;
+  solved.vertices.reserve(edited.size());
+  solved.values.reserve(edited.size());
+  for (size_t e = 0; e < edited.size(); ++e) {
+    const uint32_t v = edited.vertices[e];
+    const double factor = weight * static_cast<double>(layer.mask_at(v));
+    if (std::abs(factor) < min_edit_factor)
+      continue;  // this layer cannot show a change here: the vertex stays as it was
+    glm::dvec3 rest = glm::dvec3(edited.values[e]);
+    for (const Other& other : others)
+      rest -= other.weight * static_cast<double>(other.layer->mask_at(v)) *
+              glm::dvec3(other.offsets.at(v));
+    solved.vertices.push_back(v);
+    solved.values.push_back(Vec3(rest / factor));
+  }
+  edited = std::move(solved);
 }
 
 void Layer::weld_offsets(SparseOffsets& edited, std::span<const Vec3> skinned) const {
@@ -165,11 +213,16 @@ void Layer::weld_offsets(SparseOffsets& edited, std::span<const Vec3> skinned) c
 }
 
 void Layer::delete_key(int32_t frame) {
-  const spline::Key* key = track_.find_key(frame);
+  const spline::Key* key = current().track.find_key(frame);
   if (key == nullptr) {
     fail(LayerError::Kind::not_found, "no key at frame " + std::to_string(frame) + " to delete");
   }
-  commit(HistoryStep{frame, key->offsets, std::nullopt});
+  require_current_active("a key deletion");
+  HistoryStep step;
+  step.layer_id = current().id;
+  step.frame = frame;
+  step.before = key->offsets;
+  commit(std::move(step));
 }
 
 bool Layer::undo() {
@@ -177,7 +230,7 @@ bool Layer::undo() {
     return false;
   redo_stack_.reserve(redo_stack_.size() + 1);
   HistoryStep& step = undo_stack_.back();
-  apply_state(step.frame, step.before);
+  apply_state(step, false);
   redo_stack_.push_back(std::move(step));
   undo_stack_.pop_back();
   return true;
@@ -188,23 +241,56 @@ bool Layer::redo() {
     return false;
   undo_stack_.reserve(undo_stack_.size() + 1);
   HistoryStep& step = redo_stack_.back();
-  apply_state(step.frame, step.after);
+  apply_state(step, true);
   undo_stack_.push_back(std::move(step));
   redo_stack_.pop_back();
   return true;
 }
 
-void Layer::apply_state(int32_t frame, const std::optional<spline::SparseOffsets>& state) {
-  if (state) {
-    track_.set_key(frame, *state);
-  } else {
-    track_.remove_key(frame);
+void Layer::apply_state(const HistoryStep& step, bool after) {
+  // remove_layer drops a layer's steps, so the layer is there.
+  StackLayer* layer = nullptr;
+  for (StackLayer& candidate : layers_)
+    if (candidate.id == step.layer_id)
+      layer = &candidate;
+  if (layer == nullptr)
+    return;
+  switch (step.what) {
+    case HistoryStep::What::key: {
+      const std::optional<SparseOffsets>& state = after ? step.after : step.before;
+      if (state)
+        layer->track.set_key(step.frame, *state);
+      else
+        layer->track.remove_key(step.frame);
+      break;
+    }
+    case HistoryStep::What::weight: {
+      const std::optional<double>& state = after ? step.weight_after : step.weight_before;
+      if (state)
+        layer->weights.set_key(step.frame, *state);
+      else
+        layer->weights.remove_key(step.frame);
+      break;
+    }
+    case HistoryStep::What::mask: {
+      if (step.mask_vertices.empty())
+        break;
+      // The mask becomes per-vertex storage on its first painted value.
+      if (layer->mask.empty())
+        layer->mask.assign(vertex_count(), 1.0f);
+      const std::vector<float>& values = after ? step.mask_after : step.mask_before;
+      for (size_t i = 0; i < step.mask_vertices.size(); ++i)
+        layer->mask[step.mask_vertices[i]] = values[i];
+      break;
+    }
   }
 }
 
 void Layer::commit(HistoryStep step) {
   undo_stack_.reserve(undo_stack_.size() + 1);  // so that nothing can fail after the change
-  apply_state(step.frame, step.after);
+  if (step.what == HistoryStep::What::mask && current().mask.empty() && !step.mask_vertices.empty())
+    current().mask.assign(vertex_count(), 1.0f);  // may throw: before anything changed
+  apply_state(step, true);
   undo_stack_.push_back(std::move(step));
   redo_stack_.clear();
 }

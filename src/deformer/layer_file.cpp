@@ -1,11 +1,13 @@
-// The layer file (docs/layer-file.md): versioned JSON with settings, keys, the topology it was
-// made on, and a checksum of its content.
+// The stack file (docs/layer-file.md): versioned JSON with the settings, every layer of the stack
+// (keys, interpolation, weight keys, mask, mute, solo), the topology it was made on, and a
+// checksum of its content. Layer files of versions 1 and 2 (one layer) load as one-layer stacks.
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -17,11 +19,13 @@ namespace {
 using nlohmann::json;
 
 constexpr const char* kFormat = "pointanim-layer";
-constexpr int kVersion = 2;
+constexpr int kVersion = 3;  // the stack
+// Version 2: one layer, its settings at the top level.
+constexpr int kOneLayerVersion = 2;
 // Version 1 files hold offsets in the thesis's frames alone (no weld, no fold guard): they load
 // with that frame method, so they show what they showed when they were saved.
 constexpr int kThesisFramesVersion = 1;
-constexpr int kMaxDepth = 64;  // a layer file nests 5 levels; unknown members may add a few
+constexpr int kMaxDepth = 64;  // a stack file nests 6 levels; unknown members may add a few
 
 // 64-bit FNV-1a of a byte string.
 uint64_t fnv1a64(std::string_view bytes) {
@@ -112,6 +116,22 @@ class Reader {
     return f;
   }
 
+  // A finite number, as a double (weight values).
+  double real(const json& value, const std::string& path) const {
+    if (!value.is_number())
+      fail(path, "expected a number");
+    const double d = value.get<double>();
+    if (!std::isfinite(d))
+      fail(path, "number is not finite");
+    return d;
+  }
+
+  bool boolean(const json& value, const std::string& path) const {
+    if (!value.is_boolean())
+      fail(path, "expected true or false");
+    return value.get<bool>();
+  }
+
   uint64_t hex64(const json& value, const std::string& path) const {
     const std::string text = string(value, path);
     if (text.size() != 16)
@@ -140,11 +160,9 @@ std::string index_path(const std::string& base, size_t index) {
   return base + "[" + std::to_string(index) + "]";
 }
 
-}  // namespace
-
-std::string Layer::to_json() const {
+json keys_json(const spline::KeyTrack& track) {
   json keys = json::array();
-  for (const spline::Key& key : track_.keys()) {
+  for (const spline::Key& key : track.keys()) {
     json offsets = json::array();
     for (const Vec3& d : key.offsets.values) {
       offsets.push_back(json::array(
@@ -153,126 +171,55 @@ std::string Layer::to_json() const {
     keys.push_back(
         json{{"frame", key.frame}, {"vertices", key.offsets.vertices}, {"offsets", offsets}});
   }
-  json document{
-      {"format", kFormat},
-      {"version", kVersion},
-      {"vertex_count", vertex_count()},
-      {"topology_fingerprint", hex16(fingerprint_)},
-      {"interpolation", std::string(spline::interpolation_name(interpolation_))},
-      {"relax",
-       {{"iterations", relax_.iterations}, {"strength", static_cast<double>(relax_.strength)}}},
-      {"frames", std::string(frame_method_name(frame_method_))},
-      {"keys", keys}};
-  const std::string checksum = content_checksum(document);
-
-  // Written by hand in a fixed, readable order: header first, one line per key. Numbers are
-  // nlohmann's shortest round-trip form of the float's exact double value, so they read back
-  // bit for bit.
-  std::string text = "{\n";
-  for (const char* name :
-       {"format", "version", "vertex_count", "topology_fingerprint", "interpolation", "relax",
-        "frames"}) {
-    text += "  \"" + std::string(name) + "\": " + document[name].dump() + ",\n";
-  }
-  text += "  \"keys\": [";
-  for (size_t k = 0; k < keys.size(); ++k) {
-    text += (k == 0 ? "\n    " : ",\n    ") + keys[k].dump();
-  }
-  text += keys.empty() ? "],\n" : "\n  ],\n";
-  text += "  \"checksum\": \"" + checksum + "\"\n}\n";
-  return text;
+  return keys;
 }
 
-void Layer::load_json(std::string_view text, const std::string& source_name) {
-  const Reader read(source_name);
-  json document;
-  try {
-    // Deeper nesting than a layer file ever has is refused while parsing: the canonical dump
-    // below recurses, and a hostile document must not exhaust the stack.
-    const json::parser_callback_t depth_guard = [&](int depth, json::parse_event_t, json&) {
-      if (depth > kMaxDepth) {
-        throw LayerError(LayerError::Kind::parse, source_name + ": nesting deeper than " +
-                                                      std::to_string(kMaxDepth) + " levels");
+// A layer's members except its keys. The mask is sparse: the vertices below 1 and their values.
+json layer_settings_json(const StackLayer& layer) {
+  json weights = json::array();
+  for (size_t k = 0; k < layer.weights.size(); ++k)
+    weights.push_back(json::array({layer.weights.frame(k), layer.weights.value(k)}));
+  json mask = nullptr;
+  if (!layer.mask.empty()) {
+    json vertices = json::array();
+    json values = json::array();
+    for (uint32_t v = 0; v < layer.mask.size(); ++v) {
+      if (layer.mask[v] < 1.0f) {
+        vertices.push_back(v);
+        values.push_back(static_cast<double>(layer.mask[v]));
       }
-      return true;
-    };
-    document = json::parse(text, depth_guard);
-  } catch (const json::parse_error& e) {
-    throw LayerError(LayerError::Kind::parse, source_name + ": not valid JSON (byte " +
-                                                  std::to_string(e.byte) + "): " + e.what());
-  } catch (const json::exception& e) {
-    // The parser reports a number too large for a double (1e999) as out_of_range, not as a
-    // parse_error; it is still a damaged file, never a reason to terminate the host.
-    throw LayerError(LayerError::Kind::parse, source_name + ": not valid JSON: " + e.what());
+    }
+    mask = json{{"vertices", vertices}, {"values", values}};
   }
-  read.object(document, "");
-  if (read.string(read.member(document, "", "format"), "format") != kFormat) {
-    read.fail("format", std::string("expected \"") + kFormat + "\"");
-  }
-  const int64_t version = read.integer(read.member(document, "", "version"), "version", 0,
-                                       std::numeric_limits<int32_t>::max());
-  if (version != kVersion && version != kThesisFramesVersion) {
-    read.fail("version", "unsupported version " + std::to_string(version) + " (this build reads " +
-                             std::to_string(kThesisFramesVersion) + " and " +
-                             std::to_string(kVersion) + ")");
-  }
+  return json{{"name", layer.name},
+              {"interpolation", std::string(spline::interpolation_name(layer.interpolation))},
+              {"driver", "time"},
+              {"mute", layer.mute},
+              {"solo", layer.solo},
+              {"weights", weights},
+              {"mask", mask}};
+}
 
-  const std::string stored_checksum =
-      hex16(read.hex64(read.member(document, "", "checksum"), "checksum"));
-  document.erase("checksum");
-  const std::string actual_checksum = content_checksum(document);
-  if (stored_checksum != actual_checksum) {
-    read.fail("checksum", "mismatch: the file says " + stored_checksum +
-                              " but its content hashes to " + actual_checksum +
-                              " (the file is damaged or was edited)");
-  }
-
-  const auto file_vertex_count = static_cast<uint32_t>(
-      read.integer(read.member(document, "", "vertex_count"), "vertex_count", 0, UINT32_MAX));
-  const uint64_t file_fingerprint =
-      read.hex64(read.member(document, "", "topology_fingerprint"), "topology_fingerprint");
-  if (file_vertex_count != vertex_count() || file_fingerprint != fingerprint_) {
-    throw LayerError(
-        LayerError::Kind::topology_mismatch,
-        source_name + ": the layer was saved on a mesh with " + std::to_string(file_vertex_count) +
-            " vertices and topology fingerprint " + hex16(file_fingerprint) + ", this mesh has " +
-            std::to_string(vertex_count()) + " vertices and fingerprint " + hex16(fingerprint_));
-  }
-
-  const std::string mode_name =
-      read.string(read.member(document, "", "interpolation"), "interpolation");
+spline::Interpolation read_interpolation(const Reader& read, const json& object,
+                                         const std::string& base) {
+  const std::string path = base.empty() ? "interpolation" : base + ".interpolation";
+  const std::string mode_name = read.string(read.member(object, base, "interpolation"), path);
   const std::optional<spline::Interpolation> mode = spline::parse_interpolation(mode_name);
   if (!mode) {
-    read.fail("interpolation", "unknown mode \"" + mode_name +
-                                   "\" (expected \"step\", \"linear\" or \"catmull-rom\")");
+    read.fail(path, "unknown mode \"" + mode_name +
+                        "\" (expected \"step\", \"linear\" or \"catmull-rom\")");
   }
+  return *mode;
+}
 
-  const json& relax_json = read.object(read.member(document, "", "relax"), "relax");
-  tangent_space::RelaxSettings relax;
-  relax.iterations = static_cast<uint32_t>(
-      read.integer(read.member(relax_json, "relax", "iterations"), "relax.iterations", 0,
-                   tangent_space::max_relax_iterations));
-  relax.strength = read.number(read.member(relax_json, "relax", "strength"), "relax.strength");
-  if (!(relax.strength >= 0.0f && relax.strength <= 1.0f)) {
-    read.fail("relax.strength", "must be in [0, 1]");
-  }
-
-  FrameMethod method = FrameMethod::thesis;
-  if (version == kVersion) {
-    const std::string method_name = read.string(read.member(document, "", "frames"), "frames");
-    const std::optional<FrameMethod> parsed = parse_frame_method(method_name);
-    if (!parsed) {
-      read.fail("frames", "unknown frame method \"" + method_name +
-                              "\" (expected \"guarded\" or \"thesis\")");
-    }
-    method = *parsed;
-  }
-
+spline::KeyTrack read_keys(const Reader& read, const json& owner, const std::string& base,
+                           uint32_t vertex_count) {
   spline::KeyTrack track;
-  const json& keys = read.array(read.member(document, "", "keys"), "keys");
+  const std::string keys_path = base.empty() ? "keys" : base + ".keys";
+  const json& keys = read.array(read.member(owner, base, "keys"), keys_path);
   int64_t previous_frame = std::numeric_limits<int64_t>::min();
   for (size_t k = 0; k < keys.size(); ++k) {
-    const std::string key_path = index_path("keys", k);
+    const std::string key_path = index_path(keys_path, k);
     const json& key = read.object(keys[k], key_path);
     const int64_t frame =
         read.integer(read.member(key, key_path, "frame"), key_path + ".frame",
@@ -298,7 +245,7 @@ void Layer::load_json(std::string_view text, const std::string& source_name) {
     for (size_t i = 0; i < vertices.size(); ++i) {
       const std::string vertex_path = index_path(vertices_path, i);
       const auto v = static_cast<uint32_t>(
-          read.integer(vertices[i], vertex_path, 0, static_cast<int64_t>(vertex_count()) - 1));
+          read.integer(vertices[i], vertex_path, 0, static_cast<int64_t>(vertex_count) - 1));
       if (!sparse.vertices.empty() && v <= sparse.vertices.back()) {
         read.fail(vertex_path, "vertex indices must be strictly ascending (" +
                                    std::to_string(sparse.vertices.back()) + " then " +
@@ -315,16 +262,242 @@ void Layer::load_json(std::string_view text, const std::string& source_name) {
     }
     track.set_key(static_cast<int32_t>(frame), std::move(sparse));
   }
+  return track;
+}
 
-  // Everything read: replace the layer's content in one go (nothing below can throw). The undo
-  // history described the keys that are now gone, so it goes with them.
-  track_ = std::move(track);
-  interpolation_ = *mode;
+// One layer of a version 3 file, everything but its id.
+StackLayer read_layer(const Reader& read, const json& value, const std::string& path,
+                      uint32_t vertex_count) {
+  const json& object = read.object(value, path);
+  StackLayer layer;
+  layer.name = read.string(read.member(object, path, "name"), path + ".name");
+  if (layer.name.empty())
+    read.fail(path + ".name", "a layer name must not be empty");
+  layer.interpolation = read_interpolation(read, object, path);
+  const std::string driver = read.string(read.member(object, path, "driver"), path + ".driver");
+  if (driver != "time") {
+    read.fail(path + ".driver",
+              "unsupported driver \"" + driver + "\" (this build reads \"time\")");
+  }
+  layer.mute = read.boolean(read.member(object, path, "mute"), path + ".mute");
+  layer.solo = read.boolean(read.member(object, path, "solo"), path + ".solo");
+
+  const std::string weights_path = path + ".weights";
+  const json& weights = read.array(read.member(object, path, "weights"), weights_path);
+  int64_t previous_frame = std::numeric_limits<int64_t>::min();
+  for (size_t k = 0; k < weights.size(); ++k) {
+    const std::string key_path = index_path(weights_path, k);
+    const json& pair = read.array(weights[k], key_path);
+    if (pair.size() != 2)
+      read.fail(key_path, "expected [frame, value]");
+    const int64_t frame =
+        read.integer(pair[0], key_path + "[0]", std::numeric_limits<int32_t>::min(),
+                     std::numeric_limits<int32_t>::max());
+    if (frame <= previous_frame) {
+      read.fail(key_path + "[0]", "frames must be strictly ascending (" +
+                                      std::to_string(previous_frame) + " then " +
+                                      std::to_string(frame) + ")");
+    }
+    previous_frame = frame;
+    layer.weights.set_key(static_cast<int32_t>(frame), read.real(pair[1], key_path + "[1]"));
+  }
+
+  const std::string mask_path = path + ".mask";
+  const json& mask = read.member(object, path, "mask");
+  if (!mask.is_null()) {
+    read.object(mask, mask_path);
+    const json& vertices =
+        read.array(read.member(mask, mask_path, "vertices"), mask_path + ".vertices");
+    const json& values = read.array(read.member(mask, mask_path, "values"), mask_path + ".values");
+    if (values.size() != vertices.size()) {
+      read.fail(mask_path + ".values", std::to_string(values.size()) + " values for " +
+                                           std::to_string(vertices.size()) + " vertices");
+    }
+    layer.mask.assign(vertex_count, 1.0f);
+    int64_t previous = -1;
+    for (size_t i = 0; i < vertices.size(); ++i) {
+      const std::string vertex_path = index_path(mask_path + ".vertices", i);
+      const int64_t v =
+          read.integer(vertices[i], vertex_path, 0, static_cast<int64_t>(vertex_count) - 1);
+      if (v <= previous) {
+        read.fail(vertex_path, "vertex indices must be strictly ascending (" +
+                                   std::to_string(previous) + " then " + std::to_string(v) + ")");
+      }
+      previous = v;
+      const std::string value_path = index_path(mask_path + ".values", i);
+      const float m = read.number(values[i], value_path);
+      if (!(m >= 0.0f && m <= 1.0f))
+        read.fail(value_path, "a mask value must be in [0, 1]");
+      layer.mask[static_cast<size_t>(v)] = m;
+    }
+  }
+  layer.track = read_keys(read, object, path, vertex_count);
+  return layer;
+}
+
+}  // namespace
+
+std::string Layer::to_json() const {
+  json layers = json::array();
+  std::vector<json> layer_keys;
+  for (const StackLayer& layer : layers_) {
+    json settings = layer_settings_json(layer);
+    layer_keys.push_back(keys_json(layer.track));
+    settings["keys"] = layer_keys.back();
+    layers.push_back(std::move(settings));
+  }
+  json document{
+      {"format", kFormat},
+      {"version", kVersion},
+      {"vertex_count", vertex_count()},
+      {"topology_fingerprint", hex16(fingerprint_)},
+      {"relax",
+       {{"iterations", relax_.iterations}, {"strength", static_cast<double>(relax_.strength)}}},
+      {"frames", std::string(frame_method_name(frame_method_))},
+      {"current", current_},
+      {"layers", layers}};
+  const std::string checksum = content_checksum(document);
+
+  // Written by hand in a fixed, readable order: header first, one line per layer's settings and
+  // one per key. Numbers are nlohmann's shortest round-trip form of the float's (or the
+  // weight's double's) exact value, so they read back bit for bit.
+  std::string text = "{\n";
+  for (const char* name : {"format", "version", "vertex_count", "topology_fingerprint", "relax",
+                           "frames", "current"}) {
+    text += "  \"" + std::string(name) + "\": " + document[name].dump() + ",\n";
+  }
+  text += "  \"layers\": [";
+  for (size_t l = 0; l < layers_.size(); ++l) {
+    std::string settings = layer_settings_json(layers_[l]).dump();
+    settings.pop_back();  // the closing brace: the keys follow
+    text += (l == 0 ? "\n    " : ",\n    ") + settings + ",\"keys\":[";
+    const json& keys = layer_keys[l];
+    for (size_t k = 0; k < keys.size(); ++k)
+      text += (k == 0 ? "\n      " : ",\n      ") + keys[k].dump();
+    text += keys.empty() ? "]}" : "\n    ]}";
+  }
+  text += layers_.empty() ? "],\n" : "\n  ],\n";
+  text += "  \"checksum\": \"" + checksum + "\"\n}\n";
+  return text;
+}
+
+void Layer::load_json(std::string_view text, const std::string& source_name) {
+  const Reader read(source_name);
+  json document;
+  try {
+    // Deeper nesting than a stack file ever has is refused while parsing: the canonical dump
+    // below recurses, and a hostile document must not exhaust the stack.
+    const json::parser_callback_t depth_guard = [&](int depth, json::parse_event_t, json&) {
+      if (depth > kMaxDepth) {
+        throw LayerError(LayerError::Kind::parse, source_name + ": nesting deeper than " +
+                                                      std::to_string(kMaxDepth) + " levels");
+      }
+      return true;
+    };
+    document = json::parse(text, depth_guard);
+  } catch (const json::parse_error& e) {
+    throw LayerError(LayerError::Kind::parse, source_name + ": not valid JSON (byte " +
+                                                  std::to_string(e.byte) + "): " + e.what());
+  } catch (const json::exception& e) {
+    // The parser reports a number too large for a double (1e999) as out_of_range, not as a
+    // parse_error; it is still a damaged file, never a reason to terminate the host.
+    throw LayerError(LayerError::Kind::parse, source_name + ": not valid JSON: " + e.what());
+  }
+  read.object(document, "");
+  if (read.string(read.member(document, "", "format"), "format") != kFormat) {
+    read.fail("format", std::string("expected \"") + kFormat + "\"");
+  }
+  const int64_t version = read.integer(read.member(document, "", "version"), "version", 0,
+                                       std::numeric_limits<int32_t>::max());
+  if (version != kVersion && version != kOneLayerVersion && version != kThesisFramesVersion) {
+    read.fail("version", "unsupported version " + std::to_string(version) + " (this build reads " +
+                             std::to_string(kThesisFramesVersion) + ", " +
+                             std::to_string(kOneLayerVersion) + " and " + std::to_string(kVersion) +
+                             ")");
+  }
+
+  const std::string stored_checksum =
+      hex16(read.hex64(read.member(document, "", "checksum"), "checksum"));
+  document.erase("checksum");
+  const std::string actual_checksum = content_checksum(document);
+  if (stored_checksum != actual_checksum) {
+    read.fail("checksum", "mismatch: the file says " + stored_checksum +
+                              " but its content hashes to " + actual_checksum +
+                              " (the file is damaged or was edited)");
+  }
+
+  const auto file_vertex_count = static_cast<uint32_t>(
+      read.integer(read.member(document, "", "vertex_count"), "vertex_count", 0, UINT32_MAX));
+  const uint64_t file_fingerprint =
+      read.hex64(read.member(document, "", "topology_fingerprint"), "topology_fingerprint");
+  if (file_vertex_count != vertex_count() || file_fingerprint != fingerprint_) {
+    throw LayerError(
+        LayerError::Kind::topology_mismatch,
+        source_name + ": the layer was saved on a mesh with " + std::to_string(file_vertex_count) +
+            " vertices and topology fingerprint " + hex16(file_fingerprint) + ", this mesh has " +
+            std::to_string(vertex_count()) + " vertices and fingerprint " + hex16(fingerprint_));
+  }
+
+  const json& relax_json = read.object(read.member(document, "", "relax"), "relax");
+  tangent_space::RelaxSettings relax;
+  relax.iterations = static_cast<uint32_t>(
+      read.integer(read.member(relax_json, "relax", "iterations"), "relax.iterations", 0,
+                   tangent_space::max_relax_iterations));
+  relax.strength = read.number(read.member(relax_json, "relax", "strength"), "relax.strength");
+  if (!(relax.strength >= 0.0f && relax.strength <= 1.0f)) {
+    read.fail("relax.strength", "must be in [0, 1]");
+  }
+
+  FrameMethod method = FrameMethod::thesis;
+  if (version != kThesisFramesVersion) {
+    const std::string method_name = read.string(read.member(document, "", "frames"), "frames");
+    const std::optional<FrameMethod> parsed = parse_frame_method(method_name);
+    if (!parsed) {
+      read.fail("frames", "unknown frame method \"" + method_name +
+                              "\" (expected \"guarded\" or \"thesis\")");
+    }
+    method = *parsed;
+  }
+
+  std::vector<StackLayer> layers;
+  size_t current = 0;
+  if (version == kVersion) {
+    const json& list = read.array(read.member(document, "", "layers"), "layers");
+    if (list.empty())
+      read.fail("layers", "a stack has at least one layer");
+    for (size_t l = 0; l < list.size(); ++l) {
+      const std::string path = index_path("layers", l);
+      layers.push_back(read_layer(read, list[l], path, vertex_count()));
+      for (size_t other = 0; other + 1 < layers.size(); ++other) {
+        if (layers[other].name == layers.back().name) {
+          read.fail(path + ".name", "the name \"" + layers.back().name + "\" is also layer " +
+                                        std::to_string(other) + "'s");
+        }
+      }
+    }
+    current = static_cast<size_t>(read.integer(read.member(document, "", "current"), "current", 0,
+                                               static_cast<int64_t>(layers.size()) - 1));
+  } else {
+    // A layer file of version 1 or 2: one layer, its settings at the top level.
+    StackLayer layer;
+    layer.name = "Layer 1";
+    layer.interpolation = read_interpolation(read, document, "");
+    layer.track = read_keys(read, document, "", vertex_count());
+    layers.push_back(std::move(layer));
+  }
+  for (StackLayer& layer : layers)
+    layer.id = next_layer_id_++;
+
+  // Everything read: replace the stack in one go (nothing below can throw). The undo history
+  // described the keys that are now gone, so it goes with them.
+  layers_ = std::move(layers);
+  current_ = current;
   relax_ = relax;
   undo_stack_.clear();
   redo_stack_.clear();
   // A rebind for another frame method or relax can only fail on memory; the keys are in place.
-  if (method != frame_method_ || (bound_ && bind_data_.rest_relax.iterations != relax_.iterations) ||
+  if (method != frame_method_ ||
+      (bound_ && bind_data_.rest_relax.iterations != relax_.iterations) ||
       (bound_ && bind_data_.rest_relax.strength != relax_.strength)) {
     frame_method_ = method;
     rebind();

@@ -1,4 +1,5 @@
-// Layer::replace_keys: a whole key track from elsewhere (pa::transfer), checked before use.
+// Layer::replace_keys: a whole key track for the current layer from elsewhere (pa::transfer),
+// checked before use.
 #include <string>
 #include <utility>
 
@@ -30,7 +31,7 @@ void Layer::replace_keys(spline::KeyTrack track) {
                                                              " is not finite");
     }
   }
-  track_ = std::move(track);
+  current().track = std::move(track);
   undo_stack_.clear();
   redo_stack_.clear();
 }

@@ -1,5 +1,6 @@
-// The layer file: bit-exact round trips, refusal of other topologies and of damaged or
-// malformed documents, with the layer unchanged on every error.
+// The stack file: bit-exact round trips, version 1 and 2 layer files loaded as one-layer stacks,
+// refusal of other topologies and of damaged or malformed documents, with the stack unchanged on
+// every error.
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -85,22 +86,31 @@ TEST(DeformerLayerFile, DocumentHasTheDocumentedShape) {
   Saved s;
   const json document = json::parse(s.layer.to_json());
   EXPECT_EQ(document["format"], "pointanim-layer");
-  EXPECT_EQ(document["version"], 2);
+  EXPECT_EQ(document["version"], 3);
   EXPECT_EQ(document["frames"], "guarded");
+  EXPECT_EQ(document["current"], 0);
+  ASSERT_EQ(document["layers"].size(), 1u);
+  const json& layer = document["layers"][0];
+  EXPECT_EQ(layer["name"], "Layer 1");
+  EXPECT_EQ(layer["driver"], "time");
+  EXPECT_EQ(layer["mute"], false);
+  EXPECT_EQ(layer["solo"], false);
+  EXPECT_EQ(layer["weights"], json::array());
+  EXPECT_TRUE(layer["mask"].is_null());
   EXPECT_EQ(document["vertex_count"], 64);
   char fingerprint[17];
   std::snprintf(fingerprint, sizeof fingerprint, "%016llx",
                 static_cast<unsigned long long>(s.layer.fingerprint()));
   EXPECT_EQ(document["topology_fingerprint"], fingerprint);
-  EXPECT_EQ(document["interpolation"], "linear");
+  EXPECT_EQ(layer["interpolation"], "linear");
   EXPECT_EQ(document["relax"]["iterations"], 4);
   EXPECT_EQ(document["relax"]["strength"].get<double>(), static_cast<double>(0.35f));
-  ASSERT_EQ(document["keys"].size(), 2u);
-  EXPECT_EQ(document["keys"][0]["frame"], -5);
-  EXPECT_EQ(document["keys"][0]["vertices"], json::parse("[0, 10, 11, 40]"));
-  EXPECT_EQ(document["keys"][1]["frame"], 12);
-  ASSERT_EQ(document["keys"][1]["offsets"].size(), document["keys"][1]["vertices"].size());
-  EXPECT_EQ(document["keys"][1]["offsets"][0].size(), 3u);
+  ASSERT_EQ(layer["keys"].size(), 2u);
+  EXPECT_EQ(layer["keys"][0]["frame"], -5);
+  EXPECT_EQ(layer["keys"][0]["vertices"], json::parse("[0, 10, 11, 40]"));
+  EXPECT_EQ(layer["keys"][1]["frame"], 12);
+  ASSERT_EQ(layer["keys"][1]["offsets"].size(), layer["keys"][1]["vertices"].size());
+  EXPECT_EQ(layer["keys"][1]["offsets"][0].size(), 3u);
   EXPECT_EQ(document["checksum"], checksum_of(document));
 }
 
@@ -143,7 +153,7 @@ TEST(DeformerLayerFile, SpecialFloatsRoundTripBitExactly) {
   const float third = 1.0f / 3.0f;
   json document = json::parse(layer.to_json());
   // A key written by hand: -0.0 must stay negative zero, and the rest exactly themselves.
-  document["keys"] = json::array({json{
+  document["layers"][0]["keys"] = json::array({json{
       {"frame", 2},
       {"vertices", {1, 4, 8}},
       {"offsets",
@@ -214,13 +224,13 @@ TEST(DeformerLayerFile, ADamagedFileIsRefused) {
 
   // A changed frame, a removed key, a changed setting: all caught.
   json document = json::parse(text);
-  document["keys"][1]["frame"] = 13;
+  document["layers"][0]["keys"][1]["frame"] = 13;
   EXPECT_EQ(refusal(target, document.dump()).kind(), LayerError::Kind::parse);
   document = json::parse(text);
-  document["keys"].erase(0);
+  document["layers"][0]["keys"].erase(0);
   EXPECT_EQ(refusal(target, document.dump()).kind(), LayerError::Kind::parse);
   document = json::parse(text);
-  document["interpolation"] = "step";
+  document["layers"][0]["interpolation"] = "step";
   EXPECT_EQ(refusal(target, document.dump()).kind(), LayerError::Kind::parse);
   document = json::parse(text);
   document.erase("checksum");
@@ -261,30 +271,64 @@ TEST(DeformerLayerFile, MalformedDocumentsNameTheJsonPath) {
   };
   const std::vector<Case> cases = {
       {"format", [](json& d) { d["format"] = "pointanim-session"; }, "broken.json: format"},
-      {"version", [](json& d) { d["version"] = 3; }, "unsupported version 3"},
+      {"version", [](json& d) { d["version"] = 4; }, "unsupported version 4"},
       {"frames", [](json& d) { d["frames"] = "relaxed"; }, "unknown frame method"},
-      {"interpolation", [](json& d) { d["interpolation"] = "cubic"; }, "interpolation: unknown"},
+      {"interpolation", [](json& d) { d["layers"][0]["interpolation"] = "cubic"; },
+       "layers[0].interpolation: unknown"},
       {"relax strength", [](json& d) { d["relax"]["strength"] = 1.5; }, "relax.strength"},
       {"relax iterations", [](json& d) { d["relax"]["iterations"] = -1; }, "relax.iterations"},
-      {"keys not array", [](json& d) { d["keys"] = 3; }, "keys: expected an array"},
-      {"vertex range", [](json& d) { d["keys"][0]["vertices"][1] = 64; }, "keys[0].vertices[1]"},
-      {"vertex order", [](json& d) { d["keys"][0]["vertices"][2] = 10; }, "keys[0].vertices[2]"},
+      {"layers not array", [](json& d) { d["layers"] = 3; }, "layers: expected an array"},
+      {"no layer", [](json& d) { d["layers"] = json::array(); }, "at least one layer"},
+      {"keys not array", [](json& d) { d["layers"][0]["keys"] = 3; },
+       "layers[0].keys: expected an array"},
+      {"vertex range", [](json& d) { d["layers"][0]["keys"][0]["vertices"][1] = 64; },
+       "layers[0].keys[0].vertices[1]"},
+      {"vertex order", [](json& d) { d["layers"][0]["keys"][0]["vertices"][2] = 10; },
+       "layers[0].keys[0].vertices[2]"},
       {"offset size",
        [](json& d) {
-         d["keys"][1]["offsets"][1] = json::array({1.0, 2.0});
+         d["layers"][0]["keys"][1]["offsets"][1] = json::array({1.0, 2.0});
        },
-       "keys[1].offsets[1]"},
-      {"offset type", [](json& d) { d["keys"][1]["offsets"][0][2] = "x"; },
-       "keys[1].offsets[0][2]"},
-      {"offset range", [](json& d) { d["keys"][1]["offsets"][0][0] = 1e300; },
-       "keys[1].offsets[0][0]"},
-      {"offsets count", [](json& d) { d["keys"][1]["offsets"].erase(0); }, "keys[1].offsets"},
-      {"frame order", [](json& d) { d["keys"][1]["frame"] = -5; }, "keys[1].frame"},
-      {"frame type", [](json& d) { d["keys"][0]["frame"] = 1.5; }, "keys[0].frame"},
-      {"frame range", [](json& d) { d["keys"][1]["frame"] = 3000000000ll; }, "keys[1].frame"},
-      {"missing member", [](json& d) { d["keys"][0].erase("vertices"); },
+       "layers[0].keys[1].offsets[1]"},
+      {"offset type", [](json& d) { d["layers"][0]["keys"][1]["offsets"][0][2] = "x"; },
+       "layers[0].keys[1].offsets[0][2]"},
+      {"offset range", [](json& d) { d["layers"][0]["keys"][1]["offsets"][0][0] = 1e300; },
+       "layers[0].keys[1].offsets[0][0]"},
+      {"offsets count", [](json& d) { d["layers"][0]["keys"][1]["offsets"].erase(0); },
+       "layers[0].keys[1].offsets"},
+      {"frame order", [](json& d) { d["layers"][0]["keys"][1]["frame"] = -5; },
+       "layers[0].keys[1].frame"},
+      {"frame type", [](json& d) { d["layers"][0]["keys"][0]["frame"] = 1.5; },
+       "layers[0].keys[0].frame"},
+      {"frame range", [](json& d) { d["layers"][0]["keys"][1]["frame"] = 3000000000ll; },
+       "layers[0].keys[1].frame"},
+      {"missing member", [](json& d) { d["layers"][0]["keys"][0].erase("vertices"); },
        "missing member \"vertices\""},
       {"fingerprint", [](json& d) { d["topology_fingerprint"] = "12"; }, "topology_fingerprint"},
+      {"empty name", [](json& d) { d["layers"][0]["name"] = ""; }, "layers[0].name"},
+      {"name type", [](json& d) { d["layers"][0]["name"] = 7; }, "layers[0].name"},
+      {"same name twice", [](json& d) { d["layers"].push_back(d["layers"][0]); }, "layers[1].name"},
+      {"current range", [](json& d) { d["current"] = 1; }, "current"},
+      {"mute type", [](json& d) { d["layers"][0]["mute"] = 1; }, "layers[0].mute"},
+      {"solo missing", [](json& d) { d["layers"][0].erase("solo"); }, "missing member \"solo\""},
+      {"driver", [](json& d) { d["layers"][0]["driver"] = "pose"; }, "layers[0].driver"},
+      {"weight type", [](json& d) { d["layers"][0]["weights"] = json::parse("[[1, \"x\"]]"); },
+       "layers[0].weights[0][1]"},
+      {"weight pair", [](json& d) { d["layers"][0]["weights"] = json::parse("[[1]]"); },
+       "layers[0].weights[0]"},
+      {"weight order", [](json& d) { d["layers"][0]["weights"] = json::parse("[[4, 1], [2, 0]]"); },
+       "layers[0].weights[1][0]"},
+      {"mask value",
+       [](json& d) { d["layers"][0]["mask"] = json::parse(R"({"vertices":[3],"values":[1.5]})"); },
+       "layers[0].mask.values[0]"},
+      {"mask vertex",
+       [](json& d) { d["layers"][0]["mask"] = json::parse(R"({"vertices":[64],"values":[0.5]})"); },
+       "layers[0].mask.vertices[0]"},
+      {"mask sizes",
+       [](json& d) {
+         d["layers"][0]["mask"] = json::parse(R"({"vertices":[1,2],"values":[0.5]})");
+       },
+       "layers[0].mask.values"},
       {"not an object",
        [](json& d) {
          d = json::array({1, 2});
@@ -301,6 +345,80 @@ TEST(DeformerLayerFile, MalformedDocumentsNameTheJsonPath) {
         << c.what << ": " << e.what();
   }
   EXPECT_TRUE(target.track().empty());
+}
+
+// A version 2 layer file (one layer, its settings at the top level) as the writer of issue 13
+// made it: it loads as a one-layer stack named "Layer 1", showing the same bits.
+TEST(DeformerLayerFile, VersionTwoLoadsAsOneLayerStack) {
+  Saved s;
+  const json stack = json::parse(s.layer.to_json());
+  json v2{{"format", "pointanim-layer"},
+          {"version", 2},
+          {"vertex_count", stack["vertex_count"]},
+          {"topology_fingerprint", stack["topology_fingerprint"]},
+          {"interpolation", "linear"},
+          {"relax", stack["relax"]},
+          {"frames", "guarded"},
+          {"keys", stack["layers"][0]["keys"]}};
+  Layer loaded(s.mesh.topology);
+  loaded.bind(s.mesh.positions);
+  loaded.add_layer("extra");  // replaced by the file's one layer
+  loaded.load_json(resealed(v2), "v2.json");
+  ASSERT_EQ(loaded.layer_count(), 1u);
+  EXPECT_EQ(loaded.stack_layer(0).name, "Layer 1");
+  EXPECT_EQ(loaded.interpolation(), Interpolation::linear);
+  for (double frame : {-5.0, 3.5, 12.0}) {
+    std::vector<Vec3> x(s.skinned.size()), y(s.skinned.size());
+    s.layer.evaluate(frame, s.skinned, x);
+    loaded.evaluate(frame, s.skinned, y);
+    EXPECT_TRUE(same_bits(x, y)) << frame;
+  }
+  EXPECT_EQ(loaded.to_json(), s.layer.to_json());
+}
+
+// Every member of every layer survives a save and a load: names, order, the current layer,
+// interpolation, weight keys (doubles, bit for bit), masks, mute and solo.
+TEST(DeformerLayerFile, StackRoundTripKeepsEveryLayer) {
+  Saved s;
+  s.layer.set_weight_key(0, 0.5);
+  s.layer.set_weight_key(10, 1.0 / 3.0);
+  s.layer.add_layer("second");
+  s.layer.set_interpolation(Interpolation::step);
+  std::vector<float> mask(s.mesh.positions.size(), 1.0f);
+  mask[3] = 0.25f;
+  mask[40] = 0.0f;
+  s.layer.set_mask(mask);
+  WorldEdit e{4, {3, 5}, {}};
+  for (uint32_t v : e.vertices)
+    e.displayed.push_back(s.skinned[v] + Vec3(0.0f, 0.2f, 0.0f));
+  s.layer.apply_edit(e, s.skinned);
+  s.layer.add_layer("muted one");
+  s.layer.set_mute(2, true);
+  s.layer.set_solo(1, true);
+  s.layer.select_layer(1);
+  const std::string text = s.layer.to_json();
+
+  Layer loaded(s.mesh.topology);
+  loaded.bind(s.mesh.positions);
+  loaded.load_json(text, "stack.json");
+  ASSERT_EQ(loaded.layer_count(), 3u);
+  EXPECT_EQ(loaded.current_layer(), 1u);
+  EXPECT_EQ(loaded.stack_layer(0).weights.size(), 2u);
+  EXPECT_EQ(loaded.stack_layer(0).weights.value(1), 1.0 / 3.0);
+  EXPECT_EQ(loaded.stack_layer(1).name, "second");
+  EXPECT_EQ(loaded.stack_layer(1).interpolation, Interpolation::step);
+  EXPECT_EQ(loaded.stack_layer(1).masked_vertex_count(), 2u);
+  EXPECT_EQ(loaded.stack_layer(1).mask_at(3), 0.25f);
+  EXPECT_TRUE(loaded.stack_layer(1).solo);
+  EXPECT_TRUE(loaded.stack_layer(2).mute);
+  EXPECT_TRUE(loaded.stack_layer(2).mask.empty());
+  for (double frame : {0.0, 4.0, 7.5}) {
+    std::vector<Vec3> x(s.skinned.size()), y(s.skinned.size());
+    s.layer.evaluate(frame, s.skinned, x);
+    loaded.evaluate(frame, s.skinned, y);
+    EXPECT_TRUE(same_bits(x, y)) << frame;
+  }
+  EXPECT_EQ(loaded.to_json(), text);
 }
 
 }  // namespace
