@@ -1,5 +1,6 @@
 // The one table of names per enum of the C ABI (tool, falloff, interpolation): the spelling of
-// click sessions, layer files and messages, and the value pointanim.h gives it. Every parser,
+// click sessions, layer files and messages, and the value pointanim.h gives it; and the one list
+// of click-session event types (click-session-v1 and its layer-stack extension). Every parser,
 // writer and message reads these tables; the plugin's C++ enums have the same values
 // (static_asserts beside the casts in src/plugin), and the Blender add-on's binding
 // (hosts/blender/pointanim/abi.py) is checked against them by tests/plugin/names_agree.py.
@@ -7,6 +8,7 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -21,11 +23,13 @@ struct Named {
   std::string_view name;
 };
 
-inline constexpr std::array<Named<pa_tool>, 4> tools{{
+inline constexpr std::array<Named<pa_tool>, 6> tools{{
     {PA_TOOL_MOVE, "move"},
     {PA_TOOL_SMOOTH, "smooth"},
     {PA_TOOL_INFLATE, "inflate"},
     {PA_TOOL_ERASE, "erase"},
+    {PA_TOOL_MASK, "mask"},
+    {PA_TOOL_UNMASK, "unmask"},
 }};
 
 inline constexpr std::array<Named<pa_falloff>, 4> falloffs{{
@@ -39,6 +43,49 @@ inline constexpr std::array<Named<pa_interpolation>, 3> interpolations{{
     {PA_INTERPOLATION_STEP, "step"},
     {PA_INTERPOLATION_LINEAR, "linear"},
     {PA_INTERPOLATION_CATMULL_ROM, "catmull-rom"},
+}};
+
+// The type of every click-session event, in the order of the spec's tables (the parser, the
+// replay's messages and the list of choices in "unknown event type" read it).
+enum class EventType : uint8_t {
+  camera,
+  ortho_camera,
+  frame,
+  tool,
+  interpolation,
+  press,
+  drag,
+  release,
+  delete_key,
+  undo,
+  redo,
+  layer,
+  weight,
+  delete_weight,
+  mute,
+  solo,
+  drivers,      // pose-driven layers (issue 15): refused by this build
+  pose_radius,  //
+};
+inline constexpr std::array<Named<EventType>, 18> event_types{{
+    {EventType::camera, "camera"},
+    {EventType::ortho_camera, "ortho_camera"},
+    {EventType::frame, "frame"},
+    {EventType::tool, "tool"},
+    {EventType::interpolation, "interpolation"},
+    {EventType::press, "press"},
+    {EventType::drag, "drag"},
+    {EventType::release, "release"},
+    {EventType::delete_key, "delete_key"},
+    {EventType::undo, "undo"},
+    {EventType::redo, "redo"},
+    {EventType::layer, "layer"},
+    {EventType::weight, "weight"},
+    {EventType::delete_weight, "delete_weight"},
+    {EventType::mute, "mute"},
+    {EventType::solo, "solo"},
+    {EventType::drivers, "drivers"},
+    {EventType::pose_radius, "pose_radius"},
 }};
 
 // The value spelled `name` (case-sensitive), or nullopt.
@@ -80,6 +127,6 @@ constexpr bool dense(const std::array<Named<Enum>, N>& table) {
       return false;
   return true;
 }
-static_assert(dense(tools) && dense(falloffs) && dense(interpolations));
+static_assert(dense(tools) && dense(falloffs) && dense(interpolations) && dense(event_types));
 
 }  // namespace pa::names

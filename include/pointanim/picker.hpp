@@ -36,7 +36,9 @@ struct Hit {
   float distance = 0.0f;  // along the ray
 };
 
-enum class Tool : uint8_t { move, smooth, inflate, erase };
+// mask / unmask paint the current layer's mask with the stroke's weights: the displayed positions
+// stay as they were.
+enum class Tool : uint8_t { move, smooth, inflate, erase, mask, unmask };
 enum class Falloff : uint8_t { smooth, linear, constant, sphere };
 // The names of pointanim/names.hpp's tables ("move", ...); nullopt for anything else.
 std::optional<Tool> parse_tool(std::string_view name);
@@ -55,10 +57,13 @@ struct Brush {
 // or an enum value outside the declared ones.
 void validate_brush(const Brush& brush);
 
-// What a stroke produced: new displayed positions of the touched vertices (ascending).
+// What a stroke produced: new displayed positions of the touched vertices (ascending), and their
+// brush weights w_i (what mask and unmask paint with).
 struct StrokeResult {
+  Tool tool = Tool::move;
   std::vector<uint32_t> vertices;
   std::vector<Vec3> displayed;
+  std::vector<float> weights;
   // Touched vertices whose tool had no defined direction and so stayed where they were:
   // smooth without 1-ring neighbours, inflate with a vanishing normal, move whose current ray
   // does not meet the drag plane in front of the eye (then every touched vertex counts).

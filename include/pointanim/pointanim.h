@@ -1,7 +1,11 @@
 /* Point Animation plugin: the C ABI, the only thing hosts see.
  *
  * Conventions (after Embree's rtc API):
- * - Opaque handles: pa_layer (keys, bind data, evaluation) and pa_picker (rays, brushes).
+ * - Opaque handles: pa_layer (the deformer of one mesh: bind data, evaluation, and a stack of
+ *   one or more named layers, bottom to top, each with keys, interpolation, weight keys, a mask,
+ *   mute and solo) and pa_picker (rays, brushes). Layers of a stack are addressed by index
+ *   (0 = bottom); calls that name no index (keys, interpolation, edits, strokes, weight keys,
+ *   mask) act on the current layer, chosen with pa_layer_stack_select.
  * - Every call returns a pa_status; PA_OK is 0. On failure the handle's last error message
  *   (pa_layer_last_error / pa_picker_last_error) says what went wrong; calls that have no
  *   handle yet (create) leave it in pa_last_error(), which is per thread.
@@ -30,19 +34,20 @@ extern "C" {
 #endif
 
 /* The ABI version this header describes; compare with pa_abi_version() after dlopen. */
-#define PA_ABI_VERSION 2
+#define PA_ABI_VERSION 3
 
 typedef enum pa_status {
   PA_OK = 0,
-  PA_ERROR_INVALID_ARGUMENT = 1, /* null pointer, wrong size, non-finite number, bad enum */
-  PA_ERROR_NOT_BOUND = 2,        /* the layer needs pa_layer_bind first */
-  PA_ERROR_NOT_FOUND = 3,        /* no key at that frame, nothing to undo/redo */
+  PA_ERROR_INVALID_ARGUMENT = 1,  /* null pointer, wrong size, non-finite number, bad enum */
+  PA_ERROR_NOT_BOUND = 2,         /* the layer needs pa_layer_bind first */
+  PA_ERROR_NOT_FOUND = 3,         /* no key at that frame, nothing to undo/redo */
   PA_ERROR_TOPOLOGY_MISMATCH = 4, /* a layer file saved on another mesh */
-  PA_ERROR_PARSE = 5,            /* a malformed layer file */
-  PA_ERROR_IO = 6,               /* a file could not be read or written */
-  PA_ERROR_STATE = 7,            /* e.g. drag without press */
+  PA_ERROR_PARSE = 5,             /* a malformed layer file */
+  PA_ERROR_IO = 6,                /* a file could not be read or written */
+  PA_ERROR_STATE = 7,             /* e.g. drag without press */
   PA_ERROR_OUT_OF_MEMORY = 8,
-  PA_ERROR_INTERNAL = 9
+  PA_ERROR_INTERNAL = 9,
+  PA_ERROR_INACTIVE_LAYER = 10 /* an edit on a muted (or not solo) layer: nothing changed */
 } pa_status;
 
 typedef enum pa_interpolation {
@@ -61,6 +66,8 @@ typedef enum pa_tool {
   PA_TOOL_SMOOTH = 1,
   PA_TOOL_INFLATE = 2,
   PA_TOOL_ERASE = 3,
+  PA_TOOL_MASK = 4,   /* paints the current layer's mask toward 0: m <- m (1 - w) */
+  PA_TOOL_UNMASK = 5, /* paints it toward 1: m <- m + (1 - m) w */
   PA_TOOL_MIN_ENUM = -0x7fffffff - 1,
   PA_TOOL_MAX_ENUM = 0x7fffffff
 } pa_tool;
@@ -140,44 +147,107 @@ PA_API pa_status pa_layer_memory(const pa_layer* layer, uint64_t* out_bind_bytes
 
 /* Relax settings of the frames' private copy: iterations >= 0, strength in [0, 1]. */
 PA_API pa_status pa_layer_set_relax(pa_layer* layer, uint32_t iterations, float strength);
-PA_API pa_status pa_layer_get_relax(const pa_layer* layer, uint32_t* out_iterations, float* out_strength);
-/* Layer-wide interpolation between keys. */
+PA_API pa_status pa_layer_get_relax(const pa_layer* layer, uint32_t* out_iterations,
+                                    float* out_strength);
+/* The current layer's interpolation between keys (and between its weight keys). */
 PA_API pa_status pa_layer_set_interpolation(pa_layer* layer, pa_interpolation mode);
 PA_API pa_status pa_layer_get_interpolation(const pa_layer* layer, pa_interpolation* out_mode);
 
-/* displayed = skinned + M(frame) * interpolated offset (3 * vertex_count floats each; the two
- * buffers may be the same). `frame` may be fractional. A non-finite skinned position is refused
+/* displayed = skinned + M(frame) * sum over the active layers of weight * mask * interpolated
+ * offset (3 * vertex_count floats each; the two buffers may be the same), one set of tangent
+ * frames for the stack. `frame` may be fractional. A non-finite skinned position is refused
  * while the untouched vertices are copied: displayed may then hold part of that copy. */
 PA_API pa_status pa_layer_evaluate(const pa_layer* layer, double frame, const float* skinned_xyz,
                                    float* displayed_xyz);
+/* The same without the current layer: pass it to pa_picker_set_mesh as the erase target, so that
+ * erase scales the current layer's offset by 1 - w (for a one-layer stack it is skinned). */
+PA_API pa_status pa_layer_evaluate_without_current(const pa_layer* layer, double frame,
+                                                   const float* skinned_xyz, float* displayed_xyz);
 /* The tangent frames at this skinned pose: 9 floats per vertex, x then y then z axis. */
-PA_API pa_status pa_layer_frames(const pa_layer* layer, const float* skinned_xyz, float* frames_xyz9);
+PA_API pa_status pa_layer_frames(const pa_layer* layer, const float* skinned_xyz,
+                                 float* frames_xyz9);
 
 /* Commits one undo step: at integer `frame`, sets the displayed positions of `count` vertices
- * (`vertices[i]` gets displayed_xyz[3i..3i+2]), given the skinned pose of that frame. Creates
- * the key if missing (holding the interpolated value). */
+ * (`vertices[i]` gets displayed_xyz[3i..3i+2]), given the skinned pose of that frame, by changing
+ * the current layer's key there (created if missing, holding the interpolated value), divided by
+ * its weight times mask (vertices where that is below 1e-6 stay); PA_ERROR_INACTIVE_LAYER when
+ * the current layer is not active. */
 PA_API pa_status pa_layer_set_displayed(pa_layer* layer, int32_t frame, const float* skinned_xyz,
                                         uint32_t count, const uint32_t* vertices,
                                         const float* displayed_xyz);
 
-/* Number of keys. */
+/* Number of keys of the current layer. */
 PA_API pa_status pa_layer_key_count(const pa_layer* layer, uint32_t* out_count);
 /* Key `index` (ascending by frame): its frame and number of stored vertex offsets. */
 PA_API pa_status pa_layer_key_info(const pa_layer* layer, uint32_t index, int32_t* out_frame,
                                    uint32_t* out_vertex_count);
-/* Deletes the key at `frame` as one undo step; PA_ERROR_NOT_FOUND when there is none. */
+/* Deletes the current layer's key at `frame` as one undo step; PA_ERROR_NOT_FOUND when there is
+ * none, PA_ERROR_INACTIVE_LAYER when the layer is not active. */
 PA_API pa_status pa_layer_delete_key(pa_layer* layer, int32_t frame);
-/* Undo / redo the last committed edit or deletion; PA_ERROR_NOT_FOUND when nothing to do. */
+/* Undo / redo the stack's last committed step (edit, mask stroke, key deletion, weight key or its
+ * deletion, on whichever layer); PA_ERROR_NOT_FOUND when nothing to do. */
 PA_API pa_status pa_layer_undo(pa_layer* layer);
 PA_API pa_status pa_layer_redo(pa_layer* layer);
 
-/* Writes the layer file (docs/layer-file.md) atomically: temporary file, then rename. */
+/* Writes the stack file (docs/layer-file.md) atomically: temporary file, then rename. */
 PA_API pa_status pa_layer_save_file(const pa_layer* layer, const char* path);
-/* Replaces keys and settings from a layer file; the layer is unchanged on any error. */
+/* Replaces the stack and settings from a stack file (or a version 1 or 2 layer file, as a
+ * one-layer stack) and clears the undo history; the layer is unchanged on any error. */
 PA_API pa_status pa_layer_load_file(pa_layer* layer, const char* path);
 /* The layer file in memory (not NUL-terminated); free *out_data with pa_free. */
 PA_API pa_status pa_layer_save_memory(const pa_layer* layer, char** out_data, size_t* out_size);
 PA_API pa_status pa_layer_load_memory(pa_layer* layer, const char* data, size_t size);
+
+/* ---- the stack (settings, not undo steps) ---- */
+
+/* Number of layers in the stack (>= 1; a new pa_layer has one, named "Layer 1"). */
+PA_API pa_status pa_layer_stack_count(const pa_layer* layer, uint32_t* out_count);
+/* Adds an empty layer named `name` (non-empty, unique in the stack) on top (weight 1, mask 1,
+ * catmull-rom) and makes it current; *out_index (may be null) receives its index. */
+PA_API pa_status pa_layer_stack_add(pa_layer* layer, const char* name, uint32_t* out_index);
+/* The index of the layer named `name`; PA_ERROR_NOT_FOUND when the stack has none. */
+PA_API pa_status pa_layer_stack_find(const pa_layer* layer, const char* name, uint32_t* out_index);
+/* Makes layer `index` the current layer. */
+PA_API pa_status pa_layer_stack_select(pa_layer* layer, uint32_t index);
+/* The index of the current layer. */
+PA_API pa_status pa_layer_stack_current(const pa_layer* layer, uint32_t* out_index);
+/* The name of layer `index`, valid until the next call that changes the stack. */
+PA_API pa_status pa_layer_stack_name(const pa_layer* layer, uint32_t index, const char** out_name);
+/* Renames layer `index` (non-empty, unique in the stack). */
+PA_API pa_status pa_layer_stack_rename(pa_layer* layer, uint32_t index, const char* name);
+/* Removes layer `index` and its undo steps; the last layer is refused (invalid argument). */
+PA_API pa_status pa_layer_stack_remove(pa_layer* layer, uint32_t index);
+/* Moves layer `from` to position `to`; the others keep their order. */
+PA_API pa_status pa_layer_stack_move(pa_layer* layer, uint32_t from, uint32_t to);
+/* Sets layer `index`'s mute flag (0 or 1). */
+PA_API pa_status pa_layer_stack_set_mute(pa_layer* layer, uint32_t index, int mute);
+/* Sets layer `index`'s solo flag (0 or 1): while any layer is solo, only solo layers show. */
+PA_API pa_status pa_layer_stack_set_solo(pa_layer* layer, uint32_t index, int solo);
+/* Layer `index`'s mute and solo flags and whether it is active (shown); pointers may be null. */
+PA_API pa_status pa_layer_stack_flags(const pa_layer* layer, uint32_t index, int* out_mute,
+                                      int* out_solo, int* out_active);
+/* Layer `index`'s keys, weight keys and vertices whose mask is below 1; pointers may be null. */
+PA_API pa_status pa_layer_stack_info(const pa_layer* layer, uint32_t index, uint32_t* out_keys,
+                                     uint32_t* out_weight_keys, uint32_t* out_masked_vertices);
+
+/* ---- the current layer's weight track and mask (undo steps) ---- */
+
+/* Sets or replaces the weight key at `frame` (any finite value) as one undo step;
+ * PA_ERROR_INACTIVE_LAYER when the current layer is not active. */
+PA_API pa_status pa_layer_set_weight_key(pa_layer* layer, int32_t frame, double value);
+/* Deletes the weight key at `frame` as one undo step; PA_ERROR_NOT_FOUND when there is none. */
+PA_API pa_status pa_layer_delete_weight_key(pa_layer* layer, int32_t frame);
+/* Number of weight keys. */
+PA_API pa_status pa_layer_weight_key_count(const pa_layer* layer, uint32_t* out_count);
+/* Weight key `index` (ascending by frame): its frame and value. */
+PA_API pa_status pa_layer_weight_key_info(const pa_layer* layer, uint32_t index, int32_t* out_frame,
+                                          double* out_value);
+/* The weight at `frame` (1 without weight keys; interpolated like offsets, held outside). */
+PA_API pa_status pa_layer_weight_at(const pa_layer* layer, double frame, double* out_weight);
+/* Replaces the mask with vertex_count values in [0, 1] (null: 1 everywhere) as one undo step. */
+PA_API pa_status pa_layer_set_mask(pa_layer* layer, const float* mask);
+/* Writes the mask, vertex_count values. */
+PA_API pa_status pa_layer_get_mask(const pa_layer* layer, float* out_mask);
 
 /* ---- transfer (topology change) ---- */
 
@@ -192,15 +262,15 @@ typedef struct pa_transfer_report {
   double max_distance;           /* largest distance of a matched vertex to the old surface */
 } pa_transfer_report;
 
-/* Maps the keys of `source` (a layer on the old mesh, whose rest positions are source_rest_xyz)
- * onto `target` (a layer on the new mesh, rest positions target_rest_xyz): for each new rest
- * vertex the closest point on the old rest surface, where every key's tangent-space offsets are
- * interpolated by barycentric weights. New vertices farther than `tolerance` (scene units; a
- * negative value selects the default, 1% of the old mesh's bounding-box diagonal) get no
- * offset. Replaces the target's keys, copies interpolation and relax settings, clears its undo
- * history; the target is unchanged on any error. `out_unmatched_vertices` may be null, else it
- * receives the unmatched new vertices, ascending (room for the target's vertex count). A result
- * that could exceed 2^28 key entries is refused (PA_ERROR_INVALID_ARGUMENT). */
+/* Maps the keys of the current layer of `source` (a layer on the old mesh, whose rest positions are
+ * source_rest_xyz) onto `target` (a layer on the new mesh, rest positions target_rest_xyz): for
+ * each new rest vertex the closest point on the old rest surface, where every key's tangent-space
+ * offsets are interpolated by barycentric weights. New vertices farther than `tolerance` (scene
+ * units; a negative value selects the default, 1% of the old mesh's bounding-box diagonal) get no
+ * offset. Replaces the keys of the target's current layer, copies interpolation and relax settings,
+ * clears its undo history; the target is unchanged on any error. `out_unmatched_vertices` may be
+ * null, else it receives the unmatched new vertices, ascending (room for the target's vertex
+ * count). A result that could exceed 2^28 key entries is refused (PA_ERROR_INVALID_ARGUMENT). */
 PA_API pa_status pa_layer_transfer(const pa_layer* source, const float* source_rest_xyz,
                                    pa_layer* target, const float* target_rest_xyz, double tolerance,
                                    pa_transfer_report* out_report,
@@ -215,14 +285,14 @@ PA_API pa_status pa_picker_create(uint32_t vertex_count, const uint32_t* polygon
 PA_API void pa_picker_destroy(pa_picker* picker);
 PA_API const char* pa_picker_last_error(const pa_picker* picker);
 
-/* Sets the displayed positions of the current frame and the skinned ones (the layer's input,
- * used by erase); refits the BVH. */
+/* Sets the displayed positions of the current frame and those erase moves toward
+ * (pa_layer_evaluate_without_current: the skinned ones for one layer); refits the BVH. */
 PA_API pa_status pa_picker_set_mesh(pa_picker* picker, const float* displayed_xyz,
                                     const float* skinned_xyz);
 /* Perspective camera of click-session-v1: eye, target, up (3 floats each as doubles). */
-PA_API pa_status pa_picker_set_camera(pa_picker* picker, const double eye[3], const double target[3],
-                                      const double up[3], double fov_y_deg, uint32_t width,
-                                      uint32_t height);
+PA_API pa_status pa_picker_set_camera(pa_picker* picker, const double eye[3],
+                                      const double target[3], const double up[3], double fov_y_deg,
+                                      uint32_t width, uint32_t height);
 /* Orthographic camera (the `ortho_camera` session event): eye, target, up as for
  * pa_picker_set_camera, `view_height` > 0 the view's vertical extent in world units. Rays start
  * at eye + sx r + sy u and run along the view direction. */
@@ -231,7 +301,8 @@ PA_API pa_status pa_picker_set_ortho_camera(pa_picker* picker, const double eye[
                                             double view_height, uint32_t width, uint32_t height);
 /* The unit ray direction through pixel (x, y); its origin is pa_picker_ray_origin (the eye for
  * a perspective camera). */
-PA_API pa_status pa_picker_ray(const pa_picker* picker, double x, double y, double out_direction[3]);
+PA_API pa_status pa_picker_ray(const pa_picker* picker, double x, double y,
+                               double out_direction[3]);
 /* The origin of the ray through pixel (x, y). */
 PA_API pa_status pa_picker_ray_origin(const pa_picker* picker, double x, double y,
                                       double out_origin[3]);
@@ -239,8 +310,8 @@ PA_API pa_status pa_picker_ray_origin(const pa_picker* picker, double x, double 
 PA_API pa_status pa_picker_pick(const pa_picker* picker, double x, double y, int* out_hit,
                                 pa_surface_point* out_point);
 /* Sets the brush for later strokes: radius > 0 world units. */
-PA_API pa_status pa_picker_set_brush(pa_picker* picker, pa_tool tool, double radius, double strength,
-                                     pa_falloff falloff);
+PA_API pa_status pa_picker_set_brush(pa_picker* picker, pa_tool tool, double radius,
+                                     double strength, pa_falloff falloff);
 
 /* Starts a stroke at pixel (x, y); *out_hit = 0 when the ray misses (no stroke starts). */
 PA_API pa_status pa_picker_press(pa_picker* picker, double x, double y, int* out_hit,
@@ -254,7 +325,10 @@ PA_API pa_status pa_picker_release(pa_picker* picker, double x, double y);
 PA_API pa_status pa_picker_result_count(const pa_picker* picker, uint32_t* out_count);
 PA_API pa_status pa_picker_result_get(const pa_picker* picker, uint32_t* out_vertices,
                                       float* out_displayed_xyz);
-/* Commits the last release's result into `layer` at `frame` (pa_layer_set_displayed with it). */
+/* The last drag/release result's brush weights w (one per touched vertex, in result order). */
+PA_API pa_status pa_picker_result_weights(const pa_picker* picker, float* out_weights);
+/* Commits the last release's result into `layer`'s current layer at `frame`: mask and unmask
+ * paint its mask with the weights, other tools are pa_layer_set_displayed with the result. */
 PA_API pa_status pa_layer_apply_stroke(pa_layer* layer, const pa_picker* picker, int32_t frame,
                                        const float* skinned_xyz);
 

@@ -15,7 +15,9 @@ namespace pa::picker {
 static_assert(static_cast<int>(Tool::move) == PA_TOOL_MOVE &&
               static_cast<int>(Tool::smooth) == PA_TOOL_SMOOTH &&
               static_cast<int>(Tool::inflate) == PA_TOOL_INFLATE &&
-              static_cast<int>(Tool::erase) == PA_TOOL_ERASE);
+              static_cast<int>(Tool::erase) == PA_TOOL_ERASE &&
+              static_cast<int>(Tool::mask) == PA_TOOL_MASK &&
+              static_cast<int>(Tool::unmask) == PA_TOOL_UNMASK);
 static_assert(static_cast<int>(Falloff::smooth) == PA_FALLOFF_SMOOTH &&
               static_cast<int>(Falloff::linear) == PA_FALLOFF_LINEAR &&
               static_cast<int>(Falloff::constant) == PA_FALLOFF_CONSTANT &&
@@ -54,7 +56,7 @@ void validate_brush(const Brush& brush) {
   }
   if (!std::isfinite(brush.strength))
     throw std::invalid_argument("brush: strength is not finite");
-  if (static_cast<unsigned>(brush.tool) > static_cast<unsigned>(Tool::erase)) {
+  if (static_cast<unsigned>(brush.tool) > static_cast<unsigned>(Tool::unmask)) {
     throw std::invalid_argument("brush: unknown tool " +
                                 std::to_string(static_cast<unsigned>(brush.tool)));
   }

@@ -184,7 +184,7 @@ void Picker::plan_stroke(const Hit& hit) {
     stroke.vertices.push_back(v);
     stroke.weights.push_back(weight);
     stroke.grabbed.push_back(displayed_[v]);
-    if (brush_.tool == Tool::move)
+    if (brush_.tool == Tool::move || brush_.tool == Tool::mask || brush_.tool == Tool::unmask)
       continue;
     std::optional<DVec3> direction;
     switch (brush_.tool) {
@@ -198,6 +198,8 @@ void Picker::plan_stroke(const Hit& hit) {
         direction = DVec3(skinned_[v]) - DVec3(displayed_[v]);
         break;
       case Tool::move:
+      case Tool::mask:
+      case Tool::unmask:
         break;
     }
     if (!direction)
@@ -222,8 +224,16 @@ std::optional<Hit> Picker::press(double x, double y) {
 StrokeResult Picker::stroke_result(double x, double y) const {
   const Ray ray = camera::view_ray(camera_, x, y);  // validates the pixel for every tool
   StrokeResult result;
+  result.tool = stroke_.brush.tool;
   result.vertices = stroke_.vertices;
   result.displayed.resize(stroke_.vertices.size());
+  result.weights.resize(stroke_.vertices.size());
+  for (size_t i = 0; i < stroke_.vertices.size(); ++i)
+    result.weights[i] = static_cast<float>(stroke_.weights[i]);
+  if (stroke_.brush.tool == Tool::mask || stroke_.brush.tool == Tool::unmask) {
+    result.displayed = stroke_.grabbed;  // a mask stroke moves nothing
+    return result;
+  }
   if (stroke_.brush.tool == Tool::move) {
     const std::optional<DVec3> delta =
         detail::move_delta(DVec3(stroke_.hit.position), stroke_.plane_normal, ray);

@@ -36,6 +36,8 @@ const char* status_name(pa_status status) {
       return "out of memory";
     case PA_ERROR_INTERNAL:
       return "internal error";
+    case PA_ERROR_INACTIVE_LAYER:
+      return "inactive layer";
   }
   return "unknown status";
 }
@@ -48,6 +50,7 @@ int exit_status_of(pa_status status) {
     case PA_ERROR_PARSE:
     case PA_ERROR_IO:
     case PA_ERROR_STATE:
+    case PA_ERROR_INACTIVE_LAYER:
       return exit_bad_input;
     default:
       return exit_failure;

@@ -190,6 +190,18 @@ PA_API pa_status pa_layer_evaluate(const pa_layer* layer, double frame, const fl
   });
 }
 
+PA_API pa_status pa_layer_evaluate_without_current(const pa_layer* layer, double frame,
+                                                   const float* skinned_xyz, float* displayed_xyz) {
+  return guarded(slot_of(layer), [&] {
+    require_layer(layer);
+    require(skinned_xyz, "skinned_xyz");
+    require(displayed_xyz, "displayed_xyz");
+    const uint32_t n = layer->layer.vertex_count();
+    layer->layer.evaluate_without_current(frame, positions(skinned_xyz, n),
+                                          positions(displayed_xyz, n));
+  });
+}
+
 PA_API pa_status pa_layer_frames(const pa_layer* layer, const float* skinned_xyz,
                                  float* frames_xyz9) {
   return guarded(slot_of(layer), [&] {

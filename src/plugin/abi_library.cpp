@@ -90,6 +90,8 @@ pa_status status_of_current_exception(std::string& message) noexcept {
         return PA_ERROR_TOPOLOGY_MISMATCH;
       case pa::deformer::LayerError::Kind::parse:
         return PA_ERROR_PARSE;
+      case pa::deformer::LayerError::Kind::inactive_layer:
+        return PA_ERROR_INACTIVE_LAYER;
     }
     return PA_ERROR_INTERNAL;
   } catch (const pa::io::InputError& e) {

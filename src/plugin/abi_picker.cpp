@@ -206,9 +206,10 @@ PA_API pa_status pa_picker_set_brush(pa_picker* picker, pa_tool tool, double rad
   return guarded(slot_of(picker), [&] {
     require(picker, "picker");
     const int tool_value = static_cast<int>(tool);
-    if (tool_value < PA_TOOL_MOVE || tool_value > PA_TOOL_ERASE) {
+    if (tool_value < PA_TOOL_MOVE || tool_value > PA_TOOL_UNMASK) {
       invalid("tool " + decimal(static_cast<long long>(tool_value)) +
-              " is not one of PA_TOOL_MOVE (0), _SMOOTH (1), _INFLATE (2), _ERASE (3)");
+              " is not one of PA_TOOL_MOVE (0), _SMOOTH (1), _INFLATE (2), _ERASE (3), _MASK (4), "
+              "_UNMASK (5)");
     }
     const int falloff_value = static_cast<int>(falloff);
     if (falloff_value < PA_FALLOFF_SMOOTH || falloff_value > PA_FALLOFF_SPHERE) {
@@ -220,8 +221,8 @@ PA_API pa_status pa_picker_set_brush(pa_picker* picker, pa_tool tool, double rad
       invalid("radius " + decimal(radius) + " is not > 0");
     require_finite(strength, "strength");
     // The casts below: pa::picker's enums mirror pa_tool and pa_falloff value for value
-    // (static_asserts in src/armature_picker/brush.cpp, all four of each).
-    static_assert(static_cast<int>(pa::picker::Tool::erase) == PA_TOOL_ERASE);
+    // (static_asserts in src/armature_picker/brush.cpp, every value of each).
+    static_assert(static_cast<int>(pa::picker::Tool::unmask) == PA_TOOL_UNMASK);
     static_assert(static_cast<int>(pa::picker::Falloff::sphere) == PA_FALLOFF_SPHERE);
     picker->picker.set_brush(pa::picker::Brush{static_cast<pa::picker::Tool>(tool_value), radius,
                                                strength,
@@ -300,6 +301,18 @@ PA_API pa_status pa_picker_result_get(const pa_picker* picker, uint32_t* out_ver
   });
 }
 
+PA_API pa_status pa_picker_result_weights(const pa_picker* picker, float* out_weights) {
+  return guarded(slot_of(picker), [&] {
+    require(picker, "picker");
+    const pa::picker::StrokeResult& result = picker->result;
+    if (result.vertices.empty())
+      return;
+    require(out_weights, "out_weights");
+    for (size_t i = 0; i < result.weights.size(); ++i)
+      out_weights[i] = result.weights[i];
+  });
+}
+
 PA_API pa_status pa_layer_apply_stroke(pa_layer* layer, const pa_picker* picker, int32_t frame,
                                        const float* skinned_xyz) {
   return guarded(slot_of(layer), [&] {
@@ -316,10 +329,16 @@ PA_API pa_status pa_layer_apply_stroke(pa_layer* layer, const pa_picker* picker,
                          "pa_layer_apply_stroke: the picker has no released stroke "
                          "(pa_picker_release first)");
     }
+    const pa::picker::StrokeResult& result = picker->result;
+    if (result.tool == pa::picker::Tool::mask || result.tool == pa::picker::Tool::unmask) {
+      layer->layer.paint_mask(result.vertices, result.weights,
+                              result.tool == pa::picker::Tool::unmask);
+      return;
+    }
     pa::deformer::WorldEdit edit;
     edit.frame = frame;
-    edit.vertices = picker->result.vertices;
-    edit.displayed = picker->result.displayed;
+    edit.vertices = result.vertices;
+    edit.displayed = result.displayed;
     layer->layer.apply_edit(edit, positions(skinned_xyz, layer->layer.vertex_count()));
   });
 }

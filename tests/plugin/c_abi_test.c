@@ -655,6 +655,120 @@ static void save_and_load(pa_layer* layer) {
   pa_free(data);
 }
 
+/* ---- the stack: layers, weight keys, masks, mute and solo through the ABI ---- */
+static void stack_calls(void) {
+  pa_layer* layer = new_bound_layer();
+  if (layer == NULL)
+    return;
+  uint32_t count = 0, index = 99, current = 99;
+  CHECK_OK(pa_layer_stack_count(layer, &count));
+  CHECK(count == 1);
+  const char* name = NULL;
+  CHECK_OK(pa_layer_stack_name(layer, 0, &name));
+  CHECK(name != NULL && strcmp(name, "Layer 1") == 0);
+  CHECK_ERROR(pa_layer_stack_add(layer, "", NULL), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "must not be empty");
+  CHECK_ERROR(pa_layer_stack_add(layer, "Layer 1", NULL), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "already has a layer named");
+  CHECK_ERROR(pa_layer_stack_add(layer, NULL, NULL), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "name is null");
+  CHECK_OK(pa_layer_stack_add(layer, "fix", &index));
+  CHECK(index == 1);
+  CHECK_OK(pa_layer_stack_current(layer, &current));
+  CHECK(current == 1);
+  CHECK_ERROR(pa_layer_stack_find(layer, "nothing", &index), PA_ERROR_NOT_FOUND,
+              pa_layer_last_error(layer), "no layer named \"nothing\"");
+  CHECK_ERROR(pa_layer_stack_select(layer, 2), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "out of range");
+  CHECK_ERROR(pa_layer_stack_set_mute(layer, 1, 2), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "mute 2 is not 0 or 1");
+
+  /* A stroke at frame 10 on "fix" at weight 0.5 shows exactly the displayed positions given. */
+  CHECK_OK(pa_layer_set_weight_key(layer, 10, 0.5));
+  CHECK_ERROR(pa_layer_set_weight_key(layer, 11, NAN), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "not finite");
+  const uint32_t vertices[2] = {9, 10};
+  float wanted[6];
+  for (int c = 0; c < 6; ++c)
+    wanted[c] = skinned[3 * vertices[c / 3] + c % 3] + (c % 3 == 2 ? 0.3f : 0.1f);
+  CHECK_OK(pa_layer_set_displayed(layer, 10, skinned, 2, vertices, wanted));
+  static float out[3 * VERTICES], alone[3 * VERTICES];
+  CHECK_OK(pa_layer_evaluate(layer, 10.0, skinned, out));
+  CHECK(near3(out + 27, wanted, 1e-5f) && near3(out + 30, wanted + 3, 1e-5f));
+  double w = 0.0;
+  CHECK_OK(pa_layer_weight_at(layer, 3.0, &w));
+  CHECK(w == 0.5); /* one weight key: held everywhere */
+  uint32_t keys = 0, weight_keys = 0, masked = 0;
+  CHECK_OK(pa_layer_stack_info(layer, 1, &keys, &weight_keys, &masked));
+  CHECK(keys == 1 && weight_keys == 1 && masked == 0);
+  int32_t frame = 0;
+  CHECK_OK(pa_layer_weight_key_info(layer, 0, &frame, &w));
+  CHECK(frame == 10 && w == 0.5);
+
+  /* The same displayed result from the layer below alone (at weight 1): the offsets above it
+   * are twice as large, and without the current layer the mesh is the skinned one. */
+  CHECK_OK(pa_layer_evaluate_without_current(layer, 10.0, skinned, alone));
+  CHECK(memcmp(alone, skinned, sizeof alone) == 0);
+
+  /* Muted: the evaluation is the skinned mesh and an edit is refused as inactive. */
+  int mute = 0, solo = 0, active = 0;
+  CHECK_OK(pa_layer_stack_set_mute(layer, 1, 1));
+  CHECK_OK(pa_layer_stack_flags(layer, 1, &mute, &solo, &active));
+  CHECK(mute == 1 && solo == 0 && active == 0);
+  CHECK_OK(pa_layer_evaluate(layer, 10.0, skinned, out));
+  CHECK(memcmp(out, skinned, sizeof out) == 0);
+  CHECK_ERROR(pa_layer_set_displayed(layer, 10, skinned, 2, vertices, wanted),
+              PA_ERROR_INACTIVE_LAYER, pa_layer_last_error(layer), "muted");
+  CHECK_OK(pa_layer_stack_set_mute(layer, 1, 0));
+
+  /* A mask of 0 on vertex 9: the layer no longer shows there, and it is one undo step. */
+  static float mask[VERTICES];
+  for (uint32_t v = 0; v < VERTICES; ++v)
+    mask[v] = 1.0f;
+  mask[9] = 0.0f;
+  CHECK_OK(pa_layer_set_mask(layer, mask));
+  CHECK_OK(pa_layer_stack_info(layer, 1, NULL, NULL, &masked));
+  CHECK(masked == 1);
+  CHECK_OK(pa_layer_evaluate(layer, 10.0, skinned, out));
+  CHECK(memcmp(out + 27, skinned + 27, 3 * sizeof(float)) == 0);
+  CHECK(near3(out + 30, wanted + 3, 1e-5f));
+  mask[0] = 2.0f;
+  CHECK_ERROR(pa_layer_set_mask(layer, mask), PA_ERROR_INVALID_ARGUMENT, pa_layer_last_error(layer),
+              "not in [0, 1]");
+  CHECK_OK(pa_layer_undo(layer)); /* the mask */
+  CHECK_OK(pa_layer_get_mask(layer, mask));
+  CHECK(mask[9] == 1.0f);
+  CHECK_OK(pa_layer_undo(layer)); /* the stroke */
+  CHECK_OK(pa_layer_undo(layer)); /* the weight key */
+  CHECK_OK(pa_layer_weight_key_count(layer, &weight_keys));
+  CHECK(weight_keys == 0);
+  CHECK_ERROR(pa_layer_delete_weight_key(layer, 10), PA_ERROR_NOT_FOUND, pa_layer_last_error(layer),
+              "no weight key at frame 10");
+
+  /* Rename, reorder, remove; the stack file keeps them. */
+  CHECK_OK(pa_layer_stack_rename(layer, 1, "elbow"));
+  CHECK_OK(pa_layer_stack_move(layer, 1, 0));
+  CHECK_OK(pa_layer_stack_name(layer, 0, &name));
+  CHECK(strcmp(name, "elbow") == 0);
+  CHECK_OK(pa_layer_stack_current(layer, &current));
+  CHECK(current == 0);
+  char* data = NULL;
+  size_t size = 0;
+  CHECK_OK(pa_layer_save_memory(layer, &data, &size));
+  pa_layer* loaded = new_bound_layer();
+  CHECK_OK(pa_layer_load_memory(loaded, data, size));
+  pa_free(data);
+  CHECK_OK(pa_layer_stack_count(loaded, &count));
+  CHECK(count == 2);
+  CHECK_OK(pa_layer_stack_find(loaded, "Layer 1", &index));
+  CHECK(index == 1);
+  CHECK_OK(pa_layer_stack_remove(layer, 0));
+  CHECK_ERROR(pa_layer_stack_remove(layer, 0), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "last layer");
+  pa_layer_destroy(loaded);
+  pa_layer_destroy(layer);
+}
+
 int main(void) {
   make_mesh();
   library_calls();
@@ -667,6 +781,7 @@ int main(void) {
   frames_match_independent_values();
   edit_evaluate_undo(layer);
   save_and_load(layer);
+  stack_calls();
   pa_layer_destroy(layer);
   if (failures != 0) {
     fprintf(stderr, "%d check(s) failed\n", failures);

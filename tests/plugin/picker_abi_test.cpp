@@ -177,9 +177,9 @@ TEST_F(PickerAbi, BrushArgumentsAreValidated) {
             PA_ERROR_INVALID_ARGUMENT);
   EXPECT_EQ(pa_picker_set_brush(picker, PA_TOOL_MOVE, 1.0, kNan, PA_FALLOFF_SMOOTH),
             PA_ERROR_INVALID_ARGUMENT);
-  EXPECT_EQ(pa_picker_set_brush(picker, static_cast<pa_tool>(4), 1.0, 1.0, PA_FALLOFF_SMOOTH),
+  EXPECT_EQ(pa_picker_set_brush(picker, static_cast<pa_tool>(6), 1.0, 1.0, PA_FALLOFF_SMOOTH),
             PA_ERROR_INVALID_ARGUMENT);
-  EXPECT_NE(error().find("tool 4"), std::string::npos) << error();
+  EXPECT_NE(error().find("tool 6"), std::string::npos) << error();
   EXPECT_EQ(pa_picker_set_brush(picker, static_cast<pa_tool>(-1), 1.0, 1.0, PA_FALLOFF_SMOOTH),
             PA_ERROR_INVALID_ARGUMENT);
   EXPECT_EQ(pa_picker_set_brush(picker, PA_TOOL_ERASE, 1.0, 1.0, static_cast<pa_falloff>(9)),

@@ -13,7 +13,7 @@ import os
 
 import numpy as np
 
-ABI_VERSION = 2
+ABI_VERSION = 3
 
 # pa_status
 OK = 0
@@ -28,6 +28,7 @@ STATUS_NAMES = {
     7: "PA_ERROR_STATE",
     8: "PA_ERROR_OUT_OF_MEMORY",
     9: "PA_ERROR_INTERNAL",
+    10: "PA_ERROR_INACTIVE_LAYER",
 }
 ERROR_NOT_FOUND = 3
 
@@ -35,6 +36,8 @@ ERROR_NOT_FOUND = 3
 INTERPOLATIONS = {"step": 0, "linear": 1, "catmull-rom": 2}
 # pa_tool
 TOOLS = {"move": 0, "smooth": 1, "inflate": 2, "erase": 3}
+# pa_tool's mask tools (layer stacks): bound, not yet offered by the add-on's menus.
+MASK_TOOLS = {"mask": 4, "unmask": 5}
 # pa_falloff
 FALLOFFS = {"smooth": 0, "linear": 1, "constant": 2, "sphere": 3}
 
@@ -112,6 +115,7 @@ PROTOTYPES = {
     "pa_layer_set_interpolation": (_status, [_vp, ctypes.c_int]),
     "pa_layer_get_interpolation": (_status, [_vp, _pint]),
     "pa_layer_evaluate": (_status, [_vp, _f64, _pf32, _pf32]),
+    "pa_layer_evaluate_without_current": (_status, [_vp, _f64, _pf32, _pf32]),
     "pa_layer_frames": (_status, [_vp, _pf32, _pf32]),
     "pa_layer_set_displayed": (_status, [_vp, _i32, _pf32, _u32, _pu32, _pf32]),
     "pa_layer_key_count": (_status, [_vp, _pu32]),
@@ -126,6 +130,26 @@ PROTOTYPES = {
         [_vp, ctypes.POINTER(ctypes.c_void_p), ctypes.POINTER(ctypes.c_size_t)],
     ),
     "pa_layer_load_memory": (_status, [_vp, ctypes.c_char_p, ctypes.c_size_t]),
+    "pa_layer_stack_count": (_status, [_vp, _pu32]),
+    "pa_layer_stack_add": (_status, [_vp, ctypes.c_char_p, _pu32]),
+    "pa_layer_stack_find": (_status, [_vp, ctypes.c_char_p, _pu32]),
+    "pa_layer_stack_select": (_status, [_vp, _u32]),
+    "pa_layer_stack_current": (_status, [_vp, _pu32]),
+    "pa_layer_stack_name": (_status, [_vp, _u32, ctypes.POINTER(ctypes.c_char_p)]),
+    "pa_layer_stack_rename": (_status, [_vp, _u32, ctypes.c_char_p]),
+    "pa_layer_stack_remove": (_status, [_vp, _u32]),
+    "pa_layer_stack_move": (_status, [_vp, _u32, _u32]),
+    "pa_layer_stack_set_mute": (_status, [_vp, _u32, ctypes.c_int]),
+    "pa_layer_stack_set_solo": (_status, [_vp, _u32, ctypes.c_int]),
+    "pa_layer_stack_flags": (_status, [_vp, _u32, _pint, _pint, _pint]),
+    "pa_layer_stack_info": (_status, [_vp, _u32, _pu32, _pu32, _pu32]),
+    "pa_layer_set_weight_key": (_status, [_vp, _i32, _f64]),
+    "pa_layer_delete_weight_key": (_status, [_vp, _i32]),
+    "pa_layer_weight_key_count": (_status, [_vp, _pu32]),
+    "pa_layer_weight_key_info": (_status, [_vp, _u32, _pi32, _pf64]),
+    "pa_layer_weight_at": (_status, [_vp, _f64, _pf64]),
+    "pa_layer_set_mask": (_status, [_vp, _pf32]),
+    "pa_layer_get_mask": (_status, [_vp, _pf32]),
     "pa_layer_transfer": (
         _status,
         [_vp, _pf32, _vp, _pf32, _f64, ctypes.POINTER(TransferReport), _pu32],
@@ -145,6 +169,7 @@ PROTOTYPES = {
     "pa_picker_release": (_status, [_vp, _f64, _f64]),
     "pa_picker_result_count": (_status, [_vp, _pu32]),
     "pa_picker_result_get": (_status, [_vp, _pu32, _pf32]),
+    "pa_picker_result_weights": (_status, [_vp, _pf32]),
     "pa_layer_apply_stroke": (_status, [_vp, _vp, _i32, _pf32]),
 }
 
