@@ -190,7 +190,8 @@ std::vector<char> obj_bytes(std::span<const Vec3> positions,
 void write_obj(const std::filesystem::path& path, std::span<const Vec3> positions,
                std::span<const uint32_t> polygon_sizes, std::span<const uint32_t> polygon_indices);
 
-// ---------------------------------------------------------------- click sessions (v1)
+// ---------------------------------------------------------------- click sessions (v1 and its
+// layer-stack events)
 
 // A `camera` (perspective) or `ortho_camera` (orthographic) event; eye, target and up are the
 // file's numbers rounded to float, as the C ABI's callers pass them.
@@ -218,8 +219,26 @@ struct DeleteKeyEvent {
 };
 struct UndoEvent {};
 struct RedoEvent {};
+// The layer-stack events (layers-and-poses.md, "New events").
+struct LayerEvent {
+  std::string name;  // non-empty
+};
+struct WeightEvent {
+  int32_t frame;
+  double value;  // finite
+};
+struct DeleteWeightEvent {
+  int32_t frame;
+};
+struct MuteEvent {
+  bool value;
+};
+struct SoloEvent {
+  bool value;
+};
 using Event = std::variant<CameraEvent, FrameEvent, ToolEvent, InterpolationEvent, PointerEvent,
-                           DeleteKeyEvent, UndoEvent, RedoEvent>;
+                           DeleteKeyEvent, UndoEvent, RedoEvent, LayerEvent, WeightEvent,
+                           DeleteWeightEvent, MuteEvent, SoloEvent>;
 
 struct Session {
   uint32_t width = 0, height = 0;

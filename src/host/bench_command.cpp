@@ -225,6 +225,10 @@ void check_options(const BenchOptions& options) {
     throw HostError(exit_bad_input, "--edited " + std::to_string(options.edited) +
                                         ": must be a fraction of the vertices in [0, 1]");
   }
+  if (options.layers < 1 || options.layers > 64) {
+    throw HostError(exit_bad_input,
+                    "--layers " + std::to_string(options.layers) + ": must be 1..64");
+  }
   if (options.relax != -1 && (options.relax < 0 || options.relax > 1000)) {
     throw HostError(exit_bad_input, "--relax " + std::to_string(options.relax) +
                                         ": must be a number of iterations in 0..1000");
@@ -299,45 +303,85 @@ class BenchRun {
     }
   }
 
-  // The synthetic layer: a connected region of --edited of the vertices, a smooth bump of 2% of
-  // the mesh's size in another direction at each of up to four keys.
+  // The synthetic layers: each a connected region of --edited of the vertices, a smooth bump of
+  // 2% of the mesh's size in another direction at each of up to four keys. One layer grows from
+  // the central vertex; K layers from the vertices nearest K points spaced evenly along the
+  // rest box's longest axis (centred apart), each on its own layer of the stack.
   void add_synthetic_keys() {
     const auto edited_count =
         static_cast<uint32_t>(std::llround(o_.edited * static_cast<double>(n_)));
-    if (edited_count > 0) {
-      const EditedRegion region =
-          grow_region(edge_graph(scene_->scene()), n_, probe_, edited_count);
-      std::vector<uint32_t> order(region.vertices.size());
-      std::iota(order.begin(), order.end(), 0u);
-      std::sort(order.begin(), order.end(),
-                [&](uint32_t a, uint32_t b) { return region.vertices[a] < region.vertices[b]; });
-      std::vector<uint32_t> vertices(order.size());
-      for (size_t i = 0; i < order.size(); ++i)
-        vertices[i] = region.vertices[order[i]];
-      edited_vertices_ = static_cast<uint32_t>(vertices.size());
-      const std::vector<int32_t> keys = key_frames(range_);
-      const double amplitude = 0.02 * rest_bounds_.diagonal();
-      for (size_t k = 0; k < keys.size(); ++k) {
-        scene_->skin_into(keys[k], skinned_);
-        const glm::dvec3 direction = glm::normalize(
-            glm::dvec3(k % 4 == 0 ? 1.0 : 0.3, k % 4 == 1 ? 1.0 : 0.2, k % 4 >= 2 ? 1.0 : 0.1));
-        std::vector<Vec3> moved(vertices.size());
-        for (size_t i = 0; i < order.size(); ++i) {
-          const double t = region.max_depth == 0
-                               ? 0.0
-                               : static_cast<double>(region.depth[order[i]]) / region.max_depth;
-          const double bump = amplitude * (1.0 - t * t) * (k % 2 == 0 ? 1.0 : -0.5);
-          moved[i] = Vec3(glm::dvec3(skinned_[vertices[i]]) + bump * direction);
-        }
-        const Clock::time_point start = Clock::now();
-        layer_->check(
-            api_.pa_layer_set_displayed(layer_->get(), keys[k], const_floats(skinned_),
-                                        edited_vertices_, vertices.data(), const_floats(moved)),
-            "synthetic key");
-        edit_samples_.push_back(milliseconds_since(start));
+    const auto layer_count = static_cast<uint32_t>(o_.layers);
+    const EdgeGraph graph = edited_count > 0 ? edge_graph(scene_->scene()) : EdgeGraph{};
+    for (uint32_t l = 0; l < layer_count; ++l) {
+      if (l > 0) {
+        const std::string name = "Layer " + std::to_string(l + 1);
+        layer_->check(api_.pa_layer_stack_add(layer_->get(), name.c_str(), nullptr), "--layers");
+      }
+      if (edited_count > 0)
+        add_region_keys(graph, layer_count == 1 ? probe_ : spaced_seed(l, layer_count),
+                        edited_count);
+    }
+    key_count_ = 0;
+    for (uint32_t l = 0; l < layer_count; ++l) {
+      uint32_t keys = 0;
+      layer_->check(api_.pa_layer_stack_info(layer_->get(), l, &keys, nullptr, nullptr),
+                    "key count");
+      key_count_ += keys;
+    }
+  }
+
+  // The vertex nearest the point (l + 0.5) / count of the way along the rest box's longest axis
+  // (through the box's centre).
+  uint32_t spaced_seed(uint32_t l, uint32_t count) const {
+    const glm::dvec3 size = rest_bounds_.high - rest_bounds_.low;
+    const int axis = size.x >= size.y && size.x >= size.z ? 0 : (size.y >= size.z ? 1 : 2);
+    glm::dvec3 target = rest_bounds_.centre();
+    target[axis] = rest_bounds_.low[axis] + (l + 0.5) / count * size[axis];
+    const std::vector<Vec3>& rest = scene_->scene().rest_positions;
+    uint32_t best = 0;
+    double best_distance = std::numeric_limits<double>::max();
+    for (uint32_t v = 0; v < rest.size(); ++v) {
+      const double distance = glm::length(glm::dvec3(rest[v]) - target);
+      if (distance < best_distance) {
+        best = v;
+        best_distance = distance;
       }
     }
-    layer_->check(api_.pa_layer_key_count(layer_->get(), &key_count_), "key count");
+    return best;
+  }
+
+  // The keys of one synthetic layer (the current one): the region grown from `seed`.
+  void add_region_keys(const EdgeGraph& graph, uint32_t seed, uint32_t edited_count) {
+    const EditedRegion region = grow_region(graph, n_, seed, edited_count);
+    std::vector<uint32_t> order(region.vertices.size());
+    std::iota(order.begin(), order.end(), 0u);
+    std::sort(order.begin(), order.end(),
+              [&](uint32_t a, uint32_t b) { return region.vertices[a] < region.vertices[b]; });
+    std::vector<uint32_t> vertices(order.size());
+    for (size_t i = 0; i < order.size(); ++i)
+      vertices[i] = region.vertices[order[i]];
+    const auto count = static_cast<uint32_t>(vertices.size());
+    edited_vertices_ += count;
+    const std::vector<int32_t> keys = key_frames(range_);
+    const double amplitude = 0.02 * rest_bounds_.diagonal();
+    for (size_t k = 0; k < keys.size(); ++k) {
+      scene_->skin_into(keys[k], skinned_);
+      const glm::dvec3 direction = glm::normalize(
+          glm::dvec3(k % 4 == 0 ? 1.0 : 0.3, k % 4 == 1 ? 1.0 : 0.2, k % 4 >= 2 ? 1.0 : 0.1));
+      std::vector<Vec3> moved(vertices.size());
+      for (size_t i = 0; i < order.size(); ++i) {
+        const double t = region.max_depth == 0
+                             ? 0.0
+                             : static_cast<double>(region.depth[order[i]]) / region.max_depth;
+        const double bump = amplitude * (1.0 - t * t) * (k % 2 == 0 ? 1.0 : -0.5);
+        moved[i] = Vec3(glm::dvec3(skinned_[vertices[i]]) + bump * direction);
+      }
+      const Clock::time_point start = Clock::now();
+      layer_->check(api_.pa_layer_set_displayed(layer_->get(), keys[k], const_floats(skinned_),
+                                                count, vertices.data(), const_floats(moved)),
+                    "synthetic key");
+      edit_samples_.push_back(milliseconds_since(start));
+    }
   }
 
   // The frame loop: skin, evaluate, refit (the first set_mesh builds the BVH), one pick; the
@@ -460,6 +504,7 @@ nlohmann::ordered_json BenchRun::json() const {
   doc["scene"] = o_.scene;
   doc["vertices"] = n_;
   doc["triangles"] = scene_->scene().triangle_count;
+  doc["layers"] = o_.layers;
   doc["edited_vertices"] = edited_vertices_;
   doc["keys"] = key_count_;
   doc["relax_iterations"] = relax_iterations_;
@@ -501,8 +546,10 @@ void BenchRun::print() const {
   const Summary pick = summarise(pick_samples_);
   const Summary stroke = summarise(stroke_samples_);
   std::printf("scene          %s\n", o_.scene.c_str());
-  std::printf("mesh           %u vertices, %u triangles; %u edited vertices, %u keys\n", n_,
-              scene_->scene().triangle_count, edited_vertices_, key_count_);
+  std::printf(
+      "mesh           %u vertices, %u triangles; %u edited vertices, %u keys in %lld layers\n", n_,
+      scene_->scene().triangle_count, edited_vertices_, key_count_,
+      static_cast<long long>(o_.layers));
   std::printf("settings       %u relax iterations (strength %g), %u threads, %u frames x %lld\n",
               relax_iterations_, static_cast<double>(relax_strength_), api_.pa_thread_count(),
               frame_count_, static_cast<long long>(o_.passes));
@@ -537,8 +584,12 @@ BenchCommand::BenchCommand(CLI::App& app) {
   command_->add_option("--relax", o.relax, "relax iterations (default: the layer's default)");
   command_
       ->add_option("--edited", o.edited,
-                   "fraction of the vertices the synthetic layer offsets (0: no keys)")
+                   "fraction of the vertices each synthetic layer offsets (0: no keys)")
       ->default_val(1.0);
+  command_
+      ->add_option("--layers", o.layers,
+                   "synthetic layers of --edited each, their regions centred apart")
+      ->default_val(1);
   command_->add_option("--threads", o.threads, "threads of the plugin (default: every CPU)");
   command_->add_option("--passes", o.passes, "times the frame range is replayed")->default_val(1);
   command_->add_flag("--json", o.json, "print one JSON object");

@@ -18,7 +18,8 @@ struct BenchOptions {
   std::string animation;  // --animation index or name
   double fps = 24.0;
   int64_t relax = -1;   // --relax N (default: the layer's own default)
-  double edited = 1.0;  // --edited FRACTION of the vertices in the synthetic layer (0: no keys)
+  double edited = 1.0;  // --edited FRACTION of the vertices in each synthetic layer (0: no keys)
+  int64_t layers = 1;   // --layers K synthetic layers, their regions centred apart
   int64_t threads = 0;  // --threads N (0: every CPU)
   int64_t passes = 1;   // --passes N: times the frame range is replayed
   bool json = false;

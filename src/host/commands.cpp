@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <iostream>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 #include <pointanim/io.hpp>
@@ -81,10 +82,58 @@ void print_summary(const GlobalOptions& global, const std::string& line) {
     std::cout << line << '\n';
 }
 
+// One layer of a stack as `info` lists it.
+struct LayerRow {
+  std::string name;
+  uint32_t keys = 0, weight_keys = 0, masked = 0;
+  int mute = 0, solo = 0, active = 0;
+};
+
+std::vector<LayerRow> layer_rows(const Plugin& plugin, const LayerHandle& layer) {
+  const PluginApi& api = plugin.api();
+  uint32_t count = 0;
+  layer.check(api.pa_layer_stack_count(layer.get(), &count), "layer count");
+  std::vector<LayerRow> rows(count);
+  for (uint32_t l = 0; l < count; ++l) {
+    const char* name = nullptr;
+    layer.check(api.pa_layer_stack_name(layer.get(), l, &name), "layer name");
+    rows[l].name = name;
+    layer.check(api.pa_layer_stack_info(layer.get(), l, &rows[l].keys, &rows[l].weight_keys,
+                                        &rows[l].masked),
+                "layer info");
+    layer.check(
+        api.pa_layer_stack_flags(layer.get(), l, &rows[l].mute, &rows[l].solo, &rows[l].active),
+        "layer flags");
+  }
+  return rows;
+}
+
+// "3 keys", or for a stack of several layers "5 keys in 2 layers".
 std::string key_summary(const Plugin& plugin, const LayerHandle& layer) {
+  const std::vector<LayerRow> rows = layer_rows(plugin, layer);
   uint32_t keys = 0;
-  layer.check(plugin.api().pa_layer_key_count(layer.get(), &keys), "key count");
-  return std::to_string(keys) + (keys == 1 ? " key" : " keys");
+  for (const LayerRow& row : rows)
+    keys += row.keys;
+  std::string text = std::to_string(keys) + (keys == 1 ? " key" : " keys");
+  if (rows.size() > 1)
+    text += " in " + std::to_string(rows.size()) + " layers";
+  return text;
+}
+
+// Loads a stack (or layer) file into `layer`; a failure names the file (and the scene when the
+// topology differs).
+void load_stack(const Plugin& plugin, const LayerHandle& layer, const fs::path& path,
+                const AnimatedScene& scene) {
+  const pa_status status = plugin.api().pa_layer_load_file(layer.get(), path.c_str());
+  if (status == PA_OK)
+    return;
+  const char* reason = plugin.api().pa_layer_last_error(layer.get());
+  std::string message = (reason != nullptr && *reason != '\0') ? reason : status_name(status);
+  if (message.find(path.string()) == std::string::npos)
+    message = path.string() + ": " + message;
+  if (status == PA_ERROR_TOPOLOGY_MISMATCH)
+    message += " (scene " + scene.source() + ")";
+  throw HostError(exit_status_of(status), message);
 }
 
 std::string frames_summary(uint32_t written, FrameRange range) {
@@ -96,8 +145,17 @@ std::string frames_summary(uint32_t written, FrameRange range) {
 
 }  // namespace
 
-int run_info(const fs::path& scene_path, double fps, bool json) {
+int run_info(const GlobalOptions& global, const fs::path& scene_path,
+             const std::optional<fs::path>& stack, double fps, bool json) {
   const io::Scene scene = io::load_scene(scene_path);
+  std::vector<LayerRow> layers;
+  if (stack) {
+    const Plugin plugin = open_plugin(global);
+    const AnimatedScene animated(io::Scene(scene), std::nullopt, fps);
+    LayerHandle layer(plugin.api(), animated.mesh(), refused_mesh(animated));
+    load_stack(plugin, layer, *stack, animated);
+    layers = layer_rows(plugin, layer);
+  }
   struct AnimationRow {
     uint32_t index;
     std::string name;
@@ -131,6 +189,19 @@ int run_info(const fs::path& scene_path, double fps, bool json) {
                                    {"frames", row.last_frame + 1},
                                    {"last_frame", row.last_frame}});
     }
+    if (stack) {
+      doc["stack"] = stack->string();
+      doc["layers"] = nlohmann::ordered_json::array();
+      for (const LayerRow& row : layers) {
+        doc["layers"].push_back({{"name", row.name},
+                                 {"keys", row.keys},
+                                 {"weight_keys", row.weight_keys},
+                                 {"masked_vertices", row.masked},
+                                 {"mute", row.mute != 0},
+                                 {"solo", row.solo != 0},
+                                 {"active", row.active != 0}});
+      }
+    }
     std::cout << doc.dump(2) << '\n';
     return exit_ok;
   }
@@ -162,6 +233,17 @@ int run_info(const fs::path& scene_path, double fps, bool json) {
   }
   for (const std::string& note : scene.notes)
     std::printf("note        %s\n", note.c_str());
+  if (stack) {
+    std::printf("stack       %s: %zu %s, bottom to top\n", stack->string().c_str(), layers.size(),
+                layers.size() == 1 ? "layer" : "layers");
+    for (size_t l = 0; l < layers.size(); ++l) {
+      const LayerRow& row = layers[l];
+      std::printf("  %2zu  %-24s %5u keys  %4u weight keys  %7u masked vertices%s%s%s\n", l,
+                  row.name.c_str(), row.keys, row.weight_keys, row.masked,
+                  row.mute ? "  muted" : "", row.solo ? "  solo" : "",
+                  row.active ? "" : "  (inactive)");
+    }
+  }
   return exit_ok;
 }
 
@@ -216,16 +298,7 @@ int run_bake(const GlobalOptions& global, const RunOptions& run, const fs::path&
 
   LayerHandle layer(plugin.api(), scene.mesh(), refused_mesh(scene));
   bind_to_rest(global, plugin.api(), layer, scene);
-  const pa_status status = plugin.api().pa_layer_load_file(layer.get(), keys.c_str());
-  if (status != PA_OK) {
-    const char* reason = plugin.api().pa_layer_last_error(layer.get());
-    std::string message = (reason != nullptr && *reason != '\0') ? reason : status_name(status);
-    if (message.find(keys.string()) == std::string::npos)
-      message = keys.string() + ": " + message;
-    if (status == PA_ERROR_TOPOLOGY_MISMATCH)
-      message += " (scene " + scene.source() + ")";
-    throw HostError(exit_status_of(status), message);
-  }
+  load_stack(plugin, layer, keys, scene);
   io::AtomicBatch batch;
   const uint32_t written = write_frames(scene, layer, range, run.outputs, !global.quiet, batch);
   batch.commit();

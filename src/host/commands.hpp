@@ -24,8 +24,11 @@ struct RunOptions {
   OutputPaths outputs;
 };
 
-// `pointanim info SCENE [--json] [--fps N]`: prints the scene's counts and animations.
-int run_info(const std::filesystem::path& scene, double fps, bool json);
+// `pointanim info SCENE [STACK] [--json] [--fps N]`: prints the scene's counts and animations,
+// and with a stack file (or a layer file) its layers: name, keys, weight keys, masked vertices,
+// mute and solo.
+int run_info(const GlobalOptions& global, const std::filesystem::path& scene,
+             const std::optional<std::filesystem::path>& stack, double fps, bool json);
 
 // `pointanim replay SCENE SESSION ...`: replays the session, writes the frames and --keys.
 int run_replay(const GlobalOptions& global, const RunOptions& run,

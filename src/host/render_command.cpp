@@ -307,7 +307,13 @@ class Pictures {
     p.displayed.resize(scene_.vertex_count());
     scene_.skin_into(frame, p.skinned);
     layer_.evaluate(frame, p.skinned, p.displayed, "frame " + std::to_string(frame));
-    p.offsets = render::offset_lengths(p.skinned, p.displayed);
+    if (heat_layer_) {
+      std::vector<Vec3> alone(scene_.vertex_count());
+      evaluate_alone(*heat_layer_, frame, p.skinned, alone);
+      p.offsets = render::offset_lengths(p.skinned, alone);
+    } else {
+      p.offsets = render::offset_lengths(p.skinned, p.displayed);
+    }
     if (with_frames) {
       p.frames9.resize(9 * size_t{scene_.vertex_count()});
       layer_.check(api_.pa_layer_frames(layer_.get(), floats(std::span<const Vec3>(p.skinned)),
@@ -317,12 +323,36 @@ class Pictures {
     return p;
   }
 
+  // --layer: the heat map shows layer `index`'s offset alone (weight and mask applied).
+  void set_heat_layer(uint32_t index) { heat_layer_ = index; }
+
   // The displayed mesh's bounds over `frames`.
   render::Sphere bounds(const std::vector<int32_t>& frames) const {
     render::BoundsAccumulator acc;
     for (int32_t f : frames)
       acc.add(pose(f, false).displayed);
     return acc.sphere();
+  }
+
+  // The skinned mesh with layer `index` alone: the stack's flags are set to solo it for the one
+  // evaluation, then put back as they were.
+  void evaluate_alone(uint32_t index, int32_t frame, std::span<const Vec3> skinned,
+                      std::span<Vec3> out) const {
+    const std::string context = "frame " + std::to_string(frame) + ": --layer";
+    uint32_t count = 0;
+    layer_.check(api_.pa_layer_stack_count(layer_.get(), &count), context);
+    std::vector<int> mute(count), solo(count);
+    for (uint32_t l = 0; l < count; ++l) {
+      layer_.check(api_.pa_layer_stack_flags(layer_.get(), l, &mute[l], &solo[l], nullptr),
+                   context);
+      layer_.check(api_.pa_layer_stack_set_solo(layer_.get(), l, l == index ? 1 : 0), context);
+    }
+    layer_.check(api_.pa_layer_stack_set_mute(layer_.get(), index, 0), context);
+    layer_.evaluate(frame, skinned, out, context);
+    for (uint32_t l = 0; l < count; ++l) {
+      layer_.check(api_.pa_layer_stack_set_solo(layer_.get(), l, solo[l]), context);
+      layer_.check(api_.pa_layer_stack_set_mute(layer_.get(), l, mute[l]), context);
+    }
   }
 
   struct Overlays {
@@ -404,6 +434,7 @@ class Pictures {
   const LayerHandle& layer_;
   const AnimatedScene& scene_;
   std::vector<glm::uvec3> triangles_;
+  std::optional<uint32_t> heat_layer_;  // --layer
 };
 
 // One `render`, in named steps: the options (checked before any work), the scene and its layer,
@@ -420,6 +451,8 @@ class RenderRun {
       bad("--fps " + render::format_number(o_.fps) + ": must be a positive number");
     if (!std::isfinite(o_.zoom) || o_.zoom <= 0.0 || o_.zoom > 1000.0)
       bad("--zoom " + render::format_number(o_.zoom) + ": must be a number in (0, 1000]");
+    if (given("--layer") && !o_.heat)
+      bad("--layer " + o_.layer + ": needs --heat (it chooses whose offset the heat map shows)");
     sheet_ = given("--frames-sheet");
     if (!sheet_ && !given("--frame"))
       bad("render: --frame F is required (or --frames-sheet A:B:STEP)");
@@ -497,6 +530,23 @@ class RenderRun {
       } else {
         load_layer_file(api, *layer_, input, scene);
       }
+    }
+    if (given("--layer")) {
+      uint32_t index = 0;
+      if (api.pa_layer_stack_find(layer_->get(), o_.layer.c_str(), &index) != PA_OK) {
+        std::string names;
+        uint32_t count = 0;
+        layer_->check(api.pa_layer_stack_count(layer_->get(), &count), "--layer");
+        for (uint32_t l = 0; l < count; ++l) {
+          const char* name = nullptr;
+          layer_->check(api.pa_layer_stack_name(layer_->get(), l, &name), "--layer");
+          names += (l == 0 ? "'" : ", '") + std::string(name) + "'";
+        }
+        bad("--layer " + o_.layer + ": " +
+            (o_.input.empty() ? std::string("no stack given") : o_.input) +
+            " has no layer of that name (its layers: " + names + ")");
+      }
+      heat_layer_ = index;
     }
     keys_ = key_frames(api, *layer_);
     drawn_ = sheet_ ? sheet_frames_.frames : std::vector<int32_t>{static_cast<int32_t>(o_.frame)};
@@ -642,6 +692,7 @@ class RenderRun {
 
   AnimatedScene& scene() { return *scene_; }
   LayerHandle& layer() { return *layer_; }
+  std::optional<uint32_t> heat_layer() const { return heat_layer_; }
 
  private:
   const RenderOptions& o_;
@@ -655,6 +706,7 @@ class RenderRun {
   std::optional<AnimatedScene> scene_;
   std::optional<LayerHandle> layer_;
   std::optional<io::Session> session_;
+  std::optional<uint32_t> heat_layer_;  // --layer: its index in the stack
   std::vector<uint32_t> axes_;
   FrameRange range_{};
   std::vector<int32_t> keys_, drawn_;
@@ -680,7 +732,8 @@ RenderCommand::RenderCommand(CLI::App& app) {
                        "panel width in pixels (default: session viewport, 960)");
   command_->add_option("--height", o.height, "panel height in pixels (default: viewport, 540)");
   command_->add_flag("--compare", o.compare, "skinned only (left) beside skinned + layer (right)");
-  command_->add_flag("--heat", o.heat, "colour by the layer's offset length, with a legend");
+  command_->add_flag("--heat", o.heat, "colour by the stack's offset length, with a legend");
+  command_->add_option("--layer", o.layer, "with --heat: colour by this layer's offset alone");
   command_->add_option("--frames-sheet", o.sheet, "contact sheet of frames A:B:STEP");
   command_->add_option("--trail", o.trail_vertex, "plot this vertex's path over the frame range");
   command_->add_option("--trail-out", o.trail_out, "write the trail here (.svg or .png)");
@@ -701,7 +754,9 @@ int RenderCommand::run(const GlobalOptions& global) const {
   plugin.emplace(open_plugin(global));
   const PluginApi& api = plugin->api();
   run.load_scene_and_layer(api);
-  const Pictures pictures(options_, api, run.layer(), run.scene());
+  Pictures pictures(options_, api, run.layer(), run.scene());
+  if (run.heat_layer())
+    pictures.set_heat_layer(*run.heat_layer());
   run.choose_view(pictures);
   const Pictures::Overlays overlays = run.gather_poses(pictures);
   run.draw(pictures, overlays);

@@ -21,6 +21,7 @@ struct RenderOptions {
   std::string trail_out;  // --trail-out PATH.svg|.png
   std::string axes;       // --frames-axes V1,V2,...
   std::string animation;
+  std::string layer;  // --layer NAME: the heat map shows this layer's offset alone
   int64_t frame = 0;
   int64_t trail_vertex = 0;
   int64_t width = 0, height = 0;

@@ -116,10 +116,17 @@ class Replayer {
     if (!has_tool_)
       refuse("press before any tool event");
     // The pick sees what the animator sees: the skinned mesh with the layer applied, at F.
+    // Erase returns toward the stack without the current layer (for one layer: the skinned mesh),
+    // so that it scales the current layer's offset.
     const std::span<const Vec3> skinned = scene_.skinned_cached(frame_);
     layer_.evaluate(frame_, skinned, displayed_, context_);
-    picker_.check(api_.pa_picker_set_mesh(picker_.get(), const_floats(displayed_), floats(skinned)),
-                  context_);
+    base_.resize(displayed_.size());
+    layer_.check(api_.pa_layer_evaluate_without_current(layer_.get(), frame_, floats(skinned),
+                                                        floats(std::span<Vec3>(base_))),
+                 context_);
+    picker_.check(
+        api_.pa_picker_set_mesh(picker_.get(), const_floats(displayed_), const_floats(base_)),
+        context_);
     int hit = 0;
     pa_surface_point point{};
     picker_.check(api_.pa_picker_press(picker_.get(), x, y, &hit, &point), context_);
@@ -152,17 +159,84 @@ class Replayer {
     picker_.check(api_.pa_picker_release(picker_.get(), x, y), context_);
     // The stroke edits the key of the frame it was pressed at, with that frame's skinned pose.
     const std::span<const Vec3> skinned = scene_.skinned_cached(stroke_frame_);
-    layer_.check(
-        api_.pa_layer_apply_stroke(layer_.get(), picker_.get(), stroke_frame_, floats(skinned)),
-        context_);
+    const pa_status status =
+        api_.pa_layer_apply_stroke(layer_.get(), picker_.get(), stroke_frame_, floats(skinned));
+    if (inactive(status, "stroke")) {
+      ++counts_.ignored_strokes;
+      return;
+    }
+    layer_.check(status, context_);
     ++counts_.strokes;
+  }
+
+  // A step on a muted (or not solo) layer is ignored with a warning, like a stroke that misses.
+  bool inactive(pa_status status, const char* what) {
+    if (status != PA_ERROR_INACTIVE_LAYER)
+      return false;
+    warning(std::string(what) + " on layer '" + current_name() + "', which is not active " +
+            "(muted, or not solo while another layer is); ignored");
+    return true;
+  }
+
+  std::string current_name() const {
+    uint32_t index = 0;
+    const char* name = nullptr;
+    layer_.check(api_.pa_layer_stack_current(layer_.get(), &index), context_);
+    layer_.check(api_.pa_layer_stack_name(layer_.get(), index, &name), context_);
+    return name;
+  }
+
+  uint32_t current_index() const {
+    uint32_t index = 0;
+    layer_.check(api_.pa_layer_stack_current(layer_.get(), &index), context_);
+    return index;
   }
 
   void handle(const io::DeleteKeyEvent& e) {
     const pa_status status = api_.pa_layer_delete_key(layer_.get(), e.frame);
     if (status == PA_ERROR_NOT_FOUND)
-      refuse("no key at frame " + std::to_string(e.frame));
+      refuse("no key at frame " + std::to_string(e.frame) + " on layer '" + current_name() + "'");
+    if (inactive(status, "key deletion"))
+      return;
     layer_.check(status, context_);
+  }
+
+  void handle(const io::LayerEvent& e) {
+    uint32_t index = 0;
+    const pa_status found = api_.pa_layer_stack_find(layer_.get(), e.name.c_str(), &index);
+    if (found == PA_ERROR_NOT_FOUND) {
+      layer_.check(api_.pa_layer_stack_add(layer_.get(), e.name.c_str(), &index), context_);
+      return;
+    }
+    layer_.check(found, context_);
+    layer_.check(api_.pa_layer_stack_select(layer_.get(), index), context_);
+  }
+
+  void handle(const io::WeightEvent& e) {
+    const pa_status status = api_.pa_layer_set_weight_key(layer_.get(), e.frame, e.value);
+    if (inactive(status, "weight key"))
+      return;
+    layer_.check(status, context_);
+  }
+
+  void handle(const io::DeleteWeightEvent& e) {
+    const pa_status status = api_.pa_layer_delete_weight_key(layer_.get(), e.frame);
+    if (status == PA_ERROR_NOT_FOUND)
+      refuse("no weight key at frame " + std::to_string(e.frame) + " on layer '" + current_name() +
+             "'");
+    if (inactive(status, "weight key deletion"))
+      return;
+    layer_.check(status, context_);
+  }
+
+  void handle(const io::MuteEvent& e) {
+    layer_.check(api_.pa_layer_stack_set_mute(layer_.get(), current_index(), e.value ? 1 : 0),
+                 context_);
+  }
+
+  void handle(const io::SoloEvent& e) {
+    layer_.check(api_.pa_layer_stack_set_solo(layer_.get(), current_index(), e.value ? 1 : 0),
+                 context_);
   }
 
   void handle(const io::UndoEvent&) {
@@ -192,6 +266,7 @@ class Replayer {
   const WarningSink& warn_;
 
   std::vector<Vec3> displayed_;
+  std::vector<Vec3> base_;  // the stack without the current layer: erase's target
   ReplayCounts counts_;
   size_t index_ = 0;
   std::string context_;
@@ -229,6 +304,11 @@ const char* event_type_name(const io::Event& event) {
                         [](const io::DeleteKeyEvent&) { return "delete_key"; },
                         [](const io::UndoEvent&) { return "undo"; },
                         [](const io::RedoEvent&) { return "redo"; },
+                        [](const io::LayerEvent&) { return "layer"; },
+                        [](const io::WeightEvent&) { return "weight"; },
+                        [](const io::DeleteWeightEvent&) { return "delete_weight"; },
+                        [](const io::MuteEvent&) { return "mute"; },
+                        [](const io::SoloEvent&) { return "solo"; },
                     },
                     event);
 }

@@ -1,5 +1,6 @@
-// Replays a click session event by event through the plugin's ABI (click-session-v1): camera,
-// frame, tool, interpolation, strokes, key deletion, undo and redo.
+// Replays a click session event by event through the plugin's ABI (click-session-v1 and the
+// layer-stack events): camera, frame, tool, interpolation, strokes, key deletion, undo and redo,
+// layer, weight, delete_weight, mute and solo.
 #pragma once
 
 #include <cstdint>
@@ -16,7 +17,7 @@ namespace pa::host {
 struct ReplayCounts {
   uint32_t events = 0;
   uint32_t strokes = 0;          // committed
-  uint32_t ignored_strokes = 0;  // their press missed the mesh
+  uint32_t ignored_strokes = 0;  // their press missed the mesh, or their layer was inactive
   uint32_t warnings = 0;
 };
 

@@ -35,32 +35,36 @@ constexpr const char* scene_help = "glTF (.gltf/.glb), OBJ or PLY scene";
 InfoCommand::InfoCommand(CLI::App& app)
     : command_(app.add_subcommand("info", "vertices, triangles, joints and animations")) {
   command_->add_option("scene", scene_, scene_help)->required();
+  command_->add_option("stack", stack_,
+                       "stack file (from replay --keys) to list the layers of, on this scene");
   command_->add_flag("--json", json_, "print JSON for scripts");
   command_->add_option("--fps", fps_, "frames per second for the frame counts")->default_val(24.0);
 }
 
-int InfoCommand::run(const GlobalOptions& /*global*/) const {
+int InfoCommand::run(const GlobalOptions& global) const {
   check_fps(fps_);
-  return run_info(scene_, fps_, json_);
+  return run_info(global, scene_, given<std::filesystem::path>(*command_, "stack", stack_), fps_,
+                  json_);
 }
 
 FrameCommand::FrameCommand(CLI::App& app, Kind kind)
     : kind_(kind),
       command_(kind == Kind::replay
                    ? app.add_subcommand("replay", "replay a click session and write the frames")
-                   : app.add_subcommand("bake", "evaluate a saved layer over the frame range")) {
+                   : app.add_subcommand("bake", "evaluate a saved stack over the frame range")) {
   command_->add_option("scene", line_.scene, scene_help)->required();
   if (kind == Kind::replay)
     command_->add_option("session", line_.input, "click session (pointanim-session v1)")
         ->required();
   else
-    command_->add_option("keys", line_.input, "layer file (from replay --keys)")->required();
+    command_->add_option("keys", line_.input, "stack file (from replay --keys) or layer file")
+        ->required();
   command_->add_option("--pc2", line_.pc2,
                        "write the displayed mesh of every frame as a PC2 cache");
   command_->add_option("--mdd", line_.mdd, "write it as an MDD cache (big-endian)");
   command_->add_option("--obj-dir", line_.obj_dir, "write one OBJ per frame (frame_NNNN.obj) here");
   if (kind == Kind::replay)
-    command_->add_option("--keys", line_.keys_out, "save the layer file here");
+    command_->add_option("--keys", line_.keys_out, "save the stack file here");
   command_->add_option("--frames", line_.frames, "frame range A:B (default: the whole animation)");
   command_->add_option("--fps", line_.fps, "frames per second: frame f is at time f/fps")
       ->default_val(24.0);

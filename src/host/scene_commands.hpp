@@ -10,7 +10,7 @@
 
 namespace pa::host {
 
-// `pointanim info SCENE [--json] [--fps N]`.
+// `pointanim info SCENE [STACK] [--json] [--fps N]`.
 class InfoCommand final : public Command {
  public:
   explicit InfoCommand(CLI::App& app);
@@ -20,6 +20,7 @@ class InfoCommand final : public Command {
  private:
   CLI::App* command_ = nullptr;
   std::string scene_;
+  std::string stack_;
   double fps_ = 24.0;
   bool json_ = false;
 };

@@ -380,17 +380,36 @@ class SessionParser {
       return UndoEvent{};
     if (type == "redo")
       return RedoEvent{};
-    fail_event(
-        "unknown event type (expected camera, ortho_camera, frame, tool, interpolation, press, "
-        "drag, release, delete_key, undo or redo)");
+    if (type == "layer") {
+      const json& name = member(event, "name", "event");
+      if (!name.is_string())
+        fail_event("\"name\" must be a string, not " + name.dump());
+      if (name.get<std::string>().empty())
+        fail_event("\"name\" must not be empty");
+      return LayerEvent{name.get<std::string>()};
+    }
+    if (type == "weight")
+      return WeightEvent{frame(event, "frame"), number(event, "value")};
+    if (type == "delete_weight")
+      return DeleteWeightEvent{frame(event, "frame")};
+    if (type == "mute")
+      return MuteEvent{boolean(event, "value")};
+    if (type == "solo")
+      return SoloEvent{boolean(event, "value")};
+    if (type == "drivers" || type == "pose_radius")
+      fail_event("pose-driven layers are not supported by this build yet (issue 15)");
+    fail_event("unknown event type (expected one of " + names::choices(names::event_types) + ")");
+  }
+
+  bool boolean(const json& event, const char* key) const {
+    const json& value = member(event, key, "event");
+    if (!value.is_boolean())
+      fail_event(quoted(key) + " must be true or false, not " + value.dump());
+    return value.get<bool>();
   }
 
   static bool is_known(const std::string& type) {
-    for (const char* known : {"camera", "ortho_camera", "frame", "tool", "interpolation", "press",
-                              "drag", "release", "delete_key", "undo", "redo"})
-      if (type == known)
-        return true;
-    return false;
+    return names::parse(names::event_types, type).has_value();
   }
 
   std::string source_;

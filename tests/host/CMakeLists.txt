@@ -9,7 +9,7 @@ foreach(fake IN ITEMS abi999 incomplete)
   target_link_libraries(pa_fake_plugin_${fake} PRIVATE pa_warnings)
 endforeach()
 target_compile_definitions(pa_fake_plugin_abi999 PRIVATE FAKE_ABI_VERSION=999)
-target_compile_definitions(pa_fake_plugin_incomplete PRIVATE FAKE_ABI_VERSION=2)
+target_compile_definitions(pa_fake_plugin_incomplete PRIVATE FAKE_ABI_VERSION=3)
 
 set(PA_HOST_E2E_CASES
   spec_example replay_is_deterministic bake_matches_replay bake_animation_and_obj_dir
@@ -17,7 +17,8 @@ set(PA_HOST_E2E_CASES
   no_events_is_skinned elbow_fix_sample miss_warns_and_ignores undo_redo_and_delete
   static_obj_scene ortho_camera_replay bad_sessions bad_scenes keys_of_another_topology plugin_problems bad_options
   failed_run_keeps_existing_output interrupted_write_keeps_existing_output info_sample_scenes
-  version degenerate_mesh_is_reported oversized_output_is_refused_up_front)
+  version degenerate_mesh_is_reported oversized_output_is_refused_up_front
+  stack_keys_bake_and_info)
 foreach(case IN LISTS PA_HOST_E2E_CASES)
   add_test(NAME host.${case}
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/host_e2e.py

@@ -515,6 +515,60 @@ def undo_redo_and_delete():
     check('nothing.json: event 2 (redo): nothing to redo' in run.stderr, 'redo warning: %s' % run.stderr)
 
 
+def stack_session():
+    """Layer 1 keyed by a stroke at frame 48; layer 'fix' above it with weight keys 0 at frame 0
+    and 1 at 48, moved at 48 too, then muted."""
+    return session([CAMERA] + stroke_events() +
+                   [{'type': 'layer', 'name': 'fix'}, {'type': 'weight', 'frame': 0, 'value': 0.0},
+                    {'type': 'weight', 'frame': 48, 'value': 1.0}] +
+                   move_stroke(48, [0.9, 0.0, 0.25], [0.0, -0.05, 0.0], radius=0.15) +
+                   [{'type': 'mute', 'value': True}])
+
+
+@case
+def stack_keys_bake_and_info():
+    """--keys writes the stack (version 3, two layers with their weight keys and flags); bake
+    of it gives the replay's frames byte for byte; info SCENE STACK lists the layers; a version 1
+    layer file bakes as a one-layer stack; render --layer refuses an unknown name."""
+    path = write_json('stack.json', stack_session())
+    pc2, keys = tmp('stack.pc2'), tmp('stack.layer.json')
+    run = replay(ARM, path, '--pc2', pc2, '--keys', keys)
+    check('2 keys in 2 layers' in run.stdout, 'summary: %s' % run.stdout)
+    with open(keys) as f:
+        stack = json.load(f)
+    check(stack['version'] == 3 and [l['name'] for l in stack['layers']] == ['Layer 1', 'fix'],
+          'stack file: %s' % stack.get('layers'))
+    check(stack['layers'][1]['weights'] == [[0, 0.0], [48, 1.0]] and stack['layers'][1]['mute'],
+          'layer fix: %s' % stack['layers'][1])
+    baked = tmp('stack_baked.pc2')
+    pointanim('bake', ARM, keys, '--pc2', baked)
+    check(read(baked) == read(pc2), 'bake of the stack differs from the replay')
+    info = json.loads(pointanim('info', ARM, keys, '--json').stdout)
+    check([(l['name'], l['keys'], l['weight_keys'], l['mute'], l['active']) for l in info['layers']]
+          == [('Layer 1', 1, 0, False, True), ('fix', 1, 2, True, False)],
+          'info layers: %s' % info['layers'])
+    text = pointanim('info', ARM, keys).stdout
+    check('stack' in text and 'fix' in text and 'muted' in text, 'info text:\n%s' % text)
+    # A version 1 layer file (the spec example's era) still bakes, as a one-layer stack.
+    v1 = {k: v for k, v in stack.items() if k not in ('layers', 'current', 'frames', 'checksum')}
+    v1.update(version=1, interpolation='catmull-rom', keys=stack['layers'][0]['keys'])
+    canonical = json.dumps(v1, sort_keys=True, separators=(',', ':'))
+    digest = 0xcbf29ce484222325
+    for byte in canonical.encode():
+        digest = ((digest ^ byte) * 0x100000001b3) % (1 << 64)
+    v1['checksum'] = '%016x' % digest
+    v1_path = write_json('v1.layer.json', v1)
+    info = json.loads(pointanim('info', ARM, v1_path, '--json').stdout)
+    check([l['name'] for l in info['layers']] == ['Layer 1'], 'v1 info: %s' % info['layers'])
+    pointanim('bake', ARM, v1_path, '--pc2', tmp('v1.pc2'))
+    # --layer: one layer's heat; an unknown name is bad input naming the layers there are.
+    expect_bad_input(['render', ARM, keys, '--frame', '48', '--heat', '--layer', 'nope', '--out',
+                      tmp('heat.png')], [tmp('heat.png')], "--layer nope", "'Layer 1', 'fix'")
+    pointanim('render', ARM, keys, '--frame', '48', '--heat', '--layer', 'Layer 1', '--out',
+              tmp('heat.png'), '--width', '96', '--height', '54')
+    check(os.path.exists(tmp('heat.png')), 'no heat picture')
+
+
 def write_grid_obj(name):
     """A 7 x 7 vertex quad grid in the plane z = 0, spacing 0.1, from (0.5, 0.05): vertex 24, the
     centre, is at (0.8, 0.35, 0). Returns its path."""
@@ -701,6 +755,35 @@ BAD_SESSIONS = {
     'ends_inside_stroke': (session([CAMERA, {'type': 'tool', 'name': 'move', 'radius': 0.1},
                                     {'type': 'press', 'x': 1.0, 'y': 1.0}]), ['event 2']),
     'delete_missing_key': (session([CAMERA, {'type': 'delete_key', 'frame': 5}]), ['event 1']),
+    # the layer-stack events (layers-and-poses.md "New events")
+    'layer_name_empty': (session([CAMERA, {'type': 'layer', 'name': ''}]),
+                         ['event 1 (layer)', 'must not be empty']),
+    'layer_name_not_string': (session([CAMERA, {'type': 'layer', 'name': 7}]),
+                              ['event 1 (layer)', '"name" must be a string']),
+    'layer_without_name': (session([CAMERA, {'type': 'layer'}]), ['event 1 (layer)', 'missing']),
+    'weight_not_finite': ('{"format": "pointanim-session", "version": 1, "viewport": {"width": 9, '
+                          '"height": 9}, "events": [{"type": "weight", "frame": 3, '
+                          '"value": -1e999}]}', ['event 0']),
+    'weight_not_number': (session([CAMERA, {'type': 'weight', 'frame': 3, 'value': 'half'}]),
+                          ['event 1 (weight)', '"value" must be a number']),
+    'weight_fractional_frame': (session([CAMERA, {'type': 'weight', 'frame': 3.5, 'value': 1}]),
+                                ['event 1 (weight)', '"frame"']),
+    'delete_missing_weight': (session([CAMERA, {'type': 'layer', 'name': 'fix'},
+                                       {'type': 'weight', 'frame': 4, 'value': 0.5},
+                                       {'type': 'delete_weight', 'frame': 5}]),
+                              ['event 3 (delete_weight)', "no weight key at frame 5 on layer 'fix'"]),
+    'mute_not_bool': (session([CAMERA, {'type': 'mute', 'value': 1}]),
+                      ['event 1 (mute)', 'true or false']),
+    'solo_not_bool': (session([CAMERA, {'type': 'solo', 'value': 'yes'}]),
+                      ['event 1 (solo)', 'true or false']),
+    'solo_without_value': (session([CAMERA, {'type': 'solo'}]), ['event 1 (solo)', 'missing']),
+    'mask_radius_not_positive': (session([CAMERA, {'type': 'tool', 'name': 'mask',
+                                                   'radius': -0.1}]),
+                                 ['event 1 (tool)', '"radius" must be > 0']),
+    'unmask_radius_not_number': (session([CAMERA, {'type': 'tool', 'name': 'unmask',
+                                                   'radius': None}]), ['event 1 (tool)', 'radius']),
+    'drivers_not_yet': (session([CAMERA, {'type': 'drivers', 'joints': ['a']}]),
+                        ['event 1 (drivers)', 'issue 15']),
 }
 
 
@@ -1071,7 +1154,7 @@ def version():
     """--version names the host's and the plugin's versions; the executable does not link the
     plugin (readelf NEEDED entries)."""
     run = pointanim('--version')
-    check(run.stdout.startswith('pointanim ') and 'plugin ' in run.stdout and 'ABI 2' in run.stdout,
+    check(run.stdout.startswith('pointanim ') and 'plugin ' in run.stdout and 'ABI 3' in run.stdout,
           run.describe())
     check('unavailable' not in run.stdout, 'the built plugin did not load: %s' % run.stdout)
     # The host reaches the plugin only through dlopen: it must not be linked against it.

@@ -182,6 +182,54 @@ TEST(Session, EventsMustBeAnArrayOfObjectsWithAKnownType) {
   expect_error("[1, 2]", "must be a JSON object");
 }
 
+// The layer-stack events (layers-and-poses.md "New events") parse into their structs; their bad
+// forms name the event.
+TEST(Session, LayerStackEventsParseAndTheirBadFormsNameTheEvent) {
+  const Session s = parse(session_with({{{"type", "layer"}, {"name", "fix"}},
+                                        {{"type", "weight"}, {"frame", 12}, {"value", -0.5}},
+                                        {{"type", "delete_weight"}, {"frame", 12}},
+                                        {{"type", "mute"}, {"value", true}},
+                                        {{"type", "solo"}, {"value", false}},
+                                        {{"type", "tool"}, {"name", "mask"}, {"radius", 0.2}},
+                                        {{"type", "tool"}, {"name", "unmask"}, {"radius", 0.2}}})
+                              .dump());
+  ASSERT_EQ(s.events.size(), 7u);
+  EXPECT_EQ(std::get<LayerEvent>(s.events[0]).name, "fix");
+  EXPECT_EQ(std::get<WeightEvent>(s.events[1]).frame, 12);
+  EXPECT_EQ(std::get<WeightEvent>(s.events[1]).value, -0.5);
+  EXPECT_EQ(std::get<DeleteWeightEvent>(s.events[2]).frame, 12);
+  EXPECT_TRUE(std::get<MuteEvent>(s.events[3]).value);
+  EXPECT_FALSE(std::get<SoloEvent>(s.events[4]).value);
+  EXPECT_EQ(std::get<ToolEvent>(s.events[5]).name, "mask");
+  EXPECT_EQ(std::get<ToolEvent>(s.events[6]).name, "unmask");
+
+  expect_error(session_with({camera(), {{"type", "layer"}, {"name", ""}}}),
+               "event 1 (layer): \"name\" must not be empty");
+  expect_error(session_with({camera(), {{"type", "layer"}, {"name", {1}}}}),
+               "event 1 (layer): \"name\" must be a string");
+  expect_error(session_with({camera(), {{"type", "weight"}, {"frame", 1}}}),
+               "event 1 (weight): missing \"value\"");
+  expect_error(session_with({camera(), {{"type", "weight"}, {"frame", 1}, {"value", "1"}}}),
+               "event 1 (weight): \"value\" must be a number");
+  expect_error(session_with({camera(), {{"type", "delete_weight"}}}),
+               "event 1 (delete_weight): missing \"frame\"");
+  expect_error(session_with({camera(), {{"type", "mute"}, {"value", 0}}}),
+               "event 1 (mute): \"value\" must be true or false");
+  expect_error(session_with({camera(), {{"type", "solo"}, {"value", nullptr}}}),
+               "event 1 (solo): \"value\" must be true or false");
+  expect_error(session_with({camera(), {{"type", "tool"}, {"name", "mask"}, {"radius", 0}}}),
+               "event 1 (tool): \"radius\" must be > 0");
+  expect_error(session_with({camera(), {{"type", "pose_radius"}, {"value", 0.5}}}),
+               "event 1 (pose_radius): pose-driven layers are not supported");
+  // Inside a stroke, a layer change is as refused as any other event.
+  expect_error(session_with({camera(),
+                             tool(),
+                             pointer("press"),
+                             {{"type", "layer"}, {"name", "b"}},
+                             pointer("release")}),
+               "event 3 (layer): not allowed inside the stroke");
+}
+
 TEST(Session, NonFiniteNumbersNameTheEvent) {
   // JSON has no NaN or infinity; they appear as overflowing literals or as the NaN/Infinity
   // tokens Python's json module writes. Both are errors naming the event.
