@@ -80,6 +80,23 @@ def delete_key(frame):
     return {"type": "delete_key", "frame": frame}
 
 
+def layer(name):
+    """Makes the layer `name` current, creating it on top of the stack when new."""
+    return {"type": "layer", "name": name}
+
+
+def weight(frame, value):
+    return {"type": "weight", "frame": frame, "value": float(value)}
+
+
+def mute(value):
+    return {"type": "mute", "value": bool(value)}
+
+
+def solo(value):
+    return {"type": "solo", "value": bool(value)}
+
+
 def stroke(frame, vertex=None, near=None, delta=(0, 0, 0), drags=1, note=""):
     """A stroke at `frame` pressed on `vertex` (or on the visible vertex nearest to the world
     point `near`) and released where the grab point moved by `delta` (projected onto the camera
@@ -327,6 +344,99 @@ SESSIONS = [
             stroke(90, near=(-0.5, 1.0, 0.0), delta=(-0.15, 0.1, 0.0)),
             tool("erase", 0.6, 1.0, "constant"),
             stroke(60, near=(0.5, 2.0, 0.0)),
+        ],
+    ),
+    dict(
+        name="arm_stack_weighted",
+        scene=ARM,
+        animation="bend90",
+        description="a layer stack: Layer 1 keyed at frames 12 and 36, a layer 'fix' above it "
+        "with weight keys 0 at frame 0 and 1.5 at 48 (linear), moved at frame 24 where its weight is "
+        "0.75 (what you see), erased at 36, and a stroke back on Layer 1 at 24",
+        plan=[
+            FRONT,
+            interpolation("catmull-rom"),
+            tool("move", 0.3),
+            stroke(12, vertex=arm_vertex(30, 6), delta=(0, 0.05, 0)),
+            stroke(36, vertex=arm_vertex(30, 6), delta=(0.03, 0.02, 0)),
+            layer("fix"),
+            interpolation("linear"),
+            weight(0, 0.0),
+            weight(48, 1.5),
+            stroke(24, vertex=arm_vertex(28, 6), delta=(0, -0.06, 0), drags=2),
+            tool("erase", 0.2, 0.5, "linear"),
+            stroke(36, vertex=arm_vertex(28, 6)),
+            layer("Layer 1"),
+            tool("move", 0.2, 1.0, "linear"),
+            stroke(24, vertex=arm_vertex(10, 6), delta=(0, 0.04, 0)),
+        ],
+    ),
+    dict(
+        name="arm_stack_masked",
+        scene=ARM,
+        animation="bend180",
+        description="mask painting: a layer 'masked' whose mask is painted to 0 around the "
+        "elbow (constant, radius 0.15) and partly back (unmask, linear, 0.5), then moved at frames "
+        "20 and 40 across the painted mask",
+        plan=[
+            FRONT,
+            layer("masked"),
+            tool("mask", 0.15, 1.0, "constant"),
+            stroke(20, vertex=arm_vertex(20, 6)),
+            tool("unmask", 0.1, 0.5, "linear"),
+            stroke(20, vertex=arm_vertex(20, 6)),
+            tool("move", 0.35),
+            stroke(20, vertex=arm_vertex(22, 6), delta=(0, 0.07, 0)),
+            stroke(40, vertex=arm_vertex(26, 6), delta=(0.05, 0, 0)),
+        ],
+    ),
+    dict(
+        name="arm_stack_mute_solo",
+        scene=ARM,
+        animation="bend90",
+        description="mute and solo: layers 'upper' and 'lower' moved at frame 16, 'upper' muted "
+        "(a stroke on it is ignored), 'lower' soloed and moved at 32, solo off, 'upper' unmuted",
+        plan=[
+            FRONT,
+            tool("move", 0.25),
+            layer("upper"),
+            stroke(16, vertex=arm_vertex(6, 6), delta=(0, 0.06, 0)),
+            layer("lower"),
+            stroke(16, vertex=arm_vertex(32, 6), delta=(0, -0.05, 0)),
+            layer("upper"),
+            mute(True),
+            stroke(16, vertex=arm_vertex(6, 6), delta=(0.05, 0, 0), note="on a muted layer: ignored"),
+            layer("lower"),
+            solo(True),
+            stroke(32, vertex=arm_vertex(32, 6), delta=(0.04, 0, 0)),
+            solo(False),
+            layer("upper"),
+            mute(False),
+        ],
+    ),
+    dict(
+        name="arm_stack_undo_layers",
+        scene=ARM,
+        animation="bend90",
+        description="one history across layers: strokes on 'a' and 'b', a weight key on 'b' and a "
+        "key deletion on 'a', three undos and one redo, then a new stroke on 'b'",
+        plan=[
+            OBLIQUE,
+            tool("move", 0.3),
+            layer("a"),
+            stroke(10, vertex=arm_vertex(30, 4), delta=(0, 0.05, 0)),
+            stroke(30, vertex=arm_vertex(30, 4), delta=(0.03, 0, 0)),
+            layer("b"),
+            stroke(20, vertex=arm_vertex(24, 4), delta=(0, -0.04, 0)),
+            weight(20, 0.5),
+            layer("a"),
+            delete_key(10),
+            undo(),
+            undo(),
+            undo(),
+            redo(),
+            layer("b"),
+            stroke(40, vertex=arm_vertex(30, 4), delta=(0.02, 0.02, 0)),
         ],
     ),
     dict(

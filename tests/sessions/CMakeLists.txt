@@ -30,7 +30,9 @@ set_tests_properties(sessions.generator_reproduces PROPERTIES LABELS "sessions" 
 
 set(PA_SESSION_PROPERTIES
   grab_moves_by_drag_delta untouched_outside_radius offset_turns_with_rigid_arm
-  offset_follows_forearm interpolation_modes_between_keys misses_change_nothing)
+  offset_follows_forearm interpolation_modes_between_keys misses_change_nothing
+  stack_weighted_layer_shows_the_brush stack_masked_layer_shows_the_brush stack_mute_and_solo
+  stack_undo_across_layers)
 foreach(property IN LISTS PA_SESSION_PROPERTIES)
   add_test(NAME sessions.property.${property}
            COMMAND ${Python3_EXECUTABLE} ${PA_SESSIONS_DIR}/properties.py

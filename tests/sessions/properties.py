@@ -427,6 +427,202 @@ def misses_change_nothing():
     print("%d missed strokes cut out: identical PC2 (%d bytes)" % (len(misses), len(recorded)))
 
 
+# ---------------------------------------------------------------- layer stacks
+# (layers-and-poses.md: "The stack", "Editing is what you see")
+
+
+def layer(name):
+    return {"type": "layer", "name": name}
+
+
+def weight(frame, value):
+    return {"type": "weight", "frame": frame, "value": value}
+
+
+def check_brush_result(before, after, grab, delta, radius, strength, falloff, skip=(), what=""):
+    """Every vertex is where the move brush put it: X_i + w_i * delta (vertices in `skip` and
+    those on the rim are left out); returns the number of touched vertices checked."""
+    touched = 0
+    for i, (x, y) in enumerate(zip(before, after)):
+        if i in skip or abs(S.distance(x, grab) / radius - 1) < 1e-4:
+            continue
+        w = S.weight(S.distance(x, grab), radius, strength, falloff)
+        touched += w != 0
+        expect = S.add(x, S.scale(delta, w))
+        S.check(
+            S.distance(y, expect) < 1e-5,
+            "%s: vertex %d at %s, the brush put it at %s (w = %g)" % (what, i, list(y), expect, w),
+        )
+    return touched
+
+
+def move_stroke(arm, frame, positions, vertex, offset, brush):
+    """The events of a move stroke at `frame` grabbing `vertex` of `positions` and releasing
+    `offset` pixels away, and the grab point and world delta our own ray cast and plane give."""
+    cam = S.Camera(OBLIQUE, VIEWPORT)
+    press = cam.pixel(positions[vertex])
+    release = (press[0] + offset[0], press[1] + offset[1])
+    grab = arm.pick(OBLIQUE, press[0], press[1], positions)
+    delta = S.sub(cam.plane_point(release[0], release[1], grab), grab)
+    return stroke_events(frame, brush, press, release), grab, delta
+
+
+@case
+def stack_weighted_layer_shows_the_brush():
+    """A stroke at a key frame on a weighted layer above a keyed one makes the displayed mesh
+    exactly what the brush produced (to 1e-5); between weight keys the layer's contribution
+    scales with the interpolated weight."""
+    arm = Arm("bend90")
+    frame = 30
+    brush = {"name": "move", "radius": 0.3, "strength": 1.0, "falloff": "smooth"}
+    first, _, _ = move_stroke(arm, frame, arm.skinned[frame], arm_vertex(28, 4), (12, -9), brush)
+    base = [OBLIQUE] + first + [layer("fix"), weight(0, 0.0), weight(frame, 0.4)]
+    before = replay(base, "bend90", (frame, frame))[frame]
+    second, grab, delta = move_stroke(arm, frame, before, arm_vertex(30, 4), (-15, 20), brush)
+    events = base + second
+    after = replay(events, "bend90", (0, 48))
+    touched = check_brush_result(
+        before, after[frame], grab, delta, 0.3, 1.0, "smooth", what="weighted layer"
+    )
+    S.check(touched > 20, "only %d vertices touched" % touched)
+    # Held weight 0.4 against the weight track 0 -> 0.4 (catmull-rom, two keys: 0.2 at frame 15).
+    held = replay(base[:-2] + [weight(frame, 0.4)] + second, "bend90", (15, 15))[15]
+    muted = replay(events + [{"type": "mute", "value": True}], "bend90", (15, 15))[15]
+    worst, largest = 0.0, 0.0
+    for v in range(len(muted)):
+        half = S.scale(S.sub(held[v], muted[v]), 0.5)
+        largest = max(largest, S.norm(half))
+        worst = max(worst, S.distance(S.sub(after[15][v], muted[v]), half))
+    S.check(largest > 0.01, "the weighted layer shows %g at frame 15" % largest)
+    S.check(worst < 1e-5, "at frame 15 the layer shows not half its held-weight offset (%g)" % worst)
+    print(
+        "%d vertices where the brush put them at the key; at frame 15 the contribution is half "
+        "(largest %.4f, off by %.1e)" % (touched, largest, worst)
+    )
+
+
+HOLE = 0.12  # the radius of the fully masked disc
+
+
+@case
+def stack_masked_layer_shows_the_brush():
+    """Mask painting: a constant mask stroke of strength 1 zeroes the mask inside its radius, one
+    of strength 0.5 halves it. A move stroke on the masked layer then makes every vertex with a
+    mask above zero exactly what the brush produced; fully masked vertices stay where they were."""
+    arm = Arm("bend90")
+    frame = 24
+    before = arm.skinned[frame]
+    cam = S.Camera(OBLIQUE, VIEWPORT)
+    centre = arm_vertex(30, 4)
+    pixel = cam.pixel(before[centre])
+    hole = arm.pick(OBLIQUE, pixel[0], pixel[1], before)
+    mask_events = [
+        OBLIQUE,
+        layer("masked"),
+        {"type": "frame", "frame": frame},
+        {"type": "tool", "name": "mask", "radius": 0.25, "strength": 0.5, "falloff": "constant"},
+        {"type": "press", "x": pixel[0], "y": pixel[1]},
+        {"type": "release", "x": pixel[0], "y": pixel[1]},
+        {"type": "tool", "name": "mask", "radius": HOLE, "strength": 1.0, "falloff": "constant"},
+        {"type": "press", "x": pixel[0], "y": pixel[1]},
+        {"type": "release", "x": pixel[0], "y": pixel[1]},
+    ]
+    shown = replay(mask_events, "bend90", (frame, frame))[frame]
+    S.check(shown == before, "a mask stroke moved the mesh")
+    brush = {"name": "move", "radius": 0.3, "strength": 1.0, "falloff": "smooth"}
+    stroke, grab, delta = move_stroke(arm, frame, before, arm_vertex(29, 5), (10, -25), brush)
+    after = replay(mask_events + stroke, "bend90", (frame, frame))[frame]
+    masked = {i for i, x in enumerate(before) if S.distance(x, hole) < HOLE - 1e-4}
+    rim = {i for i, x in enumerate(before) if abs(S.distance(x, hole) - HOLE) < 1e-4}
+    S.check(len(masked) > 5, "only %d vertices fully masked" % len(masked))
+    for i in masked:
+        S.check(after[i] == before[i], "fully masked vertex %d moved" % i)
+    touched = check_brush_result(
+        before, after, grab, delta, 0.3, 1.0, "smooth", skip=masked | rim, what="masked layer"
+    )
+    S.check(touched > 20, "only %d vertices touched" % touched)
+    # Unmasking with strength 1 restores the mask: the same stroke then moves the hole too.
+    unmask = [
+        {"type": "tool", "name": "unmask", "radius": 0.3, "strength": 1.0, "falloff": "constant"},
+        {"type": "press", "x": pixel[0], "y": pixel[1]},
+        {"type": "release", "x": pixel[0], "y": pixel[1]},
+    ]
+    healed = replay(mask_events + unmask + stroke, "bend90", (frame, frame))[frame]
+    moved = sum(1 for i in masked if healed[i] != before[i])
+    S.check(moved == len(masked), "after unmask only %d of %d vertices move" % (moved, len(masked)))
+    print(
+        "%d fully masked vertices stayed, %d touched vertices where the brush put them; unmask "
+        "frees all %d" % (len(masked), touched, len(masked))
+    )
+
+
+def two_layer_events(arm, frame):
+    brush = {"name": "move", "radius": 0.2, "strength": 1.0, "falloff": "smooth"}
+    a, _, _ = move_stroke(arm, frame, arm.skinned[frame], arm_vertex(6, 4), (0, -25), brush)
+    b, _, _ = move_stroke(arm, frame, arm.skinned[frame], arm_vertex(32, 4), (20, 0), brush)
+    return [OBLIQUE, layer("upper")] + a + [layer("lower")] + b
+
+
+@case
+def stack_mute_and_solo():
+    """Two layers on far apart parts of the arm: muting one shows the skinned mesh there and the
+    other layer unchanged; soloing one hides the other; a stroke on a muted layer is ignored."""
+    arm = Arm("bend90")
+    frame = 20
+    events = two_layer_events(arm, frame)
+    both = replay(events, "bend90", (frame, frame))[frame]
+    skinned = arm.skinned[frame]
+    near_a = {i for i, x in enumerate(skinned) if S.distance(x, skinned[arm_vertex(6, 4)]) < 0.2}
+    near_b = {i for i, x in enumerate(skinned) if S.distance(x, skinned[arm_vertex(32, 4)]) < 0.2}
+    S.check(not (near_a & near_b), "the two strokes overlap")
+    S.check(any(both[i] != skinned[i] for i in near_a), "layer upper shows nothing")
+    S.check(any(both[i] != skinned[i] for i in near_b), "layer lower shows nothing")
+
+    def expect(positions, shows_a, shows_b, what):
+        for i, x in enumerate(positions):
+            if i in near_a:
+                want = both[i] if shows_a else skinned[i]
+            elif i in near_b:
+                want = both[i] if shows_b else skinned[i]
+            else:
+                want = skinned[i]
+            S.check(S.distance(x, want) < 1e-6, "%s: vertex %d at %s, want %s" % (what, i, x, want))
+
+    mute_upper = events + [layer("upper"), {"type": "mute", "value": True}]
+    expect(replay(mute_upper, "bend90", (frame, frame))[frame], False, True, "upper muted")
+    solo_upper = events + [layer("upper"), {"type": "solo", "value": True}]
+    expect(replay(solo_upper, "bend90", (frame, frame))[frame], True, False, "upper solo")
+    unsolo = solo_upper + [{"type": "solo", "value": False}]
+    expect(replay(unsolo, "bend90", (frame, frame))[frame], True, True, "solo off again")
+    # A stroke on the muted layer is ignored with a warning: nothing changes.
+    brush = {"name": "move", "radius": 0.2, "strength": 1.0, "falloff": "smooth"}
+    extra, _, _ = move_stroke(arm, frame, skinned, arm_vertex(6, 4), (0, 30), brush)
+    ignored = replay(mute_upper + extra + [{"type": "mute", "value": False}], "bend90", (frame, frame))
+    expect(ignored[frame], True, True, "stroke on a muted layer")
+    print("mute, solo and a stroke on a muted layer: %d + %d vertices checked" % (len(near_a), len(near_b)))
+
+
+@case
+def stack_undo_across_layers():
+    """One history for the stack: undo walks back strokes and weight keys of both layers in
+    commit order, redo walks forward again, to the same positions."""
+    arm = Arm("bend90")
+    frame = 20
+    events = two_layer_events(arm, frame) + [weight(frame, 0.5)]
+    states = [replay(events, "bend90", (frame, frame))[frame]]
+    for k in range(1, 4):
+        states.append(replay(events + [{"type": "undo"}] * k, "bend90", (frame, frame))[frame])
+    skinned = arm.skinned[frame]
+    S.check(states[3] == skinned, "three undos do not give the skinned mesh")
+    without_weight = replay(events[:-1], "bend90", (frame, frame))[frame]
+    S.check(states[1] == without_weight, "the first undo does not remove the weight key")
+    only_upper = replay(events[: events.index(layer("lower"))], "bend90", (frame, frame))[frame]
+    S.check(states[2] == only_upper, "the second undo does not remove the lower layer's stroke")
+    redone = replay(events + [{"type": "undo"}] * 3 + [{"type": "redo"}] * 3, "bend90", (frame, frame))
+    S.check(redone[frame] == states[0], "three redos do not give the edited mesh back")
+    print("undo x3 walks back weight, lower stroke, upper stroke; redo x3 restores every bit")
+
+
 def main():
     global ARGS
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
