@@ -203,10 +203,21 @@ void merge_contributions(std::span<const Contribution> parts, spline::SparseOffs
           std::lower_bound(targets.begin() + static_cast<std::ptrdiff_t>(at[lowest]), targets.end(),
                            second_vertex) -
           targets.begin());
-      for (size_t e = at[lowest]; e < end; ++e) {
-        out.vertices[written] = targets[e];
-        out.values[written] = Vec3(scaled(part, e));
-        ++written;
+      if (part.weight == 1.0 && part.mask == nullptr) {
+        // 1 * value in double rounds back to the value: copied as it is.
+        std::copy(targets.begin() + static_cast<std::ptrdiff_t>(at[lowest]),
+                  targets.begin() + static_cast<std::ptrdiff_t>(end),
+                  out.vertices.begin() + static_cast<std::ptrdiff_t>(written));
+        std::copy(part.offsets.values.begin() + static_cast<std::ptrdiff_t>(at[lowest]),
+                  part.offsets.values.begin() + static_cast<std::ptrdiff_t>(end),
+                  out.values.begin() + static_cast<std::ptrdiff_t>(written));
+        written += end - at[lowest];
+      } else {
+        for (size_t e = at[lowest]; e < end; ++e) {
+          out.vertices[written] = targets[e];
+          out.values[written] = Vec3(scaled(part, e));
+          ++written;
+        }
       }
       at[lowest] = end;
       continue;
