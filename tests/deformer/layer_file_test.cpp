@@ -421,4 +421,33 @@ TEST(DeformerLayerFile, StackRoundTripKeepsEveryLayer) {
   EXPECT_EQ(loaded.to_json(), text);
 }
 
+// The stack file of docs/layer-file.md (also the fuzzer's seed) loads on its 3 x 2 quad grid and
+// is written back byte for byte: the documented layout is the writer's.
+TEST(DeformerLayerFile, TheDocumentedStackExampleIsWhatTheWriterWrites) {
+  std::vector<uint32_t> sizes, indices;
+  for (uint32_t j = 0; j < 2; ++j) {
+    for (uint32_t i = 0; i < 3; ++i) {
+      const uint32_t a = j * 4 + i;
+      indices.insert(indices.end(), {a, a + 1, a + 5, a + 4});
+      sizes.push_back(4);
+    }
+  }
+  Layer layer(pa::mesh::make_topology(12, sizes, indices));
+  const std::string path =
+      std::string(PA_SOURCE_DIR) + "/tests/fuzz/corpus/layer/docs_stack_example.json";
+  std::FILE* file = std::fopen(path.c_str(), "rb");
+  ASSERT_NE(file, nullptr) << path;
+  std::string text;
+  char buffer[4096];
+  for (size_t got; (got = std::fread(buffer, 1, sizeof buffer, file)) > 0;)
+    text.append(buffer, got);
+  std::fclose(file);
+  layer.load_json(text, path);
+  ASSERT_EQ(layer.layer_count(), 2u);
+  EXPECT_EQ(layer.current_layer(), 1u);
+  EXPECT_EQ(layer.stack_layer(1).weight_at(15.0), 0.5);
+  EXPECT_EQ(layer.stack_layer(1).mask_at(5), 0.5f);
+  EXPECT_EQ(layer.to_json(), text);
+}
+
 }  // namespace

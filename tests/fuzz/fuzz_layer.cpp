@@ -1,8 +1,9 @@
 // libFuzzer target: the layer-file reader (pa::deformer::Layer::load_json) on arbitrary bytes,
 // twice per input: as given, and, when the input is a JSON object, with its vertex count,
 // topology fingerprint and checksum replaced by the right ones for the fuzzer's mesh, so that
-// mutations reach the key validation behind the checksum. A layer that loads is then evaluated
-// at a few frames and must give finite positions.
+// mutations reach the key validation behind the checksum. A stack that loads is then evaluated
+// at a few frames, with every layer alone (solo) and muted, and must give finite positions;
+// its layers are then removed down to one and undo must find nothing to walk back.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -97,18 +98,38 @@ void load_and_evaluate(std::string_view text) {
     return;
   }
   std::vector<Vec3> displayed(12);
-  for (double frame : {-1.0, 0.0, 8.5, 30.0}) {
-    layer.evaluate(frame, grid().rest, displayed);
-    for (const Vec3& p : displayed)
-      if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)))
-        __builtin_trap();
-  }
+  const auto evaluate_finite = [&] {
+    for (double frame : {-1.0, 0.0, 8.5, 30.0}) {
+      layer.evaluate(frame, grid().rest, displayed);
+      for (const Vec3& p : displayed)
+        if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)))
+          __builtin_trap();
+    }
+  };
+  evaluate_finite();
   // What loaded saves and loads back to the same file.
   const std::string saved = layer.to_json();
+  for (size_t l = 0; l < layer.layer_count() && l < 8; ++l) {
+    const bool solo = layer.stack_layer(l).solo;
+    const bool mute = layer.stack_layer(l).mute;
+    layer.set_solo(l, !solo);
+    evaluate_finite();
+    layer.set_mute(l, !mute);
+    evaluate_finite();
+    layer.set_solo(l, solo);
+    layer.set_mute(l, mute);
+  }
+  if (layer.to_json() != saved)
+    __builtin_trap();  // flags put back: the same stack
   Layer again(grid().topology);
   again.load_json(saved, "resaved.json");
   if (again.to_json() != saved)
     __builtin_trap();
+  while (layer.layer_count() > 1)
+    layer.remove_layer(layer.layer_count() - 1);
+  evaluate_finite();
+  if (layer.undo())
+    __builtin_trap();  // a loaded stack has no history
 }
 
 }  // namespace

@@ -269,6 +269,40 @@ def layer_seeds():
             lambda d: d.update(relax={"iterations": 2**31, "strength": 0.5})),
         "hidden_frames_unordered.json": variant(lambda d: d["keys"].reverse()),
         "hidden_cut_short.json": json.dumps(example).encode()[:200],
+        **stack_seeds(),
+    }
+
+
+def stack_seeds():
+    """Variants of the stack file of docs/layer-file.md (version 3): each breaks one rule."""
+    with open(os.path.join(CORPUS, "layer", "docs_stack_example.json")) as f:
+        example = json.load(f)
+
+    def variant(mutate):
+        d = copy.deepcopy(example)
+        mutate(d)
+        return json.dumps(d, indent=1).encode()
+
+    def layer(d, index, **changes):
+        d["layers"][index].update(changes)
+
+    return {
+        "hidden_stack_no_layer.json": variant(lambda d: d.update(layers=[])),
+        "hidden_stack_same_name_twice.json": variant(lambda d: layer(d, 1, name="Layer 1")),
+        "hidden_stack_empty_name.json": variant(lambda d: layer(d, 0, name="")),
+        "hidden_stack_current_past_layers.json": variant(lambda d: d.update(current=2)),
+        "hidden_stack_mask_above_one.json": variant(
+            lambda d: layer(d, 1, mask={"values": [1.5], "vertices": [5]})),
+        "hidden_stack_mask_vertex_past_count.json": variant(
+            lambda d: layer(d, 1, mask={"values": [0.5], "vertices": [12]})),
+        "hidden_stack_weights_unordered.json": variant(
+            lambda d: layer(d, 1, weights=[[30, 1.0], [0, 0.0]])),
+        "hidden_stack_weight_beyond_double.json": variant(lambda d: None).replace(
+            b"1.0\n    ]", b"1e999\n    ]"),
+        "hidden_stack_mute_not_bool.json": variant(lambda d: layer(d, 0, mute=1)),
+        "hidden_stack_pose_driver.json": variant(lambda d: layer(d, 1, driver="pose")),
+        "hidden_stack_many_layers.json": variant(
+            lambda d: d.update(layers=[dict(d["layers"][1], name="l%d" % i) for i in range(40)])),
     }
 
 
