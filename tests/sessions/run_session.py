@@ -101,10 +101,11 @@ def session_files():
 
 
 REQUIRED = {
-    "tool": {"move", "smooth", "inflate", "erase"},
+    "tool": {"move", "smooth", "inflate", "erase", "mask", "unmask"},
     "falloff": {"smooth", "linear", "constant", "sphere"},
     "interpolation": {"catmull-rom", "linear", "step"},
-    "event": {"undo", "redo", "delete_key", "drag", "camera", "frame"},
+    "event": {"undo", "redo", "delete_key", "drag", "camera", "frame", "layer", "weight", "mute",
+              "solo"},
 }
 
 
