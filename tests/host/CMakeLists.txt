@@ -48,7 +48,7 @@ set_tests_properties(tools.make_arm_scene.reproducible PROPERTIES LABELS "host;t
 # `pointanim bench` (bench_e2e.py, one ctest per case): fields, counts, thread determinism;
 # The scene generator tools/make_bench_scene.cpp too.
 foreach(case IN ITEMS json_fields passes_and_range threads_give_the_same_bits animation_and_fps
-                      text_output bad_options generated_tube rigged_static_mesh)
+                      text_output bad_options generated_tube rigged_static_mesh layers)
   add_test(NAME host.bench.${case}
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bench_e2e.py
                    --exe $<TARGET_FILE:pointanim_host> --source-dir ${PROJECT_SOURCE_DIR}

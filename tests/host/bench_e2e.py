@@ -144,8 +144,26 @@ def case_text_output():
         check(any(line.startswith(label) for line in out.splitlines()), f"no '{label}' line")
 
 
+def case_layers():
+    # --layers K: K layers of --edited each on the stack, regions apart; the keys and edited
+    # vertices are the sums; one layer is the bench as it was (same checksum as no option).
+    one = bench_json(arm(), "--edited", "0.1", "--frames", "0:8")
+    check(one["layers"] == 1, f"layers {one['layers']}")
+    again = bench_json(arm(), "--edited", "0.1", "--frames", "0:8", "--layers", "1")
+    check(again["displayed_checksum"] == one["displayed_checksum"], "--layers 1 changes the bits")
+    four = bench_json(arm(), "--edited", "0.1", "--frames", "0:8", "--layers", "4")
+    check(four["layers"] == 4, f"layers {four['layers']}")
+    check(four["edited_vertices"] == 4 * round(0.1 * 986), f"edited {four['edited_vertices']}")
+    check(four["keys"] == 4 * one["keys"], f"keys {four['keys']} for {one['keys']} per layer")
+    check(four["displayed_checksum"] != one["displayed_checksum"], "four layers show nothing more")
+    # Empty layers add no key bytes: memory grows with the keys, not with the layers.
+    empty = bench_json(arm(), "--edited", "0", "--frames", "0:2", "--layers", "8")
+    check(empty["key_bytes"] == 0, f"eight empty layers hold {empty['key_bytes']} key bytes")
+
+
 def case_bad_options():
     for args in (["--edited", "-0.1"], ["--edited", "1.5"], ["--threads", "5000"],
+                 ["--layers", "0"], ["--layers", "65"],
                  ["--passes", "0"], ["--relax", "2000"], ["--frames", "5:2"], ["--fps", "0"]):
         run = bench(arm(), *args, expect=2)
         check("error" in run.stderr, f"{args}: no error message: {run.stderr}")
