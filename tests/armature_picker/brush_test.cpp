@@ -68,6 +68,8 @@ TEST(BrushNames, ParseTheSpecNamesOnly) {
   EXPECT_EQ(parse_tool("smooth"), Tool::smooth);
   EXPECT_EQ(parse_tool("inflate"), Tool::inflate);
   EXPECT_EQ(parse_tool("erase"), Tool::erase);
+  EXPECT_EQ(parse_tool("mask"), Tool::mask);
+  EXPECT_EQ(parse_tool("unmask"), Tool::unmask);
   EXPECT_FALSE(parse_tool("Move").has_value());
   EXPECT_FALSE(parse_tool("").has_value());
   EXPECT_EQ(parse_falloff("smooth"), Falloff::smooth);
@@ -89,7 +91,7 @@ TEST(ValidateBrush, RefusesBadRadiusStrengthAndEnums) {
   EXPECT_THROW(validate_brush(Brush{Tool::move, 1.0, std::numeric_limits<double>::quiet_NaN(),
                                     Falloff::smooth}),
                std::invalid_argument);
-  EXPECT_THROW(validate_brush(Brush{static_cast<Tool>(4), 1.0, 1.0, Falloff::smooth}),
+  EXPECT_THROW(validate_brush(Brush{static_cast<Tool>(6), 1.0, 1.0, Falloff::smooth}),
                std::invalid_argument);
   EXPECT_THROW(validate_brush(Brush{Tool::move, 1.0, 1.0, static_cast<Falloff>(7)}),
                std::invalid_argument);
@@ -288,6 +290,25 @@ TEST_F(BrushOnGrid, EraseHandComputed) {
   expect_near(moved.at(at(2, 3)), {2, 3, 0.5 * (2.0 / 3.0)});
   expect_near(moved.at(at(3, 3)), {3, 3, 0.5 * std::sqrt(2.0) / 1.5});
   EXPECT_EQ(moved.count(at(0, 0)), 0u);
+}
+
+// Mask tools move nothing: the result is the grabbed positions, with the brush's weights (what
+// the layer's mask is painted with), hand-computed for a linear falloff of radius 1.5.
+TEST_F(BrushOnGrid, MaskToolsKeepThePositionsAndGiveTheWeights) {
+  for (const Tool tool : {Tool::mask, Tool::unmask}) {
+    stroke_setup(Brush{tool, 1.5, 0.8, Falloff::linear}, grid.positions, grid.positions);
+    ASSERT_TRUE(picker.press(50, 50).has_value());
+    const StrokeResult result = picker.release(70, 40);  // the release point does not matter
+    EXPECT_EQ(result.tool, tool);
+    ASSERT_EQ(result.vertices.size(), 9u);
+    ASSERT_EQ(result.weights.size(), 9u);
+    for (size_t i = 0; i < result.vertices.size(); ++i) {
+      const Vec3 p = grid.positions[result.vertices[i]];
+      EXPECT_EQ(result.displayed[i], p);
+      const double d = std::hypot(p.x - 2.0, p.y - 2.0);
+      EXPECT_NEAR(result.weights[i], 0.8 * (1.0 - d / 1.5), 1e-6) << result.vertices[i];
+    }
+  }
 }
 
 TEST_F(BrushOnGrid, ZeroStrengthTouchesNothing) {
