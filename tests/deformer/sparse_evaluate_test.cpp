@@ -93,6 +93,40 @@ TEST(SparseEvaluate, PatchLayerGivesTheDenseBitsAtEveryKindOfFrame) {
   }
 }
 
+// A stack (overlapping and far apart layers, a weight track, a painted mask, a muted layer, and
+// the stack without its current layer) gives the same bits with dense and sparse frames, out of
+// place and in place: the merged offsets go through the one-layer path.
+TEST(SparseEvaluate, AStackGivesTheDenseBits) {
+  Scene s;
+  s.edit_block(0, 20, 6, 4, 8, 0.05f);
+  s.edit_block(20, 22, 6, 6, 8, -0.04f);
+  s.layer.add_layer("overlapping");
+  s.layer.set_interpolation(Interpolation::linear);
+  s.layer.set_weight_key(0, 0.25);
+  s.layer.set_weight_key(20, 1.5);
+  s.edit_block(10, 24, 6, 8, 8, 0.03f);
+  std::vector<float> mask(s.bent.size(), 1.0f);
+  for (uint32_t v = at(25, 0); v < at(27, 0); ++v)
+    mask[v] = 0.5f;
+  s.layer.set_mask(mask);
+  s.layer.add_layer("far");
+  s.edit_block(5, 45, 3, 20, 3, 0.02f);
+  s.layer.add_layer("muted");
+  s.edit_block(5, 30, 3, 0, 4, 0.5f);
+  s.layer.set_mute(3, true);
+  for (const double frame : {-5.0, 0.0, 3.5, 10.0, 14.25, 20.0, 27.0}) {
+    expect_paths_agree(s.layer, s.bent, frame, "stack");
+    s.layer.select_layer(1);
+    std::vector<Vec3> without(s.bent.size()), dense(s.bent.size());
+    s.layer.evaluate_without_current(frame, s.bent, without);
+    LayerFramePath::set(s.layer, FramePath::dense);
+    s.layer.evaluate_without_current(frame, s.bent, dense);
+    LayerFramePath::set(s.layer, FramePath::sparse);
+    EXPECT_TRUE(same_bits(without, dense)) << "without the current layer, frame " << frame;
+    s.layer.select_layer(3);
+  }
+}
+
 TEST(SparseEvaluate, EveryRelaxSettingAndADenseLayerGiveTheDenseBits) {
   Scene s;
   s.edit_block(0, 10, 4, 0, 4, 0.05f);
