@@ -286,4 +286,39 @@ TEST(DeformerLayer, EvaluationsInsideTbbTasksDoNotShareBuffers) {
   EXPECT_EQ(mismatches.load(), 0);
 }
 
+// The same with a stack: each evaluation's per-layer buffers and merged offsets are its own.
+TEST(DeformerLayer, StackEvaluationsInsideTbbTasksDoNotShareBuffers) {
+  const fx::TestMesh mesh = fx::make_tube(120, 80, 1.0f, 8.0f);
+  Layer layer(mesh.topology);
+  layer.bind(mesh.positions);
+  const std::vector<Vec3> skinned = fx::bend_positions(mesh.positions, fx::Bend{4.0f, 1.0f, 2.0f});
+  for (int l = 0; l < 3; ++l) {
+    if (l > 0)
+      layer.add_layer("layer " + std::to_string(l));
+    layer.set_weight_key(0, 0.5 + l);
+    layer.set_weight_key(20, 1.0 - 0.25 * l);
+    for (int32_t key = 0; key < 3; ++key) {
+      WorldEdit edit{10 * key, {}, {}};
+      for (uint32_t v = static_cast<uint32_t>(l); v < skinned.size(); v += 3 + l) {
+        edit.vertices.push_back(v);
+        edit.displayed.push_back(skinned[v] +
+                                 Vec3(0.0f, 0.02f * static_cast<float>(key + l + 1), 0.0f));
+      }
+      layer.apply_edit(edit, skinned);
+    }
+  }
+  constexpr int kFrames = 8;
+  std::vector<std::vector<Vec3>> reference(kFrames, std::vector<Vec3>(skinned.size()));
+  for (int f = 0; f < kFrames; ++f)
+    layer.evaluate(2.5 * f, skinned, reference[f]);
+  std::atomic<int> mismatches{0};
+  tbb::parallel_for(0, 48, [&](int i) {
+    std::vector<Vec3> out(skinned.size());
+    layer.evaluate(2.5 * (i % kFrames), skinned, out);
+    if (!same_bits(out, reference[i % kFrames]))
+      ++mismatches;
+  });
+  EXPECT_EQ(mismatches.load(), 0);
+}
+
 }  // namespace
