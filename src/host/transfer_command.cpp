@@ -78,6 +78,20 @@ int TransferCommand::run(const GlobalOptions& global) const {
     throw HostError(exit_status_of(loaded), message);
   }
 
+  // pa_layer_transfer maps the current layer's keys: the other layers of a stack (and masks,
+  // weight keys, mute and solo) are not carried over yet, which the animator must hear of.
+  uint32_t layer_count = 1;
+  source.check(api.pa_layer_stack_count(source.get(), &layer_count), layer_);
+  if (layer_count > 1 && !global.quiet) {
+    uint32_t current = 0;
+    const char* name = nullptr;
+    source.check(api.pa_layer_stack_current(source.get(), &current), layer_);
+    source.check(api.pa_layer_stack_name(source.get(), current, &name), layer_);
+    std::cerr << "pointanim: warning: " << layer_ << ": a stack of " << layer_count
+              << " layers; only the current layer '" << name
+              << "' is transferred (its keys, interpolation and relax settings)\n";
+  }
+
   LayerHandle target(api, mesh_of(new_scene), new_scene.source + ": the plugin refuses the mesh");
   // Bound so that the degenerate geometry of the new mesh is counted and reported.
   target.bind(new_scene.rest_positions, pa::io::weld_keys(new_scene),
