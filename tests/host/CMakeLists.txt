@@ -17,7 +17,8 @@ set(PA_HOST_E2E_CASES
   no_events_is_skinned elbow_fix_sample miss_warns_and_ignores undo_redo_and_delete
   static_obj_scene ortho_camera_replay bad_sessions bad_scenes keys_of_another_topology plugin_problems bad_options
   failed_run_keeps_existing_output interrupted_write_keeps_existing_output info_sample_scenes
-  version degenerate_mesh_is_reported oversized_output_is_refused_up_front)
+  version degenerate_mesh_is_reported oversized_output_is_refused_up_front
+  stack_keys_bake_and_info)
 foreach(case IN LISTS PA_HOST_E2E_CASES)
   add_test(NAME host.${case}
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/host_e2e.py
@@ -47,7 +48,7 @@ set_tests_properties(tools.make_arm_scene.reproducible PROPERTIES LABELS "host;t
 # `pointanim bench` (bench_e2e.py, one ctest per case): fields, counts, thread determinism;
 # The scene generator tools/make_bench_scene.cpp too.
 foreach(case IN ITEMS json_fields passes_and_range threads_give_the_same_bits animation_and_fps
-                      text_output bad_options generated_tube rigged_static_mesh)
+                      text_output bad_options generated_tube rigged_static_mesh layers)
   add_test(NAME host.bench.${case}
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bench_e2e.py
                    --exe $<TARGET_FILE:pointanim_host> --source-dir ${PROJECT_SOURCE_DIR}
