@@ -29,7 +29,7 @@ NOT_IN_MENUS_YET = {
 # file, pattern whose group is the default as the C++ enum's member or as its table name).
 DEFAULTS = (
     ("DEFAULT_INTERPOLATION", "PA_INTERPOLATION_", ("include", "pointanim", "deformer.hpp"),
-     r"\binterpolation_ = spline::Interpolation::(\w+);"),
+     r"\binterpolation = spline::Interpolation::(\w+);"),
     ("DEFAULT_FALLOFF", "PA_FALLOFF_", ("src", "io", "session.cpp"),
      r'"falloff", names::falloffs, "([^"]+)"'),
 )
