@@ -7,7 +7,7 @@ target_link_libraries(pa_gltf_writer PUBLIC nlohmann_json::nlohmann_json PRIVATE
 # pa_make_arm_scene OUT_DIR: the generated two-bone arm (sample_scenes/arm/), see docs/sample-scenes.md.
 add_executable(pa_make_arm_scene make_arm_scene.cpp)
 set_target_properties(pa_make_arm_scene PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
-target_link_libraries(pa_make_arm_scene PRIVATE pa_warnings pa_headers pa_io pa_gltf_writer)
+target_link_libraries(pa_make_arm_scene PRIVATE pa_warnings pa_headers pa_io pa_camera pa_gltf_writer)
 
 # Its reproducibility test (tools.make_arm_scene.reproducible, check_arm_scene.cmake) is
 # registered in tests/host/CMakeLists.txt: this folder is added before enable_testing().
