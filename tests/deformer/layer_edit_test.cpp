@@ -22,26 +22,7 @@ namespace fx = pa::test;
 using pa::test::kind_of;
 using pa::test::same_bits;
 
-struct Scene {
-  fx::TestMesh mesh = fx::make_tube(8, 8, 1.0f, 7.0f);
-  Layer layer{mesh.topology};
-  std::vector<Vec3> skinned = fx::bend_positions(mesh.positions, fx::Bend{3.5f, 1.1f, 2.0f});
-  Scene() { layer.bind(mesh.positions); }
-
-  std::vector<Vec3> evaluate(double frame) const {
-    std::vector<Vec3> out(skinned.size());
-    layer.evaluate(frame, skinned, out);
-    return out;
-  }
-  // Moves `vertices` by `delta` from what is displayed at `frame` (like a move brush).
-  WorldEdit move(int32_t frame, std::vector<uint32_t> vertices, Vec3 delta) const {
-    const std::vector<Vec3> shown = evaluate(frame);
-    WorldEdit edit{frame, std::move(vertices), {}};
-    for (uint32_t v : edit.vertices)
-      edit.displayed.push_back(shown[v] + delta);
-    return edit;
-  }
-};
+using Scene = pa::test::BentTube;
 
 TEST(DeformerEdit, EvaluateAtTheKeyFrameReproducesTheEdit) {
   Scene s;

@@ -13,6 +13,8 @@
 
 #include <pointanim/deformer.hpp>
 
+#include "test_meshes.hpp"
+
 namespace pa::test {
 
 // True when a and b hold the same floats bit for bit: determinism is promised to the bit, so a
@@ -32,5 +34,28 @@ inline deformer::LayerError::Kind kind_of(const std::function<void()>& call) {
   ADD_FAILURE() << "no LayerError thrown";
   return deformer::LayerError::Kind::parse;
 }
+
+// A layer bound to a small tube (8 rings x 8 segments, radius 1, length 7) skinned by a bend of
+// 1.1 radians at its middle: the scene the deformer's edit and stack tests share.
+struct BentTube {
+  TestMesh mesh = make_tube(8, 8, 1.0f, 7.0f);
+  deformer::Layer layer{mesh.topology};
+  std::vector<glm::vec3> skinned = bend_positions(mesh.positions, Bend{3.5f, 1.1f, 2.0f});
+  BentTube() { layer.bind(mesh.positions); }
+
+  std::vector<glm::vec3> evaluate(double frame) const {
+    std::vector<glm::vec3> out(skinned.size());
+    layer.evaluate(frame, skinned, out);
+    return out;
+  }
+  // Moves `vertices` by `delta` from what is displayed at `frame` (like a move brush).
+  deformer::WorldEdit move(int32_t frame, std::vector<uint32_t> vertices, glm::vec3 delta) const {
+    const std::vector<glm::vec3> shown = evaluate(frame);
+    deformer::WorldEdit edit{frame, std::move(vertices), {}};
+    for (uint32_t v : edit.vertices)
+      edit.displayed.push_back(shown[v] + delta);
+    return edit;
+  }
+};
 
 }  // namespace pa::test
