@@ -95,6 +95,10 @@ struct LayerFramePath;
 
 // The deformer of one mesh: its bind data and a stack of one or more layers, bottom to top. The
 // calls of a single layer (track, interpolation, edits, delete_key) act on the current layer.
+// The plane edits are mirrored across (Layer::set_mirror): none, or where the rest positions'
+// x, y or z is 0 (the character's own space).
+enum class MirrorAxis : uint8_t { none, x, y, z };
+
 class Layer {
  public:
   // A deformer on this topology, not yet bound, with one empty layer named "Layer 1".
@@ -192,6 +196,20 @@ class Layer {
   tangent_space::FrameStats frames(std::span<const Vec3> skinned,
                                    std::span<tangent_space::Frame> out) const;
 
+  // Mirrors later edits across `axis` (a setting: not history, not saved in stack files). Each
+  // edited vertex's change of the stack's offset, carried into the rest pose by its frame there,
+  // reflected, and carried back by its partner's rest frame, is added to its partner (the vertex
+  // nearest its reflected rest position, within mirror_tolerance of the rest size; none: not
+  // mirrored); a vertex that is its own partner (on the plane) takes the mean of its change and
+  // that reflection. docs/picking.md, "Mirror".
+  void set_mirror(MirrorAxis axis);
+  MirrorAxis mirror() const { return mirror_; }
+  static constexpr double mirror_tolerance = 1e-4;
+  static constexpr uint32_t no_partner = 0xFFFFFFFFu;
+  // Per vertex its partner across the mirror plane (no_partner: none); empty without a mirror or
+  // before bind.
+  const std::vector<uint32_t>& mirror_partners() const { return mirror_partner_; }
+
   // Commits an edit of the current layer L as one undo step: creates L's key at edit.frame if
   // missing (holding L's interpolated value there), then stores for each edited vertex the offset
   // that makes evaluate(edit.frame) show the edit: (M^T (displayed - skinned) - the other active
@@ -262,6 +280,12 @@ class Layer {
   void evaluate_stack(double frame, std::span<const Vec3> skinned, std::span<Vec3> displayed,
                       size_t excluded) const;
   void rebind();
+  // Partners across the mirror plane (after bind or set_mirror).
+  void build_mirror();
+  // The stack's tangent-space offsets at `frame` for `vertices` (ascending): sum of W m O.
+  std::vector<Vec3> stack_offsets_at(int32_t frame, std::span<const uint32_t> vertices) const;
+  // `edited` (the stack offsets an edit asks for) with the mirrored changes added.
+  void mirror_edit(spline::SparseOffsets& edited, int32_t frame) const;
   // Turns the stack's offsets that `edited` asks for at `frame` into the current layer's.
   void solve_for_current(spline::SparseOffsets& edited, int32_t frame) const;
   // Every vertex of a weld group gets the mean of the group's edited offsets.
@@ -281,6 +305,8 @@ class Layer {
   std::vector<uint32_t> skin_joints_;
   std::vector<float> skin_weights_;
   FrameMethod frame_method_ = FrameMethod::guarded;
+  MirrorAxis mirror_ = MirrorAxis::none;
+  std::vector<uint32_t> mirror_partner_;
   // Weld groups of two or more vertices: group_members[group_offsets[g] .. [g + 1]), and per
   // vertex its group (no_group when alone).
   std::vector<uint32_t> group_offsets_;

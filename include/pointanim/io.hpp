@@ -216,6 +216,7 @@ struct ToolEvent {
   double radius;
   double strength;
   std::string falloff;
+  std::string mirror;  // "x", "y", "z" (names::mirrors) or empty: not mirrored
 };
 struct InterpolationEvent {
   std::string mode;

@@ -1,4 +1,4 @@
-// The one table of names per enum of the C ABI (tool, falloff, interpolation): the spelling of
+// The one table of names per enum of the C ABI (tool, falloff, mirror, interpolation): the spelling of
 // click sessions, layer files and messages, and the value pointanim.h gives it; and the one list
 // of click-session event types (click-session-v1 and its layer-stack extension). Every parser,
 // writer and message reads these tables; the plugin's C++ enums have the same values
@@ -37,6 +37,13 @@ inline constexpr std::array<Named<pa_falloff>, 4> falloffs{{
     {PA_FALLOFF_LINEAR, "linear"},
     {PA_FALLOFF_CONSTANT, "constant"},
     {PA_FALLOFF_SPHERE, "sphere"},
+}};
+
+// A `tool` event's optional "mirror" (absent: PA_MIRROR_NONE).
+inline constexpr std::array<Named<pa_mirror>, 3> mirrors{{
+    {PA_MIRROR_X, "x"},
+    {PA_MIRROR_Y, "y"},
+    {PA_MIRROR_Z, "z"},
 }};
 
 inline constexpr std::array<Named<pa_interpolation>, 3> interpolations{{

@@ -81,6 +81,16 @@ typedef enum pa_falloff {
   PA_FALLOFF_MAX_ENUM = 0x7fffffff
 } pa_falloff;
 
+/* The plane later edits are mirrored across: where the rest positions' x, y or z is 0. */
+typedef enum pa_mirror {
+  PA_MIRROR_NONE = 0,
+  PA_MIRROR_X = 1,
+  PA_MIRROR_Y = 2,
+  PA_MIRROR_Z = 3,
+  PA_MIRROR_MIN_ENUM = -0x7fffffff - 1,
+  PA_MIRROR_MAX_ENUM = 0x7fffffff
+} pa_mirror;
+
 typedef struct pa_layer pa_layer;
 typedef struct pa_picker pa_picker;
 
@@ -140,6 +150,9 @@ PA_API pa_status pa_layer_set_weld_keys(pa_layer* layer, const uint64_t* keys);
  * pointers ignored): none, the default. Rebinds a bound layer. */
 PA_API pa_status pa_layer_set_skin_hint(pa_layer* layer, uint32_t influences,
                                         const uint32_t* joints, const float* weights);
+/* Mirrors later edits (pa_layer_set_displayed, pa_layer_apply_stroke) across `axis`'s rest plane
+ * (docs/picking.md, "Mirror"); PA_MIRROR_NONE stops. A setting, not history. */
+PA_API pa_status pa_layer_set_mirror(pa_layer* layer, pa_mirror axis);
 /* Number of vertices welded to a lower-index vertex (they share its frame and offsets). */
 PA_API pa_status pa_layer_welded_count(const pa_layer* layer, uint32_t* out_count);
 /* Number of vertices whose tangent frame uses a fallback (isolated, degenerate ring). */

@@ -444,6 +444,7 @@ void Layer::rebind() {
   options.rest_relax = relax_;
   bind_data_ = tangent_space::bind(topology_, rest_, options);
   cache_->clear_regions();  // they index the adjacency of the previous bind
+  build_mirror();  // partners of the new rest positions
 
   constexpr uint32_t no_group = 0xFFFFFFFFu;
   group_offsets_.assign(1, 0u);

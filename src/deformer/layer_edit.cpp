@@ -98,8 +98,10 @@ void Layer::apply_edit(const WorldEdit& edit, std::span<const Vec3> skinned) {
     const tangent_space::Frame& m = frames[k];
     edited.values.push_back(Vec3(glm::dot(m.x, delta), glm::dot(m.y, delta), glm::dot(m.z, delta)));
   }
-  // `edited` holds the stack's whole offset each vertex must show; what you see is made by the
-  // current layer alone (docs/layer-stacks.md, "Editing is what you see").
+  // `edited` holds the stack's whole offset each vertex must show; with a mirror plane the
+  // partners' reflected changes join it. What you see is made by the current layer alone
+  // (docs/layer-stacks.md, "Editing is what you see").
+  mirror_edit(edited, edit.frame);
   solve_for_current(edited, edit.frame);
 
   weld_offsets(edited, skinned);

@@ -25,6 +25,7 @@ namespace pa::host {
   X(pa_layer_bind)                     \
   X(pa_layer_set_weld_keys)            \
   X(pa_layer_set_skin_hint)            \
+  X(pa_layer_set_mirror)               \
   X(pa_layer_welded_count)             \
   X(pa_layer_fallback_count)           \
   X(pa_layer_memory)                   \

@@ -81,6 +81,15 @@ class Replayer {
       refuse("unknown falloff '" + e.falloff + "' (" + names::choices(names::falloffs) + ")");
     picker_.check(api_.pa_picker_set_brush(picker_.get(), *tool, e.radius, e.strength, *falloff),
                   context_);
+    // A tool event sets the mirror for the strokes after it (absent: none).
+    pa_mirror mirror = PA_MIRROR_NONE;
+    if (!e.mirror.empty()) {
+      const auto axis = names::parse(names::mirrors, e.mirror);
+      if (!axis)
+        refuse("unknown mirror '" + e.mirror + "' (" + names::choices(names::mirrors) + ")");
+      mirror = *axis;
+    }
+    layer_.check(api_.pa_layer_set_mirror(layer_.get(), mirror), context_);
     has_tool_ = true;
   }
 

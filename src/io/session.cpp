@@ -318,6 +318,8 @@ class SessionParser {
       fail_event("\"radius\" must be > 0, not " + std::to_string(t.radius));
     t.strength = event.contains("strength") ? number(event, "strength") : 1.0;
     t.falloff = text(event, "falloff", names::falloffs, "smooth");
+    if (event.contains("mirror"))
+      t.mirror = text(event, "mirror", names::mirrors);
     return t;
   }
 

@@ -113,6 +113,23 @@ PA_API pa_status pa_layer_set_skin_hint(pa_layer* layer, uint32_t influences,
   });
 }
 
+PA_API pa_status pa_layer_set_mirror(pa_layer* layer, pa_mirror axis) {
+  return guarded(slot_of(layer), [&] {
+    require_layer(layer);
+    const int value = static_cast<int>(axis);
+    if (value < PA_MIRROR_NONE || value > PA_MIRROR_Z) {
+      throw pa_abi_error(
+          PA_ERROR_INVALID_ARGUMENT,
+          "mirror " + decimal(value) + " is not one of PA_MIRROR_NONE (0), _X (1), _Y (2), _Z (3)");
+    }
+    static_assert(static_cast<int>(pa::deformer::MirrorAxis::none) == PA_MIRROR_NONE &&
+                  static_cast<int>(pa::deformer::MirrorAxis::x) == PA_MIRROR_X &&
+                  static_cast<int>(pa::deformer::MirrorAxis::y) == PA_MIRROR_Y &&
+                  static_cast<int>(pa::deformer::MirrorAxis::z) == PA_MIRROR_Z);
+    layer->layer.set_mirror(static_cast<pa::deformer::MirrorAxis>(value));
+  });
+}
+
 PA_API pa_status pa_layer_welded_count(const pa_layer* layer, uint32_t* out_count) {
   return guarded(slot_of(layer), [&] {
     require_layer(layer);

@@ -53,6 +53,7 @@ def kind(declaration):
         ("pa_interpolation", "int"),
         ("pa_tool", "int"),
         ("pa_falloff", "int"),
+        ("pa_mirror", "int"),
         ("int", "int"),
     ):
         if re.search(rf"\b{name}\b", d):

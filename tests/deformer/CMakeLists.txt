@@ -2,6 +2,7 @@
 pa_add_test(pa_deformer_layer_test SOURCES layer_test.cpp LIBS pa_deformer pa_test_support TBB::tbb)
 pa_add_test(pa_deformer_layer_edit_test SOURCES layer_edit_test.cpp LIBS pa_deformer pa_test_support)
 pa_add_test(pa_deformer_layer_stack_test SOURCES layer_stack_test.cpp LIBS pa_deformer pa_test_support)
+pa_add_test(pa_deformer_layer_mirror_test SOURCES layer_mirror_test.cpp LIBS pa_deformer pa_test_support)
 pa_add_test(pa_deformer_layer_file_test SOURCES layer_file_test.cpp
             LIBS pa_deformer pa_test_support nlohmann_json::nlohmann_json)
 pa_add_test(pa_deformer_sparse_evaluate_test SOURCES sparse_evaluate_test.cpp

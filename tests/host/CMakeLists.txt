@@ -18,7 +18,7 @@ set(PA_HOST_E2E_CASES
   static_obj_scene ortho_camera_replay bad_sessions bad_scenes keys_of_another_topology plugin_problems bad_options
   failed_run_keeps_existing_output interrupted_write_keeps_existing_output info_sample_scenes
   version degenerate_mesh_is_reported oversized_output_is_refused_up_front
-  stack_keys_bake_and_info)
+  stack_keys_bake_and_info mirror_replay)
 foreach(case IN LISTS PA_HOST_E2E_CASES)
   add_test(NAME host.${case}
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/host_e2e.py

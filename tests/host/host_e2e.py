@@ -443,6 +443,49 @@ def no_events_is_skinned():
     check_close(turned[48][tip], [-(1 + k - 0.25 * s), s + 0.25 * k, 0.0], 1e-5, 'tip of turn')
 
 
+@case
+def mirror_replay():
+    """The sample session with "mirror": "z" on its tool events: at frame 48 (a pose symmetric
+    across z = 0) every vertex shows its own offset plus the reflection of its partner's
+    (docs/picking.md, "Mirror"), to 5 % of the largest offset (the frames of the two sides are not
+    exact mirror images: the fold guard's clusters follow the vertex order; measured 2.2 %); the
+    unmirrored session moves nothing there. Exact under a rigid pose: tests/deformer."""
+    with open(ELBOW_FIX) as f:
+        original = json.load(f)
+    document = json.loads(json.dumps(original))
+    for event in document['events']:
+        if event['type'] == 'tool':
+            event['mirror'] = 'z'
+    _, _, _, _, plain = replay_pc2(ARM, original, 'mirror_plain')
+    _, _, _, _, mirrored = replay_pc2(ARM, document, 'mirror_z')
+    _, _, _, _, skinned = no_events_pc2()
+    rest = skinned[0]
+    def offset(frames, v):
+        return [frames[48][v][i] - skinned[48][v][i] for i in range(3)]
+    def partner(v):
+        x, y, z = rest[v]
+        return min(range(len(rest)), key=lambda u: (rest[u][0] - x) ** 2 + (rest[u][1] - y) ** 2 +
+                   (rest[u][2] + z) ** 2)
+    largest = max(math.sqrt(sum(c * c for c in offset(plain, v))) for v in range(len(rest)))
+    check(largest > 1e-3, 'the sample session moves nothing at frame 48')
+    worst, moved_far_side = 0.0, 0
+    for v in range(len(rest)):
+        a, p = offset(plain, v), offset(plain, partner(v))
+        # A vertex on the plane (its own partner) takes the mean of its offset and its reflection.
+        want = [a[0] + p[0], a[1] + p[1], a[2] - p[2]] if partner(v) != v else [a[0], a[1], 0.0]
+        got = offset(mirrored, v)
+        worst = max(worst, math.sqrt(sum((g - w) ** 2 for g, w in zip(got, want))))
+        moved_far_side += 1 if rest[v][2] < -1e-6 and max(abs(c) for c in a) < 1e-7 and \
+            max(abs(c) for c in got) > 0.1 * largest else 0
+    check(worst <= 0.05 * largest, 'mirrored offsets off by %.3g (largest offset %.3g)' %
+          (worst, largest))
+    check(moved_far_side > 0, 'the mirror moved nothing on the far side')
+    bad = write_json('mirror_bad.json', session([CAMERA, {'type': 'tool', 'name': 'move',
+                                                          'radius': 0.1, 'mirror': 'w'}]))
+    out = tmp('mirror_bad.pc2')
+    expect_bad_input(['replay', ARM, bad, '--pc2', out], [out], 'event 1 (tool)', '"mirror"')
+
+
 # ---------------------------------------------------------------- the sample session
 
 

@@ -357,6 +357,17 @@ TEST(Session, ToolFields) {
   t = tool();
   t["strength"] = "strong";
   expect_error(with_tool(t), "\"strength\" must be a number");
+  t = tool();
+  t["mirror"] = "w";
+  expect_error(with_tool(t), "event 1 (tool): \"mirror\" is \"w\"; expected one of x, y, z");
+  t["mirror"] = true;
+  expect_error(with_tool(t), "event 1 (tool): \"mirror\" must be a string");
+  EXPECT_EQ(std::get<ToolEvent>(parse(with_tool(tool()).dump()).events[1]).mirror, "");
+  for (const char* axis : {"x", "y", "z"}) {
+    t = tool();
+    t["mirror"] = axis;
+    EXPECT_EQ(std::get<ToolEvent>(parse(with_tool(t).dump()).events[1]).mirror, axis);
+  }
   for (const char* name : {"move", "smooth", "inflate", "erase"})
     for (const char* falloff : {"smooth", "linear", "constant", "sphere"}) {
       t = tool();

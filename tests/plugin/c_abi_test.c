@@ -270,6 +270,12 @@ static void layer_errors(pa_layer* layer) {
               "layer");
   CHECK_ERROR(pa_layer_set_interpolation(layer, (pa_interpolation)7), PA_ERROR_INVALID_ARGUMENT,
               pa_layer_last_error(layer), "interpolation 7");
+  CHECK_ERROR(pa_layer_set_mirror(layer, (pa_mirror)9), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "mirror 9");
+  CHECK_ERROR(pa_layer_set_mirror(NULL, PA_MIRROR_X), PA_ERROR_INVALID_ARGUMENT, pa_last_error(),
+              "layer");
+  CHECK_OK(pa_layer_set_mirror(layer, PA_MIRROR_X));
+  CHECK_OK(pa_layer_set_mirror(layer, PA_MIRROR_NONE));
   CHECK_ERROR(pa_layer_set_relax(layer, 3, 1.5f), PA_ERROR_INVALID_ARGUMENT,
               pa_layer_last_error(layer), "strength");
   CHECK_ERROR(pa_layer_set_relax(layer, 3, NAN), PA_ERROR_INVALID_ARGUMENT,

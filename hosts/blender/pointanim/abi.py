@@ -108,6 +108,7 @@ PROTOTYPES = {
     "pa_layer_bind": (_status, [_vp, _pf32]),
     "pa_layer_set_weld_keys": (_status, [_vp, _pu64]),
     "pa_layer_set_skin_hint": (_status, [_vp, _u32, _pu32, _pf32]),
+    "pa_layer_set_mirror": (_status, [_vp, ctypes.c_int]),
     "pa_layer_welded_count": (_status, [_vp, _pu32]),
     "pa_layer_fallback_count": (_status, [_vp, _pu32]),
     "pa_layer_memory": (_status, [_vp, _pu64, _pu64, _pu64, _pu64]),
