@@ -1,8 +1,7 @@
 // The one table of names per enum of the C ABI (tool, falloff, mirror, interpolation): the
 // spelling of click sessions, layer files and messages, and the value pointanim.h gives it; and
-// the one list
-// of click-session event types (click-session-v1 and its layer-stack extension). Every parser,
-// writer and message reads these tables; the plugin's C++ enums have the same values
+// the one list of click-session event types (click-session-v1 and its layer-stack extension).
+// Every parser, writer and message reads these tables; the plugin's C++ enums have the same values
 // (static_asserts beside the casts in src/plugin), and the Blender add-on's binding
 // (hosts/blender/pointanim/abi.py) is checked against them by tests/plugin/names_agree.py.
 #pragma once
