@@ -232,6 +232,23 @@ TEST(DeformerLayer, RigidMotionRotatesTheDisplayedOffsets) {
   EXPECT_GT(glm::length(displayed_b[21] - pose_b[21]), 0.2f);
 }
 
+// `tasks` evaluations from TBB tasks at eight frames give the bits of sequential ones.
+void expect_task_evaluations_match(const Layer& layer, const std::vector<Vec3>& skinned,
+                                   int tasks) {
+  constexpr int kFrames = 8;
+  std::vector<std::vector<Vec3>> reference(kFrames, std::vector<Vec3>(skinned.size()));
+  for (int f = 0; f < kFrames; ++f)
+    layer.evaluate(2.5 * f, skinned, reference[f]);
+  std::atomic<int> mismatches{0};
+  tbb::parallel_for(0, tasks, [&](int i) {
+    std::vector<Vec3> out(skinned.size());
+    layer.evaluate(2.5 * (i % kFrames), skinned, out);
+    if (!same_bits(out, reference[i % kFrames]))
+      ++mismatches;
+  });
+  EXPECT_EQ(mismatches.load(), 0);
+}
+
 TEST(DeformerLayer, ConcurrentEvaluationsAgreeBitForBit) {
   Bound b;
   const std::vector<Vec3> skinned =
@@ -272,18 +289,7 @@ TEST(DeformerLayer, EvaluationsInsideTbbTasksDoNotShareBuffers) {
     }
     layer.apply_edit(edit, skinned);
   }
-  constexpr int kFrames = 8;
-  std::vector<std::vector<Vec3>> reference(kFrames, std::vector<Vec3>(skinned.size()));
-  for (int f = 0; f < kFrames; ++f)
-    layer.evaluate(2.5 * f, skinned, reference[f]);
-  std::atomic<int> mismatches{0};
-  tbb::parallel_for(0, 64, [&](int i) {
-    std::vector<Vec3> out(skinned.size());
-    layer.evaluate(2.5 * (i % kFrames), skinned, out);
-    if (!same_bits(out, reference[i % kFrames]))
-      ++mismatches;
-  });
-  EXPECT_EQ(mismatches.load(), 0);
+  expect_task_evaluations_match(layer, skinned, 64);
 }
 
 // The same with a stack: each evaluation's per-layer buffers and merged offsets are its own.
@@ -307,18 +313,7 @@ TEST(DeformerLayer, StackEvaluationsInsideTbbTasksDoNotShareBuffers) {
       layer.apply_edit(edit, skinned);
     }
   }
-  constexpr int kFrames = 8;
-  std::vector<std::vector<Vec3>> reference(kFrames, std::vector<Vec3>(skinned.size()));
-  for (int f = 0; f < kFrames; ++f)
-    layer.evaluate(2.5 * f, skinned, reference[f]);
-  std::atomic<int> mismatches{0};
-  tbb::parallel_for(0, 48, [&](int i) {
-    std::vector<Vec3> out(skinned.size());
-    layer.evaluate(2.5 * (i % kFrames), skinned, out);
-    if (!same_bits(out, reference[i % kFrames]))
-      ++mismatches;
-  });
-  EXPECT_EQ(mismatches.load(), 0);
+  expect_task_evaluations_match(layer, skinned, 48);
 }
 
 }  // namespace
