@@ -98,11 +98,14 @@ class BindingMatchesHeader(t.unittest.TestCase):
             "PA_TOOL_SMOOTH": abi.TOOLS["smooth"],
             "PA_TOOL_INFLATE": abi.TOOLS["inflate"],
             "PA_TOOL_ERASE": abi.TOOLS["erase"],
+            "PA_TOOL_MASK": abi.TOOLS["mask"],
+            "PA_TOOL_UNMASK": abi.TOOLS["unmask"],
             "PA_FALLOFF_SMOOTH": abi.FALLOFFS["smooth"],
             "PA_FALLOFF_LINEAR": abi.FALLOFFS["linear"],
             "PA_FALLOFF_CONSTANT": abi.FALLOFFS["constant"],
             "PA_FALLOFF_SPHERE": abi.FALLOFFS["sphere"],
             "PA_ERROR_NOT_FOUND": abi.ERROR_NOT_FOUND,
+            "PA_ERROR_INACTIVE_LAYER": abi.ERROR_INACTIVE_LAYER,
             "PA_ABI_VERSION": abi.ABI_VERSION,
         }
         for name, value in names.items():

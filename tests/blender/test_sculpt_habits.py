@@ -168,7 +168,14 @@ class SculptHabits(t.unittest.TestCase):
         self.assertEqual(
             invert(("move", 0.2, 0.5, "smooth"), "NORMAL"), ("move", 0.2, 0.5, "smooth")
         )
-        # Every tool the table inverts is the binding's (a future unmask must exist there).
+        # Ctrl swaps the mask tools, at the brush's own strength.
+        self.assertEqual(
+            invert(("mask", 0.2, 0.5, "linear"), "INVERT"), ("unmask", 0.2, 0.5, "linear")
+        )
+        self.assertEqual(
+            invert(("unmask", 0.2, 0.5, "linear"), "INVERT"), ("mask", 0.2, 0.5, "linear")
+        )
+        # Every tool the table inverts is the binding's.
         for tool, (inverse, _) in self.addon.sculpt.INVERTED.items():
             self.assertIn(tool, self.addon.abi.TOOLS)
             self.assertIn(inverse, self.addon.abi.TOOLS)

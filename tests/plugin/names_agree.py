@@ -12,16 +12,9 @@ import re
 import sys
 
 ENUMS = {  # C prefix -> (names.hpp table, abi.py dicts (together the table), props.py words)
-    "PA_TOOL_": ("tools", ("TOOLS", "MASK_TOOLS"), "_TOOL_TEXT"),
+    "PA_TOOL_": ("tools", ("TOOLS",), "_TOOL_TEXT"),
     "PA_FALLOFF_": ("falloffs", ("FALLOFFS",), "_FALLOFF_TEXT"),
     "PA_INTERPOLATION_": ("interpolations", ("INTERPOLATIONS",), "_INTERPOLATION_TEXT"),
-}
-
-
-# Names of the tables that the add-on's menus do not offer yet, with the reason: the binding
-# (abi.py) knows them, the menus wait for their issue. Any other disagreement fails.
-NOT_IN_MENUS_YET = {
-    "_TOOL_TEXT": {"mask", "unmask"},  # issue 14's Blender part: the mask tools in the tool header
 }
 
 
@@ -86,11 +79,7 @@ def main():
             problems.append("abi.py %s = %s, but names.hpp and pointanim.h give %s"
                             % (" + ".join(binding), bound, expected))
         menu = python_dict(props, words, "props.py")
-        waiting = NOT_IN_MENUS_YET.get(words, set())
-        if waiting & set(menu):
-            problems.append("props.py %s offers %s: remove them from NOT_IN_MENUS_YET"
-                            % (words, sorted(waiting & set(menu))))
-        if set(menu) | waiting != set(expected):
+        if set(menu) != set(expected):
             problems.append("props.py %s words %s, the table names %s"
                             % (words, sorted(menu), sorted(expected)))
         print("%s: %s" % (table, expected))

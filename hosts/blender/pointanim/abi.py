@@ -31,13 +31,14 @@ STATUS_NAMES = {
     10: "PA_ERROR_INACTIVE_LAYER",
 }
 ERROR_NOT_FOUND = 3
+ERROR_INACTIVE_LAYER = 10
 
 # pa_interpolation; the names are those of click-session-v1.
 INTERPOLATIONS = {"step": 0, "linear": 1, "catmull-rom": 2}
 # pa_tool
-TOOLS = {"move": 0, "smooth": 1, "inflate": 2, "erase": 3}
-# pa_tool's mask tools (layer stacks): bound, not yet offered by the add-on's menus.
-MASK_TOOLS = {"mask": 4, "unmask": 5}
+TOOLS = {"move": 0, "smooth": 1, "inflate": 2, "erase": 3, "mask": 4, "unmask": 5}
+# The tools that paint the current layer's mask (no key is made, the mesh does not move).
+MASK_TOOLS = ("mask", "unmask")
 # pa_falloff
 FALLOFFS = {"smooth": 0, "linear": 1, "constant": 2, "sphere": 3}
 
@@ -410,6 +411,19 @@ class Layer(_Handle):
         )
         return out
 
+    def evaluate_without_current(self, frame, skinned_xyz, out=None):
+        """The stack without its current layer (erase's target: for one layer, skinned)."""
+        skinned = positions(skinned_xyz, self.vertex_count, "pa_layer_evaluate_without_current")
+        if out is None:
+            out = np.empty_like(skinned)
+        self._check(
+            self.lib.pa_layer_evaluate_without_current(
+                self.handle, float(frame), _f32_ptr(skinned), _f32_ptr(out)
+            ),
+            "pa_layer_evaluate_without_current",
+        )
+        return out
+
     def frames(self, skinned_xyz):
         skinned = positions(skinned_xyz, self.vertex_count, "pa_layer_frames")
         out = np.empty((self.vertex_count, 9), dtype=np.float32)
@@ -488,6 +502,173 @@ class Layer(_Handle):
         self._check(
             self.lib.pa_layer_load_memory(self.handle, data, len(data)), "pa_layer_load_memory"
         )
+
+    # ---- the stack (settings, not undo steps); index 0 is the bottom layer
+
+    def stack_count(self):
+        count = ctypes.c_uint32()
+        self._check(
+            self.lib.pa_layer_stack_count(self.handle, ctypes.byref(count)), "pa_layer_stack_count"
+        )
+        return count.value
+
+    def stack_add(self, name):
+        """Adds an empty layer `name` on top and makes it current; returns its index."""
+        index = ctypes.c_uint32()
+        self._check(
+            self.lib.pa_layer_stack_add(self.handle, name.encode("utf-8"), ctypes.byref(index)),
+            "pa_layer_stack_add",
+        )
+        return index.value
+
+    def stack_find(self, name):
+        """The index of the layer `name`, or None."""
+        index = ctypes.c_uint32()
+        status = self.lib.pa_layer_stack_find(
+            self.handle, name.encode("utf-8"), ctypes.byref(index)
+        )
+        if status == ERROR_NOT_FOUND:
+            return None
+        self._check(status, "pa_layer_stack_find")
+        return index.value
+
+    def stack_select(self, index):
+        self._check(self.lib.pa_layer_stack_select(self.handle, int(index)), "pa_layer_stack_select")
+
+    def stack_current(self):
+        index = ctypes.c_uint32()
+        self._check(
+            self.lib.pa_layer_stack_current(self.handle, ctypes.byref(index)),
+            "pa_layer_stack_current",
+        )
+        return index.value
+
+    def stack_name(self, index):
+        name = ctypes.c_char_p()
+        self._check(
+            self.lib.pa_layer_stack_name(self.handle, int(index), ctypes.byref(name)),
+            "pa_layer_stack_name",
+        )
+        return _text(name.value)
+
+    def stack_names(self):
+        return [self.stack_name(index) for index in range(self.stack_count())]
+
+    def stack_rename(self, index, name):
+        self._check(
+            self.lib.pa_layer_stack_rename(self.handle, int(index), name.encode("utf-8")),
+            "pa_layer_stack_rename",
+        )
+
+    def stack_remove(self, index):
+        self._check(self.lib.pa_layer_stack_remove(self.handle, int(index)), "pa_layer_stack_remove")
+
+    def stack_move(self, source, target):
+        self._check(
+            self.lib.pa_layer_stack_move(self.handle, int(source), int(target)),
+            "pa_layer_stack_move",
+        )
+
+    def stack_set_mute(self, index, mute):
+        self._check(
+            self.lib.pa_layer_stack_set_mute(self.handle, int(index), 1 if mute else 0),
+            "pa_layer_stack_set_mute",
+        )
+
+    def stack_set_solo(self, index, solo):
+        self._check(
+            self.lib.pa_layer_stack_set_solo(self.handle, int(index), 1 if solo else 0),
+            "pa_layer_stack_set_solo",
+        )
+
+    def stack_flags(self, index):
+        """(mute, solo, active) of layer `index`."""
+        mute, solo, active = ctypes.c_int(), ctypes.c_int(), ctypes.c_int()
+        self._check(
+            self.lib.pa_layer_stack_flags(
+                self.handle,
+                int(index),
+                ctypes.byref(mute),
+                ctypes.byref(solo),
+                ctypes.byref(active),
+            ),
+            "pa_layer_stack_flags",
+        )
+        return bool(mute.value), bool(solo.value), bool(active.value)
+
+    def stack_info(self, index):
+        """(keys, weight keys, masked vertices) of layer `index`."""
+        keys, weights, masked = ctypes.c_uint32(), ctypes.c_uint32(), ctypes.c_uint32()
+        self._check(
+            self.lib.pa_layer_stack_info(
+                self.handle,
+                int(index),
+                ctypes.byref(keys),
+                ctypes.byref(weights),
+                ctypes.byref(masked),
+            ),
+            "pa_layer_stack_info",
+        )
+        return keys.value, weights.value, masked.value
+
+    # ---- the current layer's weight track and mask (undo steps)
+
+    def set_weight_key(self, frame, value):
+        self._check(
+            self.lib.pa_layer_set_weight_key(self.handle, int(frame), float(value)),
+            "pa_layer_set_weight_key",
+        )
+
+    def delete_weight_key(self, frame):
+        self._check(
+            self.lib.pa_layer_delete_weight_key(self.handle, int(frame)),
+            "pa_layer_delete_weight_key",
+        )
+
+    def weight_keys(self):
+        """[(frame, value)] of the current layer, ascending by frame."""
+        count = ctypes.c_uint32()
+        self._check(
+            self.lib.pa_layer_weight_key_count(self.handle, ctypes.byref(count)),
+            "pa_layer_weight_key_count",
+        )
+        result = []
+        for index in range(count.value):
+            frame, value = ctypes.c_int32(), ctypes.c_double()
+            self._check(
+                self.lib.pa_layer_weight_key_info(
+                    self.handle, index, ctypes.byref(frame), ctypes.byref(value)
+                ),
+                "pa_layer_weight_key_info",
+            )
+            result.append((frame.value, value.value))
+        return result
+
+    def weight_at(self, frame):
+        weight = ctypes.c_double()
+        self._check(
+            self.lib.pa_layer_weight_at(self.handle, float(frame), ctypes.byref(weight)),
+            "pa_layer_weight_at",
+        )
+        return weight.value
+
+    def set_mask(self, mask):
+        """The current layer's mask: vertex_count values in [0, 1] (None: 1 everywhere)."""
+        if mask is None:
+            pointer = None
+        else:
+            mask = np.ascontiguousarray(mask, dtype=np.float32)
+            if mask.shape != (self.vertex_count,):
+                raise PluginError(
+                    f"pa_layer_set_mask: {mask.size} values for {self.vertex_count} vertices"
+                )
+            pointer = _f32_ptr(mask)
+        self._check(self.lib.pa_layer_set_mask(self.handle, pointer), "pa_layer_set_mask")
+
+    def mask(self):
+        out = np.empty(self.vertex_count, dtype=np.float32)
+        self._check(self.lib.pa_layer_get_mask(self.handle, _f32_ptr(out)), "pa_layer_get_mask")
+        return out
 
     def transfer_from(self, source, source_rest_xyz, target_rest_xyz, tolerance=-1.0):
         """Replaces this layer's keys by `source`'s mapped onto this mesh (pa_layer_transfer;
@@ -618,6 +799,21 @@ class Picker(_Handle):
                 "pa_picker_result_get",
             )
         return vertices, displayed
+
+    def result_weights(self):
+        """The brush weights (float32 (n,)) of the last drag or release, in result order."""
+        count = ctypes.c_uint32()
+        self._check(
+            self.lib.pa_picker_result_count(self.handle, ctypes.byref(count)),
+            "pa_picker_result_count",
+        )
+        weights = np.empty(count.value, dtype=np.float32)
+        if count.value:
+            self._check(
+                self.lib.pa_picker_result_weights(self.handle, _f32_ptr(weights)),
+                "pa_picker_result_weights",
+            )
+        return weights
 
 
 _loaded = {}

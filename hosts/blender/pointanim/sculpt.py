@@ -31,9 +31,15 @@ def brush_settings(scene):
 
 # What Ctrl (invert) makes of a tool, as in sculpt mode: (the tool the stroke runs, the factor
 # of its strength). A negative strength reverses a tool (docs/picking.md): move goes against
-# the mouse, inflate deflates, smooth sharpens. Erase has no inverse (Ctrl leaves it as it
-# is); a `mask` tool would map to ("unmask", 1.0).
-INVERTED = {"move": ("move", -1.0), "smooth": ("smooth", -1.0), "inflate": ("inflate", -1.0)}
+# the mouse, inflate deflates, smooth sharpens. Mask and unmask swap, as sculpt mode's mask
+# brush. Erase has no inverse (Ctrl leaves it as it is).
+INVERTED = {
+    "move": ("move", -1.0),
+    "smooth": ("smooth", -1.0),
+    "inflate": ("inflate", -1.0),
+    "mask": ("unmask", 1.0),
+    "unmask": ("mask", 1.0),
+}
 STROKE_MODES = (
     ("NORMAL", "Normal", "The brush as it is set"),
     ("INVERT", "Invert", "The tool's inverse (Ctrl held): move against, deflate, sharpen"),
