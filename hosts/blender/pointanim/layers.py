@@ -39,6 +39,36 @@ class LayerError(RuntimeError):
     """A problem with a layered object that the user must fix (reported, not a traceback)."""
 
 
+class InactiveLayer(LayerError):
+    """An edit on a muted layer (or one not solo while another is): ignored with a warning."""
+
+
+def current_layer_name(state):
+    layer = state.layer
+    return layer.stack_name(layer.stack_current())
+
+
+def inactive_message(state, what="this edit"):
+    """Why an edit on the current layer would be ignored, or "" when the layer is active."""
+    layer = state.layer
+    index = layer.stack_current()
+    mute, solo, active = layer.stack_flags(index)
+    if active:
+        return ""
+    why = "muted" if mute else "not solo while another layer is"
+    return (
+        f"the current layer '{layer.stack_name(index)}' is {why}: {what} is ignored "
+        "(unmute it, or solo it)"
+    )
+
+
+def check_active(state, what="this edit"):
+    """Raises InactiveLayer when the current layer is not active."""
+    message = inactive_message(state, what)
+    if message:
+        raise InactiveLayer(message)
+
+
 def addon_preferences():
     addon = bpy.context.preferences.addons.get(__package__)
     return addon.preferences if addon is not None else None

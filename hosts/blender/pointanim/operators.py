@@ -140,6 +140,7 @@ class POINTANIM_OT_delete_key(bpy.types.Operator):
     def execute(self, context):
         obj = _layered(context)
         state = layers.runtime(obj)
+        layers.check_active(state, "a key deletion")
         try:
             state.layer.delete_key(self.frame)
         except abi.PluginError as error:
@@ -263,7 +264,11 @@ class POINTANIM_OT_replay_session(bpy.types.Operator, ImportHelper):
         if hidden:
             self.report({"WARNING"}, hidden)
         if missed:
-            self.report({"WARNING"}, f"{missed} stroke(s) of {path} hit nothing and were ignored")
+            self.report(
+                {"WARNING"},
+                f"{missed} stroke(s) of {path} were ignored (they hit nothing, or their layer "
+                "was not active)",
+            )
         else:
             self.report({"INFO"}, f"replayed {count} events of {path}")
         return {"FINISHED"}

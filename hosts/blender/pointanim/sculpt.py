@@ -110,7 +110,9 @@ class ViewportStroke:
         return x, y
 
     def press(self, mx, my):
-        """True when the stroke started (the ray hit the displayed mesh)."""
+        """True when the stroke started (the ray hit the displayed mesh); InactiveLayer when
+        the current layer is muted (or not solo while another is)."""
+        layers.check_active(self.sculptor.state, "a stroke")
         self.sculptor.set_camera(self.view.camera, self.viewport)
         self.sculptor.set_brush(*self.brush)
         x, y = self.view.session_pixel(mx, my, self.viewport)
@@ -126,7 +128,9 @@ class ViewportStroke:
 
     def release(self, mx, my):
         x, y = self._add("release", mx, my)
-        self.sculptor.release(x, y)
+        if not self.sculptor.release(x, y):
+            self.sculptor.show_layer()
+            raise layers.InactiveLayer(layers.inactive_message(self.sculptor.state, "a stroke"))
         self.sculptor.commit()
         if self.recorder is not None:
             self.recorder.stroke(self.obj, self.view.camera, self.frame, self.brush, self.points)
@@ -265,6 +269,9 @@ class POINTANIM_OT_stroke(bpy.types.Operator):
         try:
             self._stroke = ViewportStroke(context, obj, brush=self._brush(context))
             hit = self._stroke.press(*mouse)
+        except layers.InactiveLayer as error:
+            self.report({"WARNING"}, str(error))
+            return {"CANCELLED"}
         except ERRORS as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
@@ -312,6 +319,9 @@ class POINTANIM_OT_stroke(bpy.types.Operator):
             for point in points[1:-1]:
                 stroke.drag(*point)
             stroke.release(*points[-1])
+        except layers.InactiveLayer as error:
+            self.report({"WARNING"}, str(error))
+            return {"CANCELLED"}
         except ERRORS as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}

@@ -100,8 +100,26 @@ def _parse_event(raw, where):
         event["height"] = _number(_field(raw, "height", where), where, "height")
         if not event["height"] > 0.0:
             raise SessionError(f"{where}: 'height' must be > 0, not {event['height']}")
-    elif kind in ("frame", "delete_key"):
+    elif kind in ("frame", "delete_key", "delete_weight"):
         event["frame"] = _integer(_field(raw, "frame", where), where, "frame")
+    elif kind == "layer":  # layers-and-poses.md, "New events"
+        name = _field(raw, "name", where)
+        if not isinstance(name, str) or not name:
+            raise SessionError(f"{where}: 'name' must be a non-empty string, not {name!r}")
+        event["name"] = name
+    elif kind == "weight":
+        event["frame"] = _integer(_field(raw, "frame", where), where, "frame")
+        event["value"] = _number(_field(raw, "value", where), where, "value")
+    elif kind in ("mute", "solo"):
+        value = _field(raw, "value", where)
+        if not isinstance(value, bool):
+            raise SessionError(f"{where}: 'value' must be true or false, not {value!r}")
+        event["value"] = value
+    elif kind in ("drivers", "pose_radius"):
+        raise SessionError(
+            f"{where}: pose-driven layers ('{kind}') are not supported by this add-on yet "
+            "(issue 15)"
+        )
     elif kind == "tool":
         name = _field(raw, "name", where)
         if name not in abi.TOOLS:
@@ -166,6 +184,9 @@ def parse_session(text, source):
         where = f"{source}: event {index}"
         event = _parse_event(raw, where)
         kind = event["type"]
+        if in_stroke and kind not in ("press", "drag", "release"):
+            # as the reference host: a stroke's frame, brush and layer are those of its press
+            raise SessionError(f"{where}: '{kind}' inside a stroke (release it first)")
         if kind in ("camera", "ortho_camera"):
             have_camera = True
         elif kind == "tool":
@@ -225,13 +246,26 @@ class Sculptor:
     def set_interpolation(self, mode):
         self.state.layer.set_interpolation(mode)
 
+    def select_layer(self, name):
+        """The `layer` event: makes `name` current, created empty on top when new."""
+        layer = self.state.layer
+        index = layer.stack_find(name)
+        if index is None:
+            layer.stack_add(name)
+        else:
+            layer.stack_select(index)
+
     def press(self, x, y):
-        """Starts a stroke at session pixel (x, y); the SurfacePoint, or None on a miss."""
+        """Starts a stroke at session pixel (x, y); the SurfacePoint, or None on a miss. The
+        pick sees the displayed stack; erase moves toward the stack without the current layer
+        (for one layer: the skinned mesh), so that it scales the current layer's offset, as
+        in the reference host (src/host/replay.cpp)."""
         frame = self.scene.frame_current
         skinned, displayed = layers.evaluate(
             self.obj, self.context.evaluated_depsgraph_get(), frame
         )
-        self.picker.set_mesh(displayed, skinned)
+        base = self.state.layer.evaluate_without_current(frame, skinned)
+        self.picker.set_mesh(displayed, base)
         point = self.picker.press(x, y)
         self.stroke = (frame, skinned, displayed) if point is not None else None
         return point
@@ -242,11 +276,19 @@ class Sculptor:
             self._show_result()
 
     def release(self, x, y):
-        """Ends the stroke and commits its result into the key at the stroke's frame."""
+        """Ends the stroke and commits its result into the current layer at the stroke's frame
+        (a key; the mask for the mask tools). False when the current layer is not active
+        (muted, or not solo while another is): nothing changed, as in the reference host."""
         frame, skinned, _ = self.stroke
-        self.picker.release(x, y)
-        self.state.layer.apply_stroke(self.picker, frame, skinned)
         self.stroke = None
+        self.picker.release(x, y)
+        try:
+            self.state.layer.apply_stroke(self.picker, frame, skinned)
+        except abi.PluginError as error:
+            if error.status != abi.ERROR_INACTIVE_LAYER:
+                raise
+            return False
+        return True
 
     def cancel(self, x, y):
         """Ends the stroke without committing it; the output shows the layer again."""
@@ -277,7 +319,8 @@ def replay(context, obj, path, reset=True):
     """Replays the session at `path` on `obj`'s layer. With `reset` the layer starts as the
     reference host's does: no keys, no history, default interpolation; it keeps its relax
     settings (a session has none: use the defaults for portable sessions). Returns (events
-    replayed, missed presses). The scene's frame is restored afterwards."""
+    replayed, strokes ignored: their press hit nothing or their layer was not active). The
+    scene's frame is restored afterwards."""
     if recorder is not None:
         raise SessionError("stop recording the session before replaying one")
     session = load_session(path)
@@ -289,6 +332,14 @@ def replay(context, obj, path, reset=True):
     viewport = (session["width"], session["height"])
     missed = 0
     skipping = False
+
+    def inactive(index, what):
+        print(
+            f"Point Animation: {path}: event {index}: {what} on layer "
+            f"'{layers.current_layer_name(sculptor.state)}', which is not active (muted, or "
+            "not solo while another layer is); ignored"
+        )
+
     with layers.suspended():
         sculptor.set_frame(INITIAL_FRAME)
         try:
@@ -329,19 +380,37 @@ def replay(context, obj, path, reset=True):
                         if not skipping:
                             sculptor.drag(event["x"], event["y"])
                     elif kind == "release":
-                        if not skipping:
-                            sculptor.release(event["x"], event["y"])
+                        if not skipping and not sculptor.release(event["x"], event["y"]):
+                            missed += 1
+                            inactive(index, "stroke")
                         skipping = False
-                    elif kind == "delete_key":
+                    elif kind in ("delete_key", "delete_weight", "weight"):
+                        layer = sculptor.state.layer
                         try:
-                            sculptor.state.layer.delete_key(event["frame"])
+                            if kind == "delete_key":
+                                layer.delete_key(event["frame"])
+                            elif kind == "delete_weight":
+                                layer.delete_weight_key(event["frame"])
+                            else:
+                                layer.set_weight_key(event["frame"], event["value"])
                         except abi.PluginError as error:
-                            if error.status != abi.ERROR_NOT_FOUND:
+                            if error.status == abi.ERROR_INACTIVE_LAYER:
+                                inactive(index, kind.replace("_", " "))
+                            elif error.status == abi.ERROR_NOT_FOUND and kind != "weight":
+                                what = "key" if kind == "delete_key" else "weight key"
+                                raise SessionError(
+                                    f"{path}: event {index} ({kind}): no {what} at frame "
+                                    f"{event['frame']} on layer "
+                                    f"'{layers.current_layer_name(sculptor.state)}'"
+                                ) from None
+                            else:
                                 raise
-                            raise SessionError(
-                                f"{path}: event {index} (delete_key): no key at frame "
-                                f"{event['frame']}"
-                            ) from None
+                    elif kind == "layer":
+                        sculptor.select_layer(event["name"])
+                    elif kind in ("mute", "solo"):
+                        layer = sculptor.state.layer
+                        setter = layer.stack_set_mute if kind == "mute" else layer.stack_set_solo
+                        setter(layer.stack_current(), event["value"])
                     elif kind in ("undo", "redo"):
                         try:
                             getattr(sculptor.state.layer, kind)()
@@ -370,13 +439,45 @@ def replay(context, obj, path, reset=True):
 recorder = None  # the Recorder while a session is being recorded
 
 
+FIRST_LAYER = "Layer 1"  # the one layer of a new stack, where a replay starts
+_NEW_LAYER = (False, False, abi.DEFAULT_INTERPOLATION)  # (mute, solo, interpolation)
+
+
+def stack_settings(layer):
+    """(names bottom to top, the current layer's name, {name: (mute, solo, interpolation)}) of
+    a runtime stack. Interpolation is the current layer's in the ABI: each layer is selected in
+    turn to read it, and the current one selected again (selection is a setting, no undo
+    step, and the stored text is unchanged)."""
+    current = layer.stack_current()
+    names = layer.stack_names()
+    settings = {}
+    try:
+        for index, name in enumerate(names):
+            mute, solo, _ = layer.stack_flags(index)
+            if index != current:
+                layer.stack_select(index)
+            settings[name] = (mute, solo, layer.interpolation())
+    finally:
+        layer.stack_select(current)
+    return names, names[current], settings
+
+
 class Recorder:
     """Collects the events of the viewport edits on one layered object.
 
+    The stack (layers-and-poses.md): `model` is what the replay's stack will be, {name:
+    (mute, solo, interpolation)} and its current layer; before every recorded edit and after
+    every change of a setting (the layer list's selection, mute, solo, a new layer,
+    interpolation) `_sync` writes the `layer`, `mute`, `solo` and `interpolation` events that
+    bring it to the Blender stack's. Reordering needs no event (the layers add up); a layer
+    removed is muted in the replay; a renamed or removed layer that the session edited, and a
+    mask set from a vertex group, cannot be described: they are warned about (`diverged`).
+
     Blender's undo is the user's undo: when it restores a layer state this recording made, it
-    becomes an `undo` (or `redo`) event if it reverted a stroke or key deletion, or an
-    `interpolation` event if it reverted an interpolation change (sessions cannot undo those).
-    `history` holds the stored layer text after each recorded edit to recognise them.
+    becomes an `undo` (or `redo`) event if it reverted an edit (stroke, key deletion, weight
+    key), or the setting events that restore the settings if it reverted a setting change
+    (sessions cannot undo those). `history` holds the stored layer text after each recorded
+    change to recognise them.
     """
 
     def __init__(self, filepath, obj):
@@ -393,13 +494,69 @@ class Recorder:
         self.cursor = 0
         self.diverged = False
         self.warnings = []  # shown in the panel while recording (reports are cut short)
+        self.model = {FIRST_LAYER: _NEW_LAYER}
+        self.model_current = FIRST_LAYER
+        self.edited = set()  # layers the session has edited
         state = layers.runtime(obj)
-        self.events.append({"type": "interpolation", "mode": state.layer.interpolation()})
+        self._sync(state, select_current=True)
+        if not self.events or self.events[-1]["type"] != "interpolation":
+            # as before stacks: the session states the current layer's interpolation first
+            self.events.append({"type": "interpolation", "mode": state.layer.interpolation()})
         self.relax = state.layer.relax()
-        self.key_count = len(state.layer.keys())
+        self.key_count = sum(
+            state.layer.stack_info(index)[0] for index in range(state.layer.stack_count())
+        )
 
     def matches(self, obj):
         return obj is not None and obj.pointanim.uid == self.uid
+
+    def _warn(self, message):
+        if message not in self.warnings:
+            self.warnings.append(message)
+            print(f"Point Animation: recording: {message}")
+        self.diverged = True
+
+    def _select(self, name):
+        if self.model_current != name:
+            self.events.append({"type": "layer", "name": name})
+        self.model.setdefault(name, _NEW_LAYER)
+        self.model_current = name
+
+    def _sync(self, state, select_current=False):
+        """Writes the events that make the replay's stack settings the Blender stack's; with
+        `select_current` (before an edit) its current layer too (a selection alone changes
+        nothing the replay shows, so it waits for the next edit)."""
+        names, current, settings = stack_settings(state.layer)
+        for name in list(self.model):
+            if name in settings:
+                continue
+            if name in self.edited:
+                self._warn(
+                    f"the layer '{name}' was renamed or removed during the recording: the "
+                    "session goes on without it (a session cannot rename or remove layers)"
+                )
+            if self.model[name][:2] != (True, False):  # gone: it shows nothing in the replay
+                self._select(name)
+                if not self.model[name][0]:
+                    self.events.append({"type": "mute", "value": True})
+                if self.model[name][1]:
+                    self.events.append({"type": "solo", "value": False})
+                self.model[name] = (True, False, self.model[name][2])
+        for name in names:
+            want = settings[name]
+            have = self.model.get(name)
+            if have == want or (have is None and want == _NEW_LAYER):
+                continue
+            self._select(name)
+            have = self.model[name]
+            for field, kind in ((0, "mute"), (1, "solo")):
+                if have[field] != want[field]:
+                    self.events.append({"type": kind, "value": want[field]})
+            if have[2] != want[2]:
+                self.events.append({"type": "interpolation", "mode": want[2]})
+            self.model[name] = want
+        if select_current:
+            self._select(current)
 
     def _edit(self, obj, kind):
         del self.history[self.cursor + 1 :]
@@ -408,8 +565,14 @@ class Recorder:
         self.kinds.append(kind)
         self.cursor += 1
 
+    def _before_edit(self, obj):
+        state = layers.runtime(obj)
+        self._sync(state, select_current=True)
+        self.edited.add(self.model_current)
+
     def stroke(self, obj, session_camera, frame, brush, points):
         """A committed stroke: points are [(type, x, y)] in session pixels."""
+        self._before_edit(obj)
         key = session_camera.key()
         if key != self.last_camera:
             self.events.append(session_camera.event())
@@ -434,12 +597,33 @@ class Recorder:
         self._edit(obj, "edit")
 
     def delete_key(self, obj, frame):
+        self._before_edit(obj)
         self.events.append({"type": "delete_key", "frame": int(frame)})
         self._edit(obj, "edit")
 
+    def weight(self, obj, frame, value):
+        self._before_edit(obj)
+        self.events.append({"type": "weight", "frame": int(frame), "value": float(value)})
+        self._edit(obj, "edit")
+
+    def delete_weight(self, obj, frame):
+        self._before_edit(obj)
+        self.events.append({"type": "delete_weight", "frame": int(frame)})
+        self._edit(obj, "edit")
+
+    def setting(self, obj):
+        """After a change of the stack's settings (selection, mute, solo, interpolation, a
+        layer added, removed, renamed or moved)."""
+        self._sync(layers.runtime(obj))
+        self._edit(obj, "setting")
+
     def interpolation(self, obj, mode):
-        self.events.append({"type": "interpolation", "mode": mode})
-        self._edit(obj, "interpolation")
+        self.setting(obj)
+
+    def undescribable(self, obj, what):
+        """An edit that no session event describes (a mask from a vertex group)."""
+        self._warn(f"{what} cannot be recorded in a session: other hosts will not have it")
+        self._edit(obj, "undescribable")
 
     def undo_or_redo(self, obj):
         """Called after Blender's undo or redo changed the stored text of the object."""
@@ -463,9 +647,10 @@ class Recorder:
     def _restored(self, obj, kind, direction):
         if kind == "edit":
             self.events.append({"type": direction})
-        else:
-            mode = layers.runtime(obj).layer.interpolation()
-            self.events.append({"type": "interpolation", "mode": mode})
+        elif kind == "setting":
+            self._sync(layers.runtime(obj))
+        elif direction == "redo":  # its undo needed no event: the session never had it
+            self._warn("a redo of an edit that the session does not have")
 
     def document(self):
         width, height = self.viewport if self.viewport is not None else (1920, 1080)
@@ -538,6 +723,26 @@ def recorder_note_interpolation(obj, mode):
 def recorder_note_delete_key(obj, frame):
     if recorder is not None and recorder.matches(obj):
         recorder.delete_key(obj, frame)
+
+
+def recorder_note_weight(obj, frame, value):
+    if recorder is not None and recorder.matches(obj):
+        recorder.weight(obj, frame, value)
+
+
+def recorder_note_delete_weight(obj, frame):
+    if recorder is not None and recorder.matches(obj):
+        recorder.delete_weight(obj, frame)
+
+
+def recorder_note_setting(obj):
+    if recorder is not None and recorder.matches(obj):
+        recorder.setting(obj)
+
+
+def recorder_note_undescribable(obj, what):
+    if recorder is not None and recorder.matches(obj):
+        recorder.undescribable(obj, what)
 
 
 def recorder_note_undo_redo(scene):
