@@ -46,6 +46,55 @@ class SavedInsideTheBlend(t.unittest.TestCase):
         for frame in reversed(PROBE_FRAMES):  # other order: no leftover of the last frame
             np.testing.assert_allclose(shown(output, frame), before[frame], atol=1e-6)
 
+    def test_the_stack_comes_back_whole(self):
+        """Layers, their order and names, the current layer, mute, solo, weight keys, masks
+        and per-layer interpolation survive save and reopen, and the list shows them."""
+        settings = self.source.pointanim
+        bpy.ops.pointanim.stack_add(name="fix")
+        settings.interpolation = "step"
+        bpy.ops.pointanim.key_weight(frame=0, value=0.0)
+        bpy.ops.pointanim.key_weight(frame=40, value=1.5)
+        mask = np.linspace(0.0, 1.0, len(self.source.data.vertices), dtype=np.float32)
+        state = self.addon.layers.runtime(self.source)
+        state.layer.set_mask(mask)
+        self.addon.layers.commit(self.source, state)
+        bpy.ops.pointanim.stack_add(name="muted")
+        settings.stack[2].mute = True
+        settings.stack[0].solo = True
+        settings.stack[0].solo = False
+        settings.stack[1].solo = True
+        settings.stack_index = 1
+        output = settings.output
+        before = {f: shown(output, f) for f in PROBE_FRAMES}
+        text = self.addon.layers.stored_text(self.source)
+        path = t.work("stack.blend")
+        bpy.ops.wm.save_as_mainfile(filepath=path)
+        t.empty_scene()
+        bpy.ops.wm.open_mainfile(filepath=path)
+        source = bpy.data.objects[self.name]
+        settings = source.pointanim
+        self.assertEqual(self.addon.layers.stored_text(source), text)
+        layer = self.addon.layers.runtime(source).layer
+        self.assertEqual(layer.stack_names(), ["Layer 1", "fix", "muted"])
+        self.assertEqual([item.name for item in settings.stack], ["Layer 1", "fix", "muted"])
+        self.assertEqual(settings.stack_index, 1)
+        self.assertEqual(
+            [(i.mute, i.solo, i.active) for i in settings.stack],
+            [(False, False, False), (False, True, True), (True, False, False)],
+        )
+        self.assertEqual(settings.interpolation, "step")
+        self.assertEqual(layer.weight_keys(), [(0, 0.0), (40, 1.5)])
+        np.testing.assert_array_equal(layer.mask(), mask)
+        layer.stack_select(0)
+        self.assertEqual(layer.interpolation(), "linear")  # set by setUp on Layer 1
+        self.assertEqual(len(layer.keys()), 2)
+        layer.stack_select(1)
+        for frame in reversed(PROBE_FRAMES):
+            np.testing.assert_allclose(shown(settings.output, frame), before[frame], atol=1e-6)
+        # The solo layer has no keys: the output is the skinned mesh; unsolo shows Layer 1's.
+        settings.stack[1].solo = False
+        self.assertGreater(np.abs(shown(settings.output, 48) - before[48]).max(), 1e-3)
+
     def test_undo_and_redo_of_a_key_deletion(self):
         output = self.source.pointanim.output
         bpy.ops.ed.undo_push(message="before delete")

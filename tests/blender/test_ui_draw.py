@@ -58,13 +58,37 @@ class RecordingLayout:
 
     split = row
 
+    def separator(self, **kwargs):
+        pass
+
+    def template_list(
+        self, listtype, list_id, dataptr, propname, active_dataptr, active_propname, **kwargs
+    ):
+        """Draws the list as Blender would: each item through the registered UIList's
+        draw_item, in its filter_items order (logged as ("list", ...), then the items)."""
+        ui_list = getattr(bpy.types, listtype)  # must be registered; its methods, unbound
+        items = getattr(dataptr, propname)
+        active = getattr(active_dataptr, active_propname)
+        self.log.append(("list", listtype, propname, active_propname, active))
+        _, order = ui_list.filter_items(None, bpy.context, dataptr, propname)
+        order = order or list(range(len(items)))
+        rows = [None] * len(items)
+        for index, place in enumerate(order):  # neworder: the place each item is drawn at
+            rows[place] = index
+        listed = self._child("box")
+        for index in rows:
+            ui_list.draw_item(
+                None, bpy.context, listed._child("row"), dataptr, items[index], 0, active_dataptr,
+                active_propname, index,
+            )
+
     def label(self, text="", icon="NONE"):
         self.log.append(("label", text, icon))
         self.items.append((text, icon))
 
     def prop(self, data, name, text=None, **kwargs):
         value = getattr(data, name)  # the property must exist and read
-        self.log.append(("prop", name))
+        self.log.append(("prop", name, value))
         rna = getattr(data, "bl_rna", None)
         if rna is None:  # a stand-in object (the tests' fakes)
             self.items.append((text or name, kwargs.get("icon", "NONE")))
@@ -143,8 +167,9 @@ def draw_panel(context, layout=None):
     layout.log = log
     panel = bpy.types.VIEW3D_PT_pointanim
     members = {"layout": layout}
-    for name in ("_error", "_recording"):
-        members[name] = staticmethod(getattr(panel, name))
+    for name, member in vars(panel).items():  # its helpers (_error, _stack, ...)
+        if isinstance(member, staticmethod):
+            members[name] = member
     panel.draw(type("FakePanel", (), members)(), context)
     return log
 
@@ -189,7 +214,10 @@ class Drawing(t.unittest.TestCase):
             self.assertIn(str(count), labels)
         props = [entry[1] for entry in log if entry[0] == "prop"]
         self.assertEqual(
-            props, ["interpolation", "relax_iterations", "relax_strength", "onion_skin"]
+            props,
+            # the layer list's one row, then the current layer's weight and settings
+            ["name", "mute", "solo", "weight", "interpolation", "relax_iterations",
+             "relax_strength", "onion_skin"],
         )
         source.pointanim.onion_skin = True  # its count and step appear while it is on
         props = [entry[1] for entry in draw_panel(bpy.context) if entry[0] == "prop"]
@@ -200,6 +228,52 @@ class Drawing(t.unittest.TestCase):
             "pointanim.replay_session",
         ):
             self.assertIn(idname, [entry[1] for entry in log if entry[0] == "operator"])
+
+    def test_the_layer_list_weight_and_mask(self):
+        source = t.import_gltf(t.ARM_SCENE)
+        bpy.ops.pointanim.add_layer()
+        bpy.ops.pointanim.replay_session(filepath=t.ARM_SESSION)
+        bpy.ops.pointanim.stack_add(name="fix")
+        bpy.ops.pointanim.stack_add(name="tweak")
+        settings = source.pointanim
+        settings.stack_index = 1
+        bpy.context.scene.frame_set(10)
+        settings.weight = 0.5
+        bpy.ops.pointanim.key_weight(frame=30, value=1.25)
+        settings.stack[2].mute = True
+        log = draw_panel(bpy.context)
+        self.assertIn(("list", "POINTANIM_UL_stack", "stack", "stack_index", 1), log)
+        rows = [e[2] for e in log if e[0] == "prop" and e[1] in ("name", "mute", "solo")]
+        # top first: tweak (muted), fix, Layer 1
+        self.assertEqual(
+            rows, ["tweak", True, False, "fix", False, False, "Layer 1", False, False]
+        )
+        operators = [e[1] for e in log if e[0] == "operator"]
+        for idname in ("pointanim.stack_add", "pointanim.stack_remove", "pointanim.stack_move"):
+            self.assertIn(idname, operators)
+        self.assertIn(("prop", "weight", 0.5), log)
+        # keyed at this frame: the key button deletes it (Blender's keyframe decorator)
+        self.assertIn(("operator", "pointanim.delete_weight_key", ""), log)
+        labels = [e[1] for e in log if e[0] == "label"]
+        self.assertIn("Weight keys (2)", labels)
+        self.assertIn("1.25", labels)
+        jumps = [e[2] for e in log if e[:2] == ("operator", "pointanim.jump_to_key")]
+        self.assertEqual(jumps, ["10", "30"])  # fix's weight keys; fix has no keys
+        self.assertIn("Mask: 0 vertices below 1", labels)
+        self.assertIn("pointanim.mask_from_vertex_group", operators)
+        self.assertIn("pointanim.mask_to_vertex_group", operators)
+        self.assertNotIn("pointanim.delete_key", operators)
+        bpy.context.scene.frame_set(20)
+        log = draw_panel(bpy.context)
+        self.assertIn(("prop", "weight", 0.875), log)
+        self.assertIn(("operator", "pointanim.key_weight", ""), log)
+        # A muted current layer says why edits are ignored.
+        settings.stack_index = 2
+        text = " ".join(e[1] for e in draw_panel(bpy.context) if e[0] == "label")
+        self.assertIn("the current layer 'tweak' is muted", text)
+        self.assertFits(bpy.context, "a muted current layer")
+        settings.stack_index = 1
+        self.assertFits(bpy.context, "three layers, two weight keys")
 
     def test_a_shown_bake_is_stated_with_one_button_back_to_live(self):
         import types

@@ -172,7 +172,20 @@ def _store(obj, runtime):
         obj.pointanim.layer_text = text
     text.from_string(content)
     runtime.snapshot = content
+    sync_stack_items(obj, runtime)
     show_keys(obj, runtime.layer.keys())
+
+
+def sync_stack_items(obj, state):
+    """Gives the layer list's collection (`pointanim.stack`) one item per layer of the stack;
+    the items hold nothing themselves (their values are the stack's, props.py). Not from a
+    draw() (Blender forbids writing data there): after every store, and after undo and load."""
+    items = obj.pointanim.stack
+    count = state.layer.stack_count()
+    while len(items) < count:
+        items.add()
+    while len(items) > count:
+        items.remove(len(items) - 1)
 
 
 KEYS_PROPERTY = "pointanim key"
@@ -553,7 +566,7 @@ def update_all(scene, depsgraph, verify=False):
             ensure_render_input(obj)  # files saved before the add-on made it
             quiet_source(obj)
             try:
-                runtime(obj, verify=True)
+                sync_stack_items(obj, runtime(obj, verify=True))
             except (abi.PluginError, LayerError) as error:
                 if _load_errors.get(obj.pointanim.uid) != str(error):
                     print(f"Point Animation: '{obj.name}': {error}")

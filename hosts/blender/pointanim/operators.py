@@ -9,7 +9,8 @@ calling the operator gets a RuntimeError with that message), never as a tracebac
 import os
 
 import bpy
-from bpy.props import BoolProperty, FloatProperty, IntProperty, StringProperty
+import numpy as np
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from . import abi, bake, camera, layers, session
@@ -149,6 +150,250 @@ class POINTANIM_OT_delete_key(bpy.types.Operator):
             raise
         layers.commit(obj, state)
         session.recorder_note_delete_key(obj, self.frame)
+        return {"FINISHED"}
+
+
+# ------------------------------------------------------------------ the layer stack
+
+
+def _stack_changed(obj, state):
+    layers.commit(obj, state)
+    session.recorder_note_setting(obj)
+
+
+class POINTANIM_OT_stack_add(bpy.types.Operator):
+    """Add an empty layer on top of the stack and make it the current layer"""
+
+    bl_idname = "pointanim.stack_add"
+    bl_label = "Add Layer to Stack"
+    bl_options = {"REGISTER", "UNDO"}
+
+    name: StringProperty(name="Name", description="Empty: Layer N", options={"SKIP_SAVE"})
+
+    @classmethod
+    def poll(cls, context):
+        return _has_layer(context)
+
+    @_reported
+    def execute(self, context):
+        from . import props
+
+        obj = _layered(context)
+        state = layers.runtime(obj)
+        names = state.layer.stack_names()
+        wanted = self.name
+        if not wanted:
+            number = len(names) + 1
+            while f"Layer {number}" in names:
+                number += 1
+            wanted = f"Layer {number}"
+        state.layer.stack_add(props.unique_layer_name(names, wanted))
+        _stack_changed(obj, state)
+        return {"FINISHED"}
+
+
+class POINTANIM_OT_stack_remove(bpy.types.Operator):
+    """Remove the current layer from the stack, with its keys, weight keys and mask"""
+
+    bl_idname = "pointanim.stack_remove"
+    bl_label = "Remove Layer from Stack"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        obj = layers.source_of(context.active_object)
+        return obj is not None and len(obj.pointanim.stack) > 1
+
+    @_reported
+    def execute(self, context):
+        obj = _layered(context)
+        state = layers.runtime(obj)
+        if state.layer.stack_count() < 2:
+            raise layers.LayerError(
+                "the stack keeps at least one layer (Remove Point Animation removes it all)"
+            )
+        state.layer.stack_remove(state.layer.stack_current())
+        _stack_changed(obj, state)
+        return {"FINISHED"}
+
+
+class POINTANIM_OT_stack_move(bpy.types.Operator):
+    """Move the current layer up (towards the top of the stack) or down"""
+
+    bl_idname = "pointanim.stack_move"
+    bl_label = "Move Layer"
+    bl_options = {"REGISTER", "UNDO"}
+
+    direction: EnumProperty(
+        name="Direction",
+        items=(("UP", "Up", "Towards the top of the stack"), ("DOWN", "Down", "Towards the bottom")),
+    )
+
+    @classmethod
+    def poll(cls, context):
+        obj = layers.source_of(context.active_object)
+        return obj is not None and len(obj.pointanim.stack) > 1
+
+    @_reported
+    def execute(self, context):
+        obj = _layered(context)
+        state = layers.runtime(obj)
+        current = state.layer.stack_current()
+        target = current + (1 if self.direction == "UP" else -1)
+        if not 0 <= target < state.layer.stack_count():
+            return {"CANCELLED"}
+        state.layer.stack_move(current, target)
+        _stack_changed(obj, state)
+        return {"FINISHED"}
+
+
+def _weight_edit(obj, state, what, edit):
+    """Runs a weight key edit on the current layer; a muted layer is a LayerError (reported)."""
+    layers.check_active(state, what)
+    edit()
+    layers.commit(obj, state)
+
+
+class POINTANIM_OT_key_weight(bpy.types.Operator):
+    """Key the current layer's weight at this frame (the weight shown: its interpolated value,
+    1 without weight keys)"""
+
+    bl_idname = "pointanim.key_weight"
+    bl_label = "Key Weight at This Frame"
+    bl_options = {"REGISTER", "UNDO"}
+
+    frame: IntProperty(name="Frame", description="Default: the current frame")
+    value: FloatProperty(name="Weight", description="Default: the weight at that frame")
+
+    @classmethod
+    def poll(cls, context):
+        return _has_layer(context)
+
+    @_reported
+    def execute(self, context):
+        obj = _layered(context)
+        state = layers.runtime(obj)
+        given = self.properties.is_property_set
+        frame = self.frame if given("frame") else context.scene.frame_current
+        value = self.value if given("value") else state.layer.weight_at(frame)
+        _weight_edit(
+            obj, state, "a weight key", lambda: state.layer.set_weight_key(frame, value)
+        )
+        session.recorder_note_weight(obj, frame, value)
+        return {"FINISHED"}
+
+
+class POINTANIM_OT_delete_weight_key(bpy.types.Operator):
+    """Delete the current layer's weight key at this frame"""
+
+    bl_idname = "pointanim.delete_weight_key"
+    bl_label = "Delete Weight Key"
+    bl_options = {"REGISTER", "UNDO"}
+
+    frame: IntProperty(name="Frame", description="Default: the current frame")
+
+    @classmethod
+    def poll(cls, context):
+        return _has_layer(context)
+
+    @_reported
+    def execute(self, context):
+        obj = _layered(context)
+        state = layers.runtime(obj)
+        frame = self.frame if self.properties.is_property_set("frame") else context.scene.frame_current
+
+        def delete():
+            try:
+                state.layer.delete_weight_key(frame)
+            except abi.PluginError as error:
+                if error.status == abi.ERROR_NOT_FOUND:
+                    raise layers.LayerError(f"there is no weight key at frame {frame}") from None
+                raise
+
+        _weight_edit(obj, state, "a weight key deletion", delete)
+        session.recorder_note_delete_weight(obj, frame)
+        return {"FINISHED"}
+
+
+class POINTANIM_OT_mask_from_vertex_group(bpy.types.Operator):
+    """Set the current layer's mask to a vertex group's weights (vertices outside the group:
+    0): the layer shows where the group is"""
+
+    bl_idname = "pointanim.mask_from_vertex_group"
+    bl_label = "Mask from Vertex Group"
+    bl_options = {"REGISTER", "UNDO"}
+
+    group: StringProperty(
+        name="Vertex Group",
+        description="A vertex group of the active object (default: its active group)",
+    )
+
+    @classmethod
+    def poll(cls, context):
+        active = context.active_object
+        return _has_layer(context) and active is not None and len(active.vertex_groups) > 0
+
+    @_reported
+    def execute(self, context):
+        obj = _layered(context)
+        active = context.active_object
+        name = self.group or (active.vertex_groups.active.name if active.vertex_groups.active else "")
+        group = active.vertex_groups.get(name)
+        if group is None:
+            raise layers.LayerError(f"'{active.name}' has no vertex group '{name}'")
+        state = layers.runtime(obj)
+        if len(active.data.vertices) != state.vertex_count:
+            raise layers.LayerError(
+                f"'{active.name}' has {len(active.data.vertices)} vertices, the layer "
+                f"{state.vertex_count}"
+            )
+        mask = np.zeros(state.vertex_count, dtype=np.float32)
+        for vertex in active.data.vertices:
+            for element in vertex.groups:
+                if element.group == group.index:
+                    mask[vertex.index] = element.weight
+        state.layer.set_mask(np.clip(mask, 0.0, 1.0))
+        layers.commit(obj, state)
+        session.recorder_note_undescribable(obj, "a mask from a vertex group")
+        self.report({"INFO"}, f"mask of layer '{layers.current_layer_name(state)}' from '{name}'")
+        return {"FINISHED"}
+
+
+MASK_GROUP_PREFIX = "Mask "
+
+
+class POINTANIM_OT_mask_to_vertex_group(bpy.types.Operator):
+    """Write the current layer's mask to a vertex group of the active object ("Mask <layer>",
+    replaced if it exists) and make it the active group: Weight Paint shows it"""
+
+    bl_idname = "pointanim.mask_to_vertex_group"
+    bl_label = "Mask to Vertex Group"
+    bl_options = {"REGISTER", "UNDO"}
+
+    group: StringProperty(name="Vertex Group", description="Default: Mask <layer name>")
+
+    @classmethod
+    def poll(cls, context):
+        return _has_layer(context) and context.active_object is not None
+
+    @_reported
+    def execute(self, context):
+        obj = _layered(context)
+        active = context.active_object
+        state = layers.runtime(obj)
+        if len(active.data.vertices) != state.vertex_count:
+            raise layers.LayerError(
+                f"'{active.name}' has {len(active.data.vertices)} vertices, the layer "
+                f"{state.vertex_count}"
+            )
+        name = self.group or MASK_GROUP_PREFIX + layers.current_layer_name(state)
+        group = active.vertex_groups.get(name) or active.vertex_groups.new(name=name)
+        group.remove(list(range(state.vertex_count)))
+        mask = state.layer.mask()
+        for value in np.unique(mask):
+            group.add(np.flatnonzero(mask == value).tolist(), float(value), "REPLACE")
+        active.vertex_groups.active_index = group.index
+        self.report({"INFO"}, f"mask of layer '{layers.current_layer_name(state)}' in '{name}'")
         return {"FINISHED"}
 
 
@@ -398,6 +643,13 @@ classes = (
     POINTANIM_OT_jump_to_key,
     POINTANIM_OT_jump_to_neighbour_key,
     POINTANIM_OT_delete_key,
+    POINTANIM_OT_stack_add,
+    POINTANIM_OT_stack_remove,
+    POINTANIM_OT_stack_move,
+    POINTANIM_OT_key_weight,
+    POINTANIM_OT_delete_weight_key,
+    POINTANIM_OT_mask_from_vertex_group,
+    POINTANIM_OT_mask_to_vertex_group,
     POINTANIM_OT_bake_pc2,
     POINTANIM_OT_show_live,
     POINTANIM_OT_replay_session,

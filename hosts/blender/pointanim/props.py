@@ -9,6 +9,7 @@ copy that could disagree with it after an undo.
 import bpy
 from bpy.props import (
     BoolProperty,
+    CollectionProperty,
     EnumProperty,
     FloatProperty,
     FloatVectorProperty,
@@ -67,6 +68,158 @@ def _layer_state(settings):
         return layers.runtime(obj, verify=False)
     except (abi.PluginError, layers.LayerError):
         return None
+
+
+def _stack_index(item):
+    """The stack index of a PointAnimStackLayer item (its place in `pointanim.stack`)."""
+    path = item.path_from_id()  # 'pointanim.stack[2]'
+    return int(path[path.rindex("[") + 1 : -1])
+
+
+def _item_layer(item):
+    """(source object, Runtime, stack index) of a layer list item; None when the stack has no
+    such layer (the list is a step behind) or the layer cannot be loaded."""
+    obj = item.id_data
+    state = _layer_state(obj.pointanim)
+    if state is None:
+        return None
+    index = _stack_index(item)
+    if not 0 <= index < state.layer.stack_count():
+        return None
+    return obj, state, index
+
+
+def _changed_setting(obj, state):
+    """Stores a changed stack setting (one undo step) and tells a recording."""
+    from . import layers, session
+
+    layers.commit(obj, state)
+    session.recorder_note_setting(obj)
+
+
+def unique_layer_name(names, wanted):
+    """`wanted`, or Blender's habit for a taken name: `wanted.001`, `.002`, ..."""
+    if wanted not in names:
+        return wanted
+    base = wanted
+    if len(wanted) > 4 and wanted[-4] == "." and wanted[-3:].isdigit():
+        base = wanted[:-4]
+    number = 1
+    while f"{base}.{number:03d}" in names:
+        number += 1
+    return f"{base}.{number:03d}"
+
+
+def _get_layer_name(self):
+    found = _item_layer(self)
+    return found[1].layer.stack_name(found[2]) if found else ""
+
+
+def _set_layer_name(self, value):
+    found = _item_layer(self)
+    if found is None or not value:
+        return
+    obj, state, index = found
+    names = state.layer.stack_names()
+    if names[index] == value:
+        return
+    others = names[:index] + names[index + 1 :]
+    state.layer.stack_rename(index, unique_layer_name(others, value))
+    _changed_setting(obj, state)
+
+
+def _flag_getter(field):
+    def get(self):
+        found = _item_layer(self)
+        return found[1].layer.stack_flags(found[2])[field] if found else False
+
+    return get
+
+
+def _flag_setter(field):
+    def set_flag(self, value):
+        found = _item_layer(self)
+        if found is None:
+            return
+        obj, state, index = found
+        if state.layer.stack_flags(index)[field] == bool(value):
+            return
+        setter = state.layer.stack_set_mute if field == 0 else state.layer.stack_set_solo
+        setter(index, bool(value))
+        _changed_setting(obj, state)
+
+    return set_flag
+
+
+def _get_active(self):
+    found = _item_layer(self)
+    return found[1].layer.stack_flags(found[2])[2] if found else False
+
+
+class PointAnimStackLayer(bpy.types.PropertyGroup):
+    """One layer of the stack in the layer list. The values are the stored stack's, read and
+    written through the ABI (the list holds one item per layer, bottom first, and nothing
+    else: the stack file in the layer text stays the one source of truth)."""
+
+    name: StringProperty(
+        name="Name",
+        description="The layer's name (unique in the stack; sessions name layers by it)",
+        get=_get_layer_name,
+        set=_set_layer_name,
+    )
+    mute: BoolProperty(
+        name="Mute",
+        description="Hide this layer's offsets (a stroke on a muted layer is ignored)",
+        get=_flag_getter(0),
+        set=_flag_setter(0),
+    )
+    solo: BoolProperty(
+        name="Solo",
+        description="While any layer is solo, only the solo layers show",
+        get=_flag_getter(1),
+        set=_flag_setter(1),
+    )
+    active: BoolProperty(
+        name="Shown",
+        description="Whether the layer shows (not muted, and solo when any layer is)",
+        get=_get_active,
+    )
+
+
+def _get_stack_index(self):
+    state = _layer_state(self)
+    return state.layer.stack_current() if state is not None else 0
+
+
+def _set_stack_index(self, value):
+    state = _layer_state(self)
+    if state is None or not 0 <= value < state.layer.stack_count():
+        return
+    if state.layer.stack_current() == value:
+        return
+    state.layer.stack_select(value)
+    _changed_setting(self.id_data, state)
+
+
+def _get_weight(self):
+    state = _layer_state(self)
+    if state is None:
+        return 1.0
+    from . import layers
+
+    return state.layer.weight_at(layers.current_frame(bpy.context.scene))
+
+
+def _set_weight(self, value):
+    from . import layers, session
+
+    state = _layer_state(self)
+    if state is None or layers.inactive_message(state):
+        return  # the panel shows the field disabled then
+    frame = bpy.context.scene.frame_current
+    state.layer.set_weight_key(frame, value)
+    layers.commit(self.id_data, state)
+    session.recorder_note_weight(self.id_data, frame, value)
 
 
 def _get_interpolation(self):
@@ -183,9 +336,30 @@ class PointAnimObjectSettings(bpy.types.PropertyGroup):
     source_hide_render: BoolProperty(
         name="Source hidden in renders before", description="Restored when the layer is removed"
     )
+    stack: CollectionProperty(
+        type=PointAnimStackLayer,
+        name="Layers",
+        description="The layers of the stack, bottom first (the layer list shows the top first)",
+    )
+    stack_index: IntProperty(
+        name="Current Layer",
+        description="The layer strokes, key deletions and weight keys act on",
+        get=_get_stack_index,
+        set=_set_stack_index,
+    )
+    weight: FloatProperty(
+        name="Weight",
+        description="The current layer's weight at this frame (its weight keys interpolated; 1 "
+        "without any). Changing it keys the weight at this frame",
+        soft_min=0.0,
+        soft_max=1.0,
+        step=5,
+        get=_get_weight,
+        set=_set_weight,
+    )
     interpolation: EnumProperty(
         name="Interpolation",
-        description="How the layer interpolates between keys",
+        description="How the current layer interpolates between its keys and its weight keys",
         items=INTERPOLATION_ITEMS,
         get=_get_interpolation,
         set=_set_interpolation,
@@ -253,7 +427,7 @@ class PointAnimStrokePoint(bpy.types.PropertyGroup):
     y: FloatProperty(name="Y")
 
 
-classes = (PointAnimObjectSettings, PointAnimBrush, PointAnimStrokePoint)
+classes = (PointAnimStackLayer, PointAnimObjectSettings, PointAnimBrush, PointAnimStrokePoint)
 
 
 def register():

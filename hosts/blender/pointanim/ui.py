@@ -13,6 +13,26 @@ from . import abi, bake, layers, session
 WRAP = 220 - 20 - 28 - 12 - 20 - 10
 
 
+class POINTANIM_UL_stack(bpy.types.UIList):
+    """The layer stack, top layer first (as layers are listed in painting and sculpting
+    tools; the stack's index 0 is its bottom): name (double-click renames), mute, solo."""
+
+    bl_idname = "POINTANIM_UL_stack"
+
+    def draw_item(self, context, layout, data, item, icon, active_data, active_property, index):
+        row = layout.row(align=True)
+        row.active = item.active  # a layer that does not show is drawn greyed out
+        row.prop(item, "name", text="", emboss=False, icon="MOD_DISPLACE")
+        row.prop(
+            item, "mute", text="", emboss=False, icon="HIDE_ON" if item.mute else "HIDE_OFF"
+        )
+        row.prop(item, "solo", text="", emboss=False, icon="SOLO_ON" if item.solo else "SOLO_OFF")
+
+    def filter_items(self, context, data, propname):
+        count = len(getattr(data, propname))
+        return [], list(reversed(range(count)))
+
+
 class VIEW3D_PT_pointanim(bpy.types.Panel):
     bl_space_type = "VIEW_3D"
     bl_region_type = "UI"
@@ -57,6 +77,7 @@ class VIEW3D_PT_pointanim(bpy.types.Panel):
         # Settings first, then the actions, then the keys: the buttons stay where they are
         # however many keys are added below them. Labels sit above their values (not beside
         # them), so the default sidebar width shows every word.
+        self._stack(layout, settings, state, context.scene.frame_current)
         column = layout.column(align=True)
         column.label(text="Interpolation")
         column.prop(settings, "interpolation", text="")
@@ -107,7 +128,64 @@ class VIEW3D_PT_pointanim(bpy.types.Panel):
         if not keys:
             for line in _wrap("Sculpt with the Point Animation tool to add a key", WRAP):
                 box.label(text=line)
-        layout.operator("pointanim.remove_layer", text="Remove Layer", icon="X")
+        self._weight_keys(layout, state, current)
+        layout.operator("pointanim.remove_layer", text="Remove Point Animation", icon="X")
+
+    @staticmethod
+    def _stack(layout, settings, state, frame):
+        """The layer list with its buttons, and the current layer's weight at this frame."""
+        row = layout.row()
+        row.template_list(
+            "POINTANIM_UL_stack", "", settings, "stack", settings, "stack_index", rows=3
+        )
+        buttons = row.column(align=True)
+        buttons.operator("pointanim.stack_add", text="", icon="ADD")
+        buttons.operator("pointanim.stack_remove", text="", icon="REMOVE")
+        buttons.separator()
+        buttons.operator("pointanim.stack_move", text="", icon="TRIA_UP").direction = "UP"
+        buttons.operator("pointanim.stack_move", text="", icon="TRIA_DOWN").direction = "DOWN"
+        message = layers.inactive_message(state, "editing it")
+        if message:
+            box = layout.box()
+            for index, line in enumerate(_wrap(message, WRAP)):
+                box.label(text=line, icon="HIDE_ON" if index == 0 else "BLANK1")
+        column = layout.column(align=True)
+        column.enabled = not message
+        column.label(text="Weight")
+        row = column.row(align=True)
+        row.prop(settings, "weight", text="")
+        keyed = any(f == frame for f, _ in state.layer.weight_keys())
+        if keyed:
+            row.operator(
+                "pointanim.delete_weight_key", text="", icon="KEYFRAME_HLT"
+            ).frame = frame
+        else:
+            row.operator("pointanim.key_weight", text="", icon="KEYFRAME").frame = frame
+        masked = state.layer.stack_info(state.layer.stack_current())[2]
+        column = layout.column(align=True)
+        column.label(text=f"Mask: {masked} vertices below 1")
+        column.operator("pointanim.mask_from_vertex_group", icon="GROUP_VERTEX")
+        column.operator("pointanim.mask_to_vertex_group", icon="GROUP_VERTEX")
+
+    @staticmethod
+    def _weight_keys(layout, state, current):
+        weights = state.layer.weight_keys()
+        box = layout.box()
+        box.label(text=f"Weight keys ({len(weights)})")
+        for frame, value in weights:
+            row = box.row(align=True)
+            jump = row.operator(
+                "pointanim.jump_to_key",
+                text=str(frame),
+                icon="KEYFRAME_HLT" if frame == current else "KEYFRAME",
+                depress=frame == current,
+            )
+            jump.frame = frame
+            row.label(text=f"{value:.3g}")
+            row.operator("pointanim.delete_weight_key", text="", icon="X").frame = frame
+        if not weights:
+            for line in _wrap("Without weight keys the layer's weight is 1", WRAP):
+                box.label(text=line)
 
     @staticmethod
     def _recording(layout, recorder):
@@ -153,7 +231,7 @@ def _wrap(text, width):
     return lines
 
 
-classes = (VIEW3D_PT_pointanim,)
+classes = (POINTANIM_UL_stack, VIEW3D_PT_pointanim)
 
 
 register, unregister = bpy.utils.register_classes_factory(classes)
