@@ -327,6 +327,28 @@ def steps():
     area.tag_redraw()
     yield 1.0
     check(onion.draw_count == draws, "switched off, nothing is drawn")
+    # The sidebar's layer list, drawn by Blender itself (a real UILayout and UIList): two
+    # layers added, the sidebar shown and its tabs turned (Ctrl+Wheel) to Point Animation.
+    ui = pointanim.ui
+    bpy.context.view_layer.objects.active = output()
+    bpy.ops.pointanim.stack_add(name="fix")
+    settings = bpy.data.objects[name].pointanim
+    check([item.name for item in settings.stack] == ["Layer 1", "fix"], "two layers listed")
+    area.spaces.active.show_region_ui = True
+    yield 0.5
+    sidebar = next(r for r in area.regions if r.type == "UI")
+    drawn = ui.rows_drawn
+    for _ in range(12):
+        area.tag_redraw()
+        yield 0.4
+        if ui.rows_drawn > drawn:
+            break
+        centre = (sidebar.x + sidebar.width // 2, sidebar.y + sidebar.height // 2)
+        window.event_simulate(type="MOUSEMOVE", value="NOTHING", x=centre[0], y=centre[1])
+        window.event_simulate(
+            type="WHEELDOWNMOUSE", value="PRESS", x=centre[0], y=centre[1], ctrl=True
+        )
+    check(ui.rows_drawn > drawn, "the sidebar draws the layer list", ui.rows_drawn - drawn)
     with open(ARGUMENTS["work"] + ".layer.json", "w") as file:
         file.write(bpy.data.objects[name].pointanim.layer_text.as_string())
 

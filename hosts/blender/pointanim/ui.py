@@ -12,6 +12,8 @@ from . import abi, bake, layers, session
 # icon and the text's margin); test_ui_draw checks every label against that width.
 WRAP = 220 - 20 - 28 - 12 - 20 - 10
 
+rows_drawn = 0  # the layer list's rows drawn (tests: a real window drew the list)
+
 
 class POINTANIM_UL_stack(bpy.types.UIList):
     """The layer stack, top layer first (as layers are listed in painting and sculpting
@@ -20,6 +22,8 @@ class POINTANIM_UL_stack(bpy.types.UIList):
     bl_idname = "POINTANIM_UL_stack"
 
     def draw_item(self, context, layout, data, item, icon, active_data, active_property, index):
+        global rows_drawn
+        rows_drawn += 1
         row = layout.row(align=True)
         row.active = item.active  # a layer that does not show is drawn greyed out
         row.prop(item, "name", text="", emboss=False, icon="MOD_DISPLACE")
