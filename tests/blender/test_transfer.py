@@ -77,6 +77,41 @@ class Transfer(t.unittest.TestCase):
         skinned = t.evaluated_positions(source)
         self.assertGreater(np.linalg.norm(after[986:] - skinned[986:], axis=1).max(), 0.01)
 
+    def test_every_layer_of_the_stack_is_transferred(self):
+        """pa_layer_transfer maps the current layer: the add-on maps each layer in turn, with
+        its name, weight keys and flags; a mask (per old vertex) is reset, with a warning."""
+        bpy.ops.pointanim.stack_add(name="fix")
+        bpy.ops.pointanim.key_weight(frame=0, value=0.5)
+        state = self.addon.layers.runtime(self.source)
+        state.layer.set_mask(np.full(state.vertex_count, 0.5, np.float32))
+        self.addon.layers.commit(self.source, state)
+        bpy.ops.pointanim.stack_add(name="muted")
+        self.source.pointanim.stack[2].mute = True
+        self.source.pointanim.stack_index = 1
+        bpy.context.scene.frame_set(FRAME)
+        before = t.evaluated_positions(self.source.pointanim.output)
+
+        def subdivide(bm):
+            edges = [e for e in bm.edges if all(abs(v.co.x - 1.0) < 0.15 for v in e.verts)]
+            bmesh.ops.subdivide_edges(bm, edges=edges, cuts=1, use_grid_fill=True)
+
+        rest = np.array([v.co for v in self.source.data.vertices])
+        edit_mesh(self.source, subdivide)
+        self.assertEqual(bpy.ops.pointanim.transfer_layer(), {"FINISHED"})
+        source = bpy.data.objects[self.name]
+        layer = self.addon.layers.runtime(source).layer
+        self.assertEqual(layer.stack_names(), ["Layer 1", "fix", "muted"])
+        self.assertEqual([item.name for item in source.pointanim.stack], layer.stack_names())
+        self.assertEqual(layer.stack_current(), 1)
+        self.assertEqual(layer.weight_keys(), [(0, 0.5)])
+        self.assertTrue(np.all(layer.mask() == 1.0))
+        self.assertEqual([layer.stack_flags(i)[0] for i in range(3)], [False, False, True])
+        layer.stack_select(0)
+        self.assertEqual([f for f, _ in layer.keys()], [12, 48])
+        layer.stack_select(1)
+        far = np.flatnonzero(np.abs(rest[:, 0] - 1.0) > 0.5)
+        np.testing.assert_allclose(self.shown()[far], before[far], atol=1e-5)
+
     def test_moving_rest_vertices_rebinds(self):
         def lift(bm):
             for v in bm.verts:

@@ -377,10 +377,40 @@ def _restore_source(obj):
         settings.source_auto_smooth_kept = False
 
 
+def _transfer_stack(old, new, old_rest, new_rest, tolerance):
+    """Every layer of `old`'s stack onto `new` (a new one-layer stack): pa_layer_transfer maps
+    the current layer's keys (and interpolation), so each layer is made current in turn in
+    both; names, weight keys, mute and solo are copied. A mask belongs to the old vertices and
+    has no mapping in the ABI: masked layers are returned by name (their mask is reset to 1).
+    Returns (the last TransferReport, unmatched vertex indices, masked layer names)."""
+    source, target = old.layer, new.layer
+    current = source.stack_current()
+    masked = []
+    report = unmatched = None
+    for index, name in enumerate(source.stack_names()):
+        source.stack_select(index)
+        if index == 0:
+            target.stack_rename(0, name)
+        else:
+            target.stack_add(name)
+        report, unmatched = target.transfer_from(source, old_rest, new_rest, tolerance)
+        for frame, value in source.weight_keys():
+            target.set_weight_key(frame, value)
+        mute, solo, _ = source.stack_flags(index)
+        target.stack_set_mute(index, mute)
+        target.stack_set_solo(index, solo)
+        if source.stack_info(index)[2]:
+            masked.append(name)
+    source.stack_select(current)
+    target.stack_select(current)
+    return report, unmatched, masked
+
+
 def transfer(context, obj, tolerance=-1.0):
-    """Maps the layer, made on the stored rest mesh, onto the source's edited mesh
-    (pa_layer_transfer), gives the output object the new topology, and keeps the new rest
-    mesh. Returns (TransferReport, unmatched vertex indices)."""
+    """Maps the stack, made on the stored rest mesh, onto the source's edited mesh
+    (pa_layer_transfer, layer by layer), gives the output object the new topology, and keeps
+    the new rest mesh. Returns (TransferReport, unmatched vertex indices, names of the layers
+    whose mask was reset)."""
     settings = obj.pointanim
     rest = settings.rest_mesh
     if rest is None:
@@ -397,8 +427,9 @@ def transfer(context, obj, tolerance=-1.0):
             old.layer.load_memory(content.encode("utf-8"))
         new = Runtime(lib, obj.data)
         try:
-            report, unmatched = new.layer.transfer_from(
-                old.layer,
+            report, unmatched, masked = _transfer_stack(
+                old,
+                new,
                 geometry.to_gltf(geometry.vertex_positions(rest)),
                 geometry.to_gltf(geometry.vertex_positions(obj.data)),
                 tolerance,
@@ -422,7 +453,7 @@ def transfer(context, obj, tolerance=-1.0):
         if previous.users == 0:
             bpy.data.meshes.remove(previous)
     update_output(obj, context.evaluated_depsgraph_get(), current_frame(context.scene))
-    return report, unmatched
+    return report, unmatched, masked
 
 
 def _drop(uid):

@@ -613,13 +613,20 @@ class POINTANIM_OT_transfer_layer(bpy.types.Operator):
     @_reported
     def execute(self, context):
         obj = _layered(context)
-        report, unmatched = layers.transfer(context, obj, self.tolerance)
+        report, unmatched, masked = layers.transfer(context, obj, self.tolerance)
+        count = len(obj.pointanim.stack)
         self.report(
             {"WARNING"} if len(unmatched) else {"INFO"},
-            f"transferred {report.keys} key(s) onto {report.vertex_count} vertices: "
+            f"transferred {count} layer(s) onto {report.vertex_count} vertices: "
             f"{report.matched} matched (largest distance {report.max_distance:.3g}), "
             f"{report.unmatched} unmatched (tolerance {report.tolerance:.3g})",
         )
+        if masked:
+            self.report(
+                {"WARNING"},
+                f"the masks of {', '.join(masked)} were reset to 1: a mask is per vertex and "
+                "is not transferred (Mask to Vertex Group before editing keeps it)",
+            )
         return {"FINISHED"}
 
 
