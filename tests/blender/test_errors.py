@@ -173,6 +173,61 @@ class ClearMessages(t.unittest.TestCase):
                 message, stderr = self.replay_error(path)
                 self.assert_clear(message, stderr, path, where, what)
 
+    def test_malformed_stack_events_name_the_event(self):
+        """layers-and-poses.md's new events: each bad form is refused naming the event, and the
+        replay changes nothing."""
+        layer = {"type": "layer", "name": "fix"}
+        cases = [
+            ("layer_empty.json", [{"type": "layer", "name": ""}], "event 0", "non-empty string"),
+            ("layer_number.json", [{"type": "layer", "name": 3}], "event 0", "non-empty string"),
+            ("layer_none.json", [{"type": "layer"}], "event 0", "'layer' needs 'name'"),
+            (
+                "weight_inf.json",
+                [layer, {"type": "weight", "frame": 3, "value": 1e400}],
+                "event 1",
+                "not finite",
+            ),
+            (
+                "weight_frame.json",
+                [layer, {"type": "weight", "frame": 1.5, "value": 1}],
+                "event 1",
+                "'frame' must be an integer",
+            ),
+            (
+                "missing_weight.json",
+                [layer, {"type": "delete_weight", "frame": 4}],
+                "event 1",
+                "no weight key at frame 4 on layer 'fix'",
+            ),
+            ("mute.json", [{"type": "mute", "value": 1}], "event 0", "true or false"),
+            ("solo.json", [{"type": "solo"}], "event 0", "'solo' needs 'value'"),
+            (
+                "drivers.json",
+                [{"type": "drivers", "joints": ["forearm"]}],
+                "event 0",
+                "pose-driven layers",
+            ),
+            (
+                "layer_in_stroke.json",
+                [
+                    {"type": "camera", "eye": [0, 0, 5], "target": [0, 0, 0], "up": [0, 1, 0],
+                     "fov_y_deg": 40},
+                    {"type": "tool", "name": "mask", "radius": 0.2},
+                    {"type": "press", "x": 1, "y": 2},
+                    layer,
+                ],
+                "event 3",
+                "'layer' inside a stroke",
+            ),
+        ]
+        for name, events, where, what in cases:
+            with self.subTest(name):
+                path = self.write_session(name, events)
+                message, stderr = self.replay_error(path)
+                self.assert_clear(message, stderr, path, where, what)
+                names = self.addon.layers.runtime(self.source).layer.stack_names()
+                self.assertEqual(names, ["Layer 1"])
+
     def test_non_finite_numbers_and_wrong_headers(self):
         path = t.work("nan.json")
         with open(path, "w", encoding="utf-8") as file:

@@ -245,6 +245,11 @@ class RecordedStack(t.unittest.TestCase):
         self.assertEqual(self.stroke(44, 1.3, (6.0, -6.0), "move"), {"FINISHED"})
         self.item("Layer 1").solo = False
         self.push("solo off")
+        # Blender's undo of a setting: recorded as the events that restore it.
+        self.item("tweak").mute = True
+        self.push("mute tweak")
+        bpy.ops.ed.undo()
+        self.assertFalse(self.item("tweak").mute)
         bpy.ops.pointanim.record_session()
 
         with open(path, encoding="utf-8") as file:
@@ -252,6 +257,8 @@ class RecordedStack(t.unittest.TestCase):
         kinds = [event["type"] for event in document["events"]]
         for kind in ("layer", "weight", "mute", "solo", "undo"):
             self.assertIn(kind, kinds)
+        mutes = [event["value"] for event in document["events"] if event["type"] == "mute"]
+        self.assertEqual(mutes, [True, True, False])  # Layer 2; tweak, and its undo
         tools = {event["name"] for event in document["events"] if event["type"] == "tool"}
         self.assertTrue({"move", "mask", "unmask", "erase"} <= tools, tools)
 
