@@ -9,6 +9,7 @@ import os
 import sys
 
 import bpy
+import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import pa_blender_test as t  # noqa: E402
@@ -418,6 +419,21 @@ class Drawing(t.unittest.TestCase):
         self.assertIn("The layer already has 2 key(s): a session replays from an empty layer", text)
         self.assertIn("relax settings are not the defaults", text)
         self.assertEqual(len([e for e in log if e[0] == "label" and e[2] == "ERROR"]), 2)
+        # A stack's weight keys and masks are not in a session either.
+        bpy.ops.pointanim.stack_add(name="fix")
+        bpy.ops.pointanim.key_weight(frame=3, value=0.5)
+        state = self.addon.layers.runtime(source)
+        state.layer.set_mask(np.zeros(state.vertex_count, np.float32))
+        self.addon.layers.commit(source, state)
+        bpy.ops.pointanim.record_session(filepath=t.work("warned2.json"))
+        try:
+            log = draw_panel(bpy.context)
+            self.assertFits(bpy.context, "recording, with the stack's warning")
+        finally:
+            bpy.ops.pointanim.record_session()
+        text = " ".join(e[1] for e in log if e[0] == "label")
+        self.assertIn("The stack already has 1 weight key(s) and 1 masked layer(s)", text)
+        self.assertEqual(len([e for e in log if e[0] == "label" and e[2] == "ERROR"]), 3)
 
     def test_replay_adds_to_the_keys_unless_asked_to_replace_them(self):
         source = self.layered(session=self.moved_session({48: 40, 12: 20}))

@@ -563,6 +563,11 @@ class POINTANIM_OT_record_session(bpy.types.Operator, ExportHelper):
                 f"The layer already has {started.key_count} key(s): a session replays from an "
                 "empty layer, so other hosts will not have them."
             )
+        if started.weight_key_count or started.masked_layers:
+            started.warnings.append(
+                f"The stack already has {started.weight_key_count} weight key(s) and "
+                f"{started.masked_layers} masked layer(s): other hosts will not have them."
+            )
         iterations, strength = started.relax
         defaults = _default_relax()
         if defaults is not None and (iterations, strength) != defaults:

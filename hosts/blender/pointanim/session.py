@@ -503,9 +503,10 @@ class Recorder:
             # as before stacks: the session states the current layer's interpolation first
             self.events.append({"type": "interpolation", "mode": state.layer.interpolation()})
         self.relax = state.layer.relax()
-        self.key_count = sum(
-            state.layer.stack_info(index)[0] for index in range(state.layer.stack_count())
-        )
+        infos = [state.layer.stack_info(index) for index in range(state.layer.stack_count())]
+        self.key_count = sum(info[0] for info in infos)
+        self.weight_key_count = sum(info[1] for info in infos)
+        self.masked_layers = sum(1 for info in infos if info[2])
 
     def matches(self, obj):
         return obj is not None and obj.pointanim.uid == self.uid
