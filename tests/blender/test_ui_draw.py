@@ -249,6 +249,15 @@ class Drawing(t.unittest.TestCase):
         self.assertEqual(
             rows, ["tweak", True, False, "fix", False, False, "Layer 1", False, False]
         )
+        # The list's search field filters by name (Blender's flag for the shown items).
+        import types
+
+        ui_list = types.SimpleNamespace(filter_name="fi", bitflag_filter_item=1 << 30)
+        flags, order = bpy.types.POINTANIM_UL_stack.filter_items(
+            ui_list, bpy.context, settings, "stack"
+        )
+        self.assertEqual([bool(f & (1 << 30)) for f in flags], [False, True, False])
+        self.assertEqual(order, [2, 1, 0])
         operators = [e[1] for e in log if e[0] == "operator"]
         for idname in ("pointanim.stack_add", "pointanim.stack_remove", "pointanim.stack_move"):
             self.assertIn(idname, operators)

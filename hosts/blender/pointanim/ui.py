@@ -33,8 +33,16 @@ class POINTANIM_UL_stack(bpy.types.UIList):
         row.prop(item, "solo", text="", emboss=False, icon="SOLO_ON" if item.solo else "SOLO_OFF")
 
     def filter_items(self, context, data, propname):
-        count = len(getattr(data, propname))
-        return [], list(reversed(range(count)))
+        """Top first; the list's search field filters by name as Blender's lists do."""
+        items = getattr(data, propname)
+        pattern = getattr(self, "filter_name", "")
+        flags = []
+        if pattern:
+            flags = bpy.types.UI_UL_list.filter_items_by_name(
+                pattern, self.bitflag_filter_item, items, "name"
+            )
+        count = len(items)
+        return flags, [count - 1 - index for index in range(count)]
 
 
 class VIEW3D_PT_pointanim(bpy.types.Panel):
