@@ -210,8 +210,13 @@ class ClearMessages(t.unittest.TestCase):
             (
                 "layer_in_stroke.json",
                 [
-                    {"type": "camera", "eye": [0, 0, 5], "target": [0, 0, 0], "up": [0, 1, 0],
-                     "fov_y_deg": 40},
+                    {
+                        "type": "camera",
+                        "eye": [0, 0, 5],
+                        "target": [0, 0, 0],
+                        "up": [0, 1, 0],
+                        "fov_y_deg": 40,
+                    },
                     {"type": "tool", "name": "mask", "radius": 0.2},
                     {"type": "press", "x": 1, "y": 2},
                     layer,

@@ -38,8 +38,12 @@ def manifest_entry(name):
 def play_clip(animation):
     """Makes the glTF importer's action of `animation` the armature's (the host's --animation)."""
     armature = next(o for o in bpy.data.objects if o.type == "ARMATURE")
-    actions = [a for a in bpy.data.actions if a.name == animation or a.name.startswith(animation + "_")]
-    assert len(actions) == 1, f"no single action for '{animation}': {[a.name for a in bpy.data.actions]}"
+    actions = [
+        a for a in bpy.data.actions if a.name == animation or a.name.startswith(animation + "_")
+    ]
+    assert (
+        len(actions) == 1
+    ), f"no single action for '{animation}': {[a.name for a in bpy.data.actions]}"
     armature.animation_data.action = actions[0]
 
 
@@ -90,9 +94,18 @@ class ReplayedStackSessions(t.unittest.TestCase):
         _, ours = t.read_pc2(ours_path)
         keys_path = t.work(name + ".host.stack")
         run = t.host(
-            "--quiet", "replay", scene, session, "--animation", entry["animation"],
-            "--pc2", t.work(name + ".host.pc2"), "--frames", "%d:%d" % FRAMES,
-            "--keys", keys_path,
+            "--quiet",
+            "replay",
+            scene,
+            session,
+            "--animation",
+            entry["animation"],
+            "--pc2",
+            t.work(name + ".host.pc2"),
+            "--frames",
+            "%d:%d" % FRAMES,
+            "--keys",
+            keys_path,
         )
         self.assertEqual(run.returncode, 0, run.stderr)
         _, theirs = t.read_pc2(t.work(name + ".host.pc2"))
@@ -282,7 +295,6 @@ class RecordedStack(t.unittest.TestCase):
         bpy.ops.pointanim.bake_pc2(filepath=again_path, frame_start=FRAMES[0], frame_end=FRAMES[1])
         _, again = t.read_pc2(again_path)
         self.assertLess(np.abs(again - ours).max(), RELATIVE * size)
-
 
 
 class StackControls(t.unittest.TestCase):

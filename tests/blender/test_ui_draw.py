@@ -79,8 +79,15 @@ class RecordingLayout:
         listed = self._child("box")
         for index in rows:
             ui_list.draw_item(
-                None, bpy.context, listed._child("row"), dataptr, items[index], 0, active_dataptr,
-                active_propname, index,
+                None,
+                bpy.context,
+                listed._child("row"),
+                dataptr,
+                items[index],
+                0,
+                active_dataptr,
+                active_propname,
+                index,
             )
 
     def label(self, text="", icon="NONE"):
@@ -217,8 +224,16 @@ class Drawing(t.unittest.TestCase):
         self.assertEqual(
             props,
             # the layer list's one row, then the current layer's weight and settings
-            ["name", "mute", "solo", "weight", "interpolation", "relax_iterations",
-             "relax_strength", "onion_skin"],
+            [
+                "name",
+                "mute",
+                "solo",
+                "weight",
+                "interpolation",
+                "relax_iterations",
+                "relax_strength",
+                "onion_skin",
+            ],
         )
         source.pointanim.onion_skin = True  # its count and step appear while it is on
         props = [entry[1] for entry in draw_panel(bpy.context) if entry[0] == "prop"]
@@ -246,9 +261,7 @@ class Drawing(t.unittest.TestCase):
         self.assertIn(("list", "POINTANIM_UL_stack", "stack", "stack_index", 1), log)
         rows = [e[2] for e in log if e[0] == "prop" and e[1] in ("name", "mute", "solo")]
         # top first: tweak (muted), fix, Layer 1
-        self.assertEqual(
-            rows, ["tweak", True, False, "fix", False, False, "Layer 1", False, False]
-        )
+        self.assertEqual(rows, ["tweak", True, False, "fix", False, False, "Layer 1", False, False])
         # The list's search field filters by name (Blender's flag for the shown items).
         import types
 

@@ -533,7 +533,9 @@ class Layer(_Handle):
         return index.value
 
     def stack_select(self, index):
-        self._check(self.lib.pa_layer_stack_select(self.handle, int(index)), "pa_layer_stack_select")
+        self._check(
+            self.lib.pa_layer_stack_select(self.handle, int(index)), "pa_layer_stack_select"
+        )
 
     def stack_current(self):
         index = ctypes.c_uint32()
@@ -561,7 +563,9 @@ class Layer(_Handle):
         )
 
     def stack_remove(self, index):
-        self._check(self.lib.pa_layer_stack_remove(self.handle, int(index)), "pa_layer_stack_remove")
+        self._check(
+            self.lib.pa_layer_stack_remove(self.handle, int(index)), "pa_layer_stack_remove"
+        )
 
     def stack_move(self, source, target):
         self._check(

@@ -226,7 +226,10 @@ class POINTANIM_OT_stack_move(bpy.types.Operator):
 
     direction: EnumProperty(
         name="Direction",
-        items=(("UP", "Up", "Towards the top of the stack"), ("DOWN", "Down", "Towards the bottom")),
+        items=(
+            ("UP", "Up", "Towards the top of the stack"),
+            ("DOWN", "Down", "Towards the bottom"),
+        ),
     )
 
     @classmethod
@@ -276,9 +279,7 @@ class POINTANIM_OT_key_weight(bpy.types.Operator):
         given = self.properties.is_property_set
         frame = self.frame if given("frame") else context.scene.frame_current
         value = self.value if given("value") else state.layer.weight_at(frame)
-        _weight_edit(
-            obj, state, "a weight key", lambda: state.layer.set_weight_key(frame, value)
-        )
+        _weight_edit(obj, state, "a weight key", lambda: state.layer.set_weight_key(frame, value))
         session.recorder_note_weight(obj, frame, value)
         return {"FINISHED"}
 
@@ -300,7 +301,9 @@ class POINTANIM_OT_delete_weight_key(bpy.types.Operator):
     def execute(self, context):
         obj = _layered(context)
         state = layers.runtime(obj)
-        frame = self.frame if self.properties.is_property_set("frame") else context.scene.frame_current
+        frame = (
+            self.frame if self.properties.is_property_set("frame") else context.scene.frame_current
+        )
 
         def delete():
             try:
@@ -337,7 +340,9 @@ class POINTANIM_OT_mask_from_vertex_group(bpy.types.Operator):
     def execute(self, context):
         obj = _layered(context)
         active = context.active_object
-        name = self.group or (active.vertex_groups.active.name if active.vertex_groups.active else "")
+        name = self.group or (
+            active.vertex_groups.active.name if active.vertex_groups.active else ""
+        )
         group = active.vertex_groups.get(name)
         if group is None:
             raise layers.LayerError(f"'{active.name}' has no vertex group '{name}'")

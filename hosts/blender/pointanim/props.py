@@ -32,7 +32,11 @@ _TOOL_TEXT = {
     "smooth": ("Smooth", "Move vertices towards the mean of their neighbours", "BRUSH_SMOOTH"),
     "inflate": ("Inflate", "Push vertices along their normals", "BRUSH_INFLATE"),
     "erase": ("Erase", "Scale the layer's offsets towards none", "BRUSH_DISPLACEMENT_ERASER"),
-    "mask": ("Mask", "Paint the current layer's mask towards 0 (the layer fades there)", "BRUSH_MASK"),
+    "mask": (
+        "Mask",
+        "Paint the current layer's mask towards 0 (the layer fades there)",
+        "BRUSH_MASK",
+    ),
     "unmask": ("Unmask", "Paint the current layer's mask back towards 1", "MOD_MASK"),
 }
 _FALLOFF_TEXT = {

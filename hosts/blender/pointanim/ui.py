@@ -27,9 +27,7 @@ class POINTANIM_UL_stack(bpy.types.UIList):
         row = layout.row(align=True)
         row.active = item.active  # a layer that does not show is drawn greyed out
         row.prop(item, "name", text="", emboss=False, icon="MOD_DISPLACE")
-        row.prop(
-            item, "mute", text="", emboss=False, icon="HIDE_ON" if item.mute else "HIDE_OFF"
-        )
+        row.prop(item, "mute", text="", emboss=False, icon="HIDE_ON" if item.mute else "HIDE_OFF")
         row.prop(item, "solo", text="", emboss=False, icon="SOLO_ON" if item.solo else "SOLO_OFF")
 
     def filter_items(self, context, data, propname):
@@ -168,9 +166,7 @@ class VIEW3D_PT_pointanim(bpy.types.Panel):
         row.prop(settings, "weight", text="")
         keyed = any(f == frame for f, _ in state.layer.weight_keys())
         if keyed:
-            row.operator(
-                "pointanim.delete_weight_key", text="", icon="KEYFRAME_HLT"
-            ).frame = frame
+            row.operator("pointanim.delete_weight_key", text="", icon="KEYFRAME_HLT").frame = frame
         else:
             row.operator("pointanim.key_weight", text="", icon="KEYFRAME").frame = frame
         masked = state.layer.stack_info(state.layer.stack_current())[2]
