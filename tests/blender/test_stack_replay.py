@@ -208,6 +208,36 @@ class RecordedStack(t.unittest.TestCase):
     def push(self, message):
         bpy.ops.ed.undo_push(message=message)
 
+    def test_what_you_see_on_a_weighted_and_masked_layer(self):
+        """A move stroke on a layer of weight 0.4 over another layer's offsets brings the
+        grabbed vertex to the release pixel (the key is divided by the weight); masked to 0
+        the same stroke changes nothing."""
+        self.assertEqual(self.stroke(24, 1.35, (10.0, 10.0), "move"), {"FINISHED"})
+        bpy.ops.pointanim.stack_add(name="weighted")
+        self.settings().weight = 0.4
+        before = self.displayed()
+        vertex = self.front_vertex(before, 1.5)
+        press = self.project(before[vertex])
+        release = (press[0] - 14.0, press[1] + 9.0)
+        self.brush.tool, self.brush.radius, self.brush.strength = "move", 0.3, 1.0
+        with self.override():
+            points = [{"name": "", "x": x, "y": y} for x, y in (press, release)]
+            self.assertEqual(bpy.ops.pointanim.stroke(stroke=points), {"FINISHED"})
+        after = self.displayed()
+        np.testing.assert_allclose(self.project(after[vertex]), release, atol=0.02)
+        layer = self.addon.layers.runtime(self.src()).layer
+        self.assertEqual([f for f, _ in layer.keys()], [24])
+        # Masked to 0 everywhere: a stroke there leaves what is shown as it was.
+        state = self.addon.layers.runtime(self.src())
+        state.layer.set_mask(np.zeros(state.vertex_count, np.float32))
+        self.addon.layers.commit(self.src(), state)
+        masked = self.displayed()
+        press = self.project(masked[vertex])
+        with self.override():
+            points = [{"name": "", "x": x, "y": y} for x, y in (press, (press[0] + 20, press[1]))]
+            bpy.ops.pointanim.stroke(stroke=points)
+        np.testing.assert_allclose(self.displayed(), masked, atol=1e-6)
+
     def test_a_stack_made_in_blender_replays_in_the_host(self):
         path = t.work("recorded_stack.json")
         bpy.ops.pointanim.record_session(filepath=path)
