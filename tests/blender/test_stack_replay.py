@@ -238,6 +238,54 @@ class RecordedStack(t.unittest.TestCase):
             bpy.ops.pointanim.stroke(stroke=points)
         np.testing.assert_allclose(self.displayed(), masked, atol=1e-6)
 
+    def test_recording_a_stack_made_before_it_and_what_it_cannot_describe(self):
+        """The stack's layers, flags and interpolations at the start are written first (a
+        replay starts from one empty layer); renaming an edited layer is warned about."""
+        bpy.ops.pointanim.stack_add(name="fix")
+        self.item("fix").mute = True
+        bpy.ops.pointanim.stack_add(name="b")
+        self.settings().interpolation = "linear"
+        self.settings().stack_index = 1
+        path = t.work("recorded_later.json")
+        bpy.ops.pointanim.record_session(filepath=path)
+        self.push("recording")
+        self.settings().stack_index = 2
+        self.push("select b")
+        self.assertEqual(self.stroke(16, 1.4, (8.0, 10.0), "move"), {"FINISHED"})
+        self.assertEqual(self.stroke(40, 1.1, (-8.0, 6.0), "move"), {"FINISHED"})
+        recorder = self.addon.session.recorder
+        self.assertEqual(recorder.warnings, [])
+        self.item("b").name = "b2"
+        self.push("rename")
+        self.assertEqual(len(recorder.warnings), 1)
+        self.assertIn("'b' was renamed or removed", recorder.warnings[0])
+        self.item("b2").name = "b"  # back: the session can go on
+        self.push("rename back")
+        bpy.ops.pointanim.record_session()
+        with open(path, encoding="utf-8") as file:
+            events = json.load(file)["events"]
+        settings = [e for e in events if e["type"] in ("layer", "mute", "interpolation")]
+        self.assertEqual(
+            settings[:5],
+            [
+                {"type": "layer", "name": "fix"},
+                {"type": "mute", "value": True},
+                {"type": "layer", "name": "b"},
+                {"type": "interpolation", "mode": "linear"},
+                {"type": "layer", "name": "fix"},
+            ],
+        )
+        ours_path = t.work("recorded_later.blender.pc2")
+        bpy.ops.pointanim.bake_pc2(filepath=ours_path, frame_start=FRAMES[0], frame_end=FRAMES[1])
+        _, ours = t.read_pc2(ours_path)
+        _, theirs = t.host_replay_pc2(
+            t.ARM_SCENE, path, t.work("recorded_later.host.pc2"), "%d:%d" % FRAMES
+        )
+        self.assertLess(np.abs(t.to_gltf(ours) - theirs).max(), RELATIVE * model_size(self.src()))
+        bpy.context.scene.frame_set(28)  # between the keys: linear, not Catmull-Rom
+        skinned = t.to_gltf(t.evaluated_positions(self.src()))
+        self.assertGreater(np.abs(theirs[28] - skinned).max(), 0.01)
+
     def test_a_stack_made_in_blender_replays_in_the_host(self):
         path = t.work("recorded_stack.json")
         bpy.ops.pointanim.record_session(filepath=path)

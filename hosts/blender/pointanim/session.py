@@ -454,8 +454,7 @@ def stack_settings(layer):
     try:
         for index, name in enumerate(names):
             mute, solo, _ = layer.stack_flags(index)
-            if index != current:
-                layer.stack_select(index)
+            layer.stack_select(index)
             settings[name] = (mute, solo, layer.interpolation())
     finally:
         layer.stack_select(current)
