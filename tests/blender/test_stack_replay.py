@@ -253,7 +253,19 @@ class RecordedStack(t.unittest.TestCase):
         self.push("select b")
         self.assertEqual(self.stroke(16, 1.4, (8.0, 10.0), "move"), {"FINISHED"})
         self.assertEqual(self.stroke(40, 1.1, (-8.0, 6.0), "move"), {"FINISHED"})
+        # Dragging the weight field keys it at every step; Blender undoes the drag at once.
+        bpy.context.scene.frame_set(30)
+        for value in (0.9, 0.7, 0.5):
+            self.settings().weight = value
+        self.push("weight drag")
+        self.settings().weight = 0.25
+        self.push("weight typed")
+        bpy.ops.ed.undo()
+        bpy.ops.ed.undo()
+        bpy.ops.ed.redo()  # the drag's 0.5 again
+        self.assertAlmostEqual(self.settings().weight, 0.5)
         recorder = self.addon.session.recorder
+        self.assertFalse(recorder.diverged)
         self.assertEqual(recorder.warnings, [])
         self.item("b").name = "b2"
         self.push("rename")
@@ -264,6 +276,8 @@ class RecordedStack(t.unittest.TestCase):
         bpy.ops.pointanim.record_session()
         with open(path, encoding="utf-8") as file:
             events = json.load(file)["events"]
+        undo = [e["type"] for e in events if e["type"] in ("weight", "undo", "redo")]
+        self.assertEqual(undo, ["weight"] * 4 + ["undo"] * 4 + ["redo"] * 3)
         settings = [e for e in events if e["type"] in ("layer", "mute", "interpolation")]
         self.assertEqual(
             settings[:5],

@@ -626,17 +626,23 @@ class Recorder:
         self._edit(obj, "undescribable")
 
     def undo_or_redo(self, obj):
-        """Called after Blender's undo or redo changed the stored text of the object."""
+        """Called after Blender's undo or redo changed the stored text of the object. One
+        Blender step may hold several recorded changes (dragging the weight field keys the
+        weight at every step of the drag): the nearest recorded state with that text, before
+        or after, is the one restored, and each change between is undone or redone."""
         content = layers.stored_text(obj)
         if content == self.history[self.cursor]:
             return
-        if self.cursor > 0 and content == self.history[self.cursor - 1]:
-            kind = self.kinds[self.cursor]
-            self.cursor -= 1
-            self._restored(obj, kind, "undo")
-        elif self.cursor + 1 < len(self.history) and content == self.history[self.cursor + 1]:
-            self.cursor += 1
-            self._restored(obj, self.kinds[self.cursor], "redo")
+        back = [j for j in range(self.cursor - 1, -1, -1) if self.history[j] == content]
+        ahead = [j for j in range(self.cursor + 1, len(self.history)) if self.history[j] == content]
+        if back:
+            for index in range(self.cursor, back[0], -1):
+                self._restored(obj, self.kinds[index], "undo")
+            self.cursor = back[0]
+        elif ahead:
+            for index in range(self.cursor + 1, ahead[0] + 1):
+                self._restored(obj, self.kinds[index], "redo")
+            self.cursor = ahead[0]
         else:
             self.diverged = True
             print(
