@@ -39,6 +39,36 @@ class LayerError(RuntimeError):
     """A problem with a layered object that the user must fix (reported, not a traceback)."""
 
 
+class InactiveLayer(LayerError):
+    """An edit on a muted layer (or one not solo while another is): ignored with a warning."""
+
+
+def current_layer_name(state):
+    layer = state.layer
+    return layer.stack_name(layer.stack_current())
+
+
+def inactive_message(state, what="this edit"):
+    """Why an edit on the current layer would be ignored, or "" when the layer is active."""
+    layer = state.layer
+    index = layer.stack_current()
+    mute, solo, active = layer.stack_flags(index)
+    if active:
+        return ""
+    why = "muted" if mute else "not solo while another layer is"
+    return (
+        f"the current layer '{layer.stack_name(index)}' is {why}: {what} is ignored "
+        "(unmute it, or solo it)"
+    )
+
+
+def check_active(state, what="this edit"):
+    """Raises InactiveLayer when the current layer is not active."""
+    message = inactive_message(state, what)
+    if message:
+        raise InactiveLayer(message)
+
+
 def addon_preferences():
     addon = bpy.context.preferences.addons.get(__package__)
     return addon.preferences if addon is not None else None
@@ -142,7 +172,20 @@ def _store(obj, runtime):
         obj.pointanim.layer_text = text
     text.from_string(content)
     runtime.snapshot = content
+    sync_stack_items(obj, runtime)
     show_keys(obj, runtime.layer.keys())
+
+
+def sync_stack_items(obj, state):
+    """Gives the layer list's collection (`pointanim.stack`) one item per layer of the stack;
+    the items hold nothing themselves (their values are the stack's, props.py). Not from a
+    draw() (Blender forbids writing data there): after every store, and after undo and load."""
+    items = obj.pointanim.stack
+    count = state.layer.stack_count()
+    while len(items) < count:
+        items.add()
+    while len(items) > count:
+        items.remove(len(items) - 1)
 
 
 KEYS_PROPERTY = "pointanim key"
@@ -334,10 +377,40 @@ def _restore_source(obj):
         settings.source_auto_smooth_kept = False
 
 
+def _transfer_stack(old, new, old_rest, new_rest, tolerance):
+    """Every layer of `old`'s stack onto `new` (a new one-layer stack): pa_layer_transfer maps
+    the current layer's keys (and interpolation), so each layer is made current in turn in
+    both; names, weight keys, mute and solo are copied. A mask belongs to the old vertices and
+    has no mapping in the ABI: masked layers are returned by name (their mask is reset to 1).
+    Returns (the last TransferReport, unmatched vertex indices, masked layer names)."""
+    source, target = old.layer, new.layer
+    current = source.stack_current()
+    masked = []
+    report = unmatched = None
+    for index, name in enumerate(source.stack_names()):
+        source.stack_select(index)
+        if index == 0:
+            target.stack_rename(0, name)
+        else:
+            target.stack_add(name)
+        report, unmatched = target.transfer_from(source, old_rest, new_rest, tolerance)
+        for frame, value in source.weight_keys():
+            target.set_weight_key(frame, value)
+        mute, solo, _ = source.stack_flags(index)
+        target.stack_set_mute(index, mute)
+        target.stack_set_solo(index, solo)
+        if source.stack_info(index)[2]:
+            masked.append(name)
+    source.stack_select(current)
+    target.stack_select(current)
+    return report, unmatched, masked
+
+
 def transfer(context, obj, tolerance=-1.0):
-    """Maps the layer, made on the stored rest mesh, onto the source's edited mesh
-    (pa_layer_transfer), gives the output object the new topology, and keeps the new rest
-    mesh. Returns (TransferReport, unmatched vertex indices)."""
+    """Maps the stack, made on the stored rest mesh, onto the source's edited mesh
+    (pa_layer_transfer, layer by layer), gives the output object the new topology, and keeps
+    the new rest mesh. Returns (TransferReport, unmatched vertex indices, names of the layers
+    whose mask was reset)."""
     settings = obj.pointanim
     rest = settings.rest_mesh
     if rest is None:
@@ -354,8 +427,9 @@ def transfer(context, obj, tolerance=-1.0):
             old.layer.load_memory(content.encode("utf-8"))
         new = Runtime(lib, obj.data)
         try:
-            report, unmatched = new.layer.transfer_from(
-                old.layer,
+            report, unmatched, masked = _transfer_stack(
+                old,
+                new,
                 geometry.to_gltf(geometry.vertex_positions(rest)),
                 geometry.to_gltf(geometry.vertex_positions(obj.data)),
                 tolerance,
@@ -379,7 +453,7 @@ def transfer(context, obj, tolerance=-1.0):
         if previous.users == 0:
             bpy.data.meshes.remove(previous)
     update_output(obj, context.evaluated_depsgraph_get(), current_frame(context.scene))
-    return report, unmatched
+    return report, unmatched, masked
 
 
 def _drop(uid):
@@ -523,7 +597,7 @@ def update_all(scene, depsgraph, verify=False):
             ensure_render_input(obj)  # files saved before the add-on made it
             quiet_source(obj)
             try:
-                runtime(obj, verify=True)
+                sync_stack_items(obj, runtime(obj, verify=True))
             except (abi.PluginError, LayerError) as error:
                 if _load_errors.get(obj.pointanim.uid) != str(error):
                     print(f"Point Animation: '{obj.name}': {error}")
