@@ -229,5 +229,42 @@ class SculptHabits(t.unittest.TestCase):
         for frame, positions in zip((10, 20, 36), skinned):
             self.assertGreater(np.abs(positions - theirs[frame]).max(), 1e-3, frame)
 
+    def test_a_mirrored_stroke_is_recorded_and_replays_in_the_reference_host(self):
+        """Mirror Y (the object's local XZ plane, the plugin's rest plane z = 0 of the glTF
+        arm) is recorded as the tool event's "mirror": "z"; the host replays it to Blender's
+        positions, and the mirror made a difference (the same session without it differs)."""
+        scene = bpy.context.scene
+        session_path = t.work("mirror.json")
+        bpy.ops.pointanim.record_session(filepath=session_path)
+        bpy.ops.ed.undo_push(message="recording")
+        scene.frame_set(24)
+        brush = scene.pointanim_brush
+        brush.tool, brush.strength, brush.mirror = "move", 1.0, "Y"
+        positions = self.displayed()
+        press = self.project(positions[self.front_vertex(positions, 1.3)])
+        release = press + np.array((20.0, 15.0))
+        self.assertEqual(self.stroke([press, (press + release) / 2, release]), {"FINISHED"})
+        brush.mirror = "NONE"
+        bpy.ops.pointanim.record_session()
+        with open(session_path, encoding="utf-8") as file:
+            document = json.load(file)
+        tools = [e for e in document["events"] if e["type"] == "tool"]
+        self.assertEqual([e.get("mirror") for e in tools], ["z"])
+        blender_pc2 = t.work("mirror_blender.pc2")
+        bpy.ops.pointanim.bake_pc2(filepath=blender_pc2, frame_start=0, frame_end=48)
+        _, ours = t.read_pc2(blender_pc2)
+        _, theirs = t.host_replay_pc2(t.ARM_SCENE, session_path, t.work("mirror_host.pc2"), "0:48")
+        size = float(np.linalg.norm(theirs.max(axis=(0, 1)) - theirs.min(axis=(0, 1))))
+        difference = np.abs(t.to_gltf(ours) - theirs).max()
+        print(f"mirror: max |blender - host| {difference:.3g}, model size {size:.3g}")
+        self.assertLess(difference, 1e-5 * size)
+        for event in tools:
+            del event["mirror"]
+        plain_path = t.work("mirror_plain.json")
+        with open(plain_path, "w", encoding="utf-8") as file:
+            json.dump(document, file)
+        _, plain = t.host_replay_pc2(t.ARM_SCENE, plain_path, t.work("mirror_plain.pc2"), "0:48")
+        self.assertGreater(np.abs(plain[24] - theirs[24]).max(), 1e-2)
+
 
 t.run()

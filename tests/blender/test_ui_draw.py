@@ -571,7 +571,7 @@ class Drawing(t.unittest.TestCase):
     def test_tool_settings_and_preferences(self):
         log = []
         self.addon.sculpt.POINTANIM_TL_sculpt.draw_settings(bpy.context, RecordingLayout(log), None)
-        self.assertEqual([e[1] for e in log], ["tool", "radius", "strength", "falloff"])
+        self.assertEqual([e[1] for e in log], ["tool", "radius", "strength", "falloff", "mirror"])
         log = []
         preferences = bpy.context.preferences.addons["pointanim"].preferences
         type(preferences).draw(

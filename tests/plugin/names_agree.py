@@ -15,7 +15,11 @@ ENUMS = {  # C prefix -> (names.hpp table, abi.py dicts (together the table), pr
     "PA_TOOL_": ("tools", ("TOOLS",), "_TOOL_TEXT"),
     "PA_FALLOFF_": ("falloffs", ("FALLOFFS",), "_FALLOFF_TEXT"),
     "PA_INTERPOLATION_": ("interpolations", ("INTERPOLATIONS",), "_INTERPOLATION_TEXT"),
+    # The mirror's "none" has no name (a tool event without "mirror"); props.py maps its menu to
+    # the table's names through MIRROR_PLANES (values: names, or None for off).
+    "PA_MIRROR_": ("mirrors", ("MIRRORS",), "MIRROR_PLANES"),
 }
+UNNAMED = {"PA_MIRROR_NONE"}  # enum values no table names
 
 
 # The binding's defaults (abi.py) and where the plugin states them: (abi.py name, enum prefix,
@@ -66,7 +70,7 @@ def main():
     props = read(repo, "hosts", "blender", "pointanim", "props.py")
     problems = []
     for prefix, (table, binding, words) in ENUMS.items():
-        values = header_values(header, prefix)
+        values = {n: v for n, v in header_values(header, prefix).items() if n not in UNNAMED}
         entries = table_entries(names, table)
         if sorted(entries.values()) != sorted(values):
             problems.append("names.hpp %s names %s, pointanim.h declares %s"
@@ -79,6 +83,8 @@ def main():
             problems.append("abi.py %s = %s, but names.hpp and pointanim.h give %s"
                             % (" + ".join(binding), bound, expected))
         menu = python_dict(props, words, "props.py")
+        if words == "MIRROR_PLANES":
+            menu = {v for v in menu.values() if v is not None}
         if set(menu) != set(expected):
             problems.append("props.py %s words %s, the table names %s"
                             % (words, sorted(menu), sorted(expected)))

@@ -41,6 +41,8 @@ TOOLS = {"move": 0, "smooth": 1, "inflate": 2, "erase": 3, "mask": 4, "unmask": 
 MASK_TOOLS = ("mask", "unmask")
 # pa_falloff
 FALLOFFS = {"smooth": 0, "linear": 1, "constant": 2, "sphere": 3}
+# A tool event's "mirror" (pa_mirror; absent: 0, none): the plane of the plugin's rest positions.
+MIRRORS = {"x": 1, "y": 2, "z": 3}
 
 
 class PluginError(RuntimeError):
@@ -382,6 +384,15 @@ class Layer(_Handle):
             "pa_layer_get_relax",
         )
         return iterations.value, strength.value
+
+    def set_mirror(self, axis):
+        """Mirrors later edits across the plugin's rest plane `axis` ("x", "y", "z"; None: off)."""
+        if axis is not None and axis not in MIRRORS:
+            raise PluginError(f"unknown mirror '{axis}'")
+        self._check(
+            self.lib.pa_layer_set_mirror(self.handle, MIRRORS.get(axis, 0)),
+            "pa_layer_set_mirror",
+        )
 
     def set_interpolation(self, name):
         if name not in INTERPOLATIONS:

@@ -61,6 +61,16 @@ INTERPOLATION_ITEMS = _items(_INTERPOLATION_TEXT, abi.INTERPOLATIONS)
 TOOL_ITEMS = _items(_TOOL_TEXT, abi.TOOLS, with_value=True)
 FALLOFF_ITEMS = _items(_FALLOFF_TEXT, abi.FALLOFFS)
 
+# Blender's local axes and the plugin's (glTF) rest plane each mirrors across: the add-on binds
+# the layer to glTF-oriented rest positions (geometry.to_gltf: x, z, -y).
+MIRROR_ITEMS = [
+    ("NONE", "Off", "Strokes are not mirrored"),
+    ("X", "X", "Mirror across the object's local YZ plane"),
+    ("Y", "Y", "Mirror across the object's local XZ plane"),
+    ("Z", "Z", "Mirror across the object's local XY plane"),
+]
+MIRROR_PLANES = {"NONE": None, "X": "x", "Y": "z", "Z": "y"}
+
 
 def _layer_state(settings):
     from . import layers
@@ -416,6 +426,12 @@ class PointAnimBrush(bpy.types.PropertyGroup):
         subtype="FACTOR",  # the radial control (Shift+F) shows a factor as a ring
     )
     falloff: EnumProperty(name="Falloff", items=FALLOFF_ITEMS, default="smooth")
+    mirror: EnumProperty(
+        name="Mirror",
+        description="Mirror strokes across a plane of the object's own (rest) space",
+        items=MIRROR_ITEMS,
+        default="NONE",
+    )
     radius_zoom: FloatVectorProperty(
         name="Radius Zoom",
         description="Pixels per world unit at the brush in the view (for the radial control)",

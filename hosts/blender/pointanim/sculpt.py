@@ -88,6 +88,8 @@ class ViewportStroke:
         self.view = camera.RegionView(region, region_3d, behind)
         self.sculptor = session.Sculptor(context, obj)
         self.brush = brush if brush is not None else brush_settings(context.scene)
+        # The plugin's mirror plane for this stroke (None: off), from the scene's brush.
+        self.mirror = props.MIRROR_PLANES[context.scene.pointanim_brush.mirror]
         self.frame = context.scene.frame_current
         recorder = session.recorder
         self.recorder = recorder if recorder is not None and recorder.matches(obj) else None
@@ -115,6 +117,7 @@ class ViewportStroke:
         layers.check_active(self.sculptor.state, "a stroke")
         self.sculptor.set_camera(self.view.camera, self.viewport)
         self.sculptor.set_brush(*self.brush)
+        self.sculptor.set_mirror(self.mirror)
         x, y = self.view.session_pixel(mx, my, self.viewport)
         self.hit = self.sculptor.press(x, y)
         if self.hit is None:
@@ -133,7 +136,9 @@ class ViewportStroke:
             raise layers.InactiveLayer(layers.inactive_message(self.sculptor.state, "a stroke"))
         self.sculptor.commit()
         if self.recorder is not None:
-            self.recorder.stroke(self.obj, self.view.camera, self.frame, self.brush, self.points)
+            self.recorder.stroke(
+                self.obj, self.view.camera, self.frame, self.brush, self.points, self.mirror
+            )
 
     def cancel(self):
         x, y = self.view.session_pixel(*(self.last or (0.0, 0.0)), self.viewport)
@@ -498,6 +503,7 @@ class POINTANIM_TL_sculpt(bpy.types.WorkSpaceTool):
         layout.prop(brush, "radius")
         layout.prop(brush, "strength")
         layout.prop(brush, "falloff", text="")
+        layout.prop(brush, "mirror")
 
 
 class POINTANIM_TL_sculpt_pose(POINTANIM_TL_sculpt):

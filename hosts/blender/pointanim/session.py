@@ -135,6 +135,12 @@ def _parse_event(raw, where):
                 f"{where}: unknown falloff '{falloff}' (one of {', '.join(abi.FALLOFFS)})"
             )
         event["falloff"] = falloff
+        mirror = raw.get("mirror")
+        if mirror is not None and mirror not in abi.MIRRORS:
+            raise SessionError(
+                f"{where}: unknown mirror {mirror!r} (one of {', '.join(abi.MIRRORS)})"
+            )
+        event["mirror"] = mirror
     elif kind == "interpolation":
         mode = raw.get("mode", abi.DEFAULT_INTERPOLATION)
         if mode not in abi.INTERPOLATIONS:
@@ -239,6 +245,10 @@ class Sculptor:
 
     def set_brush(self, tool, radius, strength, falloff):
         self.picker.set_brush(tool, radius, strength, falloff)
+
+    def set_mirror(self, axis):
+        """The plugin's mirror plane for later strokes ("x", "y", "z"; None: off)."""
+        self.state.layer.set_mirror(axis)
 
     def set_frame(self, frame):
         self.scene.frame_set(int(frame))
@@ -366,6 +376,7 @@ def replay(context, obj, path, reset=True):
                         sculptor.set_brush(
                             event["name"], event["radius"], event["strength"], event["falloff"]
                         )
+                        sculptor.set_mirror(event["mirror"])
                     elif kind == "interpolation":
                         sculptor.set_interpolation(event["mode"])
                     elif kind == "press":
@@ -570,8 +581,9 @@ class Recorder:
         self._sync(state, select_current=True)
         self.edited.add(self.model_current)
 
-    def stroke(self, obj, session_camera, frame, brush, points):
-        """A committed stroke: points are [(type, x, y)] in session pixels."""
+    def stroke(self, obj, session_camera, frame, brush, points, mirror=None):
+        """A committed stroke: points are [(type, x, y)] in session pixels; `mirror` the
+        plugin's mirror plane it was made with (None: off)."""
         self._before_edit(obj)
         key = session_camera.key()
         if key != self.last_camera:
@@ -580,18 +592,19 @@ class Recorder:
         if frame != self.last_frame:
             self.events.append({"type": "frame", "frame": int(frame)})
             self.last_frame = frame
-        if brush != self.last_brush:
+        if (brush, mirror) != self.last_brush:
             tool, radius, strength, falloff = brush
-            self.events.append(
-                {
-                    "type": "tool",
-                    "name": tool,
-                    "radius": radius,
-                    "strength": strength,
-                    "falloff": falloff,
-                }
-            )
-            self.last_brush = brush
+            event = {
+                "type": "tool",
+                "name": tool,
+                "radius": radius,
+                "strength": strength,
+                "falloff": falloff,
+            }
+            if mirror is not None:
+                event["mirror"] = mirror
+            self.events.append(event)
+            self.last_brush = (brush, mirror)
         for kind, x, y in points:
             self.events.append({"type": kind, "x": float(x), "y": float(y)})
         self._edit(obj, "edit")
