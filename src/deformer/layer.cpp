@@ -576,7 +576,8 @@ size_t offsets_bytes(const spline::SparseOffsets& offsets) {
 
 Layer::MemoryUsage Layer::memory_usage() const {
   MemoryUsage usage;
-  usage.bind_bytes = tangent_space::bind_data_bytes(bind_data_);
+  usage.bind_bytes = tangent_space::bind_data_bytes(bind_data_) +
+                     mirror_partner_.capacity() * sizeof(uint32_t);  // only with a mirror
   usage.scratch_bytes = cache_->bytes();
   for (const StackLayer& layer : layers_) {
     usage.key_bytes += layer.mask.capacity() * sizeof(float) +
