@@ -125,16 +125,7 @@ class VIEW3D_PT_pointanim(bpy.types.Panel):
             header.label(text="Vertices")
             header.label(text="", icon="BLANK1")
         for frame, vertices in keys:
-            row = box.row(align=True)
-            jump = row.operator(
-                "pointanim.jump_to_key",
-                text=str(frame),
-                icon="KEYFRAME_HLT" if frame == current else "KEYFRAME",
-                depress=frame == current,
-            )
-            jump.frame = frame
-            row.label(text=str(vertices))
-            row.operator("pointanim.delete_key", text="", icon="X").frame = frame
+            _key_row(box, frame, current, str(vertices), "pointanim.delete_key")
         if not keys:
             for line in _wrap("Sculpt with the Point Animation tool to add a key", WRAP):
                 box.label(text=line)
@@ -181,16 +172,7 @@ class VIEW3D_PT_pointanim(bpy.types.Panel):
         box = layout.box()
         box.label(text=f"Weight keys ({len(weights)})")
         for frame, value in weights:
-            row = box.row(align=True)
-            jump = row.operator(
-                "pointanim.jump_to_key",
-                text=str(frame),
-                icon="KEYFRAME_HLT" if frame == current else "KEYFRAME",
-                depress=frame == current,
-            )
-            jump.frame = frame
-            row.label(text=f"{value:.3g}")
-            row.operator("pointanim.delete_weight_key", text="", icon="X").frame = frame
+            _key_row(box, frame, current, f"{value:.3g}", "pointanim.delete_weight_key")
         if not weights:
             for line in _wrap("Without weight keys the layer's weight is 1", WRAP):
                 box.label(text=line)
@@ -222,6 +204,21 @@ def _text_width(text):
         return blf.dimensions(0, text)[0]
     except Exception:  # no font: a conservative average width
         return 6.5 * len(text)
+
+
+def _key_row(box, frame, current, text, delete_operator):
+    """One key's row in a key list: the frame as a button that jumps there (pressed at the
+    current frame), `text`, and the `delete_operator` button for that frame."""
+    row = box.row(align=True)
+    jump = row.operator(
+        "pointanim.jump_to_key",
+        text=str(frame),
+        icon="KEYFRAME_HLT" if frame == current else "KEYFRAME",
+        depress=frame == current,
+    )
+    jump.frame = frame
+    row.label(text=text)
+    row.operator(delete_operator, text="", icon="X").frame = frame
 
 
 def _wrap(text, width):
