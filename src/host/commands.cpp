@@ -119,22 +119,6 @@ std::string key_summary(const Plugin& plugin, const LayerHandle& layer) {
   return text;
 }
 
-// Loads a stack (or layer) file into `layer`; a failure names the file (and the scene when the
-// topology differs).
-void load_stack(const Plugin& plugin, const LayerHandle& layer, const fs::path& path,
-                const AnimatedScene& scene) {
-  const pa_status status = plugin.api().pa_layer_load_file(layer.get(), path.c_str());
-  if (status == PA_OK)
-    return;
-  const char* reason = plugin.api().pa_layer_last_error(layer.get());
-  std::string message = (reason != nullptr && *reason != '\0') ? reason : status_name(status);
-  if (message.find(path.string()) == std::string::npos)
-    message = path.string() + ": " + message;
-  if (status == PA_ERROR_TOPOLOGY_MISMATCH)
-    message += " (scene " + scene.source() + ")";
-  throw HostError(exit_status_of(status), message);
-}
-
 std::string frames_summary(uint32_t written, FrameRange range) {
   if (written == 0)
     return "no frame output requested";
@@ -152,7 +136,7 @@ int run_info(const GlobalOptions& global, const fs::path& scene_path,
     const Plugin plugin = open_plugin(global);
     const AnimatedScene animated(io::Scene(scene), std::nullopt, fps);
     LayerHandle layer(plugin.api(), animated.mesh(), refused_mesh(animated));
-    load_stack(plugin, layer, *stack, animated);
+    layer.load_file(stack->string(), animated.source());
     layers = layer_rows(plugin, layer);
   }
   struct AnimationRow {
@@ -297,7 +281,7 @@ int run_bake(const GlobalOptions& global, const RunOptions& run, const fs::path&
 
   LayerHandle layer(plugin.api(), scene.mesh(), refused_mesh(scene));
   bind_to_rest(global, plugin.api(), layer, scene);
-  load_stack(plugin, layer, keys, scene);
+  layer.load_file(keys.string(), scene.source());
   io::AtomicBatch batch;
   const uint32_t written = write_frames(scene, layer, range, run.outputs, !global.quiet, batch);
   batch.commit();

@@ -101,6 +101,19 @@ void LayerHandle::bind(const io::Scene& scene, const std::string& context) {
   check(api_.pa_layer_bind(layer_, floats(scene.rest_positions)), context);
 }
 
+void LayerHandle::load_file(const std::string& path, const std::string& scene_source) const {
+  const pa_status status = api_.pa_layer_load_file(layer_, path.c_str());
+  if (status == PA_OK)
+    return;
+  const char* reason = api_.pa_layer_last_error(layer_);
+  std::string message = (reason != nullptr && *reason != '\0') ? reason : status_name(status);
+  if (message.find(path) == std::string::npos)
+    message = path + ": " + message;
+  if (status == PA_ERROR_TOPOLOGY_MISMATCH)
+    message += " (scene " + scene_source + ")";
+  throw HostError(exit_status_of(status), message);
+}
+
 void LayerHandle::evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3> displayed,
                            const std::string& context) const {
   if (skinned.size() != vertex_count_ || displayed.size() != vertex_count_) {

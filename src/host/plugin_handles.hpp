@@ -47,6 +47,9 @@ class LayerHandle {
   // only where their skins are equal too (io::weld_keys), and the fold guard's clusters follow
   // the skin (io::skin_hint). A static scene binds on positions alone.
   void bind(const io::Scene& scene, const std::string& context);
+  // Loads a stack (or layer) file; throws HostError naming the file (and `scene_source` when
+  // the topology differs), with the exit status of the plugin's error.
+  void load_file(const std::string& path, const std::string& scene_source) const;
   void evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3> displayed,
                 const std::string& context) const;
 

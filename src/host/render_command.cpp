@@ -236,20 +236,6 @@ Plugin open_plugin(const GlobalOptions& global) {
   }
 }
 
-void load_layer_file(const PluginApi& api, const LayerHandle& layer, const fs::path& path,
-                     const AnimatedScene& scene) {
-  const pa_status status = api.pa_layer_load_file(layer.get(), path.c_str());
-  if (status == PA_OK)
-    return;
-  const char* reason = api.pa_layer_last_error(layer.get());
-  std::string message = (reason != nullptr && *reason != '\0') ? reason : status_name(status);
-  if (message.find(path.string()) == std::string::npos)
-    message = path.string() + ": " + message;
-  if (status == PA_ERROR_TOPOLOGY_MISMATCH)
-    message += " (scene " + scene.source() + ")";
-  throw HostError(exit_status_of(status), message);
-}
-
 std::vector<int32_t> key_frames(const PluginApi& api, const LayerHandle& layer) {
   uint32_t count = 0;
   layer.check(api.pa_layer_key_count(layer.get(), &count), "key count");
@@ -527,7 +513,7 @@ class RenderRun {
         };
         replay_session(*session_, input.string(), scene, api, *layer_, picker, warn);
       } else {
-        load_layer_file(api, *layer_, input, scene);
+        layer_->load_file(input.string(), scene.source());
       }
     }
     if (given("--layer")) {
