@@ -749,9 +749,9 @@ void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> de
 
 namespace {
 // cos(guard_inner_degrees) and cos(guard_outer_degrees) (std::cos is not constexpr here).
-constexpr float cos_inner = 0.96592582628906829f;
-constexpr float cos_outer = 0.70710678118654752f;
-static_assert(guard_inner_degrees == 15.0f && guard_outer_degrees == 45.0f);
+constexpr float cos_inner = 0.99862953475457387f;
+constexpr float cos_outer = 0.93969262078590838f;
+static_assert(guard_inner_degrees == 3.0f && guard_outer_degrees == 20.0f);
 }  // namespace
 
 GuardAction guard_frame(const PatchField& field, const float* rotations, uint32_t v, Frame& frame) {

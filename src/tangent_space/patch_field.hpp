@@ -21,10 +21,11 @@ inline constexpr size_t rotation_stride = 4;
 
 // Guard angles (degrees): a frame within `guard_inner_degrees` of its patch frame is kept as the
 // relaxed surface gives it; beyond, it is turned back toward the patch frame, fully from
-// `guard_outer_degrees` on, so that it never leaves the patch frame by more than about 19
-// degrees (a frame that folded with the surface cannot pull the offset with it).
-inline constexpr float guard_inner_degrees = 15.0f;
-inline constexpr float guard_outer_degrees = 45.0f;
+// `guard_outer_degrees` on, so that it never leaves the patch frame by more than about 6.4
+// degrees (a frame that folded with the surface cannot pull the offset with it, and a frame that
+// lags a fast-turning joint is carried along with the skeleton's patch).
+inline constexpr float guard_inner_degrees = 3.0f;
+inline constexpr float guard_outer_degrees = 20.0f;
 
 // Bind-time data: clusters of nearby (welded) vertices, each with a patch of nearby clusters,
 // and for every vertex the clusters its rotation blends and its rest frame.

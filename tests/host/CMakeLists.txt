@@ -59,11 +59,9 @@ endforeach()
 # The frame measurements shared by `pointanim frames-report` and the frame tests.
 pa_add_test(pa_host_frames_report_test SOURCES frames_report_test.cpp LIBS pa_host_frames_report)
 # Issue 13 on the Fox (three clips) and CesiumMan: jumps, flips, cracks and continuity of the
-# layer's frames (label `frames`: it measures the frame method against the issue's limits; the
-# jump check, which three clips still fail, is labelled `open` instead).
+# layer's frames (label `frames`: it measures the frame method against the issue's limits).
 pa_add_test(pa_host_real_character_frames_test SOURCES real_character_frames_test.cpp
-            LIBS pa_host_frames_report pa_deformer pa_test_support LABELS frames
-            OPEN "*OffsetsDoNotJumpBeyondTheSkeleton*")
+            LIBS pa_host_frames_report pa_deformer pa_test_support LABELS frames)
 
 # `pointanim frames-report` (frames_report_e2e.py, one ctest per case): JSON shape and ranges on
 # the Fox, animation choice, the table, determinism, bad input.

@@ -381,22 +381,34 @@ static void frames_match_independent_values(void) {
   CHECK(in_plane == VERTICES);
   pa_layer_destroy(plane);
 
-  /* The waved grid bent about y: z is the area-weighted normal of the relaxed copy, for the
-   * default settings, other settings and no relax; every frame right-handed. */
+  /* The waved grid turned and moved rigidly from its rest: z is the area-weighted normal of
+   * the relaxed copy, for the default settings, other settings and no relax; every frame
+   * right-handed. (A rigid pose is where the fold guard keeps every frame as the surface gives
+   * it; on the bent pose below it turns some frames toward the skeleton-like patch rotation,
+   * docs/tangent-space.md, so there z is only near the relaxed normal.) */
   pa_layer* layer = new_bound_layer();
   if (layer == NULL)
     return;
-  relaxed_normals(skinned, 0, 0.0, unrelaxed);
+  static float rigid_rest[3 * VERTICES];
+  set_pose(20.0);
+  for (uint32_t v = 0; v < VERTICES; ++v) {
+    const double p[3] = {rest[3 * v], rest[3 * v + 1], rest[3 * v + 2]};
+    double q[3];
+    turn(p, q);
+    for (int c = 0; c < 3; ++c)
+      rigid_rest[3 * v + c] = (float)(q[c] + pose_translation[c]);
+  }
+  relaxed_normals(rigid_rest, 0, 0.0, unrelaxed);
   const struct {
     uint32_t iterations;
     float strength;
   } settings[] = {{10, 0.5f}, {3, 1.0f}, {0, 0.5f}};
   for (size_t k = 0; k < sizeof settings / sizeof settings[0]; ++k) {
     CHECK_OK(pa_layer_set_relax(layer, settings[k].iterations, settings[k].strength));
-    CHECK_OK(pa_layer_frames(layer, skinned, frames));
+    CHECK_OK(pa_layer_frames(layer, rigid_rest, frames));
     /* docs/tangent-space.md: a piece of fewer than 64 vertices is not relaxed. */
     const uint32_t effective = VERTICES < 64 ? 0u : settings[k].iterations;
-    relaxed_normals(skinned, effective, settings[k].strength, normals);
+    relaxed_normals(rigid_rest, effective, settings[k].strength, normals);
     double worst = 0.0, relax_effect = 0.0;
     int right_handed = 0;
     for (uint32_t v = 0; v < VERTICES; ++v) {
@@ -418,9 +430,21 @@ static void frames_match_independent_values(void) {
     CHECK(effective == 0 || relax_effect > 0.05);
   }
 
-  /* Frames follow a rigid motion of the pose: M(R p + t) = R M(p). */
+  /* The bent pose: right-handed frames, z within 20 degrees of the relaxed normal (measured:
+   * 8.5 degrees at most, where the guard turns a frame toward its patch rotation). */
   CHECK_OK(pa_layer_set_relax(layer, 10, 0.5f));
   CHECK_OK(pa_layer_frames(layer, skinned, frames));
+  relaxed_normals(skinned, 0, 0.0, normals);
+  int near_normal = 0, bent_right_handed = 0;
+  for (uint32_t v = 0; v < VERTICES; ++v) {
+    near_normal += distance3(frames + 9 * v + 6, normals + 3 * v) <=
+                   2.0 * sin(10.0 * 3.14159265358979323846 / 180.0);
+    bent_right_handed += frame_is_right_handed(frames + 9 * v);
+  }
+  CHECK(near_normal == VERTICES);
+  CHECK(bent_right_handed == VERTICES);
+
+  /* Frames follow a rigid motion of the pose: M(R p + t) = R M(p). */
   posed(20.0, pose);
   CHECK_OK(pa_layer_frames(layer, pose, turned_frames));
   int follow = 0;

@@ -287,7 +287,8 @@ TEST(FoldGuardSkinHint, BadHintsAreRefused) {
 }
 
 // The eight-lane test keeps only frames guard_frame keeps, and nearly all of those well inside
-// the inner angle: frames turned from their patch frame by 0 to 30 degrees about random axes.
+// the inner angle: frames turned from their patch frame by 0 to twice the inner angle about random
+// axes.
 // Planted: the outer angle as the threshold, or the rest quaternion read in the wrong order,
 // fails it.
 TEST(FoldGuard, TheEightLaneKeepTestKeepsOnlyWhatTheGuardKeeps) {
@@ -314,7 +315,7 @@ TEST(FoldGuard, TheEightLaneKeepTestKeepsOnlyWhatTheGuardKeeps) {
     Frame patch{Vec3(0, 0, 1), Vec3(0, -1, 0), Vec3(1, 0, 0)};
     detail::guard_frame(field, rotations, v, patch);
     const Vec3 axis = glm::normalize(Vec3(uniform() - 0.5f, uniform() - 0.5f, uniform() - 0.5f));
-    turn_degrees[v] = 30.0f * uniform();
+    turn_degrees[v] = 2.0f * detail::guard_inner_degrees * uniform();
     const glm::mat3 turn = test::rotation(axis, turn_degrees[v] * 3.14159265f / 180.0f);
     frames[v] = Frame{turn * patch.x, turn * patch.y, turn * patch.z};
   }
@@ -333,7 +334,8 @@ TEST(FoldGuard, TheEightLaneKeepTestKeepsOnlyWhatTheGuardKeeps) {
         ASSERT_TRUE(kept) << "vertex " << first + j << " turned " << turn_degrees[first + j];
         ++certain;
       }
-      if (turn_degrees[first + j] < 14.0f && !field.blend_offsets.empty() &&
+      if (turn_degrees[first + j] < detail::guard_inner_degrees - 0.5f &&
+          !field.blend_offsets.empty() &&
           field.blend_offsets[first + j] != field.blend_offsets[first + j + 1])
         ++well_inside;
     }
