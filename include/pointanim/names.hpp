@@ -95,6 +95,47 @@ inline constexpr std::array<Named<EventType>, 18> event_types{{
     {EventType::pose_radius, "pose_radius"},
 }};
 
+// The fields each event may have besides "type", space-separated, in event_types order
+// (layers-and-poses.md: unknown fields are errors). The Blender add-on's session parser keeps
+// the same table (session.py EVENT_FIELDS; tests/plugin/names_agree.py compares them).
+struct EventFields {
+  EventType type;
+  std::string_view fields;
+};
+inline constexpr std::array<EventFields, 18> event_fields{{
+    {EventType::camera, "eye target up fov_y_deg"},
+    {EventType::ortho_camera, "eye target up height"},
+    {EventType::frame, "frame"},
+    {EventType::tool, "name radius strength falloff mirror"},
+    {EventType::interpolation, "mode"},
+    {EventType::press, "x y"},
+    {EventType::drag, "x y"},
+    {EventType::release, "x y"},
+    {EventType::delete_key, "frame"},
+    {EventType::undo, ""},
+    {EventType::redo, ""},
+    {EventType::layer, "name"},
+    {EventType::weight, "frame value"},
+    {EventType::delete_weight, "frame"},
+    {EventType::mute, "value"},
+    {EventType::solo, "value"},
+    {EventType::drivers, "joints"},
+    {EventType::pose_radius, "value"},
+}};
+
+// Whether `field` is one of the space-separated words of `fields`.
+constexpr bool has_field(std::string_view fields, std::string_view field) {
+  while (!fields.empty()) {
+    const size_t space = fields.find(' ');
+    if (fields.substr(0, space) == field)
+      return true;
+    if (space == std::string_view::npos)
+      break;
+    fields.remove_prefix(space + 1);
+  }
+  return false;
+}
+
 // The value spelled `name` (case-sensitive), or nullopt.
 template <class Enum, size_t N>
 constexpr std::optional<Enum> parse(const std::array<Named<Enum>, N>& table,
@@ -135,5 +176,13 @@ constexpr bool dense(const std::array<Named<Enum>, N>& table) {
   return true;
 }
 static_assert(dense(tools) && dense(falloffs) && dense(interpolations) && dense(event_types));
+
+constexpr bool fields_follow_event_types() {
+  for (size_t i = 0; i < event_fields.size(); ++i)
+    if (event_fields[i].type != event_types[i].value)
+      return false;
+  return event_fields.size() == event_types.size();
+}
+static_assert(fields_follow_event_types());
 
 }  // namespace pa::names

@@ -339,6 +339,17 @@ class SessionParser {
     const std::string type = type_member->get<std::string>();
     event_ = "event " + std::to_string(index) + " (" + type + "): ";
 
+    if (const auto known = names::parse(names::event_types, type)) {
+      const std::string_view allowed = names::event_fields[static_cast<size_t>(*known)].fields;
+      for (const auto& [field, value] : event.items()) {
+        if (field != "type" && !names::has_field(allowed, field))
+          fail_event("unknown field " + io::quoted(field) + " (" +
+                     (allowed.empty() ? std::string("this event has no fields besides \"type\"")
+                                      : "its fields are " + std::string(allowed)) +
+                     ")");
+      }
+    }
+
     const bool pointer_event = type == "press" || type == "drag" || type == "release";
     if (stroke_start_ && !pointer_event && is_known(type))
       fail_event("not allowed inside the stroke started at event " +

@@ -161,6 +161,18 @@ class ClearMessages(t.unittest.TestCase):
             ("bad_tool.json", [dict(tool, name="hammer")], "event 0", "unknown tool 'hammer'"),
             ("radius.json", [dict(tool, radius=0)], "event 0", "'radius' must be > 0"),
             (
+                "misspelled.json",
+                [camera, dict(tool, strenght=0.5)],
+                "event 1",
+                "unknown field 'strenght' in 'tool'",
+            ),
+            (
+                "undo_field.json",
+                [camera, {"type": "undo", "comment": "x"}],
+                "event 1",
+                "unknown field 'comment' in 'undo'",
+            ),
+            (
                 "open_stroke.json",
                 [camera, tool, {"type": "press", "x": 1, "y": 2}],
                 "",

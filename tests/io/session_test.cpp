@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <pointanim/io.hpp>
+#include <pointanim/names.hpp>
 
 #include <nlohmann/json.hpp>
 
@@ -101,7 +102,7 @@ TEST(Session, EveryEventKindParses) {
                  pointer("release", 3, 4),
                  {{"type", "delete_key"}, {"frame", 8.0}},  // 8.0 is the integer 8 in JSON
                  {{"type", "undo"}},
-                 {{"type", "redo"}, {"comment", "unknown event fields are ignored"}}};
+                 {{"type", "redo"}}};
   const Session session = parse(session_with(events).dump());
   ASSERT_EQ(session.events.size(), 9u);
   EXPECT_EQ(std::get<FrameEvent>(session.events[1]).frame, -3);
@@ -256,6 +257,29 @@ TEST(Session, NonFiniteNumbersNameTheEvent) {
   expect_error(head + "{\"type\": \"press\", \"x\": 1,, }]}", "event 2 (press): not valid JSON");
 }
 
+// layers-and-poses.md: unknown fields inside an event are errors naming the event (a misspelled
+// optional field would otherwise fall back to its default silently); unknown top-level keys are
+// still ignored. Every event kind refuses a field it does not have, and accepts all it has.
+TEST(Session, UnknownEventFieldsNameTheEventAndTheField) {
+  json strength = tool();
+  strength["strenght"] = 0.5;
+  expect_error(session_with({camera(), strength}),
+               "event 1 (tool): unknown field \"strenght\" (its fields are name radius strength "
+               "falloff mirror)");
+  expect_error(session_with({json{{"type", "undo"}, {"comment", "x"}}}),
+               "event 0 (undo): unknown field \"comment\" (this event has no fields besides "
+               "\"type\")");
+  for (const names::EventFields& entry : names::event_fields) {
+    json event{{"type", std::string(names::name_of(names::event_types, entry.type))}, {"extra", 1}};
+    expect_error(session_with({event}), "unknown field \"extra\"");
+  }
+  json full = tool();
+  full["strength"] = 0.5;
+  full["falloff"] = "linear";
+  full["mirror"] = "x";
+  EXPECT_NO_THROW(parse(session_with({camera(), full}).dump()));
+}
+
 TEST(Session, CameraFields) {
   json c = camera();
   c["fov_y_deg"] = 0;
@@ -323,10 +347,10 @@ TEST(Session, OrthoCameraFields) {
   c = ortho_camera();
   c["eye"] = {0, 0};
   expect_error(session_with({c}), "event 0 (ortho_camera): \"eye\" must be an array of 3 numbers");
-  // A fov_y_deg is not read (it is the perspective camera's field).
+  // A fov_y_deg is the perspective camera's field: an unknown field here.
   c = ortho_camera();
-  c["fov_y_deg"] = 500;
-  EXPECT_NO_THROW(parse(session_with({c}).dump()));
+  c["fov_y_deg"] = 50;
+  expect_error(session_with({c}), "event 0 (ortho_camera): unknown field \"fov_y_deg\"");
   // An ortho camera counts as the camera a press needs; inside a stroke it is refused.
   EXPECT_NO_THROW(
       parse(session_with({ortho_camera(), tool(), pointer("press"), pointer("release")}).dump()));

@@ -104,6 +104,21 @@ def main():
                 problems.append("abi.py %s = %r, the plugin's default (%s) is %r"
                                 % (default, bound, os.path.join(*where), plugin))
             print("%s: %r" % (default, bound))
+    # The fields of each event type: names.hpp event_fields and session.py EVENT_FIELDS.
+    body = re.search(r"\bevent_fields\{\{(.*?)\}\};", names, flags=re.S)
+    if not body:
+        problems.append("names.hpp: no table event_fields")
+    else:
+        plugin_fields = {
+            kind: tuple(fields.split())
+            for kind, fields in re.findall(r"\{EventType::(\w+),\s*\"([^\"]*)\"\}", body.group(1))
+        }
+        session = read(repo, "hosts", "blender", "pointanim", "session.py")
+        addon_fields = python_dict(session, "EVENT_FIELDS", "session.py")
+        if plugin_fields != addon_fields:
+            problems.append("session.py EVENT_FIELDS = %s, names.hpp event_fields = %s"
+                            % (addon_fields, plugin_fields))
+        print("event_fields: %d event types" % len(plugin_fields))
     for p in problems:
         print("MISMATCH: " + p)
     return 1 if problems else 0

@@ -59,6 +59,31 @@ def _vector(value, where, field):
     return tuple(_number(v, where, f"{field}[{i}]") for i, v in enumerate(value))
 
 
+# The fields each event may have besides "type" (layers-and-poses.md: unknown fields are
+# errors); the plugin's table is names::event_fields in include/pointanim/names.hpp, and
+# tests/plugin/names_agree.py checks that the two agree.
+EVENT_FIELDS = {
+    "camera": ("eye", "target", "up", "fov_y_deg"),
+    "ortho_camera": ("eye", "target", "up", "height"),
+    "frame": ("frame",),
+    "tool": ("name", "radius", "strength", "falloff", "mirror"),
+    "interpolation": ("mode",),
+    "press": ("x", "y"),
+    "drag": ("x", "y"),
+    "release": ("x", "y"),
+    "delete_key": ("frame",),
+    "undo": (),
+    "redo": (),
+    "layer": ("name",),
+    "weight": ("frame", "value"),
+    "delete_weight": ("frame",),
+    "mute": ("value",),
+    "solo": ("value",),
+    "drivers": ("joints",),
+    "pose_radius": ("value",),
+}
+
+
 def _field(event, name, where):
     if name not in event:
         raise SessionError(f"{where}: '{event['type']}' needs '{name}'")
@@ -84,6 +109,15 @@ def _parse_event(raw, where):
         raise SessionError(f"{where}: an event needs a 'type' string")
     _check_finite_everywhere(raw, where)
     kind = raw["type"]
+    if kind in EVENT_FIELDS:
+        for name in raw:
+            if name != "type" and name not in EVENT_FIELDS[kind]:
+                allowed = " ".join(EVENT_FIELDS[kind])
+                raise SessionError(
+                    f"{where}: unknown field '{name}' in '{kind}' ("
+                    + (f"its fields are {allowed}" if allowed else "it has no other fields")
+                    + ")"
+                )
     event = {"type": kind}
     if kind == "camera":
         event["eye"] = _vector(_field(raw, "eye", where), where, "eye")
