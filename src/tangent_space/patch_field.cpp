@@ -433,7 +433,9 @@ PatchField build_patch_field(const mesh::Topology& frame_topology, const mesh::A
     field.rest_spread.push_back(spread);
   }
 
-  // Cluster graph: clusters joined by a mesh edge, with the distance of their centroids.
+  // Cluster graph: clusters joined by a mesh edge, with the distance of their centroids (in
+  // CSR form, each link's length computed once: the patch searches below relax every link of
+  // every cluster they reach, about 40 clusters each).
   std::vector<std::vector<uint32_t>> linked(clusters);
   for (uint32_t v = 0; v < n; ++v) {
     if (cluster_of[v] == unreached)
@@ -443,14 +445,23 @@ PatchField build_patch_field(const mesh::Topology& frame_topology, const mesh::A
         linked[cluster_of[v]].push_back(cluster_of[w]);
     }
   }
+  std::vector<uint32_t> link_offsets(clusters + size_t{1}, 0u);
+  std::vector<uint32_t> link_targets;
+  std::vector<double> link_lengths;
   std::vector<double> spacing(clusters, 0.0);
   for (uint32_t c = 0; c < clusters; ++c) {
     std::sort(linked[c].begin(), linked[c].end());
     linked[c].erase(std::unique(linked[c].begin(), linked[c].end()), linked[c].end());
     double total = 0.0;
-    for (const uint32_t d : linked[c])
-      total += glm::length(centroid[d] - centroid[c]);
+    for (const uint32_t d : linked[c]) {
+      const double length = glm::length(centroid[d] - centroid[c]);
+      link_targets.push_back(d);
+      link_lengths.push_back(length);
+      total += length;
+    }
+    link_offsets[c + 1] = static_cast<uint32_t>(link_targets.size());
     spacing[c] = linked[c].empty() ? 0.0 : total / static_cast<double>(linked[c].size());
+    std::vector<uint32_t>().swap(linked[c]);
   }
 
   // Patches: the clusters within patch_reach spacings along the cluster graph (Dijkstra), one
@@ -465,30 +476,33 @@ PatchField build_patch_field(const mesh::Topology& frame_topology, const mesh::A
         std::vector<double> distance(clusters, INFINITY);
         std::vector<uint32_t> touched;
         using Entry = std::pair<double, uint32_t>;
-        std::vector<Entry> heap_storage;
+        std::vector<Entry> heap;  // a min-heap by (distance, cluster), reused between searches
+        const std::greater<> later;
         for (uint32_t c = range.begin(); c != range.end(); ++c) {
           const double radius = patch_reach * spacing[c];
           std::vector<std::pair<uint32_t, double>>& found =
               patches[c];  // (cluster, distance), c first
-          heap_storage.clear();
-          std::priority_queue<Entry, std::vector<Entry>, std::greater<>> heap(
-              std::greater<>(), std::move(heap_storage));
+          heap.clear();
+          found.reserve(64);  // patches hold 20-60: the capacity growth would reach 64 anyway
           distance[c] = 0.0;
           touched.assign(1, c);
-          heap.emplace(0.0, c);
+          heap.emplace_back(0.0, c);
           while (!heap.empty()) {
-            const auto [d, u] = heap.top();
-            heap.pop();
+            std::pop_heap(heap.begin(), heap.end(), later);
+            const auto [d, u] = heap.back();
+            heap.pop_back();
             if (d > distance[u])
               continue;
             found.emplace_back(u, d);
-            for (const uint32_t w : linked[u]) {
-              const double through = d + glm::length(centroid[w] - centroid[u]);
+            for (uint32_t k = link_offsets[u]; k < link_offsets[u + 1]; ++k) {
+              const uint32_t w = link_targets[k];
+              const double through = d + link_lengths[k];
               if (through < radius && through < distance[w]) {
                 if (distance[w] == INFINITY)
                   touched.push_back(w);
                 distance[w] = through;
-                heap.emplace(through, w);
+                heap.emplace_back(through, w);
+                std::push_heap(heap.begin(), heap.end(), later);
               }
             }
           }
