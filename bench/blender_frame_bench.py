@@ -143,6 +143,8 @@ def main():
         layers._suspended = 0 if not on else 1
         output.hide_viewport = on
         source.hide_set(not on)
+        if on:  # the add-on keeps the source out of the depsgraph while the plugin skins it
+            source.hide_viewport = False
         source.data.use_auto_smooth = users_auto_smooth if on else layered_auto_smooth
         smooth.show_viewport = False
 

@@ -156,6 +156,23 @@ SkinHint skin_hint(const Scene& scene);
 // of the rest pose). Deterministic: one pass per vertex, no cross-vertex sums.
 void skin(const Scene& scene, std::optional<uint32_t> animation, double time, std::span<Vec3> out);
 
+// Linear blend skinning from arrays, as a host's own rig gives them (Blender's Armature modifier
+// with vertex groups): out[v] = sum_i w_vi M_{j_vi} rest[v] / sum_i w_vi, or `base` rest[v] where
+// the weights add up to at most `unweighted_below` (Blender leaves such a vertex where its
+// object puts it). `matrices`: one row-major 3x4 affine map (12 floats) per joint; `base` one
+// more. Refuses (std::invalid_argument naming the item) mismatched sizes, a joint index past the
+// matrices, a negative or non-finite weight and non-finite matrices or rest positions.
+// Deterministic: one pass per vertex in double, in influence order.
+struct BlendSkin {
+  uint32_t influences = 0;
+  std::span<const uint32_t> joints;  // vertex_count * influences
+  std::span<const float> weights;    // vertex_count * influences
+  std::span<const float> matrices;   // 12 per joint
+  std::span<const float, 12> base;
+  double unweighted_below = 1e-4;
+};
+void blend_skin(std::span<const Vec3> rest, const BlendSkin& skin, std::span<Vec3> out);
+
 // ---------------------------------------------------------------- caches
 
 // Point caches built in memory and written atomically.

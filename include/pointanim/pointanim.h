@@ -34,7 +34,7 @@ extern "C" {
 #endif
 
 /* The ABI version this header describes; compare with pa_abi_version() after dlopen. */
-#define PA_ABI_VERSION 3
+#define PA_ABI_VERSION 4
 
 typedef enum pa_status {
   PA_OK = 0,
@@ -122,6 +122,14 @@ PA_API void pa_free(void* memory);
 PA_API pa_status pa_set_thread_count(uint32_t count);
 /* The number of threads the library's parallel work may use now (>= 1). */
 PA_API uint32_t pa_thread_count(void);
+/* Linear blend skinning for a host that poses its own rig (Blender's Armature modifier with
+ * vertex groups): out[v] = sum_i w_vi M_j rest[v] / sum_i w_vi, j = joints[v * influences + i],
+ * or base_matrix rest[v] where the weights add up to at most 1e-4. matrices: joint_count
+ * row-major 3x4 affine maps (12 floats each); weights >= 0. Errors go to pa_last_error. */
+PA_API pa_status pa_skin_linear(uint32_t vertex_count, const float* rest_xyz,
+                                uint32_t influences, const uint32_t* joints, const float* weights,
+                                uint32_t joint_count, const float* matrices,
+                                const float* base_matrix, float* out_xyz);
 
 /* ---- layer ---- */
 

@@ -2,10 +2,10 @@
 #include <algorithm>
 #include <atomic>
 #include <bit>
-#include <utility>
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <tbb/blocked_range.h>
@@ -26,13 +26,13 @@ namespace {
 void require_finite_skin(const Scene& scene, std::optional<uint32_t> animation, double time,
                          std::span<const Vec3> out) {
   std::atomic<bool> bad{false};
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, out.size(), 16384),
-                    [&](const tbb::blocked_range<size_t>& range) {
-                      for (size_t v = range.begin(); v != range.end(); ++v)
-                        if (!(std::isfinite(out[v].x) && std::isfinite(out[v].y) &&
-                              std::isfinite(out[v].z)))
-                          bad.store(true, std::memory_order_relaxed);
-                    });
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, out.size(), 16384),
+      [&](const tbb::blocked_range<size_t>& range) {
+        for (size_t v = range.begin(); v != range.end(); ++v)
+          if (!(std::isfinite(out[v].x) && std::isfinite(out[v].y) && std::isfinite(out[v].z)))
+            bad.store(true, std::memory_order_relaxed);
+      });
   if (!bad.load())
     return;
   for (size_t v = 0; v < out.size(); ++v) {
@@ -153,6 +153,65 @@ void skin(const Scene& scene, std::optional<uint32_t> animation, double time, st
         }
       });
   require_finite_skin(scene, animation, time, out);
+}
+
+void blend_skin(std::span<const Vec3> rest, const BlendSkin& skin, std::span<Vec3> out) {
+  const size_t n = rest.size();
+  const size_t k = skin.influences;
+  if (out.size() != n)
+    throw std::invalid_argument("blend_skin: " + std::to_string(out.size()) +
+                                " output positions for " + std::to_string(n) + " vertices");
+  if (skin.joints.size() != n * k || skin.weights.size() != n * k)
+    throw std::invalid_argument("blend_skin: " + std::to_string(skin.joints.size()) +
+                                " joints and " + std::to_string(skin.weights.size()) +
+                                " weights for " + std::to_string(n) + " vertices of " +
+                                std::to_string(k) + " influences");
+  if (skin.matrices.size() % 12 != 0)
+    throw std::invalid_argument("blend_skin: " + std::to_string(skin.matrices.size()) +
+                                " matrix floats, not a multiple of 12");
+  const size_t joint_count = skin.matrices.size() / 12;
+  for (size_t i = 0; i < skin.matrices.size(); ++i)
+    if (!std::isfinite(skin.matrices[i]))
+      throw std::invalid_argument("blend_skin: matrix " + std::to_string(i / 12) +
+                                  " is not finite");
+  for (size_t i = 0; i < 12; ++i)
+    if (!std::isfinite(skin.base[i]))
+      throw std::invalid_argument("blend_skin: the base matrix is not finite");
+  for (size_t i = 0; i < n * k; ++i) {
+    if (skin.joints[i] >= joint_count)
+      throw std::invalid_argument(
+          "blend_skin: vertex " + std::to_string(i / k) + " influence " + std::to_string(i % k) +
+          " names joint " + std::to_string(skin.joints[i]) + " of " + std::to_string(joint_count));
+    if (!(skin.weights[i] >= 0.0f && std::isfinite(skin.weights[i])))
+      throw std::invalid_argument("blend_skin: vertex " + std::to_string(i / k) + " influence " +
+                                  std::to_string(i % k) + " has a negative or non-finite weight");
+  }
+  for (size_t v = 0; v < n; ++v)
+    if (!(std::isfinite(rest[v].x) && std::isfinite(rest[v].y) && std::isfinite(rest[v].z)))
+      throw std::invalid_argument("blend_skin: rest position of vertex " + std::to_string(v) +
+                                  " is not finite");
+  auto apply = [](const float* m, const glm::dvec3& p) {
+    return glm::dvec3(m[0] * p.x + m[1] * p.y + m[2] * p.z + m[3],
+                      m[4] * p.x + m[5] * p.y + m[6] * p.z + m[7],
+                      m[8] * p.x + m[9] * p.y + m[10] * p.z + m[11]);
+  };
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& range) {
+        for (size_t v = range.begin(); v != range.end(); ++v) {
+          const glm::dvec3 p(rest[v]);
+          glm::dvec3 sum(0.0);
+          double total = 0.0;
+          for (size_t i = 0; i < k; ++i) {
+            const double weight = skin.weights[v * k + i];
+            if (weight == 0.0)
+              continue;
+            sum += weight * apply(skin.matrices.data() + 12 * size_t{skin.joints[v * k + i]}, p);
+            total += weight;
+          }
+          out[v] =
+              total > skin.unweighted_below ? Vec3(sum / total) : Vec3(apply(skin.base.data(), p));
+        }
+      });
 }
 
 }  // namespace pa::io

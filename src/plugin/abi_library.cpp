@@ -156,6 +156,33 @@ PA_API pa_status pa_set_thread_count(uint32_t count) {
   return pa::plugin::guarded(nullptr, [&] { pa::plugin::set_thread_count(count); });
 }
 
+PA_API pa_status pa_skin_linear(uint32_t vertex_count, const float* rest_xyz, uint32_t influences,
+                                const uint32_t* joints, const float* weights, uint32_t joint_count,
+                                const float* matrices, const float* base_matrix, float* out_xyz) {
+  return pa::plugin::guarded(nullptr, [&] {
+    const size_t n = vertex_count, entries = size_t{vertex_count} * influences;
+    if (n > 0) {
+      pa::plugin::require(rest_xyz, "rest_xyz");
+      pa::plugin::require(out_xyz, "out_xyz");
+    }
+    if (entries > 0) {
+      pa::plugin::require(joints, "joints");
+      pa::plugin::require(weights, "weights");
+    }
+    if (joint_count > 0)
+      pa::plugin::require(matrices, "matrices");
+    pa::plugin::require(base_matrix, "base_matrix");
+    static_assert(sizeof(pa::io::Vec3) == 3 * sizeof(float));
+    pa::io::BlendSkin skin{influences, std::span<const uint32_t>(joints, entries),
+                           std::span<const float>(weights, entries),
+                           std::span<const float>(matrices, size_t{joint_count} * 12),
+                           std::span<const float, 12>(base_matrix, 12)};
+    pa::io::blend_skin(
+        std::span<const pa::io::Vec3>(reinterpret_cast<const pa::io::Vec3*>(rest_xyz), n), skin,
+        std::span<pa::io::Vec3>(reinterpret_cast<pa::io::Vec3*>(out_xyz), n));
+  });
+}
+
 PA_API uint32_t pa_thread_count(void) {
   const tbb::task_arena* arena = pa::plugin::limiting_arena.load(std::memory_order_acquire);
   const int count = arena != nullptr ? arena->max_concurrency() : tbb::info::default_concurrency();

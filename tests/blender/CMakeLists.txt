@@ -40,6 +40,7 @@ endfunction()
 
 pa_add_blender_test(abi_binding test_abi_binding.py)
 pa_add_blender_test(replay_bake test_replay_bake.py)
+pa_add_blender_test(plugin_skin test_plugin_skin.py)
 pa_add_blender_test(spec_example test_spec_example.py)
 pa_add_blender_test(save_reopen test_save_reopen.py)
 pa_add_blender_test(transfer test_transfer.py)

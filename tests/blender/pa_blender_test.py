@@ -182,6 +182,23 @@ def evaluated_positions(obj):
     return co.reshape(-1, 3).astype(np.float64) @ m[:3, :3].T + m[:3, 3]
 
 
+def skinned_positions(source):
+    """World positions (Blender axes, float64 (n, 3)) of a layered source as its own modifiers
+    skin it. The add-on keeps such a source out of the viewport's depsgraph while the plugin
+    skins it (hosts/blender/pointanim/rig.py), so its evaluated copy would hold the rest shape:
+    it is let in for this one read, with the add-on's handlers suspended."""
+    import pointanim
+
+    kept = source.hide_viewport
+    with pointanim.layers.suspended():
+        source.hide_viewport = False
+        bpy.context.view_layer.update()
+        world = evaluated_positions(source)
+        source.hide_viewport = kept
+        bpy.context.view_layer.update()
+    return world
+
+
 def sculpt_set_up(case, frame):
     """A viewport-stroke test's set-up: the layered arm at `frame` (case.addon, case.source,
     case.name), its 3D view (case.window, area, region, rv3d) and a smooth move brush of radius

@@ -112,7 +112,7 @@ class ReplayAndBakeMatchTheHost:
         # Guards the comparison above against two caches of the bare skinned mesh.
         frame = self.KEYS[-1]
         bpy.context.scene.frame_set(frame)
-        skinned = t.to_gltf(t.evaluated_positions(self.source))
+        skinned = t.to_gltf(t.skinned_positions(self.source))
         moved = np.linalg.norm(self.host_xyz[frame - FRAMES[0]] - skinned, axis=1)
         self.assertGreater(moved.max(), 0.01)
 
@@ -131,7 +131,7 @@ class Arm(ReplayAndBakeMatchTheHost, t.unittest.TestCase):
         # elbow_fix.json erases the whole arm at frame 12 with a constant falloff: there the
         # layer adds nothing, so the output is the skinned mesh.
         bpy.context.scene.frame_set(12)
-        skinned = t.to_gltf(t.evaluated_positions(self.source))
+        skinned = t.to_gltf(t.skinned_positions(self.source))
         self.assertLess(np.abs(t.to_gltf(self.xyz[12 - FRAMES[0]]) - skinned).max(), 1e-5)
 
     def test_mesh_cache_modifier_plays_the_bake(self):

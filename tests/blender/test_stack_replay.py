@@ -129,7 +129,7 @@ class ReplayedStackSessions(t.unittest.TestCase):
             np.testing.assert_allclose(mine, host_mask, atol=1e-5)
         # The skinned mesh alone would not pass as the stack: the layers move it.
         bpy.context.scene.frame_set(24)
-        skinned = t.to_gltf(t.evaluated_positions(source))
+        skinned = t.to_gltf(t.skinned_positions(source))
         self.assertGreater(np.abs(theirs[24] - skinned).max(), 0.01)
         return rows, masks
 
@@ -439,7 +439,7 @@ class StackControls(t.unittest.TestCase):
         bpy.context.scene.frame_set(48)
         shown = t.evaluated_positions(output)
         settings.stack[0].mute = True
-        skinned = t.evaluated_positions(self.src())
+        skinned = t.skinned_positions(self.src())
         np.testing.assert_allclose(t.evaluated_positions(output), skinned, atol=1e-6)
         self.assertFalse(settings.stack[0].active)
         with self.assertRaises(RuntimeError) as raised:
@@ -484,7 +484,7 @@ class StackControls(t.unittest.TestCase):
         expected[half] = 0.25
         np.testing.assert_array_equal(mask, expected)
         bpy.context.scene.frame_set(48)
-        skinned = t.evaluated_positions(self.src())
+        skinned = t.skinned_positions(self.src())
         shown = t.evaluated_positions(output) - skinned
         self.assertLess(np.abs(shown[co[:, 0] <= 1.0]).max(), 1e-6)  # masked out
         bpy.ops.pointanim.mask_to_vertex_group()

@@ -18,14 +18,20 @@ FRAME = 48
 
 
 def edit_mesh(obj, change):
-    """Applies change(bm) to the object's mesh, then updates as leaving Edit Mode does."""
-    bm = bmesh.new()
-    bm.from_mesh(obj.data)
+    """Applies change(bm) to the object's mesh as a user does: the source shown, Edit Mode,
+    the change, back to Object Mode."""
+    obj.hide_set(False)
+    for other in bpy.context.view_layer.objects:
+        other.select_set(False)
+    obj.select_set(True)
+    bpy.context.view_layer.objects.active = obj
+    bpy.context.view_layer.update()  # shown: the add-on lets Blender evaluate it again
+    bpy.ops.object.mode_set(mode="EDIT")
+    bm = bmesh.from_edit_mesh(obj.data)
     change(bm)
-    bm.to_mesh(obj.data)
-    bm.free()
-    obj.data.update()
-    bpy.context.view_layer.update()  # runs depsgraph_update_post, as leaving Edit Mode does
+    bmesh.update_edit_mesh(obj.data)
+    bpy.ops.object.mode_set(mode="OBJECT")
+    bpy.context.view_layer.update()
 
 
 class Transfer(t.unittest.TestCase):
@@ -74,7 +80,7 @@ class Transfer(t.unittest.TestCase):
         far = np.flatnonzero(np.abs(rest[:, 0] - 1.0) > 0.5)
         np.testing.assert_allclose(after[far], self.before[far], atol=1e-5)
         # The new vertices took interpolated offsets: the layer moves them off the skinned mesh.
-        skinned = t.evaluated_positions(source)
+        skinned = t.skinned_positions(source)
         self.assertGreater(np.linalg.norm(after[986:] - skinned[986:], axis=1).max(), 0.01)
 
     def test_every_layer_of_the_stack_is_transferred(self):

@@ -832,6 +832,38 @@ static void stack_calls(void) {
   pa_layer_destroy(layer);
 }
 
+/* pa_skin_linear against sums done here: a vertex halfway between a translation and a quarter
+ * turn, a vertex whose weights do not add up to 1 (normalised by their sum), an unweighted one
+ * (the base map), then the refusals. */
+static void skin_linear(void) {
+  const float rest_points[9] = {1, 0, 0, 0, 2, 0, 3, 1, 0};
+  const uint32_t joints[6] = {0, 1, 1, 0, 0, 1};
+  const float weights[6] = {0.5f, 0.5f, 0.2f, 0.6f, 0.0f, 0.00005f};
+  /* joint 0: translation by (0, 0, 1); joint 1: a quarter turn about z; base: scale by 2. */
+  const float matrices[24] = {1, 0,  0, 0, 0, 1, 0, 0, 0, 0, 1, 1,
+                              0, -1, 0, 0, 1, 0, 0, 0, 0, 0, 1, 0};
+  const float base[12] = {2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0};
+  float out[9];
+  CHECK_OK(pa_skin_linear(3, rest_points, 2, joints, weights, 2, matrices, base, out));
+  /* v0: 0.5 (1, 0, 1) + 0.5 (0, 1, 0); v1: (0.2 (-2, 0, 0) + 0.6 (0, 2, 1)) / 0.8; v2: 2 p. */
+  const float expected[9] = {0.5f, 0.5f, 0.5f, -0.5f, 1.5f, 0.75f, 6, 2, 0};
+  CHECK(near3(out, expected, 1e-6f) && near3(out + 3, expected + 3, 1e-6f) &&
+        near3(out + 6, expected + 6, 1e-6f));
+  const uint32_t bad_joints[6] = {0, 1, 2, 0, 0, 1};
+  CHECK_ERROR(pa_skin_linear(3, rest_points, 2, bad_joints, weights, 2, matrices, base, out),
+              PA_ERROR_INVALID_ARGUMENT, pa_last_error(), "vertex 1 influence 0 names joint 2");
+  const float negative[6] = {0.5f, 0.5f, -0.2f, 0.6f, 0.0f, 0.0f};
+  CHECK_ERROR(pa_skin_linear(3, rest_points, 2, joints, negative, 2, matrices, base, out),
+              PA_ERROR_INVALID_ARGUMENT, pa_last_error(), "negative or non-finite weight");
+  CHECK_ERROR(pa_skin_linear(3, rest_points, 2, joints, weights, 2, matrices, NULL, out),
+              PA_ERROR_INVALID_ARGUMENT, pa_last_error(), "base_matrix is null");
+  float infinite[24];
+  memcpy(infinite, matrices, sizeof infinite);
+  infinite[13] = INFINITY;
+  CHECK_ERROR(pa_skin_linear(3, rest_points, 2, joints, weights, 2, infinite, base, out),
+              PA_ERROR_INVALID_ARGUMENT, pa_last_error(), "matrix 1 is not finite");
+}
+
 int main(void) {
   make_mesh();
   library_calls();
@@ -842,6 +874,7 @@ int main(void) {
     return 1;
   layer_errors(layer);
   skin_hint();
+  skin_linear();
   frames_match_independent_values();
   edit_evaluate_undo(layer);
   save_and_load(layer);

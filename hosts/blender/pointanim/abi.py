@@ -13,7 +13,7 @@ import os
 
 import numpy as np
 
-ABI_VERSION = 3
+ABI_VERSION = 4
 
 # pa_status
 OK = 0
@@ -104,6 +104,7 @@ PROTOTYPES = {
     "pa_free": (None, [_vp]),
     "pa_set_thread_count": (_status, [_u32]),
     "pa_thread_count": (_u32, []),
+    "pa_skin_linear": (_status, [_u32, _pf32, _u32, _pu32, _pf32, _u32, _pf32, _pf32, _pf32]),
     "pa_layer_create": (_status, [_u32, _pu32, _u32, _pu32, _pvp]),
     "pa_layer_destroy": (None, [_vp]),
     "pa_layer_last_error": (ctypes.c_char_p, [_vp]),
@@ -254,6 +255,36 @@ class Library:
 
     def version(self):
         return _text(self.pa_version_string())
+
+    def skin_linear(self, rest, joints, weights, matrices, base, out):
+        """Linear blend skinning into `out` ((n, 3) float32): rest (n, 3) float32, joints and
+        weights (n, k) uint32 and float32, matrices (joint count, 3, 4) and base (3, 4) float32
+        (pa_skin_linear: weighted mean of the joints' maps, base where the weights add up to at
+        most 1e-4)."""
+        count = rest.shape[0]
+        influences = joints.shape[1] if joints.ndim == 2 else 0
+        if out.shape != (count, 3) or out.dtype != np.float32 or not out.flags.c_contiguous:
+            raise PluginError("pa_skin_linear: out must be a contiguous (n, 3) float32 array")
+        rest = np.ascontiguousarray(rest, dtype=np.float32)
+        joints = np.ascontiguousarray(joints, dtype=np.uint32)
+        weights = np.ascontiguousarray(weights, dtype=np.float32)
+        matrices = np.ascontiguousarray(matrices, dtype=np.float32)
+        base = np.ascontiguousarray(base, dtype=np.float32)
+        self.check(
+            self.pa_skin_linear(
+                count,
+                _f32_ptr(rest),
+                influences,
+                _u32_ptr(joints),
+                _f32_ptr(weights),
+                matrices.shape[0],
+                _f32_ptr(matrices),
+                _f32_ptr(base),
+                _f32_ptr(out),
+            ),
+            "pa_skin_linear",
+        )
+        return out
 
     def check(self, status, what, message_source=None):
         """Raises PluginError for a failed call; message_source gives the handle's message."""

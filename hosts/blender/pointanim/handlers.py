@@ -18,7 +18,7 @@ import traceback
 import bpy
 from bpy.app.handlers import persistent
 
-from . import layers, onion, session
+from . import layers, onion, rig, session
 
 
 def _guarded(function):
@@ -57,7 +57,7 @@ def on_depsgraph_update_post(*args):
     scene, depsgraph = _scene_and_depsgraph(args)
     if depsgraph is None:
         return
-    changed, edited_meshes = [], set()
+    changed, edited_meshes, posed = [], set(), set()
     for update in depsgraph.updates:
         original = getattr(update.id, "original", None)
         if isinstance(original, bpy.types.Mesh):
@@ -68,6 +68,19 @@ def on_depsgraph_update_post(*args):
             and (update.is_updated_geometry or update.is_updated_transform)
         ):
             changed.append(original)
+        if (
+            isinstance(original, bpy.types.Object)
+            and original.type == "ARMATURE"
+            and (update.is_updated_geometry or update.is_updated_transform)
+        ):
+            posed.add(original.name)
+    # A source the plugin skins is not in the depsgraph: a pose change (a bone moved by hand)
+    # reaches it only through its armature, and a change that hands it back to Blender (shown,
+    # Edit Mode, a new modifier) through no update of its own.
+    for obj in layers.layered_objects(scene):
+        if obj not in changed and layers.skinned_by_armature(obj) is not None:
+            if layers.skinned_by_armature(obj) in posed or rig.refusal(obj):
+                changed.append(obj)
     frame = layers.current_frame(scene)
     for obj in changed:
         if obj.data.name in edited_meshes:  # the rest mesh itself: check its topology

@@ -27,7 +27,7 @@ import uuid
 import bpy
 import numpy as np
 
-from . import abi, geometry
+from . import abi, geometry, rig
 
 TEXT_PREFIX = ".pointanim "
 
@@ -120,6 +120,10 @@ class Runtime:
         self.skinned = np.empty((self.vertex_count, 3), dtype=np.float32)
         self.displayed = np.empty((self.vertex_count, 3), dtype=np.float32)
         self.write_buffer = np.empty((self.vertex_count, 3), dtype=np.float32)
+        # The source skinned by the plugin (rig.py) while its deformation allows: the plan, and
+        # why not when it does not (shown in the panel).
+        self.rig_plan = None
+        self.rig_refusal = ""
 
     def ensure_picker(self):
         if self.picker is None:
@@ -489,8 +493,30 @@ _TO_BLENDER[:3, :3] = geometry.GLTF_TO_BLENDER
 
 
 def skinned_gltf(obj, depsgraph, state=None):
-    """The source's evaluated positions (after all its modifiers) in world space, glTF axes;
-    into `state`'s per-frame buffer when given (valid until the next frame), else a new array."""
+    """The source's skinned positions (after all its modifiers) in world space, glTF axes;
+    into `state`'s per-frame buffer when given (valid until the next frame), else a new array.
+    Skinned by the plugin where rig.refusal() allows (the source then stays out of the
+    viewport's depsgraph), else read from the source's evaluated mesh."""
+    known = _runtimes.get(obj.pointanim.uid)
+    if known is not None:
+        out = state.skinned if state is not None else np.empty((known.vertex_count, 3), np.float32)
+        skinned = _skinned_by_plugin(obj, depsgraph, known, out)
+        if skinned is not None:
+            return skinned
+    if (
+        known is not None
+        and depsgraph.mode == "VIEWPORT"
+        and obj.hide_viewport
+        and not obj.pointanim.source_hide_viewport
+    ):
+        # The plugin skinned it until now, so this depsgraph holds only a stale copy (the rest
+        # shape); Blender evaluates it again from the next update, which a timer asks for.
+        obj.hide_viewport = False
+        if not bpy.app.timers.is_registered(_refresh_outputs):
+            bpy.app.timers.register(_refresh_outputs, first_interval=0.0)
+        raise LayerError(
+            f"'{obj.name}' is skinned by Blender again ({known.rig_refusal}): updating the output"
+        )
     evaluated = obj.evaluated_get(depsgraph)
     if not evaluated.is_evaluated:  # not in this depsgraph: its mesh is the rest shape
         raise LayerError(
@@ -498,7 +524,6 @@ def skinned_gltf(obj, depsgraph, state=None):
             f"(the modifier '{RENDER_INPUT_MODIFIER}' of its output makes renders evaluate it)"
         )
     mesh = evaluated.data
-    known = _runtimes.get(obj.pointanim.uid)
     expected = known.vertex_count if known is not None else len(obj.data.vertices)
     vertices = mesh.vertices
     if len(vertices) != expected:
@@ -517,6 +542,45 @@ def skinned_gltf(obj, depsgraph, state=None):
         _TO_GLTF @ geometry.matrix_array(evaluated.matrix_world)
     )
     return geometry.transform_into(raw.reshape(-1, 3), rotation, translation, out)
+
+
+def _skinned_by_plugin(obj, depsgraph, state, out):
+    """The source skinned by pa_skin_linear into `out`, or None where Blender must evaluate it
+    (rig.refusal(), an armature not evaluated here). In the viewport the source is
+    kept out of the depsgraph while the plugin skins it, and let back in when it no longer can
+    (its user's own hide_viewport is kept in source_hide_viewport)."""
+    viewport = depsgraph.mode == "VIEWPORT"
+    reason = rig.refusal(obj)
+    if not reason and (state.rig_plan is None or state.rig_plan.key != rig.key(obj)):
+        state.rig_plan = rig.Plan(obj)
+    if reason:
+        state.rig_plan, state.rig_refusal = None, reason
+        return None
+    skinned = state.rig_plan.skin(state.lib, obj, depsgraph, out)
+    if skinned is None:
+        state.rig_refusal = "the armature is not evaluated"
+        return None
+    state.rig_refusal = ""
+    if viewport and not obj.hide_viewport:
+        obj.hide_viewport = True
+    return skinned
+
+
+def skinned_by_armature(obj):
+    """The name of the armature whose pose the plugin skins `obj` by, or None."""
+    state = _runtimes.get(obj.pointanim.uid)
+    if state is None or state.rig_plan is None or not obj.modifiers:
+        return None
+    armature = obj.modifiers[0].object
+    return armature.name if armature is not None else None
+
+
+def _refresh_outputs():
+    """A timer: outputs updated with a new depsgraph (after the source was let back in)."""
+    context = bpy.context
+    if context.scene is not None:
+        update_all(context.scene, context.evaluated_depsgraph_get())
+    return None
 
 
 def write_output(obj, displayed_gltf):
@@ -613,13 +677,15 @@ def verify(obj):
     if topology_changed(obj):
         _drop(obj.pointanim.uid)
         return
+    state = _runtimes.get(obj.pointanim.uid)
+    if state is not None:
+        state.rig_plan = None  # it holds the rest positions
     rest = geometry.vertex_positions(obj.data)
     copy = obj.pointanim.rest_mesh
     if copy is not None and np.array_equal(geometry.vertex_positions(copy), rest):
         return
     if copy is not None:
         geometry.set_vertex_positions(copy, rest)
-    state = _runtimes.get(obj.pointanim.uid)
     if state is not None:
         try:
             state.layer.bind(geometry.to_gltf(rest))
@@ -679,6 +745,7 @@ def add_layer(context, obj):
 
     quiet_source(obj)  # after the output's mesh was copied with the user's shading
     obj.pointanim.source_hide_render = obj.hide_render
+    obj.pointanim.source_hide_viewport = obj.hide_viewport
     obj.hide_render = True
     obj.hide_set(True)
     output.select_set(True)
@@ -707,6 +774,7 @@ def remove_layer(context, obj):
     if text is not None:
         bpy.data.texts.remove(text)
     obj.hide_render = settings.source_hide_render
+    obj.hide_viewport = settings.source_hide_viewport
     _restore_source(obj)
     obj.hide_set(False)
     obj.select_set(True)

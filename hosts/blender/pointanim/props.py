@@ -350,6 +350,11 @@ class PointAnimObjectSettings(bpy.types.PropertyGroup):
     source_hide_render: BoolProperty(
         name="Source hidden in renders before", description="Restored when the layer is removed"
     )
+    source_hide_viewport: BoolProperty(
+        name="Source disabled in viewports before",
+        description="Restored when the layer is removed (while the plugin skins the source it "
+        "is kept out of the viewport's evaluation)",
+    )
     stack: CollectionProperty(
         type=PointAnimStackLayer,
         name="Layers",

@@ -1,0 +1,148 @@
+# SPDX-License-Identifier: MIT
+"""The source's skinned positions computed by the plugin (pa_skin_linear) instead of by Blender.
+
+A frame change with a layer used to cost Blender two mesh evaluations: the hidden source (its
+Armature modifier, for the skinned positions the layer reads) and the output (after the handler
+writes it). Where the source's only deformation is one Armature modifier that linear blend
+skinning reproduces exactly (vertex groups, no envelopes, no preserve volume, no B-Bones, no
+shape keys, no other modifier), the add-on poses the vertices itself from the evaluated
+armature's bone matrices and keeps the source out of the viewport's depsgraph altogether
+(`hide_viewport`): Blender then evaluates the output only. Anywhere else the source is evaluated
+as before. docs/blender.md ("Speed") lists the conditions; docs/performance.md the figures.
+
+Blender's Armature modifier, per vertex v in the mesh object's space, with W the mesh object's
+world matrix, A the armature object's, and per deforming bone b its pose matrix P_b and rest
+matrix R_b (both armature space):
+    co_arm = A^-1 W co;  deformed = sum_b w_vb (P_b R_b^-1 co_arm) / sum_b w_vb  (if the sum
+    exceeds 1e-4, else co_arm);  result = W^-1 A deformed
+The layer wants world positions in glTF axes, so each bone's map is G B_b with
+B_b = A P_b R_b^-1 A^-1 W and G the axis change, and unweighted vertices take G W.
+"""
+
+import numpy as np
+
+from . import geometry
+
+_TO_GLTF = np.eye(4)
+_TO_GLTF[:3, :3] = geometry.BLENDER_TO_GLTF
+
+
+def _matrix(m):
+    return np.array(m, dtype=np.float64)
+
+
+def refusal(obj):
+    """Why the plugin cannot skin `obj` as its modifiers do ("" when it can). Cheap: a few
+    attribute reads, so it is checked at every frame."""
+    if obj.type != "MESH":
+        return "not a mesh"
+    if obj.mode != "OBJECT":
+        return f"the source is in {obj.mode.replace('_', ' ').title()} Mode"
+    if not obj.hide_get():
+        return "the source is shown"  # then Blender draws it, and must evaluate it
+    if obj.data.shape_keys is not None:
+        return "the source has shape keys"
+    if len(obj.modifiers) != 1 or obj.modifiers[0].type != "ARMATURE":
+        return "the source's modifiers are not exactly one Armature modifier"
+    modifier = obj.modifiers[0]
+    armature = modifier.object
+    if armature is None or armature.type != "ARMATURE":
+        return "the Armature modifier has no armature"
+    if not (modifier.show_viewport and modifier.show_render):
+        return "the Armature modifier is off in the viewport or in renders"
+    if not modifier.use_vertex_groups or modifier.use_bone_envelopes:
+        return "the Armature modifier does not deform by vertex groups alone"
+    if modifier.use_deform_preserve_volume or modifier.use_multi_modifier:
+        return "the Armature modifier preserves volume or is a multi modifier"
+    if modifier.vertex_group:
+        return "the Armature modifier has a vertex group"
+    if armature.mode != "OBJECT" and armature.mode != "POSE":
+        return "the armature is in Edit Mode"
+    if armature.data.pose_position != "POSE":
+        return "the armature shows its rest position"
+    for bone in armature.data.bones:
+        if bone.use_deform and bone.bbone_segments > 1:
+            return f"bone '{bone.name}' is a B-Bone"
+    if obj.constraints:
+        return "the source has constraints"
+    animation = obj.animation_data
+    if animation is not None and (animation.action is not None or len(animation.drivers) > 0):
+        return "the source object itself is animated"
+    if obj.parent is not None and (
+        obj.parent != armature or obj.parent_type != "OBJECT" or obj.parent_bone
+    ):
+        return "the source's parent is not its armature object"
+    return ""
+
+
+class Plan:
+    """What pa_skin_linear needs for one source: the deforming bones in a fixed order, each
+    vertex's (bone, weight) pairs, and the rest positions. Built once (a loop over the vertices'
+    groups) and reused while `key()` of the source stays the same."""
+
+    def __init__(self, obj):
+        bones = obj.modifiers[0].object.data.bones
+        deforming = {}
+        for group in obj.vertex_groups:
+            bone = bones.get(group.name)
+            if bone is not None and bone.use_deform:
+                deforming[group.index] = bone.name
+        names = sorted(set(deforming.values()))
+        slot = {name: index for index, name in enumerate(names)}
+        rows = []
+        for vertex in obj.data.vertices:
+            rows.append(
+                [
+                    (slot[deforming[g.group]], g.weight)
+                    for g in vertex.groups
+                    if g.group in deforming and g.weight != 0.0
+                ]
+            )
+        influences = max((len(r) for r in rows), default=0)
+        count = len(rows)
+        self.joints = np.zeros((count, influences), dtype=np.uint32)
+        self.weights = np.zeros((count, influences), dtype=np.float32)
+        for v, row in enumerate(rows):
+            for i, (joint, weight) in enumerate(row):
+                self.joints[v, i] = joint
+                self.weights[v, i] = weight
+        self.bone_names = names
+        self.rest = geometry.vertex_positions(obj.data)
+        self.key = key(obj)
+
+    def skin(self, lib, obj, depsgraph, out):
+        """World positions in glTF axes into `out` ((n, 3) float32) through `lib` (the abi
+        Library), or None when the armature is not evaluated in `depsgraph` (its pose would be
+        stale)."""
+        # Looked up at every call: undo replaces objects, so a kept reference would go stale.
+        armature = obj.modifiers[0].object.evaluated_get(depsgraph)
+        if not armature.is_evaluated:
+            return None
+        a = _matrix(armature.matrix_world)
+        if obj.parent is not None:
+            w = a @ _matrix(obj.matrix_parent_inverse) @ _matrix(obj.matrix_basis)
+        else:
+            w = _matrix(obj.matrix_basis)
+        pose = armature.pose.bones
+        rest = armature.data.bones
+        a_inverse = np.linalg.inv(a)
+        maps = np.empty((len(self.bone_names), 3, 4), dtype=np.float32)
+        for index, name in enumerate(self.bone_names):
+            chan = _matrix(pose[name].matrix) @ np.linalg.inv(_matrix(rest[name].matrix_local))
+            maps[index] = (_TO_GLTF @ a @ chan @ a_inverse @ w)[:3, :]
+        base = (_TO_GLTF @ w)[:3, :].astype(np.float32)
+        return lib.skin_linear(self.rest, self.joints, self.weights, maps, base, out)
+
+
+def key(obj):
+    """What a Plan depends on beyond refusal(): the mesh and armature data, the vertex groups
+    (names and count) and the vertex count. Weights painted since are not seen: painting needs
+    Weight Paint Mode, which refusal() turns down, and leaving it drops the plan (see layers)."""
+    modifier = obj.modifiers[0]
+    return (
+        obj.data.as_pointer(),
+        len(obj.data.vertices),
+        modifier.object.data.as_pointer(),
+        tuple(group.name for group in obj.vertex_groups),
+        len(modifier.object.data.bones),
+    )
