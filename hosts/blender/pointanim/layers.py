@@ -173,7 +173,7 @@ def _store(obj, runtime):
     text.from_string(content)
     runtime.snapshot = content
     sync_stack_items(obj, runtime)
-    show_keys(obj, runtime.layer.keys())
+    show_keys(obj, runtime)
 
 
 def sync_stack_items(obj, state):
@@ -188,50 +188,177 @@ def sync_stack_items(obj, state):
         items.remove(len(items) - 1)
 
 
-KEYS_PROPERTY = "pointanim key"
-KEYS_GROUP = "Point Animation"
+KEYS_PREFIX = "pointanim key: "  # + the layer's name: the custom property of its keys
+WEIGHT_PREFIX = "pointanim weight: "  # + the current layer's name: its weight keys
+LEGACY_KEYS_PROPERTY = "pointanim key"  # one curve of the current layer's keys (before stacks)
+_MAX_NAME_BYTES = 63  # Blender's longest custom property and channel group names (UTF-8)
+
+# The weight curve's interpolation for the layer's (Blender's Bezier with automatic handles
+# is its nearest to Catmull-Rom; the weight itself is the layer's, shown in the panel).
+_WEIGHT_INTERPOLATION = {"step": "CONSTANT", "linear": "LINEAR", "catmull-rom": "BEZIER"}
 
 
-def key_curve(obj):
-    """The F-Curve that shows the layer's keys on the output object, or None."""
+def _fit(text, limit=_MAX_NAME_BYTES):
+    """`text` cut to `limit` bytes of UTF-8 without splitting a character."""
+    data = text.encode("utf-8")
+    if len(data) <= limit:
+        return text
+    return data[:limit].decode("utf-8", errors="ignore")
+
+
+def _names_fitted(prefix, names):
+    """One custom property name per layer name: prefix + name, cut to Blender's limit; a name
+    that two cut names would share gets the layer's number (bottom first, from 1)."""
+    result, taken = [], set()
+    for number, name in enumerate(names, start=1):
+        fitted = _fit(prefix + name)
+        if fitted in taken:
+            suffix = f" ~{number}"
+            fitted = _fit(prefix + name, _MAX_NAME_BYTES - len(suffix)) + suffix
+        taken.add(fitted)
+        result.append(fitted)
+    return result
+
+
+def _path(name):
+    return f'["{bpy.utils.escape_identifier(name)}"]'
+
+
+def _ours(path):
+    return path.startswith('["pointanim key') or path.startswith('["pointanim weight')
+
+
+def wanted_key_curves(layer):
+    """What the timeline shows of a stack: [(channel group, custom property, [(frame, value)],
+    interpolation)], top layer first as the layer list: each layer's keys (value: the key's
+    vertex count, constant), then after the current layer's keys its weight keys (values: the
+    weights). Every layer's keys are read by making it current in turn (not an edit)."""
+    names = layer.stack_names()
+    current = layer.stack_current()
+    key_names = _names_fitted(KEYS_PREFIX, names)
+    groups = _names_fitted("", names)
+    per_layer = []
+    try:
+        for index in range(len(names)):
+            layer.stack_select(index)
+            per_layer.append([(float(f), float(count)) for f, count in layer.keys()])
+    finally:
+        layer.stack_select(current)
+    weights = [(float(f), float(value)) for f, value in layer.weight_keys()]
+    wanted = []
+    for index in reversed(range(len(names))):
+        wanted.append((groups[index], key_names[index], per_layer[index], "CONSTANT"))
+        if index == current and weights:
+            weight_name = _names_fitted(WEIGHT_PREFIX, names)[index]
+            interpolation = _WEIGHT_INTERPOLATION.get(layer.interpolation(), "LINEAR")
+            wanted.append((groups[index], weight_name, weights, interpolation))
+    return [entry for entry in wanted if entry[2]]
+
+
+def _action(obj):
     output = obj.pointanim.output
     animation = output.animation_data if output is not None else None
-    if animation is None or animation.action is None:
+    return animation.action if animation is not None else None
+
+
+def key_curves(obj):
+    """The F-Curves that show the stack in the timeline, in the action's order (top layer
+    first): [(channel group name, custom property name, FCurve)]."""
+    action = _action(obj)
+    if action is None:
+        return []
+    return [
+        (
+            curve.group.name if curve.group else "",
+            bpy.utils.unescape_identifier(curve.data_path[2:-2]),
+            curve,
+        )
+        for curve in action.fcurves
+        if _ours(curve.data_path)
+    ]
+
+
+def key_curve(obj, layer_name=None):
+    """The F-Curve of a layer's keys (default: the current layer's), or None."""
+    layer = runtime(obj, verify=False).layer
+    names = layer.stack_names()
+    if layer_name is None:
+        layer_name = names[layer.stack_current()]
+    if layer_name not in names:
         return None
-    return animation.action.fcurves.find(f'["{KEYS_PROPERTY}"]')
+    wanted = _names_fitted(KEYS_PREFIX, names)[names.index(layer_name)]
+    return next((c for _, name, c in key_curves(obj) if name == wanted), None)
 
 
-def show_keys(obj, keys):
-    """Mirrors the layer's keys [(frame, vertex count)] as keyframes of a custom property of
-    the output object ("pointanim key", the key's vertex count, constant): the timeline and the
-    dope sheet show them where animators look for keys, and Blender's own Up/Down arrow jumps
-    (screen.keyframe_jump) stop at them. The curve is locked: the keys are edited with the
-    tool and the panel, not by moving these keyframes. It is rewritten with every stored change
-    of the layer, so it is part of the same undo step."""
+def weight_curve(obj):
+    """The F-Curve of the current layer's weight keys, or None."""
+    return next((c for _, n, c in key_curves(obj) if n.startswith(WEIGHT_PREFIX)), None)
+
+
+def _rounded(points):
+    """Points as Blender keeps them (float32), to compare what is shown with what is wanted."""
+    return [tuple(float(v) for v in np.float32(point)) for point in points]
+
+
+def _shown(curves):
+    return [
+        (
+            group,
+            name,
+            _rounded([tuple(point.co) for point in curve.keyframe_points]),
+            curve.keyframe_points[0].interpolation if len(curve.keyframe_points) else "",
+        )
+        for group, name, curve in curves
+    ]
+
+
+def show_keys(obj, state):
+    """Mirrors the stack's keys as keyframes of custom properties of the output object, where
+    animators look for keys: the timeline and the dope sheet show one channel group per layer
+    (named as the layer, top first) holding the F-Curve of its keys (`pointanim key: <layer>`,
+    the key's vertex count, constant) and, for the current layer, the F-Curve of its weight
+    keys (`pointanim weight: <layer>`, the weights). Blender's own Up/Down arrow jumps
+    (screen.keyframe_jump) stop at all of them. The curves and groups are locked: keys are
+    edited with the tool and the panel, not by moving these keyframes. They are rewritten with
+    every stored change of the stack (keys, weight keys, add, rename, remove, reorder, the
+    current layer), so they are part of the same undo step, and saved with the .blend; a
+    file made before stacks (one `pointanim key` curve) is brought up to date on load."""
     output = obj.pointanim.output
     if output is None:
         return
-    path = f'["{KEYS_PROPERTY}"]'
-    wanted = [(float(frame), float(count)) for frame, count in keys]
-    curve = key_curve(obj)
-    if curve is not None:
-        points = [tuple(point.co) for point in curve.keyframe_points]
-        if points == wanted:
+    wanted = wanted_key_curves(state.layer)
+    action = _action(obj)
+    if action is not None:
+        current = key_curves(obj)
+        if _shown(current) == [(g, n, _rounded(p), i) for g, n, p, i in wanted]:
             return
-        curve.id_data.fcurves.remove(curve)
+        groups = {curve.group for _, _, curve in current if curve.group is not None}
+        for _, _, curve in current:
+            action.fcurves.remove(curve)
+        for group in groups:
+            if len(group.channels) == 0:
+                action.groups.remove(group)
+    for name in list(output.keys()):
+        if name.startswith(LEGACY_KEYS_PROPERTY) or name.startswith(WEIGHT_PREFIX):
+            del output[name]
     if not wanted:
         return
-    if KEYS_PROPERTY not in output:
-        output[KEYS_PROPERTY] = 0.0
     animation = output.animation_data or output.animation_data_create()
     if animation.action is None:
         animation.action = bpy.data.actions.new(f"{output.name} keys")
-    curve = animation.action.fcurves.new(path, action_group=KEYS_GROUP)
-    curve.keyframe_points.add(len(wanted))
-    curve.keyframe_points.foreach_set("co", [value for point in wanted for value in point])
-    curve.keyframe_points.foreach_set("interpolation", [0] * len(wanted))  # CONSTANT
-    curve.update()
-    curve.lock = True
+    action = animation.action
+    for group_name, name, points, interpolation in wanted:
+        output[name] = points[0][1]
+        group = action.groups.get(group_name) or action.groups.new(group_name)
+        curve = action.fcurves.new(_path(name), action_group=group.name)
+        curve.keyframe_points.add(len(points))
+        curve.keyframe_points.foreach_set("co", [value for point in points for value in point])
+        for point in curve.keyframe_points:
+            point.interpolation = interpolation
+            point.handle_left_type = point.handle_right_type = "AUTO_CLAMPED"
+        curve.update()
+        curve.lock = True
+        group.lock = True
 
 
 def runtime(obj, verify=True):
@@ -597,7 +724,9 @@ def update_all(scene, depsgraph, verify=False):
             ensure_render_input(obj)  # files saved before the add-on made it
             quiet_source(obj)
             try:
-                sync_stack_items(obj, runtime(obj, verify=True))
+                state = runtime(obj, verify=True)
+                sync_stack_items(obj, state)
+                show_keys(obj, state)  # a file made before stacks: its one curve replaced
             except (abi.PluginError, LayerError) as error:
                 if _load_errors.get(obj.pointanim.uid) != str(error):
                     print(f"Point Animation: '{obj.name}': {error}")

@@ -99,8 +99,8 @@ class POINTANIM_OT_jump_to_key(bpy.types.Operator):
 
 
 class POINTANIM_OT_jump_to_neighbour_key(bpy.types.Operator):
-    """Go to the layer's previous or next key (the timeline's Up/Down arrows stop at the
-    layer's keys too, with the output object selected)"""
+    """Go to the current layer's previous or next key (the timeline's Up/Down arrows stop at
+    every layer's keys and the current layer's weight keys, with the output object selected)"""
 
     bl_idname = "pointanim.jump_to_neighbour_key"
     bl_label = "Jump to Layer Key"
