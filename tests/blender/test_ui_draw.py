@@ -223,12 +223,14 @@ class Drawing(t.unittest.TestCase):
         props = [entry[1] for entry in log if entry[0] == "prop"]
         self.assertEqual(
             props,
-            # the layer list's one row, then the current layer's weight and settings
+            # the layer list's one row, then the current layer's weight, its mask display
+            # and settings
             [
                 "name",
                 "mute",
                 "solo",
                 "weight",
+                "show_mask",
                 "interpolation",
                 "relax_iterations",
                 "relax_strength",

@@ -7,7 +7,8 @@ that enables the add-on from the user's preferences (the zip installed there, no
 - a Ctrl stroke (inverted move) and a Shift stroke (smoothing), recorded in a session;
 - a stroke in Blender's front view (View > Viewpoint > Front, orthographic), recorded;
 - in Pose Mode, the tool sculpts the mesh under the mouse;
-- the onion skin: ghosts computed after the event loop runs, drawn by its gpu draw handler.
+- the onion skin: ghosts computed after the event loop runs, drawn by its gpu draw handler;
+- the mask display: drawn by its gpu draw handler while Show Mask is on.
 
 It writes what it saw to a JSON file (the checks, the session, a PC2 bake of what Blender
 shows) and exits with os._exit (a timer cannot return an exit status): the test compares.
@@ -351,6 +352,34 @@ def steps():
     check(ui.rows_drawn > drawn, "the sidebar draws the layer list", ui.rows_drawn - drawn)
     with open(ARGUMENTS["work"] + ".layer.json", "w") as file:
         file.write(bpy.data.objects[name].pointanim.layer_text.as_string())
+    # The mask display: its draw handler draws the current layer's mask once Show Mask is on
+    # (after the layer file above: the mask is set here, not by the recorded session).
+    sculpt = pointanim.sculpt
+    check(sculpt.mask_draw_handle is not None, "a window's Blender has the mask draw handler")
+    obj = bpy.data.objects[name]
+    state = pointanim.layers.runtime(obj)
+    mask = np.linspace(0.0, 1.0, state.vertex_count, dtype=np.float32)
+    state.layer.set_mask(mask)
+    pointanim.layers.commit(obj, state)
+    scene.pointanim_brush.tool = "move"
+    draws = sculpt.mask_draw_count
+    area.tag_redraw()
+    yield 1.0
+    check(sculpt.mask_draw_count == draws, "Show Mask off: no mask is drawn")
+    obj.pointanim.show_mask = True
+    yield from until(lambda: sculpt.mask_draw_count > draws)
+    check(sculpt.mask_draw_count > draws, "Show Mask on: the mask is drawn")
+    shade = sculpt._mask_shades.get(obj.pointanim.uid)
+    check(
+        shade is not None and np.array_equal(shade.values, mask),
+        "the mask drawn is the current layer's",
+    )
+    obj.pointanim.show_mask = False
+    yield 0.5
+    draws = sculpt.mask_draw_count
+    area.tag_redraw()
+    yield 1.0
+    check(sculpt.mask_draw_count == draws, "Show Mask off again: nothing is drawn")
 
 
 def driver(generator=steps()):

@@ -18,7 +18,7 @@ import traceback
 import bpy
 from bpy.app.handlers import persistent
 
-from . import layers, onion, session
+from . import layers, onion, sculpt, session
 
 
 def _guarded(function):
@@ -99,6 +99,7 @@ def on_load_post(*args):
         session.stop_recording()
     scene = bpy.context.scene
     onion.clear()
+    sculpt.clear_masks()
     if scene is not None:
         layers.update_all(scene, bpy.context.evaluated_depsgraph_get(), verify=True)
         onion.request(gather=True)

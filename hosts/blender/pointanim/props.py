@@ -288,6 +288,12 @@ def _onion_changed(self, context):
     onion.request(gather=True)
 
 
+def _show_mask_changed(self, context):
+    from . import sculpt
+
+    sculpt.redraw_views(context)
+
+
 def _get_relax_strength(self):
     state = _layer_state(self)
     return state.layer.relax()[1] if state is not None else 0.0
@@ -320,6 +326,13 @@ class PointAnimObjectSettings(bpy.types.PropertyGroup):
         min=1,
         soft_max=24,
         update=_onion_changed,
+    )
+    show_mask: BoolProperty(
+        name="Show Mask",
+        description="Darken the displayed mesh where the current layer's mask is below 1 (it "
+        "shows by itself while the Point Animation tool paints with Mask or Unmask)",
+        default=False,
+        update=_show_mask_changed,
     )
     uid: StringProperty(
         name="Layer id", description="Identifies the layer's runtime data; empty: no layer"

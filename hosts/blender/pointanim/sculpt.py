@@ -17,6 +17,7 @@ mouse (the armature stays active).
 import math
 
 import bpy
+import numpy as np
 from bpy.props import CollectionProperty, EnumProperty, FloatProperty
 
 from . import abi, bake, camera, layers, props, session
@@ -451,6 +452,206 @@ class POINTANIM_OT_brush_cursor(bpy.types.Operator):
         return {"PASS_THROUGH"}
 
 
+# ------------------------------------------------------------------ the mask display
+
+# The current layer's mask over the displayed mesh (issue 14), as Sculpt Mode shows its mask:
+# darkened where the mask is below 1 (the layer fades there), nothing where it is 1. A shade
+# of MASK_TINT blended with alpha MASK_ALPHA x (1 - mask), per vertex, smooth across faces
+# (Blender blends in linear colour: 0.85 over a mid grey shows about half as bright).
+MASK_TINT = (0.02, 0.02, 0.06)
+MASK_ALPHA = 0.85
+MASK_TOOLS = ("mask", "unmask")
+
+
+class MaskShade:
+    """What the mask display draws for one layered object: the current layer's mask as the
+    plugin holds it (`values`, float32 (n,)), its colours (float32 (n, 4)), the output mesh's
+    positions (object space, float32 (n, 3), the displayed mesh the add-on writes) and its
+    polygons as triangles (uint32 (t, 3), fans). `version` changes with any of them."""
+
+    def __init__(self):
+        self.signature = None
+        self.triangles = None
+        self.values = None
+        self.colours = None
+        self.positions = None
+        self.version = 0
+        self.batch = None
+        self.batch_version = -1
+
+
+_mask_shades = {}  # uid -> MaskShade
+mask_draw_handle = None
+mask_draw_count = 0  # masks drawn (tests: the drawing code ran to its end)
+
+
+def mask_colours(values):
+    """RGBA per vertex for mask values: MASK_TINT with alpha MASK_ALPHA x (1 - mask)."""
+    values = np.clip(np.asarray(values, dtype=np.float32), 0.0, 1.0)
+    colours = np.empty((len(values), 4), dtype=np.float32)
+    colours[:, :3] = MASK_TINT
+    colours[:, 3] = MASK_ALPHA * (1.0 - values)
+    return colours
+
+
+def fan_triangles(sizes, corners):
+    """The polygons (sizes, flat corner vertex indices) as triangle fans, uint32 (t, 3)."""
+    sizes = np.asarray(sizes, dtype=np.int64)
+    corners = np.asarray(corners, dtype=np.int64)
+    starts = np.cumsum(sizes) - sizes
+    counts = sizes - 2
+    polygon = np.repeat(np.arange(len(sizes)), counts)
+    first = np.repeat(np.cumsum(counts) - counts, counts)
+    step = np.arange(int(counts.sum())) - first
+    base = starts[polygon]
+    triangles = np.stack(
+        [corners[base], corners[base + step + 1], corners[base + step + 2]], axis=1
+    )
+    return triangles.astype(np.uint32)
+
+
+def mask_auto(context, obj):
+    """Whether the mask shows by itself: the Point Animation tool is active with the Mask or
+    Unmask tool and `obj` is what it sculpts (the active layered object, in Pose Mode the
+    layered objects the armature deforms), as Sculpt Mode shows the mask it paints."""
+    scene = getattr(context, "scene", None)
+    if scene is None or scene.pointanim_brush.tool not in MASK_TOOLS:
+        return False
+    if not _tool_active(context):
+        return False
+    armature = _posing(context)
+    if armature is None:
+        return layers.source_of(context.active_object) == obj
+    return obj in _deformed_by(armature, scene)
+
+
+def mask_shown(context, obj):
+    """Whether the mask display shows `obj`'s current layer's mask: its Show Mask toggle (off
+    by default), or by itself while a mask tool is active (mask_auto)."""
+    if not layers.has_layer(obj):
+        return False
+    return bool(obj.pointanim.show_mask) or mask_auto(context, obj)
+
+
+def mask_shade(obj):
+    """The MaskShade of a layered object, brought up to date with its current layer's mask
+    and its output mesh (no GPU needed: a background Blender computes it too); None without
+    an output of the layer's vertex count or a loadable layer."""
+    output = obj.pointanim.output
+    if output is None or output.type != "MESH":
+        return None
+    try:
+        state = layers.runtime(obj, verify=False)
+    except (abi.PluginError, layers.LayerError):
+        return None
+    mesh = output.data
+    if len(mesh.vertices) != state.vertex_count:
+        return None
+    shade = _mask_shades.setdefault(obj.pointanim.uid, MaskShade())
+    changed = False
+    if shade.signature != state.signature:
+        shade.triangles = fan_triangles(state.sizes, state.corners)
+        shade.signature = state.signature
+        changed = True
+    values = state.layer.mask()
+    if shade.values is None or not np.array_equal(values, shade.values):
+        shade.values = values
+        shade.colours = mask_colours(values)
+        changed = True
+    positions = np.empty(state.vertex_count * 3, dtype=np.float32)
+    mesh.vertices.foreach_get("co", positions)
+    positions = positions.reshape(-1, 3)
+    if shade.positions is None or not np.array_equal(positions, shade.positions):
+        shade.positions = positions
+        changed = True
+    if changed:
+        shade.version += 1
+    return shade
+
+
+# How far the mask is drawn in front of its mesh: a fraction of its distance to the eye (of
+# the view's distance in orthographic views), enough to win the depth test against the mesh
+# itself (Blender draws it at the same depth, within float rounding) and too little to show
+# through what is in front of it.
+MASK_DEPTH_BIAS = 0.002
+
+
+def _towards_eye(projection, region_3d):
+    """An eye-space matrix that brings what is drawn towards the eye by MASK_DEPTH_BIAS of
+    its distance (perspective: a scale about the eye, which leaves where it shows on screen
+    unchanged) or of the view's distance (orthographic: a shift along the view)."""
+    from mathutils import Matrix
+
+    if projection[3][3] > 0.5:  # orthographic
+        distance = getattr(region_3d, "view_distance", 10.0)
+        return Matrix.Translation((0.0, 0.0, MASK_DEPTH_BIAS * distance))
+    return Matrix.Diagonal((1.0 - MASK_DEPTH_BIAS,) * 3 + (1.0,))
+
+
+def draw_masks():
+    """The draw handler (POST_VIEW of every 3D view): each shown mask over its output, depth
+    tested against the scene, blended. A batch is made when the mask or the mesh changed."""
+    global mask_draw_count
+    context = bpy.context
+    scene = context.scene
+    if scene is None:
+        return
+    objects = [obj for obj in layers.layered_objects(scene) if mask_shown(context, obj)]
+    if not objects:
+        return
+    import gpu
+    from gpu_extras.batch import batch_for_shader
+
+    shader = gpu.shader.from_builtin("3D_SMOOTH_COLOR")
+    drew = False
+    for obj in objects:
+        output = obj.pointanim.output
+        if output is None or not output.visible_get():
+            continue
+        shade = mask_shade(obj)
+        if shade is None or not (shade.values < 1.0).any():
+            continue
+        if shade.batch_version != shade.version:
+            shade.batch = batch_for_shader(
+                shader,
+                "TRIS",
+                {"pos": shade.positions, "color": shade.colours},
+                indices=shade.triangles,
+            )
+            shade.batch_version = shade.version
+        towards_eye = _towards_eye(gpu.matrix.get_projection_matrix(), context.region_data)
+        with gpu.matrix.push_pop():
+            gpu.matrix.load_matrix(towards_eye @ gpu.matrix.get_model_view_matrix())
+            gpu.matrix.multiply_matrix(output.matrix_world)
+            gpu.state.blend_set("ALPHA")
+            gpu.state.depth_test_set("LESS_EQUAL")
+            gpu.state.depth_mask_set(False)
+            shader.bind()
+            shade.batch.draw(shader)
+            gpu.state.depth_mask_set(True)
+            gpu.state.depth_test_set("NONE")
+            gpu.state.blend_set("NONE")
+        drew = True
+    if drew:
+        mask_draw_count += 1
+
+
+def redraw_views(context=None):
+    """Tags every 3D view for a redraw (nothing in a background Blender)."""
+    window_manager = getattr(context or bpy.context, "window_manager", None)
+    if window_manager is None or bpy.app.background:
+        return
+    for window in window_manager.windows:
+        for area in window.screen.areas:
+            if area.type == "VIEW_3D":
+                area.tag_redraw()
+
+
+def clear_masks():
+    """A file was loaded: the shades belong to the old one."""
+    _mask_shades.clear()
+
+
 def _radial_control(prop, **paths):
     """Keymap properties of wm.radial_control on the scene brush's `prop`, as sculpt mode's
     F / Shift+F on its brush."""
@@ -555,17 +756,25 @@ def register():
         bpy.utils.register_class(cls)
     if not register_tool() and not bpy.app.background:
         bpy.app.timers.register(_register_tool_later, first_interval=0.1)
+    global mask_draw_handle
     if not bpy.app.background:
         cursor.handle = bpy.types.SpaceView3D.draw_handler_add(
             _draw_cursor, (), "WINDOW", "POST_PIXEL"
         )
+        mask_draw_handle = bpy.types.SpaceView3D.draw_handler_add(
+            draw_masks, (), "WINDOW", "POST_VIEW"
+        )
 
 
 def unregister():
-    global _tool_registered
+    global _tool_registered, mask_draw_handle
     if cursor.handle is not None:
         bpy.types.SpaceView3D.draw_handler_remove(cursor.handle, "WINDOW")
         cursor.handle = None
+    if mask_draw_handle is not None:
+        bpy.types.SpaceView3D.draw_handler_remove(mask_draw_handle, "WINDOW")
+        mask_draw_handle = None
+    _mask_shades.clear()
     if bpy.app.timers.is_registered(_register_tool_later):
         bpy.app.timers.unregister(_register_tool_later)
     if _tool_registered:

@@ -163,6 +163,7 @@ class VIEW3D_PT_pointanim(bpy.types.Panel):
         masked = state.layer.stack_info(state.layer.stack_current())[2]
         column = layout.column(align=True)
         column.label(text=f"Mask: {masked} vertices below 1")
+        column.prop(settings, "show_mask", icon="MOD_MASK")
         column.operator("pointanim.mask_from_vertex_group", icon="GROUP_VERTEX")
         column.operator("pointanim.mask_to_vertex_group", icon="GROUP_VERTEX")
 
