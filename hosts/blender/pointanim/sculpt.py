@@ -594,8 +594,9 @@ def draw_masks():
     global mask_draw_count
     context = bpy.context
     scene = context.scene
-    if scene is None:
-        return
+    overlay = getattr(context.space_data, "overlay", None)
+    if scene is None or (overlay is not None and not overlay.show_overlays):
+        return  # Viewport Overlays off hides the mask, as it hides Sculpt Mode's
     objects = [obj for obj in layers.layered_objects(scene) if mask_shown(context, obj)]
     if not objects:
         return
@@ -608,7 +609,10 @@ def draw_masks():
         output = obj.pointanim.output
         if output is None or not output.visible_get():
             continue
-        shade = mask_shade(obj)
+        try:
+            shade = mask_shade(obj)
+        except abi.PluginError:  # the panel reports a layer that fails; no traceback per redraw
+            continue
         if shade is None or not (shade.values < 1.0).any():
             continue
         if shade.batch_version != shade.version:
@@ -620,6 +624,7 @@ def draw_masks():
             )
             shade.batch_version = shade.version
         towards_eye = _towards_eye(gpu.matrix.get_projection_matrix(), context.region_data)
+        kept = (gpu.state.blend_get(), gpu.state.depth_test_get(), gpu.state.depth_mask_get())
         with gpu.matrix.push_pop():
             gpu.matrix.load_matrix(towards_eye @ gpu.matrix.get_model_view_matrix())
             gpu.matrix.multiply_matrix(output.matrix_world)
@@ -628,9 +633,9 @@ def draw_masks():
             gpu.state.depth_mask_set(False)
             shader.bind()
             shade.batch.draw(shader)
-            gpu.state.depth_mask_set(True)
-            gpu.state.depth_test_set("NONE")
-            gpu.state.blend_set("NONE")
+        gpu.state.blend_set(kept[0])
+        gpu.state.depth_test_set(kept[1])
+        gpu.state.depth_mask_set(kept[2])
         drew = True
     if drew:
         mask_draw_count += 1
