@@ -374,6 +374,34 @@ def steps():
         shade is not None and np.array_equal(shade.values, mask),
         "the mask drawn is the current layer's",
     )
+
+    # A mask edit and a frame change redraw it by themselves (no tag_redraw of the test's).
+    def drawn_without_tagging(condition):
+        for _ in range(20):
+            if condition():
+                return
+            yield 0.25
+
+    painted = (1.0 - mask).astype(np.float32)
+    state = pointanim.layers.runtime(obj)
+    state.layer.set_mask(painted)
+    pointanim.layers.commit(obj, state)
+
+    def drawn_mask():
+        shade = sculpt._mask_shades.get(obj.pointanim.uid)
+        return shade is not None and np.array_equal(shade.values, painted)
+
+    yield from drawn_without_tagging(drawn_mask)
+    check(drawn_mask(), "a mask edit is drawn without a redraw asked for")
+    positions = sculpt._mask_shades[obj.pointanim.uid].positions.copy()
+    scene.frame_set(40)
+
+    def drawn_frame():
+        shade = sculpt._mask_shades.get(obj.pointanim.uid)
+        return shade is not None and np.abs(shade.positions - positions).max() > 1e-3
+
+    yield from drawn_without_tagging(drawn_frame)
+    check(drawn_frame(), "a frame change draws the mask on the mesh shown there")
     obj.pointanim.show_mask = False
     yield 0.5
     draws = sculpt.mask_draw_count
