@@ -14,6 +14,7 @@
 #include <vector>
 
 #include <glm/gtc/quaternion.hpp>
+#include <glm/mat3x3.hpp>
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
@@ -155,6 +156,13 @@ SkinHint skin_hint(const Scene& scene);
 // World-space positions at `time` (glTF skinning; a static mesh gets its node's world transform
 // of the rest pose). Deterministic: one pass per vertex, no cross-vertex sums.
 void skin(const Scene& scene, std::optional<uint32_t> animation, double time, std::span<Vec3> out);
+
+// The linear part of each listed vertex's blended joint matrix sum_j w_j (joint world x inverse
+// bind) at `time`, in double: how a displacement of the rest position moves the skinned one (glTF
+// morph targets ride before skinning, so an exporter pulls offsets back through it). A static
+// mesh gets its node's rest placement, as skin() places it.
+void blended_skin_matrices(const Scene& scene, std::optional<uint32_t> animation, double time,
+                           std::span<const uint32_t> vertices, std::span<glm::dmat3> out);
 
 // ---------------------------------------------------------------- caches
 

@@ -2,10 +2,10 @@
 #include <algorithm>
 #include <atomic>
 #include <bit>
-#include <utility>
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <tbb/blocked_range.h>
@@ -26,13 +26,13 @@ namespace {
 void require_finite_skin(const Scene& scene, std::optional<uint32_t> animation, double time,
                          std::span<const Vec3> out) {
   std::atomic<bool> bad{false};
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, out.size(), 16384),
-                    [&](const tbb::blocked_range<size_t>& range) {
-                      for (size_t v = range.begin(); v != range.end(); ++v)
-                        if (!(std::isfinite(out[v].x) && std::isfinite(out[v].y) &&
-                              std::isfinite(out[v].z)))
-                          bad.store(true, std::memory_order_relaxed);
-                    });
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, out.size(), 16384),
+      [&](const tbb::blocked_range<size_t>& range) {
+        for (size_t v = range.begin(); v != range.end(); ++v)
+          if (!(std::isfinite(out[v].x) && std::isfinite(out[v].y) && std::isfinite(out[v].z)))
+            bad.store(true, std::memory_order_relaxed);
+      });
   if (!bad.load())
     return;
   for (size_t v = 0; v < out.size(); ++v) {
@@ -153,6 +153,48 @@ void skin(const Scene& scene, std::optional<uint32_t> animation, double time, st
         }
       });
   require_finite_skin(scene, animation, time, out);
+}
+
+void blended_skin_matrices(const Scene& scene, std::optional<uint32_t> animation, double time,
+                           std::span<const uint32_t> vertices, std::span<glm::dmat3> out) {
+  if (out.size() != vertices.size())
+    throw std::invalid_argument("blended_skin_matrices: " + std::to_string(out.size()) +
+                                " matrices for " + std::to_string(vertices.size()) + " vertices");
+  for (const uint32_t v : vertices)
+    if (v >= scene.vertex_count)
+      throw std::invalid_argument("blended_skin_matrices: vertex " + std::to_string(v) +
+                                  " is past the scene's " + std::to_string(scene.vertex_count));
+  if (scene.is_static()) {
+    glm::dmat4 placement(1.0);
+    if (scene.mesh_node >= 0)
+      placement = detail::node_world_transforms_double(scene, std::nullopt, 0.0)
+                      .at(static_cast<size_t>(scene.mesh_node));
+    std::fill(out.begin(), out.end(), glm::dmat3(placement));
+    return;
+  }
+  const Skin& rig = *scene.skin;
+  const uint32_t influences = scene.influences;
+  if (scene.joint_indices.size() != size_t{scene.vertex_count} * influences ||
+      rig.inverse_bind.size() != rig.joints.size())
+    throw std::invalid_argument("blended_skin_matrices: the scene's skin arrays do not agree");
+  const std::vector<glm::dmat4> world =
+      detail::node_world_transforms_double(scene, animation, time);
+  std::vector<glm::dmat3> joint_linear(rig.joints.size());
+  for (size_t j = 0; j < rig.joints.size(); ++j)
+    joint_linear[j] = glm::dmat3(world.at(rig.joints[j]) * glm::dmat4(rig.inverse_bind[j]));
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, vertices.size(), 1024),
+                    [&](const tbb::blocked_range<size_t>& range) {
+                      for (size_t i = range.begin(); i != range.end(); ++i) {
+                        const size_t first = size_t{vertices[i]} * influences;
+                        glm::dmat3 sum(0.0);
+                        for (uint32_t k = 0; k < influences; ++k) {
+                          const double weight = scene.joint_weights[first + k];
+                          if (weight != 0.0)
+                            sum += weight * joint_linear.at(scene.joint_indices[first + k]);
+                        }
+                        out[i] = sum;
+                      }
+                    });
 }
 
 }  // namespace pa::io

@@ -123,6 +123,35 @@ TEST(Skinning, TipTurnedNinetyDegreesMovesItsVerticesByHand) {
   expect_near(out[3], {0.5f, 0.2f, 0.0f}, "D follows the root");
 }
 
+// The blended matrix is how a displacement of the rest position moves the skinned one: at the
+// 90-degree bend, B turns with the tip (R90z), C blends half the identity and half R90z, and
+// moving the rest positions by d moves skin() by A d (skinning is linear in the rest position).
+TEST(Skinning, BlendedMatricesCarryRestDisplacementsThroughTheSkin) {
+  Scene scene = load_built(two_joint_arm(), "rig_blended");
+  const std::vector<uint32_t> vertices{0, 1, 2};
+  std::vector<glm::dmat3> blended(3);
+  blended_skin_matrices(scene, 0, 1.0, vertices, blended);
+  const glm::dmat3 turn(0, 1, 0, -1, 0, 0, 0, 0, 1);  // columns: R90z
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r) {
+      EXPECT_NEAR(blended[0][c][r], c == r ? 1.0 : 0.0, 1e-6) << "A follows the root";
+      EXPECT_NEAR(blended[1][c][r], turn[c][r], 1e-6) << "B follows the tip";
+      EXPECT_NEAR(blended[2][c][r], 0.5 * ((c == r ? 1.0 : 0.0) + turn[c][r]), 1e-6) << "C";
+    }
+  const auto before = skinned(scene, 0, 1.0);
+  const glm::dvec3 d(0.01, -0.02, 0.03);
+  for (Vec3& p : scene.rest_positions)
+    p += Vec3(d);
+  const auto after = skinned(scene, 0, 1.0);
+  for (uint32_t i = 0; i < 3; ++i)
+    expect_near(after[i] - before[i], Vec3(blended[i] * d), "skin(rest + d) - skin(rest)");
+  std::vector<glm::dmat3> too_few(2);
+  EXPECT_THROW(blended_skin_matrices(scene, 0, 1.0, vertices, too_few), std::invalid_argument);
+  const std::vector<uint32_t> past{4};
+  std::vector<glm::dmat3> one(1);
+  EXPECT_THROW(blended_skin_matrices(scene, 0, 1.0, past, one), std::invalid_argument);
+}
+
 TEST(Skinning, HalfwayKeySlerpsToFortyFiveDegrees) {
   const Scene scene = load_built(two_joint_arm(), "rig_half");
   const auto out = skinned(scene, 0, 0.5);
