@@ -58,6 +58,7 @@ add_subdirectory(src/armature_picker)
 add_subdirectory(src/transfer)
 add_subdirectory(src/render)
 add_subdirectory(src/io)
+add_subdirectory(src/export)
 add_subdirectory(src/plugin)
 add_subdirectory(src/host)
 # The Blender add-on's zip (with libpointanim.so), built with the default target.

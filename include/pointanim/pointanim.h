@@ -34,7 +34,7 @@ extern "C" {
 #endif
 
 /* The ABI version this header describes; compare with pa_abi_version() after dlopen. */
-#define PA_ABI_VERSION 3
+#define PA_ABI_VERSION 4
 
 typedef enum pa_status {
   PA_OK = 0,
@@ -294,6 +294,58 @@ PA_API pa_status pa_layer_transfer(const pa_layer* source, const float* source_r
                                    pa_layer* target, const float* target_rest_xyz, double tolerance,
                                    pa_transfer_report* out_report,
                                    uint32_t* out_unmatched_vertices);
+
+/* ---- export to glTF morph targets (docs/export.md) ---- */
+
+/* What pa_export_gltf exports. */
+typedef struct pa_export_options {
+  double fps;                 /* frame f is at time f / fps, as the host evaluates it; > 0 */
+  double tolerance;           /* largest distance to pa_layer_evaluate at any frame, scene units;
+                               * negative: 1e-3 of the skinned mesh's bounding-box diagonal */
+  uint32_t animation_count;   /* 0: every animation of the scene */
+  const uint32_t* animations; /* animation_count indices into the scene's animations */
+} pa_export_options;
+
+/* What pa_export_gltf wrote. Errors are distances in scene units; frames are checked from 0 to
+ * the last frame of each exported animation. */
+typedef struct pa_export_report {
+  uint32_t existing_targets;  /* morph targets the mesh had (kept, before the new ones) */
+  uint32_t key_targets;       /* one per key of the active layers */
+  uint32_t residual_targets;  /* added where the key targets' error was largest */
+  uint32_t sparse_targets;    /* new targets stored as sparse accessors */
+  uint32_t clips;             /* animations given a weights channel */
+  uint32_t frames;            /* frames checked, summed over the clips */
+  uint32_t support_vertices;  /* vertices the new targets move */
+  uint32_t singular_vertices; /* vertices whose blended skin matrix is near-singular at a frame */
+  uint32_t singular_samples;  /* (vertex, frame) pairs where it is */
+  int32_t step_weights;       /* 1: STEP weight samplers (every active layer steps), 0: LINEAR */
+  double size;                /* largest bounding-box diagonal of the skinned mesh at a frame */
+  double tolerance;           /* the tolerance used */
+  double key_frame_tolerance; /* the bound of key frames: 1e-5 of the size */
+  double max_error;           /* largest distance of a played-back vertex to the layer's result */
+  uint32_t worst_animation;   /* where max_error is: animation, frame and vertex */
+  int32_t worst_frame;
+  uint32_t worst_vertex;
+  double max_regular_error;   /* the same where the vertex's blended skin matrix is not
+                               * near-singular (there no pre-skin delta reaches every offset):
+                               * what the tolerance holds */
+  double max_key_frame_error; /* the same over the key frames */
+  uint64_t file_bytes;        /* size of the written .glb */
+  const char* notes;          /* what was approximated or kept as it was, one per line ("" when
+                               * nothing); valid until the next pa_export_gltf on the layer */
+} pa_export_report;
+
+/* Writes out_glb_path (atomically: temporary file, then rename) as the glTF scene at
+ * scene_path (.gltf or .glb: every node, skin, material, animation and morph target kept) plus,
+ * on its skinned mesh, morph targets whose weights channels, one per exported animation, make
+ * any glTF viewer show what pa_layer_evaluate shows (within options->tolerance at every frame,
+ * 1e-5 of the size at key frames). `layer` must be created on that scene's mesh (merged
+ * primitives, in order) and bound to its rest positions. Bad input (not a skinned glTF, another
+ * mesh, an animation index past the scene's, a bad fps or tolerance, a pose-driven layer) writes
+ * nothing. */
+PA_API pa_status pa_export_gltf(const pa_layer* layer, const char* scene_path,
+                                const char* out_glb_path, const pa_export_options* options,
+                                pa_export_report* out_report);
 
 /* ---- picker ---- */
 

@@ -7,7 +7,7 @@ target_link_libraries(pa_host_frames_report PUBLIC pa_headers pa_io PRIVATE pa_w
 # The reference host: reaches the plugin only through dlopen + pointanim.h (never links it).
 add_executable(pointanim_host main.cpp commands.cpp scene_commands.cpp plugin_loader.cpp plugin_handles.cpp
                animated_scene.cpp replay.cpp frame_outputs.cpp progress.cpp transfer_command.cpp
-               render_command.cpp bench_command.cpp frames_report_command.cpp)
+               render_command.cpp bench_command.cpp frames_report_command.cpp export_command.cpp)
 set_target_properties(pointanim_host PROPERTIES
   OUTPUT_NAME pointanim
   RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

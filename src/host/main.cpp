@@ -13,6 +13,7 @@
 
 #include "bench_command.hpp"
 #include "commands.hpp"
+#include "export_command.hpp"
 #include "frames_report_command.hpp"
 #include "host_error.hpp"
 #include "render_command.hpp"
@@ -37,6 +38,7 @@ CommandList make_commands(CLI::App& app) {
   commands.push_back(std::make_unique<pa::host::RenderCommand>(app));
   commands.push_back(std::make_unique<pa::host::BenchCommand>(app));
   commands.push_back(std::make_unique<pa::host::FramesReportCommand>(app));
+  commands.push_back(std::make_unique<pa::host::ExportCommand>(app));
   return commands;
 }
 
@@ -72,8 +74,8 @@ int run(int argc, char** argv) {
       return command->run(global);
   }
   throw HostError(exit_bad_input,
-                  "a command is required: info, replay, bake, render, bench, transfer or "
-                  "frames-report (see --help)");
+                  "a command is required: info, replay, bake, render, bench, transfer, "
+                  "frames-report or export (see --help)");
 }
 
 }  // namespace

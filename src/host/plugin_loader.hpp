@@ -67,6 +67,7 @@ namespace pa::host {
   X(pa_layer_set_mask)                 \
   X(pa_layer_get_mask)                 \
   X(pa_layer_transfer)                 \
+  X(pa_export_gltf)                    \
   X(pa_picker_create)                  \
   X(pa_picker_destroy)                 \
   X(pa_picker_last_error)              \

@@ -45,6 +45,7 @@ struct pa_layer {
   explicit pa_layer(pa::mesh::Topology topology) : layer(std::move(topology)) {}
   pa::deformer::Layer layer;
   pa_error_slot error;
+  pa_error_slot export_notes;  // pa_export_report::notes of the last export
 };
 
 struct pa_picker {

@@ -76,3 +76,15 @@ endforeach()
 add_test(NAME HostPluginTable.MatchesTheHeader
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/plugin_table_agrees.py
                  ${PROJECT_SOURCE_DIR})
+
+# `pointanim export` (export_e2e.py, one ctest per case): the .glb played back by an independent
+# glTF player (gltf_playback.py) against bake, the scene's round trip and the bad-input cases.
+foreach(case IN ITEMS arm_matches_bake tighter_tolerance_adds_targets
+                      stack_with_weights_and_step_layer cesium_man_matches_bake
+                      fox_every_clip_matches_bake chosen_clip_only existing_morph_targets_are_kept
+                      bad_input)
+  add_test(NAME host.export.${case}
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/export_e2e.py
+                   --exe $<TARGET_FILE:pointanim_host> --source-dir ${PROJECT_SOURCE_DIR} ${case})
+  set_tests_properties(host.export.${case} PROPERTIES LABELS "host;e2e;export" TIMEOUT 900)
+endforeach()

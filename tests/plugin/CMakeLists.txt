@@ -5,7 +5,7 @@ add_executable(pa_plugin_c_abi_test c_abi_test.c)
 target_include_directories(pa_plugin_c_abi_test PRIVATE ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(pa_plugin_c_abi_test PRIVATE pa_warnings pointanim_plugin m)
 target_compile_definitions(pa_plugin_c_abi_test PRIVATE
-  PA_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+  PA_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}" PA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(pa_plugin_c_abi_test PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON
                       C_EXTENSIONS OFF)
 add_test(NAME PluginCAbi.LayerCalls COMMAND pa_plugin_c_abi_test)

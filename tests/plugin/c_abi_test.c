@@ -832,6 +832,59 @@ static void stack_calls(void) {
   pa_layer_destroy(layer);
 }
 
+/* pa_export_gltf's refusals (the successful export is played back against bake by
+ * tests/host/export_e2e.py): null pointers, a bad fps or tolerance, a missing scene, a scene whose
+ * mesh is not the layer's; none of them writes the output. */
+static int exists(const char* path) {
+  FILE* file = fopen(path, "rb");
+  if (file != NULL)
+    fclose(file);
+  return file != NULL;
+}
+
+static void export_errors(pa_layer* layer) {
+  const char* out = PA_TEST_OUTPUT_DIR "/export_refused.glb";
+  const char* arm = PA_SOURCE_DIR "/sample_scenes/arm/arm.gltf";
+  remove(out);
+  pa_export_options options = {24.0, -1.0, 0, NULL};
+  pa_export_report report;
+  CHECK_ERROR(pa_export_gltf(NULL, arm, out, &options, &report), PA_ERROR_INVALID_ARGUMENT,
+              pa_last_error(), "layer is null");
+  CHECK_ERROR(pa_export_gltf(layer, NULL, out, &options, &report), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "scene_path");
+  CHECK_ERROR(pa_export_gltf(layer, arm, NULL, &options, &report), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "out_glb_path");
+  CHECK_ERROR(pa_export_gltf(layer, arm, out, NULL, &report), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "options");
+  CHECK_ERROR(pa_export_gltf(layer, arm, out, &options, NULL), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "out_report");
+  const double bad_fps[3] = {0.0, -24.0, NAN};
+  for (int i = 0; i < 3; ++i) {
+    pa_export_options bad = options;
+    bad.fps = bad_fps[i];
+    CHECK_ERROR(pa_export_gltf(layer, arm, out, &bad, &report), PA_ERROR_INVALID_ARGUMENT,
+                pa_layer_last_error(layer), "fps");
+  }
+  const double bad_tolerance[3] = {0.0, NAN, INFINITY};
+  for (int i = 0; i < 3; ++i) {
+    pa_export_options bad = options;
+    bad.tolerance = bad_tolerance[i];
+    CHECK_ERROR(pa_export_gltf(layer, arm, out, &bad, &report), PA_ERROR_INVALID_ARGUMENT,
+                pa_layer_last_error(layer), "tolerance");
+  }
+  pa_export_options no_list = options;
+  no_list.animation_count = 1;
+  CHECK_ERROR(pa_export_gltf(layer, arm, out, &no_list, &report), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "animations");
+  CHECK_ERROR(pa_export_gltf(layer, PA_TEST_OUTPUT_DIR "/no_such_scene.glb", out, &options,
+                             &report),
+              PA_ERROR_IO, pa_layer_last_error(layer), "no_such_scene.glb");
+  /* The grid layer is not the arm's mesh. */
+  CHECK_ERROR(pa_export_gltf(layer, arm, out, &options, &report), PA_ERROR_TOPOLOGY_MISMATCH,
+              pa_layer_last_error(layer), "another mesh");
+  CHECK(!exists(out));
+}
+
 int main(void) {
   make_mesh();
   library_calls();
@@ -846,6 +899,7 @@ int main(void) {
   edit_evaluate_undo(layer);
   save_and_load(layer);
   stack_calls();
+  export_errors(layer);
   pa_layer_destroy(layer);
   if (failures != 0) {
     fprintf(stderr, "%d check(s) failed\n", failures);

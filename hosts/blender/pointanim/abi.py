@@ -13,7 +13,7 @@ import os
 
 import numpy as np
 
-ABI_VERSION = 3
+ABI_VERSION = 4
 
 # pa_status
 OK = 0
@@ -77,6 +77,45 @@ class TransferReport(ctypes.Structure):
         ("degenerate_triangles", ctypes.c_uint32),
         ("tolerance", ctypes.c_double),
         ("max_distance", ctypes.c_double),
+    ]
+
+
+class ExportOptions(ctypes.Structure):
+    """pa_export_options."""
+
+    _fields_ = [
+        ("fps", ctypes.c_double),
+        ("tolerance", ctypes.c_double),
+        ("animation_count", ctypes.c_uint32),
+        ("animations", ctypes.POINTER(ctypes.c_uint32)),
+    ]
+
+
+class ExportReport(ctypes.Structure):
+    """pa_export_report."""
+
+    _fields_ = [
+        ("existing_targets", ctypes.c_uint32),
+        ("key_targets", ctypes.c_uint32),
+        ("residual_targets", ctypes.c_uint32),
+        ("sparse_targets", ctypes.c_uint32),
+        ("clips", ctypes.c_uint32),
+        ("frames", ctypes.c_uint32),
+        ("support_vertices", ctypes.c_uint32),
+        ("singular_vertices", ctypes.c_uint32),
+        ("singular_samples", ctypes.c_uint32),
+        ("step_weights", ctypes.c_int32),
+        ("size", ctypes.c_double),
+        ("tolerance", ctypes.c_double),
+        ("key_frame_tolerance", ctypes.c_double),
+        ("max_error", ctypes.c_double),
+        ("worst_animation", ctypes.c_uint32),
+        ("worst_frame", ctypes.c_int32),
+        ("worst_vertex", ctypes.c_uint32),
+        ("max_regular_error", ctypes.c_double),
+        ("max_key_frame_error", ctypes.c_double),
+        ("file_bytes", ctypes.c_uint64),
+        ("notes", ctypes.c_char_p),
     ]
 
 
@@ -159,6 +198,16 @@ PROTOTYPES = {
         _status,
         [_vp, _pf32, _vp, _pf32, _f64, ctypes.POINTER(TransferReport), _pu32],
     ),
+    "pa_export_gltf": (
+        _status,
+        [
+            _vp,
+            ctypes.c_char_p,
+            ctypes.c_char_p,
+            ctypes.POINTER(ExportOptions),
+            ctypes.POINTER(ExportReport),
+        ],
+    ),
     "pa_picker_create": (_status, [_u32, _pu32, _u32, _pu32, _pvp]),
     "pa_picker_destroy": (None, [_vp]),
     "pa_picker_last_error": (ctypes.c_char_p, [_vp]),
@@ -182,7 +231,13 @@ PROTOTYPES = {
 # Entry points added to the ABI after the add-on's first release: a plugin without them still
 # loads (Library.has tells), and calling one raises PluginError.
 OPTIONAL = frozenset(
-    {"pa_layer_transfer", "pa_set_thread_count", "pa_thread_count", "pa_layer_memory"}
+    {
+        "pa_layer_transfer",
+        "pa_set_thread_count",
+        "pa_thread_count",
+        "pa_layer_memory",
+        "pa_export_gltf",
+    }
 )
 
 

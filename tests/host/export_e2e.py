@@ -1,0 +1,506 @@
+#!/usr/bin/env python3
+"""End-to-end tests of `pointanim export` (docs/export.md): the exported .glb played back by an
+independent glTF player (gltf_playback.py, our own reading of the glTF 2.0 specification, sparse
+accessors included) against `pointanim bake` of the same stack, frame by frame; the round trip
+of the scene; and the bad-input cases.
+
+usage: export_e2e.py --exe PATH/pointanim --source-dir REPO CASE
+
+Standard library only (the Khronos validator runs in gltf_validator_e2e.py).
+"""
+import argparse
+import base64
+import json
+import os
+import shutil
+import struct
+import subprocess
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import gltf_playback  # noqa: E402
+import host_e2e  # noqa: E402  (session helpers: camera, move strokes)
+
+ARGS = None
+CASES = {}
+
+
+def case(function):
+    CASES[function.__name__] = function
+    return function
+
+
+class Failure(Exception):
+    pass
+
+
+def check(condition, message):
+    if not condition:
+        raise Failure(message)
+
+
+def pointanim(*argv, expect=0):
+    argv = [str(a) for a in argv]
+    done = subprocess.run([ARGS.exe] + argv, capture_output=True, text=True, timeout=900)
+    if expect is not None and done.returncode != expect:
+        raise Failure('pointanim %s -> exit %d (expected %d)\nstdout: %s\nstderr: %s' % (
+            ' '.join(argv), done.returncode, expect, done.stdout.strip(), done.stderr.strip()))
+    return done
+
+
+def repo(*parts):
+    return os.path.join(ARGS.source_dir, *parts)
+
+
+def tmp(name):
+    return os.path.join(ARGS.tmp, name)
+
+
+def read(path):
+    with open(path, 'rb') as f:
+        return f.read()
+
+
+def write_json(name, document):
+    path = tmp(name)
+    with open(path, 'w', encoding='utf-8') as f:
+        json.dump(document, f)
+    return path
+
+
+def scene_info(scene):
+    return json.loads(pointanim('info', scene, '--json').stdout)
+
+
+def stack_of(scene, session, name):
+    """Replays a session file and returns the stack file it saved."""
+    keys = tmp(name + '.layer.json')
+    pointanim('replay', scene, session, '--keys', keys)
+    return keys
+
+
+def export(scene, stack, name, *extra):
+    out = tmp(name + '.glb')
+    done = pointanim('export', scene, stack, '--gltf', out, '--json', *extra)
+    report = json.loads(done.stdout)
+    check(report['gltf'] == out and os.path.getsize(out) == report['file_bytes'],
+          'the report names the file and its size: %s' % report)
+    return out, report
+
+
+def bake_frames(scene, stack, animation, name):
+    """bake's positions per frame (PC2) for one animation's default range."""
+    out = tmp('%s_bake_%d.pc2' % (name, animation))
+    pointanim('bake', scene, stack, '--animation', animation, '--pc2', out)
+    return read_frames(out)
+
+
+def read_frames(path):
+    """A PC2's frames: frames[f][v] = (x, y, z)."""
+    return host_e2e.parse_pc2(read(path))[4]
+
+
+def frame_positions(frames, f):
+    return frames[f]
+
+
+def largest_distance(a, b, skip=()):
+    worst, where = 0.0, 0
+    for v, (p, q) in enumerate(zip(a, b)):
+        if v in skip:
+            continue
+        d = ((p[0] - q[0]) ** 2 + (p[1] - q[1]) ** 2 + (p[2] - q[2]) ** 2) ** 0.5
+        if d > worst:
+            worst, where = d, v
+    return worst, where
+
+
+def key_frames(stack):
+    with open(stack, encoding='utf-8') as f:
+        document = json.load(f)
+    return {key['frame'] for layer in document['layers'] for key in layer['keys']}
+
+
+def check_playback(scene, stack, name, glb, report, animations, fps=24.0):
+    """Plays `glb` at every frame of each animation and compares with bake: within the reported
+    tolerance and, at key frames, within 1e-5 of the size (plus the float32 rounding of both
+    sides, 1e-7 of the size), at every vertex whose blended skin matrix is not near-singular at
+    that frame (the player finds those itself; there no pre-skin delta can reach every offset,
+    and the export reports them). Returns the player and the largest distances seen (regular
+    vertices, key frames, near-singular vertices)."""
+    player = gltf_playback.Player(read(glb))
+    keyed = key_frames(stack)
+    size = report['size']
+    slack = 1e-7 * size
+    worst = worst_key = worst_singular = 0.0
+    for animation in animations:
+        baked = bake_frames(scene, stack, animation, name)
+        for f in range(len(baked)):
+            played = player.positions(animation, f / fps)
+            singular = player.singular_vertices(animation, f / fps)
+            d, v = largest_distance(played, baked[f], singular)
+            check(d <= report['tolerance'] + slack,
+                  '%s animation %d frame %d vertex %d: playback is %.3g from bake (tolerance %.3g)'
+                  % (name, animation, f, v, d, report['tolerance']))
+            if f in keyed:
+                check(d <= 1e-5 * size + slack,
+                      '%s animation %d key frame %d vertex %d: %.3g from bake (bound %.3g)'
+                      % (name, animation, f, v, d, 1e-5 * size))
+                worst_key = max(worst_key, d)
+            worst = max(worst, d)
+            if singular:
+                worst_singular = max(worst_singular, largest_distance(
+                    [played[v] for v in singular], [baked[f][v] for v in singular])[0])
+    # The player and the exporter measure the same thing: they agree on the largest errors.
+    check(worst <= report['max_regular_error'] + slack,
+          '%s: playback error %.3g but export reported %.3g' % (
+              name, worst, report['max_regular_error']))
+    check(worst_singular <= report['max_error'] + slack,
+          '%s: playback error %.3g at near-singular vertices but export reported %.3g' % (
+              name, worst_singular, report['max_error']))
+    if worst_singular > 0.0:
+        check(report['singular_vertices'] > 0, 'near-singular vertices not reported')
+    return player, worst, worst_key
+
+
+# Property values that glTF 2.0 defines as the defaults: a writer may leave them out.
+DEFAULTS = {'texCoord': 0, 'baseColorFactor': [1, 1, 1, 1], 'metallicFactor': 1,
+            'roughnessFactor': 1, 'emissiveFactor': [0, 0, 0], 'alphaMode': 'OPAQUE',
+            'alphaCutoff': 0.5, 'doubleSided': False, 'scale': 1, 'strength': 1}
+
+
+def without_defaults(value):
+    if isinstance(value, dict):
+        return {k: without_defaults(v) for k, v in value.items()
+                if not (k in DEFAULTS and v == DEFAULTS[k])}
+    if isinstance(value, list):
+        return [without_defaults(v) for v in value]
+    return value
+
+
+def check_scene_kept(scene_path, glb):
+    """Every node, mesh, skin, material, texture and animation of the input is in the output,
+    with the input's properties and channels (the new weights channels come on top)."""
+    data = read(scene_path)
+    if data[:4] == b'glTF':
+        before, _ = gltf_playback.parse_glb(data)
+    else:
+        before = json.loads(data)
+    after, _ = gltf_playback.parse_glb(read(glb))
+    for what in ('nodes', 'meshes', 'skins', 'materials', 'textures', 'images', 'samplers',
+                 'animations', 'scenes'):
+        check(len(before.get(what, [])) == len(after.get(what, [])),
+              '%s: %d in, %d out' % (what, len(before.get(what, [])), len(after.get(what, []))))
+    for a, b in zip(before['nodes'], after['nodes']):
+        for key in ('name', 'mesh', 'skin', 'children', 'translation', 'rotation', 'scale',
+                    'matrix'):
+            check(a.get(key) == b.get(key), 'node %s: %s changed' % (a.get('name'), key))
+    for a, b in zip(before.get('materials', []), after.get('materials', [])):
+        check(without_defaults(a) == without_defaults(b), 'material %s changed:\n%s\n%s' % (
+            a.get('name'), a, b))
+    for i, (a, b) in enumerate(zip(before.get('animations', []), after.get('animations', []))):
+        kept = [c for c in b['channels'] if c['target']['path'] != 'weights']
+        check([c['target'] for c in a['channels']] == [c['target'] for c in kept],
+              'animation %d: its channels changed' % i)
+        check(any(c['target']['path'] == 'weights' for c in b['channels']),
+              'animation %d has no weights channel' % i)
+    for i, image in enumerate(after.get('images', [])):
+        check('bufferView' in image and 'uri' not in image, 'image %d is not embedded' % i)
+
+
+def check_report(report):
+    for key in ('targets', 'key_targets', 'residual_targets', 'sparse_targets', 'max_error',
+                'max_key_frame_error', 'tolerance', 'size', 'file_bytes', 'frames', 'clips'):
+        check(key in report, 'the JSON report has no %s' % key)
+    check(report['targets'] == report['key_targets'] + report['residual_targets'],
+          'targets = key targets + residual targets')
+    check(report['max_regular_error'] <= report['tolerance'],
+          'max_regular_error over the tolerance: %s' % report)
+    check(report['max_error'] >= report['max_regular_error'], 'max_error is over every vertex')
+    check(report['max_key_frame_error'] <= report['key_frame_tolerance'],
+          'key frame error over its bound: %s' % report)
+
+
+# ---------------------------------------------------------------- cases
+
+
+@case
+def arm_matches_bake():
+    """The arm's elbow fix: one target per key, sparse (the fix touches the elbow only), and
+    playback equals bake at every frame of the clip."""
+    scene = repo('sample_scenes', 'arm', 'arm.gltf')
+    stack = stack_of(scene, repo('sample_scenes', 'arm', 'sessions', 'elbow_fix.json'), 'arm')
+    glb, report = export(scene, stack, 'arm')
+    check_report(report)
+    check(report['key_targets'] == 2, 'two keys, two key targets: %s' % report)
+    check(report['sparse_targets'] >= 1, 'the elbow fix is stored sparse: %s' % report)
+    check(abs(report['tolerance'] - 1e-3 * report['size']) <= 1e-12 * report['size'],
+          'default tolerance is 1e-3 of the size')
+    player, worst, worst_key = check_playback(scene, stack, 'arm', glb, report,
+                                              range(len(scene_info(scene)['animations'])))
+    check(player.sparse_targets, 'no sparse accessor in the file')
+    check_scene_kept(scene, glb)
+    print('arm: %d targets (%d residual, %d sparse), playback error %.3g (key frames %.3g), '
+          '%d bytes' % (report['targets'], report['residual_targets'], report['sparse_targets'],
+                        worst, worst_key, report['file_bytes']))
+
+
+@case
+def tighter_tolerance_adds_targets():
+    """A tolerance 100 times tighter needs at least as many targets and holds too."""
+    scene = repo('sample_scenes', 'arm', 'arm.gltf')
+    stack = stack_of(scene, repo('sample_scenes', 'arm', 'sessions', 'elbow_fix.json'), 'arm')
+    _, loose = export(scene, stack, 'loose')
+    glb, tight = export(scene, stack, 'tight', '--tolerance', loose['tolerance'] / 100)
+    check(abs(tight['tolerance'] - loose['tolerance'] / 100) < 1e-15, 'the tolerance is used')
+    check(tight['targets'] >= loose['targets'], 'tighter: %d < %d targets' % (
+        tight['targets'], loose['targets']))
+    check_report(tight)
+    check_playback(scene, stack, 'tight', glb, tight, [0])
+
+
+@case
+def stack_with_weights_and_step_layer():
+    """Two layers: the elbow fix and a step-interpolated layer whose weight rises 0 -> 1 -> 0.5;
+    the weight curves and the step basis play back as bake shows them."""
+    scene = repo('sample_scenes', 'arm', 'arm.gltf')
+    with open(repo('sample_scenes', 'arm', 'sessions', 'elbow_fix.json'), encoding='utf-8') as f:
+        events = json.load(f)['events']
+    events += [{'type': 'layer', 'name': 'lift'}, {'type': 'interpolation', 'mode': 'step'},
+               {'type': 'weight', 'frame': 0, 'value': 0.0},
+               {'type': 'weight', 'frame': 24, 'value': 1.0},
+               {'type': 'weight', 'frame': 40, 'value': 0.5}]
+    events += host_e2e.move_stroke(20, [0.5, 0.0, 0.25], [0.0, 0.04, 0.0], radius=0.2)
+    events += host_e2e.move_stroke(36, [0.5, 0.0, 0.25], [0.0, -0.03, 0.0], radius=0.2)
+    session = write_json('two_layers.json', host_e2e.session(events))
+    stack = stack_of(scene, session, 'two_layers')
+    glb, report = export(scene, stack, 'two_layers')
+    check_report(report)
+    check(report['key_targets'] == 4, 'four keys in two layers: %s' % report)
+    check_playback(scene, stack, 'two_layers', glb, report, [0])
+
+
+@case
+def cesium_man_matches_bake():
+    """A real character: CesiumMan's recorded walk fix."""
+    scene = repo('sample_scenes', 'CesiumMan', 'CesiumMan.glb')
+    stack = stack_of(scene, repo('sample_scenes', 'CesiumMan', 'sessions', 'walk.json'), 'cesium')
+    glb, report = export(scene, stack, 'cesium')
+    check_report(report)
+    _, worst, worst_key = check_playback(scene, stack, 'cesium', glb, report, [0])
+    check_scene_kept(scene, glb)
+    print('CesiumMan: %d targets (%d key, %d residual, %d sparse), reported error %.3g, playback '
+          '%.3g (key frames %.3g), tolerance %.3g, %d bytes (input %d)' % (
+              report['targets'], report['key_targets'], report['residual_targets'],
+              report['sparse_targets'], report['max_error'], worst, worst_key,
+              report['tolerance'], report['file_bytes'], os.path.getsize(scene)))
+
+
+@case
+def fox_every_clip_matches_bake():
+    """The Fox's three clips share the targets; each gets its own weights channel. Every other
+    frame is played (the player is pure Python) and every key frame."""
+    scene = repo('sample_scenes', 'Fox', 'Fox.glb')
+    stack = stack_of(scene, repo('sample_scenes', 'Fox', 'sessions', 'walk.json'), 'fox')
+    glb, report = export(scene, stack, 'fox')
+    check_report(report)
+    check(report['clips'] == 3, 'three clips: %s' % report)
+    _, worst, worst_key = check_playback(scene, stack, 'fox', glb, report, [0, 1, 2])
+    check_scene_kept(scene, glb)
+    print('Fox: %d targets (%d key, %d residual, %d sparse), reported error %.3g, playback %.3g '
+          '(key frames %.3g), tolerance %.3g, %d bytes (input %d)' % (
+              report['targets'], report['key_targets'], report['residual_targets'],
+              report['sparse_targets'], report['max_error'], worst, worst_key,
+              report['tolerance'], report['file_bytes'], os.path.getsize(scene)))
+
+
+@case
+def chosen_clip_only():
+    """--animation Walk exports one clip: only it gets a weights channel over our targets."""
+    scene = repo('sample_scenes', 'Fox', 'Fox.glb')
+    stack = stack_of(scene, repo('sample_scenes', 'Fox', 'sessions', 'walk.json'), 'fox')
+    glb, report = export(scene, stack, 'fox_walk', '--animation', 'Walk')
+    check(report['clips'] == 1, 'one clip: %s' % report)
+    document, _ = gltf_playback.parse_glb(read(glb))
+    with_weights = [i for i, a in enumerate(document['animations'])
+                    if any(c['target']['path'] == 'weights' for c in a['channels'])]
+    check(with_weights == [1], 'weights channels in animations %s, expected [1]' % with_weights)
+    check_playback(scene, stack, 'fox_walk', glb, report, [1])
+
+
+def arm_with_morph_target():
+    """arm.gltf with one morph target of its own (a bulge along +Z at the elbow), default weight
+    0.25 and a LINEAR weights channel in bend90 rising to 1 at 1 s."""
+    with open(repo('sample_scenes', 'arm', 'arm.gltf'), encoding='utf-8') as f:
+        document = json.load(f)
+    count = document['accessors'][document['meshes'][0]['primitives'][0]['attributes']
+                                  ['POSITION']]['count']
+    deltas = []
+    for v in range(count):
+        ring = v // 24
+        deltas += [0.0, 0.0, 0.02 if 18 <= ring <= 22 else 0.0]
+    times, weights = [0.0, 1.0, 2.0], [0.0, 1.0, 0.5]
+    blob = struct.pack('<%df' % len(deltas), *deltas) + struct.pack('<3f', *times) + \
+        struct.pack('<3f', *weights)
+    document['buffers'].append({'byteLength': len(blob), 'uri': 'data:application/octet-stream;'
+                                'base64,' + base64.b64encode(blob).decode('ascii')})
+    b = len(document['buffers']) - 1
+    views = document['bufferViews']
+    views += [{'buffer': b, 'byteOffset': 0, 'byteLength': 12 * count},
+              {'buffer': b, 'byteOffset': 12 * count, 'byteLength': 12},
+              {'buffer': b, 'byteOffset': 12 * count + 12, 'byteLength': 12}]
+    accessors = document['accessors']
+    accessors += [{'bufferView': len(views) - 3, 'componentType': 5126, 'count': count,
+                   'type': 'VEC3', 'min': [0.0, 0.0, 0.0], 'max': [0.0, 0.0, 0.02]},
+                  {'bufferView': len(views) - 2, 'componentType': 5126, 'count': 3,
+                   'type': 'SCALAR', 'min': [0.0], 'max': [2.0]},
+                  {'bufferView': len(views) - 1, 'componentType': 5126, 'count': 3,
+                   'type': 'SCALAR'}]
+    n = len(accessors)
+    document['meshes'][0]['primitives'][0]['targets'] = [{'POSITION': n - 3}]
+    document['meshes'][0]['weights'] = [0.25]
+    document['meshes'][0]['extras'] = {'targetNames': ['bulge']}
+    animation = document['animations'][0]
+    animation['samplers'].append({'input': n - 2, 'output': n - 1, 'interpolation': 'LINEAR'})
+    animation['channels'].append({'sampler': len(animation['samplers']) - 1,
+                                  'target': {'node': 0, 'path': 'weights'}})
+    return write_json('arm_morph.gltf', document), times, weights
+
+
+@case
+def existing_morph_targets_are_kept():
+    """A mesh that already has a morph target keeps it first, with its name, its default weight
+    and its weights at the channel's key times; the export's own part plays back as bake's
+    offsets (bake ignores morph targets: the difference of the two playbacks is compared)."""
+    scene, times, weights = arm_with_morph_target()
+    stack = stack_of(scene, repo('sample_scenes', 'arm', 'sessions', 'elbow_fix.json'), 'armm')
+    glb, report = export(scene, stack, 'arm_morph')
+    check(report['existing_targets'] == 1, 'one existing target: %s' % report)
+    after = gltf_playback.Player(read(glb))
+    check(len(after.targets) == 1 + report['targets'], 'target count')
+    names = after.mesh['extras']['targetNames']
+    check(names[0] == 'bulge' and len(names) == len(after.targets), 'target names: %s' % names)
+    check(after.mesh['weights'][0] == 0.25 and all(w == 0 for w in after.mesh['weights'][1:]),
+          'default weights: %s' % after.mesh['weights'])
+    channels = after.channels(0)
+    for t, w in zip(times, weights):
+        check(abs(after.morph_weights(channels, t)[0] - w) < 1e-7,
+              'the old weight at %g s is kept' % t)
+    check(abs(after.morph_weights(channels, 0.5)[0] - 0.5) < 1e-6, 'old weight stays linear')
+    before = gltf_playback.Player(read(glb_of_input(scene)))
+    check(before.targets[0] == after.targets[0], 'the old target data changed')
+    baked = bake_frames(scene, stack, 0, 'armm')
+    empty = write_json('empty_session.json', host_e2e.session([]))
+    pointanim('replay', scene, empty, '--pc2', tmp('armm_skinned.pc2'))
+    skinned = read_frames(tmp('armm_skinned.pc2'))
+    for f in range(0, len(baked), 4):
+        played_after = after.positions(0, f / 24.0)
+        played_before = before.positions(0, f / 24.0)
+        b, s = frame_positions(baked, f), frame_positions(skinned, f)
+        ours = [tuple(x - y for x, y in zip(p, q)) for p, q in zip(played_after, played_before)]
+        offsets = [tuple(x - y for x, y in zip(p, q)) for p, q in zip(b, s)]
+        d, v = largest_distance(ours, offsets, after.singular_vertices(0, f / 24.0))
+        check(d <= report['tolerance'] + 1e-7 * report['size'],
+              'frame %d vertex %d: the exported part is %.3g from bake' % (f, v, d))
+
+
+def glb_of_input(scene):
+    """The .gltf input as a .glb (so that the same player reads both): an export with an empty
+    stack would add targets, so this packs the JSON and its single data-URI-free buffers."""
+    with open(scene, encoding='utf-8') as f:
+        document = json.load(f)
+    blob = b''
+    starts = []
+    for buffer in document['buffers']:
+        while len(blob) % 4:
+            blob += b'\0'
+        starts.append(len(blob))
+        blob += base64.b64decode(buffer['uri'].split(',', 1)[1])
+    for view in document['bufferViews']:
+        view['byteOffset'] = view.get('byteOffset', 0) + starts[view['buffer']]
+        view['buffer'] = 0
+    while len(blob) % 4:
+        blob += b'\0'
+    document['buffers'] = [{'byteLength': len(blob)}]
+    text = json.dumps(document).encode('utf-8')
+    while len(text) % 4:
+        text += b' '
+    data = struct.pack('<III', 0x46546C67, 2, 12 + 8 + len(text) + 8 + len(blob)) + \
+        struct.pack('<II', len(text), 0x4E4F534A) + text + \
+        struct.pack('<II', len(blob), 0x004E4942) + blob
+    path = tmp('input.glb')
+    with open(path, 'wb') as f:
+        f.write(data)
+    return path
+
+
+def expect_bad_input(argv, output, *needles):
+    """exit 2, one error line naming each needle, and `output` not written."""
+    if os.path.exists(output):
+        os.remove(output)
+    done = pointanim(*argv, expect=2)
+    lines = [line for line in done.stderr.splitlines() if line.strip()]
+    check(len(lines) >= 1 and lines[0].startswith('pointanim: error: '),
+          '%s: expected one error message, got %r' % (argv, done.stderr))
+    for needle in needles:
+        check(needle in lines[0], '%s: the message %r does not name %r' % (argv, lines[0], needle))
+    check(not os.path.exists(output), '%s: wrote %s' % (argv, output))
+    leftovers = [n for n in os.listdir(os.path.dirname(output)) if n.startswith(
+        os.path.basename(output)) and n != os.path.basename(output)]
+    check(not leftovers, 'temporary files left: %s' % leftovers)
+
+
+@case
+def bad_input():
+    arm = repo('sample_scenes', 'arm', 'arm.gltf')
+    stack = stack_of(arm, repo('sample_scenes', 'arm', 'sessions', 'elbow_fix.json'), 'arm')
+    out = tmp('bad.glb')
+    base = ['export', arm, stack, '--gltf', out]
+    expect_bad_input(base + ['--animation', 'nosuchclip'], out, 'nosuchclip', 'bend90')
+    expect_bad_input(base + ['--animation', '7'], out, '7')
+    for value in ('0', '-1', 'nan', 'inf'):
+        expect_bad_input(base + ['--tolerance', value], out, '--tolerance')
+    expect_bad_input(base + ['--fps', '0'], out, '--fps')
+    simple = repo('sample_scenes', 'SimpleSkin', 'SimpleSkin.gltf')
+    expect_bad_input(['export', simple, stack, '--gltf', out], out, stack)
+    expect_bad_input(['export', tmp('missing.glb'), stack, '--gltf', out], out, 'missing.glb')
+    expect_bad_input(['export', arm, tmp('missing.json'), '--gltf', out], out, 'missing.json')
+    expect_bad_input(base[:-1] + [tmp('no/such/dir/x.glb')], out, '--gltf', 'does not exist')
+    # A static OBJ has no skin to carry morph targets.
+    obj = tmp('grid.obj')
+    with open(obj, 'w', encoding='utf-8') as f:
+        f.write('v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n')
+    grid_stack = tmp('grid.layer.json')
+    pointanim('replay', obj, write_json('grid_empty.json', host_e2e.session([])), '--keys',
+              grid_stack)
+    expect_bad_input(['export', obj, grid_stack, '--gltf', out], out, 'grid.obj')
+    # A failed export leaves an existing file as it was.
+    with open(out, 'wb') as f:
+        f.write(b'keep me')
+    pointanim(*(base + ['--tolerance', '0']), expect=2)
+    check(read(out) == b'keep me', 'a failed export changed the existing output')
+
+
+def main():
+    global ARGS
+    parser = argparse.ArgumentParser()
+    parser.add_argument('--exe', required=True)
+    parser.add_argument('--source-dir', required=True)
+    parser.add_argument('case', choices=sorted(CASES))
+    ARGS = parser.parse_args()
+    host_e2e.ARGS = ARGS
+    ARGS.tmp = tempfile.mkdtemp(prefix='pa_export_%s_' % ARGS.case)
+    try:
+        CASES[ARGS.case]()
+    except (Failure, host_e2e.Failure) as failure:
+        print('FAILED %s: %s' % (ARGS.case, failure))
+        print('(files kept in %s)' % ARGS.tmp)
+        return 1
+    print('passed %s' % ARGS.case)
+    shutil.rmtree(ARGS.tmp, ignore_errors=True)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
