@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Installs every Debian 12 package the build and the tests need (apt names only,
-# nothing downloaded from elsewhere). Safe to run again: apt skips what is there.
+# Installs every Debian 12 package the build and the tests need (apt names only; the one thing
+# fetched from elsewhere is the Khronos glTF validator, from the npm registry into the build
+# folder by the export tests: scripts/install-gltf-validator.sh). Safe to run again: apt skips
+# what is there.
 # Usage: scripts/install-deps.sh [--blender]   (--blender adds Blender, numpy and a virtual X
 # display for the add-on tests)
 set -euo pipefail
@@ -11,6 +13,7 @@ packages=(
   libtinygltf-dev libcli11-dev libstb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev
+  nodejs npm
 )
 if [[ "${1:-}" == "--blender" ]]; then
   packages+=(blender python3-numpy xvfb xauth)

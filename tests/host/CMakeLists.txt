@@ -88,3 +88,12 @@ foreach(case IN ITEMS arm_matches_bake tighter_tolerance_adds_targets
                    --exe $<TARGET_FILE:pointanim_host> --source-dir ${PROJECT_SOURCE_DIR} ${case})
   set_tests_properties(host.export.${case} PROPERTIES LABELS "host;e2e;export" TIMEOUT 900)
 endforeach()
+# The Khronos glTF validator (npm gltf-validator, installed into the build folder) on every
+# exported file: no errors. Skipped (exit 77, listed by scripts/test.sh) only when the npm
+# registry cannot be reached.
+add_test(NAME host.export.khronos_validator
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/gltf_validator_e2e.py
+                 --exe $<TARGET_FILE:pointanim_host> --source-dir ${PROJECT_SOURCE_DIR}
+                 --cache ${PROJECT_BINARY_DIR}/gltf-validator)
+set_tests_properties(host.export.khronos_validator PROPERTIES LABELS "host;e2e;export"
+                     TIMEOUT 1200 SKIP_RETURN_CODE 77)
