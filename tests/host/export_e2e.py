@@ -435,6 +435,91 @@ def glb_of_input(scene):
     return path
 
 
+def arm_in_two_primitives():
+    """arm.gltf with its triangles split into two primitives (the first half of the triangles
+    and the rest), each with its own vertices (the ones on the cut are duplicated): the scene's
+    vertices are the two primitives' in order, so targets must be cut per primitive."""
+    source = repo('sample_scenes', 'arm', 'arm.gltf')
+    g = gltf_playback.Gltf(read(glb_of_input(source)))
+    document = json.loads(json.dumps(g.doc))
+    primitive = document['meshes'][0]['primitives'][0]
+    attributes = {name: g.accessor(index) for name, index in primitive['attributes'].items()}
+    triangles = [i for (i,) in g.accessor(primitive['indices'])]
+    half = (len(triangles) // 3 // 2) * 3
+    blob = b''
+    views, accessors, primitives = [], [], []
+    for part in (triangles[:half], triangles[half:]):
+        used = sorted(set(part))
+        local = {v: i for i, v in enumerate(used)}
+        new_attributes = {}
+        for name, values in attributes.items():
+            kind = {'POSITION': ('<3f', 'VEC3', 5126), 'JOINTS_0': ('<4H', 'VEC4', 5123),
+                    'WEIGHTS_0': ('<4f', 'VEC4', 5126)}[name]
+            data = b''.join(struct.pack(kind[0], *values[v]) for v in used)
+            accessor = {'bufferView': len(views), 'componentType': kind[2], 'count': len(used),
+                        'type': kind[1]}
+            if name == 'POSITION':
+                accessor['min'] = [min(values[v][c] for v in used) for c in range(3)]
+                accessor['max'] = [max(values[v][c] for v in used) for c in range(3)]
+            views.append({'buffer': 0, 'byteOffset': len(blob), 'byteLength': len(data)})
+            blob += data
+            new_attributes[name] = len(document['accessors']) + len(accessors)
+            accessors.append(accessor)
+        data = b''.join(struct.pack('<H', local[v]) for v in part)
+        views.append({'buffer': 0, 'byteOffset': len(blob), 'byteLength': len(data)})
+        blob += data + b'\0' * (-len(data) % 4)
+        accessors.append({'bufferView': len(views) - 1, 'componentType': 5123,
+                          'count': len(part), 'type': 'SCALAR'})
+        primitives.append({'attributes': new_attributes,
+                           'indices': len(document['accessors']) + len(accessors) - 1, 'mode': 4})
+    # The original data stays in buffer 0 (skin, animations); the new data is buffer 1.
+    with open(source, encoding='utf-8') as f:
+        original = json.load(f)
+    original['bufferViews'] += [dict(v, buffer=len(original['buffers'])) for v in views]
+    base = len(original['bufferViews']) - len(views)
+    for accessor in accessors:
+        accessor['bufferView'] += base
+    original['accessors'] += accessors
+    original['meshes'][0]['primitives'] = primitives
+    original['buffers'].append({'byteLength': len(blob), 'uri': 'data:application/octet-stream;'
+                                'base64,' + base64.b64encode(blob).decode('ascii')})
+    return write_json('arm_two_primitives.gltf', original)
+
+
+@case
+def two_primitives_match_bake():
+    """A mesh of two primitives: each gets every target (its own vertices' part, sparse or
+    empty) and the playback of the merged mesh equals bake."""
+    scene = arm_in_two_primitives()
+    stack = stack_of(scene, repo('sample_scenes', 'arm', 'sessions', 'elbow_fix.json'), 'two_p')
+    glb, report = export(scene, stack, 'two_primitives')
+    check_report(report)
+    player, _, _ = check_playback(scene, stack, 'two_primitives', glb, report, [0])
+    primitives = player.mesh['primitives']
+    check(len(primitives) == 2, 'two primitives')
+    check(all(len(p['targets']) == report['targets'] for p in primitives),
+          'every primitive has every target')
+
+
+@case
+def blender_reexport_and_simple_skin_match_bake():
+    """The RiggedSimple model as Blender's glTF exporter writes it, and Khronos' SimpleSkin (a
+    .gltf with a data-URI buffer): played back against bake."""
+    for folder, name, session in (('RiggedSimple_blender_reexport', 'RiggedSimple.glb', 'bend'),
+                                  ('SimpleSkin', 'SimpleSkin.gltf', 'strip')):
+        scene = repo('sample_scenes', folder, name)
+        stack = stack_of(scene, repo('sample_scenes', folder, 'sessions', session + '.json'),
+                         folder)
+        glb, report = export(scene, stack, folder)
+        check_report(report)
+        check_playback(scene, stack, folder, glb, report,
+                       range(len(scene_info(scene)['animations'])))
+        check_scene_kept(scene, glb)
+        print('%s: %d targets (%d key, %d residual), error %.3g of %.3g, %d bytes' % (
+            name, report['targets'], report['key_targets'], report['residual_targets'],
+            report['max_regular_error'], report['tolerance'], report['file_bytes']))
+
+
 def expect_bad_input(argv, output, *needles):
     """exit 2, one error line naming each needle, and `output` not written."""
     if os.path.exists(output):

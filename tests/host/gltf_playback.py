@@ -129,14 +129,22 @@ def trs_matrix(t, q, s):
             t[0], t[1], t[2], 1.0]
 
 
+def unit(q):
+    n = math.sqrt(sum(x * x for x in q))
+    return [x / n for x in q]
+
+
 def slerp(a, b, s):
+    # Stored rotations are unit quaternions up to their float rounding (or a file's quantising):
+    # normalised before the arc is measured, as the glTF spec's rotations are meant.
+    a, b = unit(a), unit(b)
     d = sum(x * y for x, y in zip(a, b))
     if d < 0:
         b, d = [-x for x in b], -d
-    if d > 0.9995:
+    theta = math.acos(min(d, 1.0))
+    if theta < 1e-9:
         out = [x + s * (y - x) for x, y in zip(a, b)]
     else:
-        theta = math.acos(min(d, 1.0))
         sa, sb = math.sin((1 - s) * theta), math.sin(s * theta)
         out = [(sa * x + sb * y) / math.sin(theta) for x, y in zip(a, b)]
     n = math.sqrt(sum(x * x for x in out))
@@ -234,7 +242,7 @@ class Player:
                 if (i, path) in channels:
                     times, values, interpolation = channels[(i, path)]
                     trs[path] = sample(times, values, interpolation, width, t, path == 'rotation')
-            local.append(trs_matrix(trs['translation'], trs['rotation'], trs['scale']))
+            local.append(trs_matrix(trs['translation'], unit(trs['rotation']), trs['scale']))
         world = [None] * len(self.nodes)
 
         def resolve(i):

@@ -3,7 +3,7 @@
 'use strict';
 const fs = require('fs');
 const path = require('path');
-const validator = require(path.join(process.argv[2], 'gltf-validator'));
+const validator = require(path.resolve(process.argv[2], 'gltf-validator'));
 const file = process.argv[3];
 const bytes = new Uint8Array(fs.readFileSync(file));
 validator.validateBytes(bytes, {uri: path.basename(file), maxIssues: 0})

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The Khronos glTF validator on every file `pointanim export` writes in the export tests' scenes
 (the arm's elbow fix, a two-layer stack with weights and a step layer, a mesh with a morph
-target of its own, CesiumMan, the Fox's three clips): no errors.
+target of its own, the arm in two primitives, CesiumMan, the Fox's three clips, RiggedSimple as
+Blender exports it, SimpleSkin): no errors.
 
 usage: gltf_validator_e2e.py --exe PATH/pointanim --source-dir REPO --cache DIR
 
@@ -44,8 +45,14 @@ def exported_files():
     yield 'arm with a morph target', e.export(morph, elbow, 'morph')[0]
     yield 'arm, one clip of a tight tolerance', e.export(arm, elbow, 'tight', '--animation', '0',
                                                          '--tolerance', '1e-6')[0]
+    two = e.arm_in_two_primitives()
+    yield 'arm in two primitives', e.export(two, e.stack_of(two, e.repo(
+        'sample_scenes', 'arm', 'sessions', 'elbow_fix.json'), 'two_p'), 'two_p')[0]
     for folder, scene, session in (('CesiumMan', 'CesiumMan.glb', 'walk.json'),
-                                   ('Fox', 'Fox.glb', 'walk.json')):
+                                   ('Fox', 'Fox.glb', 'walk.json'),
+                                   ('RiggedSimple_blender_reexport', 'RiggedSimple.glb',
+                                    'bend.json'),
+                                   ('SimpleSkin', 'SimpleSkin.gltf', 'strip.json')):
         path = e.repo('sample_scenes', folder, scene)
         stack = e.stack_of(path, e.repo('sample_scenes', folder, 'sessions', session), folder)
         yield folder, e.export(path, stack, folder)[0]
