@@ -3,10 +3,12 @@
 // fitted morph targets on the skinned mesh (sparse accessors where that is smaller) and a
 // `weights` channel per exported clip covering every target of the mesh node.
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>

@@ -7,13 +7,15 @@
 #include "morph_fit.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <optional>
 #include <span>
 #include <string>
 #include <utility>
+#include <vector>
 
-#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <glm/mat3x3.hpp>
@@ -227,6 +229,17 @@ class MorphFitter {
         if (report_.singular_examples.size() < singular_examples)
           report_.singular_examples.push_back(support_[k]);
       }
+    if (report_.singular_vertices != 0) {
+      std::string list;
+      for (const uint32_t v : report_.singular_examples)
+        list += (list.empty() ? "" : ", ") + std::to_string(v);
+      if (report_.singular_vertices > report_.singular_examples.size())
+        list += ", ...";
+      report_.notes.push_back(std::to_string(report_.singular_vertices) +
+                              " vertices have a near-singular skin matrix at some frame, where no "
+                              "pre-skin delta reaches every offset: " +
+                              list);
+    }
   }
 
   // The frame a key's delta is taken at: its own in the first clip that has it, else the

@@ -134,12 +134,10 @@ int ExportCommand::run(const GlobalOptions& global) const {
     for (const std::string& note : notes)
       std::cerr << "pointanim: warning: " << output.string() << ": " << note << '\n';
     if (report.singular_vertices != 0)
-      std::cerr << "pointanim: warning: " << scene.source() << ": " << report.singular_vertices
-                << " vertices have a near-singular skin matrix at some frame ("
-                << report.singular_samples
-                << " vertex-frames): no pre-skin delta reaches every offset there; largest error "
+      std::cerr << "pointanim: warning: " << output.string() << ": largest error "
                 << number(report.max_error) << " at vertex " << report.worst_vertex << ", frame "
-                << report.worst_frame << " of animation " << report.worst_animation << "\n";
+                << report.worst_frame << " of animation " << report.worst_animation << " ("
+                << report.singular_samples << " vertex-frames with a near-singular skin matrix)\n";
     std::cout << "exported " << added << " morph targets (" << report.key_targets << " keys + "
               << report.residual_targets << " residual, " << report.sparse_targets
               << " sparse) over " << report.clips << (report.clips == 1 ? " clip, " : " clips, ")

@@ -241,6 +241,16 @@ def arm_matches_bake():
                                               range(len(scene_info(scene)['animations'])))
     check(player.sparse_targets, 'no sparse accessor in the file')
     check_scene_kept(scene, glb)
+    # bend180 folds the elbow fully: those vertices are reported, by count, list and place.
+    check(report['singular_vertices'] > 0 and report['singular_samples'] > 0,
+          'the folded elbow is not reported: %s' % report)
+    check(any('near-singular' in note for note in report['notes']), 'no note: %s' % report)
+    check(report['worst']['animation'] == 1, 'the worst place is in bend180: %s' % report)
+    text = pointanim('export', scene, stack, '--gltf', tmp('arm_text.glb'))
+    check(text.stdout.startswith('exported %d morph targets' % report['targets']),
+          'summary line: %r' % text.stdout)
+    check('near-singular' in text.stderr and 'largest error' in text.stderr,
+          'warnings: %r' % text.stderr)
     print('arm: %d targets (%d residual, %d sparse), playback error %.3g (key frames %.3g), '
           '%d bytes' % (report['targets'], report['residual_targets'], report['sparse_targets'],
                         worst, worst_key, report['file_bytes']))
