@@ -876,9 +876,9 @@ static void export_errors(pa_layer* layer) {
   no_list.animation_count = 1;
   CHECK_ERROR(pa_export_gltf(layer, arm, out, &no_list, &report), PA_ERROR_INVALID_ARGUMENT,
               pa_layer_last_error(layer), "animations");
-  CHECK_ERROR(pa_export_gltf(layer, PA_TEST_OUTPUT_DIR "/no_such_scene.glb", out, &options,
-                             &report),
-              PA_ERROR_IO, pa_layer_last_error(layer), "no_such_scene.glb");
+  CHECK_ERROR(
+      pa_export_gltf(layer, PA_TEST_OUTPUT_DIR "/no_such_scene.glb", out, &options, &report),
+      PA_ERROR_IO, pa_layer_last_error(layer), "no_such_scene.glb");
   /* The grid layer is not the arm's mesh. */
   CHECK_ERROR(pa_export_gltf(layer, arm, out, &options, &report), PA_ERROR_TOPOLOGY_MISMATCH,
               pa_layer_last_error(layer), "another mesh");
