@@ -40,6 +40,9 @@ struct Report {
   uint32_t existing_targets = 0;  // morph targets the mesh already had (kept, first)
   uint32_t key_targets = 0;       // one per key of the stack's active time layers
   uint32_t residual_targets = 0;  // added where the key targets' error was largest
+  // Of those, targets stored twice so that every weight is in [0, 1] (players such as Blender
+  // clamp weights): the negated copy takes a target's negative weights.
+  uint32_t negated_copies = 0;
   uint32_t sparse_targets = 0;    // of the added ones, stored as sparse accessors
   uint32_t frames = 0;            // frames checked, summed over the clips
   uint32_t support_vertices = 0;  // vertices any added target moves

@@ -312,6 +312,8 @@ typedef struct pa_export_report {
   uint32_t existing_targets;  /* morph targets the mesh had (kept, before the new ones) */
   uint32_t key_targets;       /* one per key of the active layers */
   uint32_t residual_targets;  /* added where the key targets' error was largest */
+  uint32_t negated_copies;    /* of those, targets stored twice so that every weight is in
+                               * [0, 1] (Blender's shape keys clamp weights) */
   uint32_t sparse_targets;    /* new targets stored as sparse accessors */
   uint32_t clips;             /* animations given a weights channel */
   uint32_t frames;            /* frames checked, summed over the clips */

@@ -116,6 +116,7 @@ class MorphFitter {
     pull_back_frames();
     add_key_targets();
     add_residual_targets();
+    keep_weights_in_unit_range();
     measure();
     return Fit{std::move(targets_), std::move(report_)};
   }
@@ -403,6 +404,67 @@ class MorphFitter {
       targets_.push_back(std::move(target));
       ++report_.residual_targets;
     }
+  }
+
+  // Blender's shape keys (and other players) clamp weights to [0, 1]: each target is scaled so
+  // that its largest weight is 1, and one whose weights go negative is stored twice, the
+  // negated copy taking the negative part. The residual takes up the float32 rounding of the
+  // rescaled deltas and weights, so that measure() sees what the file holds.
+  void keep_weights_in_unit_range() {
+    const size_t s = support_.size();
+    std::vector<Target> kept;
+    uint32_t key_targets = 0, copies = 0;
+    for (size_t t = 0; t < targets_.size(); ++t) {
+      Target& target = targets_[t];
+      float most = 0.0f, least = 0.0f;
+      for (const auto& clip : target.weights)
+        for (const float w : clip) {
+          most = std::max(most, w);
+          least = std::min(least, w);
+        }
+      const size_t before = kept.size();
+      for (const float scale : {most, least}) {
+        if (scale == 0.0f)
+          continue;
+        Target part;
+        part.name = target.name + (scale < 0.0f ? " (negative)" : "");
+        part.vertices = target.vertices;
+        part.deltas.reserve(target.deltas.size());
+        for (const glm::vec3& d : target.deltas)
+          part.deltas.push_back(d * scale);
+        part.weights = target.weights;
+        for (auto& clip : part.weights)
+          for (float& w : clip)
+            w = (scale > 0.0f ? std::max(w, 0.0f) : std::min(w, 0.0f)) / scale;
+        kept.push_back(std::move(part));
+      }
+      // Residual += sum of the old target - sum of its parts (float32 rounding only).
+      tbb::parallel_for(size_t{0}, frames_.size(), [&](size_t i) {
+        const FrameSlot& slot = frames_[i];
+        const auto f = static_cast<size_t>(slot.frame);
+        const double w = target.weights[slot.clip][f];
+        for (size_t e = 0; e < target.vertices.size(); ++e) {
+          double* r = &residual_[(i * s + slot_of_[target.vertices[e]]) * 3];
+          for (int c = 0; c < 3; ++c) {
+            double parts = 0.0;
+            for (size_t k = before; k < kept.size(); ++k)
+              parts += double(kept[k].weights[slot.clip][f]) * double(kept[k].deltas[e][c]);
+            r[c] += w * double(target.deltas[e][c]) - parts;
+          }
+        }
+      });
+      if (kept.size() == before)
+        kept.push_back(std::move(target));  // never weighted: kept as it is (weights 0)
+      copies += static_cast<uint32_t>(kept.size() - before - 1);
+      if (t + 1 == report_.key_targets)
+        key_targets = static_cast<uint32_t>(kept.size());
+    }
+    if (report_.key_targets == 0)
+      key_targets = 0;
+    report_.residual_targets = static_cast<uint32_t>(kept.size()) - key_targets;
+    report_.key_targets = key_targets;
+    report_.negated_copies = copies;
+    targets_ = std::move(kept);
   }
 
   // The real error of every frame and vertex: |A_v(f) sum_t w_t d_t - (bake - skin)|, from the

@@ -110,6 +110,7 @@ int ExportCommand::run(const GlobalOptions& global) const {
     doc["targets"] = added;
     doc["key_targets"] = report.key_targets;
     doc["residual_targets"] = report.residual_targets;
+    doc["negated_copies"] = report.negated_copies;
     doc["sparse_targets"] = report.sparse_targets;
     doc["existing_targets"] = report.existing_targets;
     doc["support_vertices"] = report.support_vertices;

@@ -45,6 +45,7 @@ PA_API pa_status pa_export_gltf(const pa_layer* layer, const char* scene_path,
     out.existing_targets = report.existing_targets;
     out.key_targets = report.key_targets;
     out.residual_targets = report.residual_targets;
+    out.negated_copies = report.negated_copies;
     out.sparse_targets = report.sparse_targets;
     out.clips = static_cast<uint32_t>(report.clips.size());
     out.frames = report.frames;

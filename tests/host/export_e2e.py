@@ -130,6 +130,16 @@ def check_playback(scene, stack, name, glb, report, animations, fps=24.0):
     and the export reports them). Returns the player and the largest distances seen (regular
     vertices, key frames, near-singular vertices)."""
     player = gltf_playback.Player(read(glb))
+    # Players such as Blender clamp weights to [0, 1]: the new targets' weights stay inside.
+    first = report['existing_targets']
+    for animation in animations:
+        channel = player.channels(animation).get((player.node, 'weights'))
+        check(channel is not None, '%s: animation %d has no weights channel' % (name, animation))
+        width = len(player.targets)
+        ours = [w for k in range(len(channel[0])) for w in channel[1][k * width + first:
+                                                                      (k + 1) * width]]
+        check(all(0.0 <= w <= 1.0 for w in ours), '%s: animation %d has weights outside [0, 1]: '
+              '%g .. %g' % (name, animation, min(ours), max(ours)))
     keyed = key_frames(stack)
     size = report['size']
     slack = 1e-7 * size

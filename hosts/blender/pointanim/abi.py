@@ -98,6 +98,7 @@ class ExportReport(ctypes.Structure):
         ("existing_targets", ctypes.c_uint32),
         ("key_targets", ctypes.c_uint32),
         ("residual_targets", ctypes.c_uint32),
+        ("negated_copies", ctypes.c_uint32),
         ("sparse_targets", ctypes.c_uint32),
         ("clips", ctypes.c_uint32),
         ("frames", ctypes.c_uint32),
