@@ -2,7 +2,8 @@
 # pointanim/ holding the add-on's Python files and libpointanim.so beside them, which is the
 # plugin path the add-on uses when its preference is empty. Built with the default target.
 set(PA_BLENDER_ADDON_FILES
-  __init__.py abi.py bake.py camera.py compat.py geometry.py handlers.py layers.py operators.py
+  __init__.py abi.py bake.py camera.py compat.py geometry.py gltf_export.py handlers.py layers.py
+  operators.py
   onion.py prefs.py props.py sculpt.py session.py ui.py)
 list(TRANSFORM PA_BLENDER_ADDON_FILES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/pointanim/)
 

@@ -764,6 +764,32 @@ class Layer(_Handle):
         )
         return report, unmatched[: report.unmatched].copy()
 
+    def export_gltf(self, scene_path, out_path, fps, tolerance=-1.0, animations=()):
+        """Writes out_path, the glTF at scene_path (whose merged mesh must be this layer's)
+        with the stack as morph targets and weights channels (pa_export_gltf, docs/export.md;
+        a negative tolerance selects the default, no animations: every one). Returns the
+        ExportReport and its notes as a list of lines."""
+        chosen = (ctypes.c_uint32 * len(animations))(*animations) if animations else None
+        options = ExportOptions(
+            float(fps),
+            float(tolerance),
+            len(animations),
+            ctypes.cast(chosen, ctypes.POINTER(ctypes.c_uint32)) if chosen else None,
+        )
+        report = ExportReport()
+        self._check(
+            self.lib.pa_export_gltf(
+                self.handle,
+                os.fsencode(scene_path),
+                os.fsencode(out_path),
+                ctypes.byref(options),
+                ctypes.byref(report),
+            ),
+            "pa_export_gltf",
+        )
+        notes = [line for line in _text(report.notes).splitlines() if line]
+        return report, notes
+
     def apply_stroke(self, picker, frame, skinned_xyz):
         skinned = positions(skinned_xyz, self.vertex_count, "pa_layer_apply_stroke")
         self._check(

@@ -13,7 +13,7 @@ import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
-from . import abi, bake, camera, layers, session
+from . import abi, bake, camera, gltf_export, layers, session
 
 ERRORS = (abi.PluginError, layers.LayerError, session.SessionError, camera.ViewError)
 
@@ -457,6 +457,52 @@ class POINTANIM_OT_bake_pc2(bpy.types.Operator, ExportHelper):
         return {"FINISHED"}
 
 
+class POINTANIM_OT_export_gltf(bpy.types.Operator, ExportHelper):
+    """Write the glTF file the mesh was imported from again, with the layer stack as morph
+    targets and weights animation that any glTF viewer plays (the plugin's export)"""
+
+    bl_idname = "pointanim.export_gltf"
+    bl_label = "Export glTF with Point Animation"
+    bl_options = {"REGISTER"}
+
+    filename_ext = ".glb"
+    filter_glob: StringProperty(default="*.glb", options={"HIDDEN"})
+    source_path: StringProperty(
+        name="Source glTF",
+        description="The .gltf or .glb the mesh was imported from (its vertices are the layer's)",
+        subtype="FILE_PATH",
+    )
+    tolerance: FloatProperty(
+        name="Tolerance",
+        description=(
+            "Largest distance to the layer's result at any frame "
+            "(negative: 1e-3 of the mesh's bounding-box diagonal)"
+        ),
+        default=-1.0,
+        subtype="DISTANCE",
+    )
+
+    @classmethod
+    def poll(cls, context):
+        return _has_layer(context)
+
+    @_reported
+    def execute(self, context):
+        obj = _layered(context)
+        source = bpy.path.abspath(self.source_path)
+        path = bpy.path.abspath(self.filepath)
+        report, notes = gltf_export.export_gltf(context, obj, source, path, self.tolerance)
+        for note in notes:
+            self.report({"WARNING"}, note)
+        self.report(
+            {"INFO"},
+            f"exported {report.key_targets + report.residual_targets} morph targets over "
+            f"{report.clips} clip(s), largest error {report.max_regular_error:.3g} "
+            f"(tolerance {report.tolerance:.3g}), {report.file_bytes} bytes to {path}",
+        )
+        return {"FINISHED"}
+
+
 class POINTANIM_OT_show_live(bpy.types.Operator):
     """Stop showing the bake (turn its Mesh Cache modifier off in the viewport and in renders;
     the modifier and its file stay): the output shows the layer and its live edits again"""
@@ -668,6 +714,7 @@ classes = (
     POINTANIM_OT_mask_from_vertex_group,
     POINTANIM_OT_mask_to_vertex_group,
     POINTANIM_OT_bake_pc2,
+    POINTANIM_OT_export_gltf,
     POINTANIM_OT_show_live,
     POINTANIM_OT_replay_session,
     POINTANIM_OT_record_session,

@@ -103,6 +103,7 @@ class VIEW3D_PT_pointanim(bpy.types.Panel):
 
         column = layout.column(align=True)
         column.operator("pointanim.bake_pc2", icon="EXPORT")
+        column.operator("pointanim.export_gltf", text="Export glTF", icon="EXPORT")
         if session.recorder is not None:
             column.operator("pointanim.record_session", text="Stop Recording", icon="PAUSE")
         else:
