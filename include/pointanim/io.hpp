@@ -14,6 +14,7 @@
 #include <vector>
 
 #include <glm/gtc/quaternion.hpp>
+#include <glm/mat3x3.hpp>
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
@@ -172,6 +173,13 @@ struct BlendSkin {
   double unweighted_below = 1e-4;
 };
 void blend_skin(std::span<const Vec3> rest, const BlendSkin& skin, std::span<Vec3> out);
+
+// The linear part of each listed vertex's blended joint matrix sum_j w_j (joint world x inverse
+// bind) at `time`, in double: how a displacement of the rest position moves the skinned one (glTF
+// morph targets ride before skinning, so an exporter pulls offsets back through it). A static
+// mesh gets its node's rest placement, as skin() places it.
+void blended_skin_matrices(const Scene& scene, std::optional<uint32_t> animation, double time,
+                           std::span<const uint32_t> vertices, std::span<glm::dmat3> out);
 
 // ---------------------------------------------------------------- caches
 

@@ -80,6 +80,46 @@ class TransferReport(ctypes.Structure):
     ]
 
 
+class ExportOptions(ctypes.Structure):
+    """pa_export_options."""
+
+    _fields_ = [
+        ("fps", ctypes.c_double),
+        ("tolerance", ctypes.c_double),
+        ("animation_count", ctypes.c_uint32),
+        ("animations", ctypes.POINTER(ctypes.c_uint32)),
+    ]
+
+
+class ExportReport(ctypes.Structure):
+    """pa_export_report."""
+
+    _fields_ = [
+        ("existing_targets", ctypes.c_uint32),
+        ("key_targets", ctypes.c_uint32),
+        ("residual_targets", ctypes.c_uint32),
+        ("negated_copies", ctypes.c_uint32),
+        ("sparse_targets", ctypes.c_uint32),
+        ("clips", ctypes.c_uint32),
+        ("frames", ctypes.c_uint32),
+        ("support_vertices", ctypes.c_uint32),
+        ("singular_vertices", ctypes.c_uint32),
+        ("singular_samples", ctypes.c_uint32),
+        ("step_weights", ctypes.c_int32),
+        ("size", ctypes.c_double),
+        ("tolerance", ctypes.c_double),
+        ("key_frame_tolerance", ctypes.c_double),
+        ("max_error", ctypes.c_double),
+        ("worst_animation", ctypes.c_uint32),
+        ("worst_frame", ctypes.c_int32),
+        ("worst_vertex", ctypes.c_uint32),
+        ("max_regular_error", ctypes.c_double),
+        ("max_key_frame_error", ctypes.c_double),
+        ("file_bytes", ctypes.c_uint64),
+        ("notes", ctypes.c_char_p),
+    ]
+
+
 _status = ctypes.c_int
 _u32 = ctypes.c_uint32
 _i32 = ctypes.c_int32
@@ -160,6 +200,16 @@ PROTOTYPES = {
         _status,
         [_vp, _pf32, _vp, _pf32, _f64, ctypes.POINTER(TransferReport), _pu32],
     ),
+    "pa_export_gltf": (
+        _status,
+        [
+            _vp,
+            ctypes.c_char_p,
+            ctypes.c_char_p,
+            ctypes.POINTER(ExportOptions),
+            ctypes.POINTER(ExportReport),
+        ],
+    ),
     "pa_picker_create": (_status, [_u32, _pu32, _u32, _pu32, _pvp]),
     "pa_picker_destroy": (None, [_vp]),
     "pa_picker_last_error": (ctypes.c_char_p, [_vp]),
@@ -183,7 +233,13 @@ PROTOTYPES = {
 # Entry points added to the ABI after the add-on's first release: a plugin without them still
 # loads (Library.has tells), and calling one raises PluginError.
 OPTIONAL = frozenset(
-    {"pa_layer_transfer", "pa_set_thread_count", "pa_thread_count", "pa_layer_memory"}
+    {
+        "pa_layer_transfer",
+        "pa_set_thread_count",
+        "pa_thread_count",
+        "pa_layer_memory",
+        "pa_export_gltf",
+    }
 )
 
 
@@ -738,6 +794,32 @@ class Layer(_Handle):
             "pa_layer_transfer",
         )
         return report, unmatched[: report.unmatched].copy()
+
+    def export_gltf(self, scene_path, out_path, fps, tolerance=-1.0, animations=()):
+        """Writes out_path, the glTF at scene_path (whose merged mesh must be this layer's)
+        with the stack as morph targets and weights channels (pa_export_gltf, docs/export.md;
+        a negative tolerance selects the default, no animations: every one). Returns the
+        ExportReport and its notes as a list of lines."""
+        chosen = (ctypes.c_uint32 * len(animations))(*animations) if animations else None
+        options = ExportOptions(
+            float(fps),
+            float(tolerance),
+            len(animations),
+            ctypes.cast(chosen, ctypes.POINTER(ctypes.c_uint32)) if chosen else None,
+        )
+        report = ExportReport()
+        self._check(
+            self.lib.pa_export_gltf(
+                self.handle,
+                os.fsencode(scene_path),
+                os.fsencode(out_path),
+                ctypes.byref(options),
+                ctypes.byref(report),
+            ),
+            "pa_export_gltf",
+        )
+        notes = [line for line in _text(report.notes).splitlines() if line]
+        return report, notes
 
     def apply_stroke(self, picker, frame, skinned_xyz):
         skinned = positions(skinned_xyz, self.vertex_count, "pa_layer_apply_stroke")
