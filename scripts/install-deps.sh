@@ -13,8 +13,12 @@ packages=(
   libtinygltf-dev libcli11-dev libstb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev
-  nodejs npm
 )
+# Node.js and npm for the glTF validator: Debian's packages, unless a node that brings its own
+# npm is installed already (NodeSource's nodejs conflicts with Debian's npm package).
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+  packages+=(nodejs npm)
+fi
 if [[ "${1:-}" == "--blender" ]]; then
   packages+=(blender python3-numpy xvfb xauth)
 fi
