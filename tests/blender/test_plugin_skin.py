@@ -118,6 +118,11 @@ class PluginSkinning(t.unittest.TestCase):
             self.assertEqual(state.rig_refusal, "")
             self.assertTrue(source.hide_viewport)
             self.assertFalse(blender_evaluates(source))
+            blender = blender_skinned(addon, source)
+            expected = state.layer.evaluate(13.0, blender.astype(np.float32))
+            np.testing.assert_allclose(
+                output_world_gltf(source), expected, rtol=0, atol=1e-5 * size
+            )
 
         expect_plugin()
         smooth = source.modifiers.new("extra", "SMOOTH")
@@ -143,6 +148,13 @@ class PluginSkinning(t.unittest.TestCase):
         source.keyframe_insert("location", frame=1)
         expect_blender("animated")
         source.animation_data_clear()
+        expect_plugin()
+        armature.hide_set(True)  # hidden with the eye, Blender still evaluates the armature
+        expect_plugin()
+        armature.hide_set(False)
+        armature.hide_viewport = True  # disabled: its pose would be stale
+        expect_blender("armature is disabled")
+        armature.hide_viewport = False
         expect_plugin()
         source.hide_set(False)  # the user shows the source: Blender draws it, so evaluates it
         expect_blender("shown")

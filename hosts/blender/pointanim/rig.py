@@ -19,6 +19,7 @@ The layer wants world positions in glTF axes, so each bone's map is G B_b with
 B_b = A P_b R_b^-1 A^-1 W and G the axis change, and unweighted vertices take G W.
 """
 
+import bpy
 import numpy as np
 
 from . import geometry
@@ -56,6 +57,12 @@ def refusal(obj):
         return "the Armature modifier preserves volume or is a multi modifier"
     if modifier.vertex_group:
         return "the Armature modifier has a vertex group"
+    # With the source out of the depsgraph, only the armature's own visibility keeps it
+    # evaluated (hidden with the eye is fine: Blender still evaluates it).
+    if armature.hide_viewport or any(c.hide_viewport for c in armature.users_collection):
+        return "the armature is disabled in viewports"
+    if bpy.context.view_layer.objects.get(armature.name) is None:
+        return "the armature is not in the view layer"
     if armature.mode != "OBJECT" and armature.mode != "POSE":
         return "the armature is in Edit Mode"
     if armature.data.pose_position != "POSE":
