@@ -1,10 +1,11 @@
 // The point-animation deformer of one mesh (class Layer, the C ABI's pa_layer): topology, bind
 // data, relax settings, a stack of named layers (StackLayer: keys, interpolation, weight track,
-// mask, mute, solo) and one undo history for the stack. Evaluates
+// mask, mute, solo, driver) and one undo history for the stack. Evaluates
 // `displayed = skinned + M(frame) * sum over active layers of W(frame) * mask * interpolate(keys)`
-// with one set of frames for the whole stack, and turns world-space edits at a frame into keys of
-// the current layer so that the displayed mesh is what the brush produced
-// (docs/layer-stacks.md). Knows nothing of Embree, cameras, hosts or files.
+// with one set of frames for the whole stack (a time layer interpolates its keys by frame, a pose
+// layer by the pose its caller gives: docs/poses.md), and turns world-space edits at a frame into
+// keys of the current layer so that the displayed mesh is what the brush produced
+// (docs/layer-stacks.md). Knows nothing of Embree, cameras, hosts, skeletons or files.
 #pragma once
 
 #include <cstdint>
@@ -16,6 +17,7 @@
 #include <string_view>
 #include <vector>
 
+#include <glm/gtc/quaternion.hpp>
 #include <glm/vec3.hpp>
 
 #include <pointanim/mesh.hpp>
@@ -25,6 +27,8 @@
 namespace pa::deformer {
 
 using Vec3 = glm::vec3;
+// A joint's rotation relative to its rest (glm's order: w first in the constructor).
+using Quat = glm::quat;
 
 // Thrown for input the layer refuses (wrong sizes, non-finite numbers, unknown key, wrong
 // topology, malformed layer file). The C ABI turns it into a status code and message.
@@ -62,8 +66,45 @@ enum class FrameMethod : uint8_t { guarded, thesis };
 std::optional<FrameMethod> parse_frame_method(std::string_view name);
 const char* frame_method_name(FrameMethod method);
 
-// What drives a layer's keys: `time` (keys by frame). Issue 15 adds `pose`.
-enum class Driver : uint8_t { time };
+// What drives a layer's keys: `time` (keys by frame) or `pose` (keys at poses of its driver
+// joints, interpolated by a Gaussian radial basis function: docs/poses.md).
+enum class Driver : uint8_t { time, pose };
+
+// The RBF radius sigma of a new pose layer, in radians.
+inline constexpr double default_pose_radius = 0.5;
+// A stroke edits the pose key within this distance (radians) of its pose, else makes one.
+inline constexpr double pose_match_distance = 1e-4;
+// A pose's rotations are unit quaternions to within this (| |q| - 1 | at most).
+inline constexpr double unit_quaternion_tolerance = 1e-3;
+// Added to the RBF matrix's diagonal so that nearby key poses still solve.
+inline constexpr double pose_regularisation = 1e-9;
+
+// d(a, b) = sqrt(sum_j theta_j^2), theta_j = 2 acos(min(1, |a_j . b_j|)): the distance of two
+// poses of the same drivers (radians; q and -q are the same rotation). Sizes must agree.
+double pose_distance(std::span<const Quat> a, std::span<const Quat> b);
+
+// The Gaussian RBF of a pose layer over the rest pose (a node of zero offset) and its key poses:
+// phi(d) = exp(-(d / sigma)^2), Phi over the nodes, coefficients
+// c = (Phi + 1e-9 I)^-1 [phi(d(p, p_0)) .. phi(d(p, p_n))] in double. Holds the factorised matrix
+// (LU with partial pivoting), so a pose costs one solve of size keys + 1.
+class PoseInterpolator {
+ public:
+  // Factorises the matrix of these key poses (key_count * drivers rotations, key after key) at
+  // radius sigma > 0 (not checked here: the layer checks it).
+  void rebuild(std::span<const Quat> key_poses, size_t drivers, double radius);
+  size_t key_count() const { return key_count_; }
+  // c_1 .. c_n (one per key, out.size() == key_count()) at `pose` (drivers rotations).
+  void coefficients(std::span<const Quat> pose, std::span<double> out) const;
+
+ private:
+  size_t drivers_ = 0;
+  size_t key_count_ = 0;
+  double radius_ = default_pose_radius;
+  std::vector<Quat> key_poses_;
+  std::vector<double>
+      factors_;  // (n + 1)^2, row-major: L below the diagonal (unit), U on and above
+  std::vector<uint32_t> pivots_;  // row swapped into place at each step
+};
 
 // Below this |W(F) * mask| a vertex is not edited by a stroke (the division would blow it up).
 inline constexpr double min_edit_factor = 1e-6;
@@ -80,7 +121,19 @@ struct StackLayer {
   bool mute = false;
   bool solo = false;
   Driver driver = Driver::time;
+  // Pose layers: the driver joints' names (non-empty, unique; the host maps them to its joints),
+  // the RBF radius, per key of `track` (in its order) the pose it was made at, drivers.size()
+  // rotations each, and the factorised RBF of those poses. A pose key's frame is the frame of the
+  // stroke that made it: its name for delete_key and the history, not where it applies.
+  std::vector<std::string> drivers;
+  double pose_radius = default_pose_radius;
+  std::vector<Quat> key_poses;
+  PoseInterpolator interpolator;
   uint32_t id = 0;  // identity for the undo history, unique within its Layer object
+
+  bool is_pose_driven() const { return driver == Driver::pose; }
+  // The pose key `key_index` (of track.keys()) was made at; empty for a time layer.
+  std::span<const Quat> key_pose(size_t key_index) const;
 
   // W(frame): the weight keys interpolated with the layer's interpolation, 1 without keys.
   double weight_at(double frame) const { return weights.evaluate(frame, interpolation, 1.0); }
@@ -166,6 +219,27 @@ class Layer {
   // Not muted and, when any layer is solo, solo.
   bool is_active(size_t index) const;
 
+  // ---- pose-driven layers (settings, not undo steps)
+  //
+  // The calls that evaluate or edit take the stack's pose: for every pose layer, bottom to top,
+  // one rotation per driver (its local rotation relative to rest), pose_size() in all; a stack
+  // without pose layers takes an empty pose. A pose of the wrong size, or with a rotation that is
+  // not finite or not a unit quaternion, is refused with LayerError(invalid_argument).
+
+  // Makes layer `index` pose-driven by these joints (non-empty, unique, non-empty names).
+  // LayerError(invalid_argument) when it has keys. Its key steps leave the undo history (they
+  // describe keys of the old drivers); weights and mask stay.
+  void set_drivers(size_t index, std::vector<std::string> joints);
+  // The RBF radius of pose layer `index`; LayerError(invalid_argument) for a radius that is not
+  // finite and > 0, or a time-driven layer.
+  void set_pose_radius(size_t index, double radius);
+  // Rotations in a pose of this stack: the drivers of every pose layer.
+  size_t pose_size() const;
+  // Where layer `index`'s rotations start in a pose of this stack.
+  size_t pose_offset(size_t index) const;
+  // Throws LayerError(invalid_argument) unless `pose` is a pose of this stack (see pose_size).
+  void require_pose(std::span<const Quat> pose) const;
+
   // ---- the current layer's weight track and mask (undo steps)
 
   // Sets or replaces the weight key at `frame`; LayerError(invalid_argument) for a non-finite
@@ -185,12 +259,17 @@ class Layer {
   // keys get frames, relaxed on their region (tangent_space::Region, cached per set of those
   // vertices); the rest is a copy. A non-finite skinned position is an error found during that
   // copy: `displayed` may then hold part of it.
-  void evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3> displayed) const;
+  // Pose layers interpolate their keys at `pose` (see pose_size).
+  void evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3> displayed,
+                std::span<const Quat> pose = {}) const;
   // The same without the current layer: what `erase` scales the displayed mesh toward (so that
   // it scales the current layer's offset by 1 - w). For a stack whose only active layer is the
   // current one, a copy of `skinned`.
   void evaluate_without_current(double frame, std::span<const Vec3> skinned,
-                                std::span<Vec3> displayed) const;
+                                std::span<Vec3> displayed, std::span<const Quat> pose = {}) const;
+  // The current layer's interpolated tangent-space offsets at `frame` and `pose`, without weight
+  // or mask (what its key at that frame or pose is created holding).
+  spline::SparseOffsets current_offsets(double frame, std::span<const Quat> pose = {}) const;
 
   // The world-space tangent frames at this skinned pose (what evaluate uses).
   tangent_space::FrameStats frames(std::span<const Vec3> skinned,
@@ -215,10 +294,17 @@ class Layer {
   // that makes evaluate(edit.frame) show the edit: (M^T (displayed - skinned) - the other active
   // layers' W m O) / (W_L m_L), skipping vertices with |W_L m_L| < min_edit_factor. Throws
   // LayerError(inactive_layer) when L is not active (nothing changes).
-  void apply_edit(const WorldEdit& edit, std::span<const Vec3> skinned);
+  // A pose layer's stroke edits the key whose pose is within pose_match_distance of L's part of
+  // `pose` (the nearest), else makes a key named edit.frame at that pose holding the interpolated
+  // value; its key changes by what the stroke asks of L there. LayerError(invalid_argument) for
+  // a new pose key at the rest pose (the RBF holds zero there) or at a frame that already names a
+  // key of L made at another pose.
+  void apply_edit(const WorldEdit& edit, std::span<const Vec3> skinned,
+                  std::span<const Quat> pose = {});
 
-  // Removes the current layer's key at `frame` as one undo step; throws LayerError(not_found)
-  // when none, LayerError(inactive_layer) when the layer is not active.
+  // Removes the current layer's key at `frame` (for a pose layer: the key made at that frame) as
+  // one undo step; throws LayerError(not_found) when none, LayerError(inactive_layer) when the
+  // layer is not active.
   void delete_key(int32_t frame);
 
   // Undo / redo the last committed step of the stack (edits, mask strokes, key deletions,
@@ -265,6 +351,7 @@ class Layer {
     int32_t frame = 0;
     std::optional<spline::SparseOffsets> before;
     std::optional<spline::SparseOffsets> after;
+    std::vector<Quat> key_pose;  // the key's pose, on a pose layer
     std::optional<double> weight_before;
     std::optional<double> weight_after;
     std::vector<uint32_t> mask_vertices;
@@ -278,16 +365,31 @@ class Layer {
   void check_new_name(const std::string& name, std::optional<size_t> except) const;
   // The stack's displayed positions, without the layer at `excluded` (npos: none).
   void evaluate_stack(double frame, std::span<const Vec3> skinned, std::span<Vec3> displayed,
-                      size_t excluded) const;
+                      size_t excluded, std::span<const Quat> pose) const;
   void rebind();
   // Partners across the mirror plane (after bind or set_mirror).
   void build_mirror();
+  // Layer `index`'s part of the stack's `pose` (empty for a time layer).
+  std::span<const Quat> pose_of(std::span<const Quat> pose, size_t index) const;
+  // Layer `index`'s interpolated offsets at `frame` (time) or at its part of `pose` (pose).
+  spline::SparseOffsets layer_offsets(size_t index, double frame, std::span<const Quat> pose) const;
   // The stack's tangent-space offsets at `frame` for `vertices` (ascending): sum of W m O.
-  std::vector<Vec3> stack_offsets_at(int32_t frame, std::span<const uint32_t> vertices) const;
+  std::vector<Vec3> stack_offsets_at(int32_t frame, std::span<const uint32_t> vertices,
+                                     std::span<const Quat> pose) const;
   // `edited` (the stack offsets an edit asks for) with the mirrored changes added.
-  void mirror_edit(spline::SparseOffsets& edited, int32_t frame) const;
+  void mirror_edit(spline::SparseOffsets& edited, int32_t frame, std::span<const Quat> pose) const;
   // Turns the stack's offsets that `edited` asks for at `frame` into the current layer's.
-  void solve_for_current(spline::SparseOffsets& edited, int32_t frame) const;
+  void solve_for_current(spline::SparseOffsets& edited, int32_t frame,
+                         std::span<const Quat> pose) const;
+  // The history step of a stroke on the current pose layer: `edited` holds what the layer must
+  // show at its part of `pose`.
+  HistoryStep pose_edit_step(const spline::SparseOffsets& edited, int32_t frame,
+                             std::span<const Quat> pose) const;
+  // Sets (or, with nullopt, removes) a key of a pose layer with its pose; refactorises the RBF
+  // when the set of key poses changes.
+  static void set_pose_key(StackLayer& layer, int32_t frame,
+                           const std::optional<spline::SparseOffsets>& offsets,
+                           std::span<const Quat> key_pose);
   // Every vertex of a weld group gets the mean of the group's edited offsets.
   void weld_offsets(spline::SparseOffsets& edited, std::span<const Vec3> skinned) const;
   void commit(HistoryStep step);

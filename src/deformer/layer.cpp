@@ -149,6 +149,67 @@ OffsetsView interpolated(const spline::KeyTrack& track, spline::Interpolation mo
   return {storage.vertices, storage.values};
 }
 
+// A pose layer's offsets: sum over its keys of c_k * O_k (c: the RBF's coefficients at the pose),
+// each vertex's terms summed in double in key order and rounded once. Keys over the same vertices
+// (a dense layer, or keys of one region) are summed in parallel over those vertices; otherwise
+// over the union of the keys' vertices. Keys whose coefficient is exactly 0 take no part.
+OffsetsView pose_interpolated(const StackLayer& layer, std::span<const Quat> layer_pose, uint32_t n,
+                              spline::SparseOffsets& storage) {
+  const std::span<const spline::Key> keys = layer.track.keys();
+  std::vector<double> c(keys.size());
+  layer.interpolator.coefficients(layer_pose, c);
+  std::vector<uint32_t> used;
+  for (uint32_t k = 0; k < keys.size(); ++k)
+    if (c[k] != 0.0)
+      used.push_back(k);
+  if (used.empty())
+    return {};
+  const spline::SparseOffsets& first = keys[used[0]].offsets;
+  bool same = true;
+  for (size_t u = 1; u < used.size() && same; ++u) {
+    const spline::SparseOffsets& other = keys[used[u]].offsets;
+    same = other.size() == first.size() &&
+           (first.size() == n ||
+            std::equal(first.vertices.begin(), first.vertices.end(), other.vertices.begin()));
+  }
+  if (same) {
+    storage.values.resize(first.size());
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, first.size(), 8192),
+        [&](const tbb::blocked_range<size_t>& range) {
+          for (size_t e = range.begin(); e != range.end(); ++e) {
+            glm::dvec3 sum(0.0);
+            for (const uint32_t k : used)
+              sum += c[k] * glm::dvec3(keys[k].offsets.values[e]);
+            storage.values[e] = Vec3(sum);
+          }
+        },
+        tbb::static_partitioner());
+    return {first.vertices, storage.values};
+  }
+  std::vector<uint32_t> vertices;
+  for (const uint32_t k : used)
+    vertices.insert(vertices.end(), keys[k].offsets.vertices.begin(),
+                    keys[k].offsets.vertices.end());
+  std::sort(vertices.begin(), vertices.end());
+  vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
+  std::vector<glm::dvec3> sums(vertices.size(), glm::dvec3(0.0));
+  for (const uint32_t k : used) {
+    const spline::SparseOffsets& key = keys[k].offsets;
+    size_t at = 0;
+    for (size_t e = 0; e < key.size(); ++e) {
+      while (vertices[at] != key.vertices[e])
+        ++at;
+      sums[at] += c[k] * glm::dvec3(key.values[e]);
+    }
+  }
+  storage.vertices = std::move(vertices);
+  storage.values.resize(sums.size());
+  for (size_t i = 0; i < sums.size(); ++i)
+    storage.values[i] = Vec3(sums[i]);
+  return {storage.vertices, storage.values};
+}
+
 // One layer's part of a stack evaluation: its offsets, weight and mask (null: 1).
 struct Contribution {
   OffsetsView offsets;
@@ -444,7 +505,7 @@ void Layer::rebind() {
   options.rest_relax = relax_;
   bind_data_ = tangent_space::bind(topology_, rest_, options);
   cache_->clear_regions();  // they index the adjacency of the previous bind
-  build_mirror();  // partners of the new rest positions
+  build_mirror();           // partners of the new rest positions
 
   constexpr uint32_t no_group = 0xFFFFFFFFu;
   group_offsets_.assign(1, 0u);
@@ -581,7 +642,8 @@ Layer::MemoryUsage Layer::memory_usage() const {
   usage.scratch_bytes = cache_->bytes();
   for (const StackLayer& layer : layers_) {
     usage.key_bytes += layer.mask.capacity() * sizeof(float) +
-                       layer.weights.size() * (sizeof(spline::Key) + sizeof(double));
+                       layer.weights.size() * (sizeof(spline::Key) + sizeof(double)) +
+                       layer.key_poses.capacity() * sizeof(Quat);
     for (const spline::Key& key : layer.track.keys())
       usage.key_bytes += sizeof(spline::Key) + offsets_bytes(key.offsets);
   }
@@ -590,7 +652,7 @@ Layer::MemoryUsage Layer::memory_usage() const {
     for (const HistoryStep& step : *stack) {
       usage.history_bytes +=
           (step.before ? offsets_bytes(*step.before) : 0) +
-          (step.after ? offsets_bytes(*step.after) : 0) +
+          (step.after ? offsets_bytes(*step.after) : 0) + step.key_pose.capacity() * sizeof(Quat) +
           step.mask_vertices.capacity() * sizeof(uint32_t) +
           (step.mask_before.capacity() + step.mask_after.capacity()) * sizeof(float);
     }
@@ -598,20 +660,41 @@ Layer::MemoryUsage Layer::memory_usage() const {
   return usage;
 }
 
-void Layer::evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3> displayed) const {
-  evaluate_stack(frame, skinned, displayed, static_cast<size_t>(-1));
+void Layer::evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3> displayed,
+                     std::span<const Quat> pose) const {
+  evaluate_stack(frame, skinned, displayed, static_cast<size_t>(-1), pose);
 }
 
 void Layer::evaluate_without_current(double frame, std::span<const Vec3> skinned,
-                                     std::span<Vec3> displayed) const {
-  evaluate_stack(frame, skinned, displayed, current_);
+                                     std::span<Vec3> displayed, std::span<const Quat> pose) const {
+  evaluate_stack(frame, skinned, displayed, current_, pose);
+}
+
+spline::SparseOffsets Layer::layer_offsets(size_t index, double frame,
+                                           std::span<const Quat> pose) const {
+  const StackLayer& layer = layers_[index];
+  if (!layer.is_pose_driven())
+    return layer.track.evaluate(frame, layer.interpolation);
+  spline::SparseOffsets storage;
+  const OffsetsView view = pose_interpolated(layer, pose_of(pose, index), vertex_count(), storage);
+  spline::SparseOffsets out;
+  out.vertices.assign(view.targets.begin(), view.targets.end());
+  out.values.assign(view.values.begin(), view.values.end());
+  return out;
+}
+
+spline::SparseOffsets Layer::current_offsets(double frame, std::span<const Quat> pose) const {
+  detail::require_finite_frame(frame);
+  require_pose(pose);
+  return layer_offsets(current_, frame, pose);
 }
 
 void Layer::evaluate_stack(double frame, std::span<const Vec3> skinned, std::span<Vec3> displayed,
-                           size_t excluded) const {
+                           size_t excluded, std::span<const Quat> pose) const {
   if (!bound_)
     fail(LayerError::Kind::not_bound, "evaluate needs a bound layer (bind first)");
   detail::require_finite_frame(frame);
+  require_pose(pose);
   detail::require_vertex_count(skinned, vertex_count(), "skinned positions");
   detail::require_vertex_count(displayed, vertex_count(), "displayed positions");
   const bool in_place = static_cast<const void*>(displayed.data()) == skinned.data();
@@ -649,8 +732,13 @@ void Layer::evaluate_stack(double frame, std::span<const Vec3> skinned, std::spa
     const double weight = layer.weight_at(frame);
     if (weight == 0.0)
       continue;
-    add_part({interpolated(layer.track, layer.interpolation, frame, n, scratch.layer_offsets[l]),
-              weight, layer.mask.empty() ? nullptr : layer.mask.data()});
+    const OffsetsView offsets =
+        layer.is_pose_driven()
+            ? pose_interpolated(layer, pose_of(pose, l), n, scratch.layer_offsets[l])
+            : interpolated(layer.track, layer.interpolation, frame, n, scratch.layer_offsets[l]);
+    if (offsets.targets.empty())
+      continue;
+    add_part({offsets, weight, layer.mask.empty() ? nullptr : layer.mask.data()});
   }
   const std::span<const Contribution> parts =
       parts_overflow.empty() ? std::span<const Contribution>(parts_storage, part_count)

@@ -43,7 +43,8 @@ SparseOffsets overlay(const SparseOffsets& base, const SparseOffsets& edited) {
 
 }  // namespace
 
-void Layer::apply_edit(const WorldEdit& edit, std::span<const Vec3> skinned) {
+void Layer::apply_edit(const WorldEdit& edit, std::span<const Vec3> skinned,
+                       std::span<const Quat> pose) {
   if (!bound_)
     fail(LayerError::Kind::not_bound, "an edit needs a bound layer (bind first)");
   detail::require_vertex_count(skinned, vertex_count(), "skinned positions");
@@ -67,6 +68,7 @@ void Layer::apply_edit(const WorldEdit& edit, std::span<const Vec3> skinned) {
     }
   }
   detail::require_finite(skinned, "skinned positions");
+  require_pose(pose);
   require_current_active("an edit");
 
   // Entries in vertex order; a vertex given twice is refused rather than silently resolved.
@@ -101,11 +103,15 @@ void Layer::apply_edit(const WorldEdit& edit, std::span<const Vec3> skinned) {
   // `edited` holds the stack's whole offset each vertex must show; with a mirror plane the
   // partners' reflected changes join it. What you see is made by the current layer alone
   // (docs/layer-stacks.md, "Editing is what you see").
-  mirror_edit(edited, edit.frame);
-  solve_for_current(edited, edit.frame);
+  mirror_edit(edited, edit.frame, pose);
+  solve_for_current(edited, edit.frame, pose);
 
   weld_offsets(edited, skinned);
 
+  if (current().is_pose_driven()) {
+    commit(pose_edit_step(edited, edit.frame, pose));
+    return;
+  }
   HistoryStep step;
   step.layer_id = current().id;
   step.frame = edit.frame;
@@ -119,7 +125,69 @@ void Layer::apply_edit(const WorldEdit& edit, std::span<const Vec3> skinned) {
   commit(std::move(step));
 }
 
-void Layer::solve_for_current(SparseOffsets& edited, int32_t frame) const {
+Layer::HistoryStep Layer::pose_edit_step(const SparseOffsets& edited, int32_t frame,
+                                         std::span<const Quat> pose) const {
+  const StackLayer& layer = current();
+  const std::span<const Quat> stroke_pose = pose_of(pose, current_);
+  // The key of this pose: the nearest within pose_match_distance.
+  std::optional<size_t> found;
+  double nearest = pose_match_distance;
+  for (size_t k = 0; k < layer.track.keys().size(); ++k) {
+    const double d = pose_distance(layer.key_pose(k), stroke_pose);
+    if (d <= nearest) {
+      nearest = d;
+      found = k;
+    }
+  }
+  HistoryStep step;
+  step.layer_id = layer.id;
+  // What the layer shows at this pose now; a new key starts from it, so that every vertex the
+  // stroke leaves keeps what it showed.
+  const SparseOffsets shown = layer_offsets(current_, frame, pose);
+  if (found) {
+    const spline::Key& key = layer.track.keys()[*found];
+    step.frame = key.frame;
+    step.before = key.offsets;
+    const std::span<const Quat> key_pose = layer.key_pose(*found);
+    step.key_pose.assign(key_pose.begin(), key_pose.end());
+  } else {
+    const std::vector<Quat> rest(stroke_pose.size(), Quat(1.0f, 0.0f, 0.0f, 0.0f));
+    if (pose_distance(stroke_pose, rest) <= pose_match_distance) {
+      fail(LayerError::Kind::invalid_argument,
+           "a stroke at frame " + std::to_string(frame) + " on pose layer \"" + layer.name +
+               "\" is at the rest pose of its drivers, where the layer holds no offset (pose "
+               "the drivers first)");
+    }
+    if (layer.track.find_key(frame) != nullptr) {
+      fail(LayerError::Kind::invalid_argument,
+           "a stroke at frame " + std::to_string(frame) + " on pose layer \"" + layer.name +
+               "\" makes a key at a new pose, but the layer's key made at frame " +
+               std::to_string(frame) + " has another pose (delete it first)");
+    }
+    step.frame = frame;
+    step.key_pose.assign(stroke_pose.begin(), stroke_pose.end());
+  }
+  // The key changes by what the stroke asks of the layer: for each edited vertex, the value it
+  // must show minus what it shows (at a key's own pose, the key's value becomes the edited one).
+  const SparseOffsets& base = found ? *step.before : shown;
+  SparseOffsets changed;
+  changed.vertices = edited.vertices;
+  changed.values.reserve(edited.size());
+  for (size_t e = 0; e < edited.size(); ++e) {
+    const uint32_t v = edited.vertices[e];
+    if (!found) {
+      changed.values.push_back(edited.values[e]);
+      continue;
+    }
+    changed.values.push_back(
+        Vec3(glm::dvec3(base.at(v)) + glm::dvec3(edited.values[e]) - glm::dvec3(shown.at(v))));
+  }
+  step.after = overlay(base, changed);
+  return step;
+}
+
+void Layer::solve_for_current(SparseOffsets& edited, int32_t frame,
+                              std::span<const Quat> pose) const {
   // The other active layers' weighted, masked offsets at `frame` (at most a few layers).
   struct Other {
     SparseOffsets offsets;
@@ -133,8 +201,7 @@ void Layer::solve_for_current(SparseOffsets& edited, int32_t frame) const {
     const double weight = layers_[l].weight_at(frame);
     if (weight == 0.0)
       continue;
-    others.push_back(
-        {layers_[l].track.evaluate(frame, layers_[l].interpolation), weight, &layers_[l]});
+    others.push_back({layer_offsets(l, frame, pose), weight, &layers_[l]});
   }
   const StackLayer& layer = current();
   const double weight = layer.weight_at(frame);
@@ -224,6 +291,11 @@ void Layer::delete_key(int32_t frame) {
   step.layer_id = current().id;
   step.frame = frame;
   step.before = key->offsets;
+  if (current().is_pose_driven()) {
+    const auto index = static_cast<size_t>(key - current().track.keys().data());
+    const std::span<const Quat> key_pose = current().key_pose(index);
+    step.key_pose.assign(key_pose.begin(), key_pose.end());
+  }
   commit(std::move(step));
 }
 
@@ -260,7 +332,9 @@ void Layer::apply_state(const HistoryStep& step, bool after) {
   switch (step.what) {
     case HistoryStep::What::key: {
       const std::optional<SparseOffsets>& state = after ? step.after : step.before;
-      if (state)
+      if (layer->is_pose_driven())
+        set_pose_key(*layer, step.frame, state, step.key_pose);
+      else if (state)
         layer->track.set_key(step.frame, *state);
       else
         layer->track.remove_key(step.frame);

@@ -1,6 +1,7 @@
 // The stack file (docs/layer-file.md): versioned JSON with the settings, every layer of the stack
 // (keys, interpolation, weight keys, mask, mute, solo), the topology it was made on, and a
 // checksum of its content. Layer files of versions 1 and 2 (one layer) load as one-layer stacks.
+#include <algorithm>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -160,16 +161,26 @@ std::string index_path(const std::string& base, size_t index) {
   return base + "[" + std::to_string(index) + "]";
 }
 
-json keys_json(const spline::KeyTrack& track) {
+// A layer's keys; a pose layer's keys also hold their pose: [x, y, z, w] per driver.
+json keys_json(const StackLayer& layer) {
   json keys = json::array();
-  for (const spline::Key& key : track.keys()) {
+  const std::span<const spline::Key> track = layer.track.keys();
+  for (size_t k = 0; k < track.size(); ++k) {
+    const spline::Key& key = track[k];
     json offsets = json::array();
     for (const Vec3& d : key.offsets.values) {
       offsets.push_back(json::array(
           {static_cast<double>(d.x), static_cast<double>(d.y), static_cast<double>(d.z)}));
     }
-    keys.push_back(
-        json{{"frame", key.frame}, {"vertices", key.offsets.vertices}, {"offsets", offsets}});
+    json entry{{"frame", key.frame}, {"vertices", key.offsets.vertices}, {"offsets", offsets}};
+    if (layer.is_pose_driven()) {
+      json pose = json::array();
+      for (const Quat& q : layer.key_pose(k))
+        pose.push_back(json::array({static_cast<double>(q.x), static_cast<double>(q.y),
+                                    static_cast<double>(q.z), static_cast<double>(q.w)}));
+      entry["pose"] = std::move(pose);
+    }
+    keys.push_back(std::move(entry));
   }
   return keys;
 }
@@ -191,13 +202,19 @@ json layer_settings_json(const StackLayer& layer) {
     }
     mask = json{{"vertices", vertices}, {"values", values}};
   }
-  return json{{"name", layer.name},
-              {"interpolation", std::string(spline::interpolation_name(layer.interpolation))},
-              {"driver", "time"},
-              {"mute", layer.mute},
-              {"solo", layer.solo},
-              {"weights", weights},
-              {"mask", mask}};
+  json settings{{"name", layer.name},
+                {"interpolation", std::string(spline::interpolation_name(layer.interpolation))},
+                {"driver", layer.is_pose_driven() ? "pose" : "time"},
+                {"mute", layer.mute},
+                {"solo", layer.solo},
+                {"weights", weights},
+                {"mask", mask}};
+  // Only pose layers carry these: a stack of time layers is the same file as before them.
+  if (layer.is_pose_driven()) {
+    settings["drivers"] = layer.drivers;
+    settings["pose_radius"] = layer.pose_radius;
+  }
+  return settings;
 }
 
 spline::Interpolation read_interpolation(const Reader& read, const json& object,
@@ -275,9 +292,27 @@ StackLayer read_layer(const Reader& read, const json& value, const std::string& 
     read.fail(path + ".name", "a layer name must not be empty");
   layer.interpolation = read_interpolation(read, object, path);
   const std::string driver = read.string(read.member(object, path, "driver"), path + ".driver");
-  if (driver != "time") {
+  if (driver != "time" && driver != "pose") {
     read.fail(path + ".driver",
-              "unsupported driver \"" + driver + "\" (this build reads \"time\")");
+              "unsupported driver \"" + driver + "\" (this build reads \"time\" and \"pose\")");
+  }
+  if (driver == "pose") {
+    layer.driver = Driver::pose;
+    const std::string drivers_path = path + ".drivers";
+    const json& drivers = read.array(read.member(object, path, "drivers"), drivers_path);
+    if (drivers.empty())
+      read.fail(drivers_path, "a pose layer has at least one driver");
+    for (size_t j = 0; j < drivers.size(); ++j) {
+      const std::string name = read.string(drivers[j], index_path(drivers_path, j));
+      if (name.empty())
+        read.fail(index_path(drivers_path, j), "a driver name must not be empty");
+      if (std::find(layer.drivers.begin(), layer.drivers.end(), name) != layer.drivers.end())
+        read.fail(index_path(drivers_path, j), "the driver \"" + name + "\" is given twice");
+      layer.drivers.push_back(name);
+    }
+    layer.pose_radius = read.real(read.member(object, path, "pose_radius"), path + ".pose_radius");
+    if (!(layer.pose_radius > 0.0))
+      read.fail(path + ".pose_radius", "the pose radius must be > 0");
   }
   layer.mute = read.boolean(read.member(object, path, "mute"), path + ".mute");
   layer.solo = read.boolean(read.member(object, path, "solo"), path + ".solo");
@@ -332,6 +367,34 @@ StackLayer read_layer(const Reader& read, const json& value, const std::string& 
     }
   }
   layer.track = read_keys(read, object, path, vertex_count);
+  if (layer.is_pose_driven()) {
+    const json& keys = object.at("keys");  // read_keys checked it is an array of objects
+    for (size_t k = 0; k < keys.size(); ++k) {
+      const std::string key_path = index_path(path + ".keys", k);
+      const std::string pose_path = key_path + ".pose";
+      const json& pose = read.array(read.member(keys[k], key_path, "pose"), pose_path);
+      if (pose.size() != layer.drivers.size()) {
+        read.fail(pose_path, std::to_string(pose.size()) + " rotations for " +
+                                 std::to_string(layer.drivers.size()) + " drivers");
+      }
+      for (size_t j = 0; j < pose.size(); ++j) {
+        const std::string rotation_path = index_path(pose_path, j);
+        const json& xyzw = read.array(pose[j], rotation_path);
+        if (xyzw.size() != 4)
+          read.fail(rotation_path, "expected 4 numbers [x, y, z, w]");
+        const Quat q(read.number(xyzw[3], rotation_path + "[3]"),
+                     read.number(xyzw[0], rotation_path + "[0]"),
+                     read.number(xyzw[1], rotation_path + "[1]"),
+                     read.number(xyzw[2], rotation_path + "[2]"));
+        const double norm = std::sqrt(double{q.x} * q.x + double{q.y} * q.y + double{q.z} * q.z +
+                                      double{q.w} * q.w);
+        if (std::abs(norm - 1.0) > unit_quaternion_tolerance)
+          read.fail(rotation_path, "not a unit quaternion (norm " + std::to_string(norm) + ")");
+        layer.key_poses.push_back(q);
+      }
+    }
+    layer.interpolator.rebuild(layer.key_poses, layer.drivers.size(), layer.pose_radius);
+  }
   return layer;
 }
 
@@ -342,7 +405,7 @@ std::string Layer::to_json() const {
   std::vector<json> layer_keys;
   for (const StackLayer& layer : layers_) {
     json settings = layer_settings_json(layer);
-    layer_keys.push_back(keys_json(layer.track));
+    layer_keys.push_back(keys_json(layer));
     settings["keys"] = layer_keys.back();
     layers.push_back(std::move(settings));
   }

@@ -106,7 +106,8 @@ void Layer::build_mirror() {
   mirror_partner_ = partners(rest_, axis_index(mirror_), mirror_tolerance * size);
 }
 
-std::vector<Vec3> Layer::stack_offsets_at(int32_t frame, std::span<const uint32_t> vertices) const {
+std::vector<Vec3> Layer::stack_offsets_at(int32_t frame, std::span<const uint32_t> vertices,
+                                          std::span<const Quat> pose) const {
   std::vector<glm::dvec3> sum(vertices.size(), glm::dvec3(0.0));
   for (size_t l = 0; l < layers_.size(); ++l) {
     if (layers_[l].track.empty() || !is_active(l))
@@ -114,8 +115,7 @@ std::vector<Vec3> Layer::stack_offsets_at(int32_t frame, std::span<const uint32_
     const double weight = layers_[l].weight_at(frame);
     if (weight == 0.0)
       continue;
-    const spline::SparseOffsets offsets =
-        layers_[l].track.evaluate(frame, layers_[l].interpolation);
+    const spline::SparseOffsets offsets = layer_offsets(l, frame, pose);
     for (size_t i = 0; i < vertices.size(); ++i)
       sum[i] += weight * static_cast<double>(layers_[l].mask_at(vertices[i])) *
                 glm::dvec3(offsets.at(vertices[i]));
@@ -126,7 +126,8 @@ std::vector<Vec3> Layer::stack_offsets_at(int32_t frame, std::span<const uint32_
   return out;
 }
 
-void Layer::mirror_edit(spline::SparseOffsets& edited, int32_t frame) const {
+void Layer::mirror_edit(spline::SparseOffsets& edited, int32_t frame,
+                        std::span<const Quat> pose) const {
   if (mirror_partner_.empty() || edited.size() == 0)
     return;
   const int axis = axis_index(mirror_);
@@ -143,7 +144,7 @@ void Layer::mirror_edit(spline::SparseOffsets& edited, int32_t frame) const {
     return rest_frames[std::lower_bound(involved.begin(), involved.end(), v) - involved.begin()];
   };
   // The change each edited vertex asks for, in its frame at `frame`.
-  const std::vector<Vec3> before = stack_offsets_at(frame, edited.vertices);
+  const std::vector<Vec3> before = stack_offsets_at(frame, edited.vertices, pose);
   struct Change {
     uint32_t vertex;
     glm::dvec3 value;  // in the vertex's frame
@@ -181,7 +182,7 @@ void Layer::mirror_edit(spline::SparseOffsets& edited, int32_t frame) const {
     }
   }
   // The new stack offsets: what each vertex showed plus its changes.
-  const std::vector<Vec3> shown = stack_offsets_at(frame, merged.vertices);
+  const std::vector<Vec3> shown = stack_offsets_at(frame, merged.vertices, pose);
   for (size_t i = 0; i < merged.size(); ++i)
     merged.values[i] = Vec3(glm::dvec3(shown[i]) + glm::dvec3(merged.values[i]));
   edited = std::move(merged);

@@ -1,5 +1,6 @@
 // Layer::replace_keys: a whole key track for the current layer from elsewhere (pa::transfer),
 // checked before use.
+#include <algorithm>
 #include <string>
 #include <utility>
 
@@ -30,6 +31,17 @@ void Layer::replace_keys(spline::KeyTrack track) {
                                                              std::to_string(offsets.vertices[i]) +
                                                              " is not finite");
     }
+  }
+  // A pose layer's keys keep their poses: the new track must name the same keys.
+  if (current().is_pose_driven()) {
+    const std::span<const spline::Key> old_keys = current().track.keys();
+    const bool same_keys =
+        std::equal(old_keys.begin(), old_keys.end(), track.keys().begin(), track.keys().end(),
+                   [](const spline::Key& a, const spline::Key& b) { return a.frame == b.frame; });
+    if (!same_keys)
+      detail::fail(LayerError::Kind::invalid_argument,
+                   "replace keys: pose layer \"" + current().name +
+                       "\" takes keys made at the frames of its own keys only (their poses stay)");
   }
   current().track = std::move(track);
   undo_stack_.clear();

@@ -13,3 +13,5 @@ pa_add_test(pa_deformer_fold_sweep_test SOURCES fold_sweep_test.cpp
             LIBS pa_deformer pa_test_support pa_host_frames_report LABELS frames)
 # The sparse-evaluation test switches the layer's private frame path (src/deformer/frame_path.hpp).
 target_include_directories(pa_deformer_sparse_evaluate_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
+pa_add_test(pa_deformer_layer_pose_test SOURCES layer_pose_test.cpp
+            LIBS pa_deformer pa_test_support nlohmann_json::nlohmann_json)

@@ -311,7 +311,7 @@ TEST(DeformerLayerFile, MalformedDocumentsNameTheJsonPath) {
       {"current range", [](json& d) { d["current"] = 1; }, "current"},
       {"mute type", [](json& d) { d["layers"][0]["mute"] = 1; }, "layers[0].mute"},
       {"solo missing", [](json& d) { d["layers"][0].erase("solo"); }, "missing member \"solo\""},
-      {"driver", [](json& d) { d["layers"][0]["driver"] = "pose"; }, "layers[0].driver"},
+      {"driver", [](json& d) { d["layers"][0]["driver"] = "bones"; }, "layers[0].driver"},
       {"weight type", [](json& d) { d["layers"][0]["weights"] = json::parse("[[1, \"x\"]]"); },
        "layers[0].weights[0][1]"},
       {"weight pair", [](json& d) { d["layers"][0]["weights"] = json::parse("[[1]]"); },

@@ -2,8 +2,9 @@
 // twice per input: as given, and, when the input is a JSON object, with its vertex count,
 // topology fingerprint and checksum replaced by the right ones for the fuzzer's mesh, so that
 // mutations reach the key validation behind the checksum. A stack that loads is then evaluated
-// at a few frames, with every layer alone (solo) and muted, and must give finite positions;
-// its layers are then removed down to one and undo must find nothing to walk back.
+// at a few frames (pose layers at rest and turned), with every layer alone (solo) and muted, and
+// must give finite positions; its layers are then removed down to one and undo must find nothing to
+// walk back.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -99,11 +100,18 @@ void load_and_evaluate(std::string_view text) {
   }
   std::vector<Vec3> displayed(12);
   const auto evaluate_finite = [&] {
-    for (double frame : {-1.0, 0.0, 8.5, 30.0}) {
-      layer.evaluate(frame, grid().rest, displayed);
-      for (const Vec3& p : displayed)
-        if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)))
-          __builtin_trap();
+    // Pose layers at rest and with every driver turned a quarter about z.
+    const std::vector<pa::deformer::Quat> rest(layer.pose_size(),
+                                               pa::deformer::Quat(1.0f, 0.0f, 0.0f, 0.0f));
+    const std::vector<pa::deformer::Quat> turned(
+        layer.pose_size(), pa::deformer::Quat(0.70710678f, 0.0f, 0.0f, 0.70710678f));
+    for (const auto* pose : {&rest, &turned}) {
+      for (double frame : {-1.0, 0.0, 8.5, 30.0}) {
+        layer.evaluate(frame, grid().rest, displayed, *pose);
+        for (const Vec3& p : displayed)
+          if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)))
+            __builtin_trap();
+      }
     }
   };
   evaluate_finite();

@@ -286,6 +286,11 @@ def stack_seeds():
     def layer(d, index, **changes):
         d["layers"][index].update(changes)
 
+    def pose_layer(d):
+        layer(d, 1, driver="pose", drivers=["elbow"], pose_radius=0.5)
+        for k in d["layers"][1]["keys"]:
+            k["pose"] = [[0.0, 0.0, 0.7071068, 0.7071068]]
+
     return {
         "hidden_stack_no_layer.json": variant(lambda d: d.update(layers=[])),
         "hidden_stack_same_name_twice.json": variant(lambda d: layer(d, 1, name="Layer 1")),
@@ -301,6 +306,16 @@ def stack_seeds():
             b"1.0\n    ]", b"1e999\n    ]"),
         "hidden_stack_mute_not_bool.json": variant(lambda d: layer(d, 0, mute=1)),
         "hidden_stack_pose_driver.json": variant(lambda d: layer(d, 1, driver="pose")),
+        # A pose layer (docs/layer-file.md): drivers, radius and a pose per key; then each broken.
+        "hidden_stack_pose_layer.json": variant(lambda d: pose_layer(d)),
+        "hidden_stack_pose_key_without_pose.json": variant(
+            lambda d: (pose_layer(d), d["layers"][1]["keys"][0].pop("pose"))),
+        "hidden_stack_pose_not_unit.json": variant(
+            lambda d: (pose_layer(d), d["layers"][1]["keys"][0].update(pose=[[0, 0, 0, 3]]))),
+        "hidden_stack_pose_radius_zero.json": variant(
+            lambda d: (pose_layer(d), layer(d, 1, pose_radius=0))),
+        "hidden_stack_pose_drivers_twice.json": variant(
+            lambda d: (pose_layer(d), layer(d, 1, drivers=["elbow", "elbow"]))),
         "hidden_stack_many_layers.json": variant(
             lambda d: d.update(layers=[dict(d["layers"][1], name="l%d" % i) for i in range(40)])),
     }
