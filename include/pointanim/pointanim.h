@@ -6,6 +6,10 @@
  *   mute and solo) and pa_picker (rays, brushes). Layers of a stack are addressed by index
  *   (0 = bottom); calls that name no index (keys, interpolation, edits, strokes, weight keys,
  *   mask) act on the current layer, chosen with pa_layer_stack_select.
+ * - A layer is time-driven (keys by frame) or pose-driven (keys at poses of its driver joints,
+ *   docs/poses.md). Evaluations and edits read the pose last given to pa_layer_set_pose: for
+ *   every pose layer, bottom to top, one rotation per driver; a stack without pose layers needs
+ *   none.
  * - Every call returns a pa_status; PA_OK is 0. On failure the handle's last error message
  *   (pa_layer_last_error / pa_picker_last_error) says what went wrong; calls that have no
  *   handle yet (create) leave it in pa_last_error(), which is per thread.
@@ -13,8 +17,8 @@
  * - Positions are float32 x,y,z triples, vertex-major (3 * vertex_count floats).
  * - Thread safety: calls on distinct handles may run concurrently. On one pa_layer,
  *   pa_layer_evaluate (and other const queries) may run concurrently with each other; every
- *   call that changes a layer must not overlap any other call on it. A pa_picker is driven from
- *   one thread at a time.
+ *   call that changes a layer (pa_layer_set_pose too) must not overlap any other call on it. A
+ *   pa_picker is driven from one thread at a time.
  * - Strings returned by the library stay valid until the next call on the same handle.
  */
 #ifndef POINTANIM_H
@@ -34,7 +38,7 @@ extern "C" {
 #endif
 
 /* The ABI version this header describes; compare with pa_abi_version() after dlopen. */
-#define PA_ABI_VERSION 4
+#define PA_ABI_VERSION 5
 
 typedef enum pa_status {
   PA_OK = 0,
@@ -198,7 +202,8 @@ PA_API pa_status pa_layer_frames(const pa_layer* layer, const float* skinned_xyz
  * (`vertices[i]` gets displayed_xyz[3i..3i+2]), given the skinned pose of that frame, by changing
  * the current layer's key there (created if missing, holding the interpolated value), divided by
  * its weight times mask (vertices where that is below 1e-6 stay); PA_ERROR_INACTIVE_LAYER when
- * the current layer is not active. */
+ * the current layer is not active. On a pose layer the key is the one of the pose set with
+ * pa_layer_set_pose (within 1e-4 rad), else a new key named `frame` at that pose. */
 PA_API pa_status pa_layer_set_displayed(pa_layer* layer, int32_t frame, const float* skinned_xyz,
                                         uint32_t count, const uint32_t* vertices,
                                         const float* displayed_xyz);
@@ -208,8 +213,9 @@ PA_API pa_status pa_layer_key_count(const pa_layer* layer, uint32_t* out_count);
 /* Key `index` (ascending by frame): its frame and number of stored vertex offsets. */
 PA_API pa_status pa_layer_key_info(const pa_layer* layer, uint32_t index, int32_t* out_frame,
                                    uint32_t* out_vertex_count);
-/* Deletes the current layer's key at `frame` as one undo step; PA_ERROR_NOT_FOUND when there is
- * none, PA_ERROR_INACTIVE_LAYER when the layer is not active. */
+/* Deletes the current layer's key at `frame` (of a pose layer: the key made at that frame) as one
+ * undo step; PA_ERROR_NOT_FOUND when there is none, PA_ERROR_INACTIVE_LAYER when the layer is not
+ * active. */
 PA_API pa_status pa_layer_delete_key(pa_layer* layer, int32_t frame);
 /* Undo / redo the stack's last committed step (edit, mask stroke, key deletion, weight key or its
  * deletion, on whichever layer); PA_ERROR_NOT_FOUND when nothing to do. */
@@ -256,6 +262,36 @@ PA_API pa_status pa_layer_stack_flags(const pa_layer* layer, uint32_t index, int
 /* Layer `index`'s keys, weight keys and vertices whose mask is below 1; pointers may be null. */
 PA_API pa_status pa_layer_stack_info(const pa_layer* layer, uint32_t index, uint32_t* out_keys,
                                      uint32_t* out_weight_keys, uint32_t* out_masked_vertices);
+
+/* ---- pose-driven layers (settings, not undo steps; docs/poses.md) ---- */
+
+/* Makes layer `index` pose-driven by `count` >= 1 joints (non-empty, unique names, which the
+ * host maps to its skeleton); refused (invalid argument) when the layer has keys. */
+PA_API pa_status pa_layer_stack_set_drivers(pa_layer* layer, uint32_t index,
+                                            const char* const* names, uint32_t count);
+/* The number of driver joints of layer `index` (0 for a time-driven layer). */
+PA_API pa_status pa_layer_stack_driver_count(const pa_layer* layer, uint32_t index,
+                                             uint32_t* out_count);
+/* The name of driver `driver` of layer `index`, valid until the next call that changes the
+ * stack. */
+PA_API pa_status pa_layer_stack_driver_name(const pa_layer* layer, uint32_t index,
+                                            uint32_t driver, const char** out_name);
+/* Sets pose layer `index`'s RBF radius, radians, finite and > 0 (a new pose layer has 0.5). */
+PA_API pa_status pa_layer_stack_set_pose_radius(pa_layer* layer, uint32_t index, double radius);
+/* The RBF radius of pose layer `index`. */
+PA_API pa_status pa_layer_stack_pose_radius(const pa_layer* layer, uint32_t index,
+                                            double* out_radius);
+/* The number of rotations a pose of this stack holds: the drivers of all its pose layers. */
+PA_API pa_status pa_layer_pose_size(const pa_layer* layer, uint32_t* out_count);
+/* Sets the pose later evaluations and edits use: `count` (pa_layer_pose_size) rotations as x, y,
+ * z, w quaternions, each driver's local rotation relative to its rest, for every pose layer
+ * bottom to top in its driver order (null with count 0: none). Refused (invalid argument) for
+ * another count or a rotation that is not finite or not unit to 1e-3; the pose is then unchanged.
+ * Changing the stack's drivers makes the pose stale: evaluations refuse it until it is set again. */
+PA_API pa_status pa_layer_set_pose(pa_layer* layer, const float* rotations_xyzw, uint32_t count);
+/* Key `index` (ascending by frame) of the current layer, a pose layer: the pose it was made at,
+ * one x, y, z, w rotation per driver (room for 4 * pa_layer_stack_driver_count floats). */
+PA_API pa_status pa_layer_key_pose(const pa_layer* layer, uint32_t index, float* out_rotations_xyzw);
 
 /* ---- the current layer's weight track and mask (undo steps) ---- */
 

@@ -60,6 +60,14 @@ namespace pa::host {
   X(pa_layer_stack_set_solo)           \
   X(pa_layer_stack_flags)              \
   X(pa_layer_stack_info)               \
+  X(pa_layer_stack_set_drivers)        \
+  X(pa_layer_stack_driver_count)       \
+  X(pa_layer_stack_driver_name)        \
+  X(pa_layer_stack_set_pose_radius)    \
+  X(pa_layer_stack_pose_radius)        \
+  X(pa_layer_pose_size)                \
+  X(pa_layer_set_pose)                 \
+  X(pa_layer_key_pose)                 \
   X(pa_layer_set_weight_key)           \
   X(pa_layer_delete_weight_key)        \
   X(pa_layer_weight_key_count)         \

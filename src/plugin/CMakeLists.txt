@@ -1,6 +1,6 @@
 # libpointanim.so: the plugin hosts dlopen. Exports only the C ABI (hidden visibility elsewhere).
-add_library(pointanim_plugin SHARED abi_library.cpp abi_layer.cpp abi_picker.cpp abi_stack.cpp
-            abi_transfer.cpp abi_export.cpp)
+add_library(pointanim_plugin SHARED abi_library.cpp abi_layer.cpp abi_picker.cpp abi_pose.cpp
+            abi_stack.cpp abi_transfer.cpp abi_export.cpp)
 set_target_properties(pointanim_plugin PROPERTIES
   OUTPUT_NAME pointanim
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

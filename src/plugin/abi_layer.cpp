@@ -219,7 +219,8 @@ PA_API pa_status pa_layer_evaluate(const pa_layer* layer, double frame, const fl
     require(skinned_xyz, "skinned_xyz");
     require(displayed_xyz, "displayed_xyz");
     const uint32_t n = layer->layer.vertex_count();
-    layer->layer.evaluate(frame, positions(skinned_xyz, n), positions(displayed_xyz, n));
+    layer->layer.evaluate(frame, positions(skinned_xyz, n), positions(displayed_xyz, n),
+                          layer->pose);
   });
 }
 
@@ -231,7 +232,7 @@ PA_API pa_status pa_layer_evaluate_without_current(const pa_layer* layer, double
     require(displayed_xyz, "displayed_xyz");
     const uint32_t n = layer->layer.vertex_count();
     layer->layer.evaluate_without_current(frame, positions(skinned_xyz, n),
-                                          positions(displayed_xyz, n));
+                                          positions(displayed_xyz, n), layer->pose);
   });
 }
 
@@ -264,7 +265,7 @@ PA_API pa_status pa_layer_set_displayed(pa_layer* layer, int32_t frame, const fl
       const std::span<const Vec3> displayed = positions(displayed_xyz, count);
       edit.displayed.assign(displayed.begin(), displayed.end());
     }
-    layer->layer.apply_edit(edit, positions(skinned_xyz, layer->layer.vertex_count()));
+    layer->layer.apply_edit(edit, positions(skinned_xyz, layer->layer.vertex_count()), layer->pose);
   });
 }
 

@@ -339,7 +339,7 @@ PA_API pa_status pa_layer_apply_stroke(pa_layer* layer, const pa_picker* picker,
     edit.frame = frame;
     edit.vertices = result.vertices;
     edit.displayed = result.displayed;
-    layer->layer.apply_edit(edit, positions(skinned_xyz, layer->layer.vertex_count()));
+    layer->layer.apply_edit(edit, positions(skinned_xyz, layer->layer.vertex_count()), layer->pose);
   });
 }
 

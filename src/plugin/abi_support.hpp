@@ -12,6 +12,7 @@
 #include <string>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 #include <pointanim/pointanim.h>
 #include <pointanim/deformer.hpp>
@@ -44,6 +45,8 @@ class pa_error_slot {
 struct pa_layer {
   explicit pa_layer(pa::mesh::Topology topology) : layer(std::move(topology)) {}
   pa::deformer::Layer layer;
+  // The pose of pa_layer_set_pose, which evaluations and edits pass to the layer.
+  std::vector<pa::deformer::Quat> pose;
   pa_error_slot error;
   pa_error_slot export_notes;  // pa_export_report::notes of the last export
 };

@@ -39,7 +39,7 @@ def kind(declaration):
     d = " ".join(declaration.split())
     if d == "void":
         return "void"
-    if "char*" in d.replace(" *", "*") and "**" not in d.replace(" *", "*"):
+    if "char*" in d.replace(" *", "*") and d.count("*") == 1:  # not char** nor char* const*
         return "string"
     if "*" in d or "[" in d:
         return "pointer"

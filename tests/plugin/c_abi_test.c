@@ -917,6 +917,112 @@ static void export_errors(pa_layer* layer) {
   CHECK(!exists(out));
 }
 
+/* ---- pose-driven layers: drivers, radius, the pose, the poses of keys ---- */
+static void pose_calls(void) {
+  pa_layer* layer = new_bound_layer();
+  if (layer == NULL)
+    return;
+  uint32_t count = 99;
+  CHECK_OK(pa_layer_pose_size(layer, &count));
+  CHECK(count == 0);
+  CHECK_OK(pa_layer_stack_add(layer, "elbow fix", NULL));
+  const char* drivers[2] = {"upper", "lower"};
+  CHECK_ERROR(pa_layer_stack_set_drivers(layer, 1, drivers, 0), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "at least one joint");
+  const char* twice[2] = {"upper", "upper"};
+  CHECK_ERROR(pa_layer_stack_set_drivers(layer, 1, twice, 2), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "given twice");
+  CHECK_ERROR(pa_layer_stack_set_pose_radius(layer, 1, 0.7), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "time-driven");
+  CHECK_OK(pa_layer_stack_set_drivers(layer, 1, drivers, 2));
+  CHECK_OK(pa_layer_stack_driver_count(layer, 1, &count));
+  CHECK(count == 2);
+  CHECK_OK(pa_layer_stack_driver_count(layer, 0, &count));
+  CHECK(count == 0);
+  const char* name = NULL;
+  CHECK_OK(pa_layer_stack_driver_name(layer, 1, 1, &name));
+  CHECK(name != NULL && strcmp(name, "lower") == 0);
+  CHECK_ERROR(pa_layer_stack_driver_name(layer, 1, 2, &name), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "out of range");
+  double radius = 0.0;
+  CHECK_OK(pa_layer_stack_pose_radius(layer, 1, &radius));
+  CHECK(radius == 0.5);
+  CHECK_ERROR(pa_layer_stack_set_pose_radius(layer, 1, -1.0), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "> 0");
+  CHECK_ERROR(pa_layer_stack_set_pose_radius(layer, 1, NAN), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "> 0");
+  CHECK_OK(pa_layer_stack_set_pose_radius(layer, 1, 0.6));
+  CHECK_OK(pa_layer_stack_pose_radius(layer, 1, &radius));
+  CHECK(radius == 0.6);
+  CHECK_OK(pa_layer_pose_size(layer, &count));
+  CHECK(count == 2);
+
+  /* Without a pose of two rotations the stack is not evaluated. */
+  static float out[3 * VERTICES];
+  CHECK_ERROR(pa_layer_evaluate(layer, 0.0, skinned, out), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "the pose holds 0 rotations");
+  const float half = 0.70710678f;
+  const float bent[8] = {0.0f, 0.0f, 0.0f, 1.0f, 0.0f, 0.0f, half, half}; /* x, y, z, w */
+  CHECK_ERROR(pa_layer_set_pose(layer, bent, 1), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "the pose holds 1 rotations");
+  const float long_one[8] = {0.0f, 0.0f, 0.0f, 1.1f, 0.0f, 0.0f, half, half};
+  CHECK_ERROR(pa_layer_set_pose(layer, long_one, 2), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "not a unit quaternion");
+  const float not_finite[8] = {0.0f, 0.0f, 0.0f, NAN, 0.0f, 0.0f, half, half};
+  CHECK_ERROR(pa_layer_set_pose(layer, not_finite, 2), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "not finite");
+  CHECK_OK(pa_layer_set_pose(layer, bent, 2));
+
+  /* A stroke at this pose shows what it was given, at any frame; the key holds the pose. */
+  const uint32_t vertices[2] = {9, 10};
+  float wanted[6];
+  for (int c = 0; c < 6; ++c)
+    wanted[c] = skinned[3 * vertices[c / 3] + c % 3] + (c % 3 == 1 ? 0.2f : 0.05f);
+  CHECK_OK(pa_layer_set_displayed(layer, 4, skinned, 2, vertices, wanted));
+  CHECK_OK(pa_layer_evaluate(layer, 123.0, skinned, out));
+  CHECK(near3(out + 27, wanted, 1e-5f) && near3(out + 30, wanted + 3, 1e-5f));
+  CHECK_OK(pa_layer_key_count(layer, &count));
+  CHECK(count == 1);
+  float key_pose[8] = {0};
+  CHECK_OK(pa_layer_key_pose(layer, 0, key_pose));
+  CHECK(memcmp(key_pose, bent, sizeof bent) == 0);
+  CHECK_ERROR(pa_layer_key_pose(layer, 1, key_pose), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "out of range");
+  CHECK_ERROR(pa_layer_stack_set_drivers(layer, 1, drivers, 1), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "the layer has 1 keys");
+
+  /* At rest the layer shows nothing; a stroke there cannot make a key. */
+  const float at_rest[8] = {0.0f, 0.0f, 0.0f, 1.0f, 0.0f, 0.0f, 0.0f, 1.0f};
+  CHECK_OK(pa_layer_set_pose(layer, at_rest, 2));
+  CHECK_OK(pa_layer_evaluate(layer, 4.0, skinned, out));
+  CHECK(near3(out + 27, skinned + 27, 1e-6f) && near3(out + 30, skinned + 30, 1e-6f));
+  CHECK_ERROR(pa_layer_set_displayed(layer, 5, skinned, 2, vertices, wanted),
+              PA_ERROR_INVALID_ARGUMENT, pa_layer_last_error(layer), "rest pose");
+  CHECK_OK(pa_layer_stack_select(layer, 0));
+  CHECK_ERROR(pa_layer_key_pose(layer, 0, key_pose), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "time-driven");
+
+  /* The stack file keeps drivers, radius and key poses. */
+  char* data = NULL;
+  size_t size = 0;
+  CHECK_OK(pa_layer_save_memory(layer, &data, &size));
+  pa_layer* loaded = new_bound_layer();
+  CHECK_OK(pa_layer_load_memory(loaded, data, size));
+  pa_free(data);
+  CHECK_OK(pa_layer_stack_pose_radius(loaded, 1, &radius));
+  CHECK(radius == 0.6);
+  CHECK_OK(pa_layer_stack_driver_name(loaded, 1, 0, &name));
+  CHECK(name != NULL && strcmp(name, "upper") == 0);
+  CHECK_OK(pa_layer_set_pose(loaded, bent, 2));
+  static float again[3 * VERTICES];
+  CHECK_OK(pa_layer_set_pose(layer, bent, 2));
+  CHECK_OK(pa_layer_evaluate(layer, 0.0, skinned, out));
+  CHECK_OK(pa_layer_evaluate(loaded, 0.0, skinned, again));
+  CHECK(memcmp(out, again, sizeof out) == 0);
+  pa_layer_destroy(loaded);
+  pa_layer_destroy(layer);
+}
+
 int main(void) {
   make_mesh();
   library_calls();
@@ -933,6 +1039,7 @@ int main(void) {
   save_and_load(layer);
   stack_calls();
   export_errors(layer);
+  pose_calls();
   pa_layer_destroy(layer);
   if (failures != 0) {
     fprintf(stderr, "%d check(s) failed\n", failures);

@@ -13,7 +13,7 @@ import os
 
 import numpy as np
 
-ABI_VERSION = 4
+ABI_VERSION = 5
 
 # pa_status
 OK = 0
@@ -189,6 +189,14 @@ PROTOTYPES = {
     "pa_layer_stack_set_solo": (_status, [_vp, _u32, ctypes.c_int]),
     "pa_layer_stack_flags": (_status, [_vp, _u32, _pint, _pint, _pint]),
     "pa_layer_stack_info": (_status, [_vp, _u32, _pu32, _pu32, _pu32]),
+    "pa_layer_stack_set_drivers": (_status, [_vp, _u32, ctypes.POINTER(ctypes.c_char_p), _u32]),
+    "pa_layer_stack_driver_count": (_status, [_vp, _u32, _pu32]),
+    "pa_layer_stack_driver_name": (_status, [_vp, _u32, _u32, ctypes.POINTER(ctypes.c_char_p)]),
+    "pa_layer_stack_set_pose_radius": (_status, [_vp, _u32, ctypes.c_double]),
+    "pa_layer_stack_pose_radius": (_status, [_vp, _u32, _pf64]),
+    "pa_layer_pose_size": (_status, [_vp, _pu32]),
+    "pa_layer_set_pose": (_status, [_vp, _pf32, _u32]),
+    "pa_layer_key_pose": (_status, [_vp, _u32, _pf32]),
     "pa_layer_set_weight_key": (_status, [_vp, _i32, _f64]),
     "pa_layer_delete_weight_key": (_status, [_vp, _i32]),
     "pa_layer_weight_key_count": (_status, [_vp, _pu32]),
