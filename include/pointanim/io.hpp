@@ -134,6 +134,16 @@ uint32_t find_animation(const Scene& scene, const std::string& index_or_name);
 // Default frame range of the spec: 0 .. floor(duration * fps + 1e-6) (0..0 for no animation).
 int32_t last_frame(const Scene& scene, std::optional<uint32_t> animation, double fps);
 
+// The local rotation of `node` relative to its rest at `time` of `animation` (nullopt: rest):
+// q_rest^-1 * q, with q the node's rotation then (sampled when a channel drives it, else its
+// static one) and q_rest its static `rotation` (identity when absent): a pose layer's driver
+// rotation (layers-and-poses.md, "Pose-driven layers"). A unit quaternion, x, y, z, w.
+glm::dvec4 rotation_from_rest(const Scene& scene, uint32_t node, std::optional<uint32_t> animation,
+                              double time);
+
+// The node of the scene's skin joint named `name` (nullopt: the skin has none, or no skin).
+std::optional<uint32_t> find_skin_joint(const Scene& scene, std::string_view name);
+
 // World transforms of every node at `time` of `animation` (nullopt: rest pose).
 std::vector<glm::mat4> node_world_transforms(const Scene& scene, std::optional<uint32_t> animation,
                                              double time);
@@ -272,9 +282,17 @@ struct MuteEvent {
 struct SoloEvent {
   bool value;
 };
+// Pose-driven layers (layers-and-poses.md, "Pose-driven layers"): the host checks the names
+// against its scene's skin joints.
+struct DriversEvent {
+  std::vector<std::string> joints;  // non-empty, each a non-empty string
+};
+struct PoseRadiusEvent {
+  double value;  // radians, finite, > 0
+};
 using Event = std::variant<CameraEvent, FrameEvent, ToolEvent, InterpolationEvent, PointerEvent,
                            DeleteKeyEvent, UndoEvent, RedoEvent, LayerEvent, WeightEvent,
-                           DeleteWeightEvent, MuteEvent, SoloEvent>;
+                           DeleteWeightEvent, MuteEvent, SoloEvent, DriversEvent, PoseRadiusEvent>;
 
 struct Session {
   uint32_t width = 0, height = 0;

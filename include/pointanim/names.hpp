@@ -71,8 +71,8 @@ enum class EventType : uint8_t {
   delete_weight,
   mute,
   solo,
-  drivers,      // pose-driven layers (issue 15): refused by this build
-  pose_radius,  //
+  drivers,
+  pose_radius,
 };
 inline constexpr std::array<Named<EventType>, 18> event_types{{
     {EventType::camera, "camera"},

@@ -75,4 +75,16 @@ void AnimatedScene::skin_into(int32_t frame, std::span<Vec3> out) const {
   }
 }
 
+void AnimatedScene::pose_layer(const LayerHandle& layer, int32_t frame,
+                               const std::string& context) const {
+  layer.set_pose(scene_, animation_, time_of(frame), context);
+}
+
+void AnimatedScene::evaluate_layer(const LayerHandle& layer, int32_t frame,
+                                   std::span<const Vec3> skinned, std::span<Vec3> displayed,
+                                   const std::string& context) const {
+  pose_layer(layer, frame, context);
+  layer.evaluate(frame, skinned, displayed, context);
+}
+
 }  // namespace pa::host

@@ -53,6 +53,11 @@ class AnimatedScene {
   std::span<const Vec3> skinned_cached(int32_t frame);
   // Skinned positions at `frame` into `out`, from the cache when it holds that frame.
   void skin_into(int32_t frame, std::span<Vec3> out) const;
+  // Gives `layer` the pose of this animation at `frame` (LayerHandle::set_pose).
+  void pose_layer(const LayerHandle& layer, int32_t frame, const std::string& context) const;
+  // The stack at `frame`: its pose there, then its displayed positions.
+  void evaluate_layer(const LayerHandle& layer, int32_t frame, std::span<const Vec3> skinned,
+                      std::span<Vec3> displayed, const std::string& context) const;
 
  private:
   io::Scene scene_;

@@ -1,8 +1,11 @@
 // info, replay, bake and --version.
 #include "commands.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -81,12 +84,57 @@ void print_summary(const GlobalOptions& global, const std::string& line) {
     std::cout << line << '\n';
 }
 
+// One key of a pose layer: the frame it was made at and its pose, per driver the angle of its
+// rotation from rest in degrees.
+struct PoseKeyRow {
+  int32_t frame = 0;
+  std::vector<double> degrees;
+};
+
 // One layer of a stack as `info` lists it.
 struct LayerRow {
   std::string name;
   uint32_t keys = 0, weight_keys = 0, masked = 0;
   int mute = 0, solo = 0, active = 0;
+  std::vector<std::string> drivers;  // empty: time-driven
+  double pose_radius = 0.0;
+  std::vector<PoseKeyRow> pose_keys;
 };
+
+// The angle of a unit quaternion's rotation, in degrees (0..180).
+double rotation_degrees(const float* xyzw) {
+  const double w = std::min(1.0, std::abs(static_cast<double>(xyzw[3])));
+  return 2.0 * std::acos(w) * 180.0 / M_PI;
+}
+
+// Layer `l`'s drivers, radius and key poses (pa_layer_key_pose reads the current layer: `l` is
+// made current for the reading, then the current layer is put back).
+void read_pose_layer(const PluginApi& api, const LayerHandle& layer, uint32_t l, LayerRow& row) {
+  uint32_t drivers = 0;
+  layer.check(api.pa_layer_stack_driver_count(layer.get(), l, &drivers), "layer drivers");
+  if (drivers == 0)
+    return;
+  for (uint32_t d = 0; d < drivers; ++d) {
+    const char* name = nullptr;
+    layer.check(api.pa_layer_stack_driver_name(layer.get(), l, d, &name), "layer drivers");
+    row.drivers.push_back(name);
+  }
+  layer.check(api.pa_layer_stack_pose_radius(layer.get(), l, &row.pose_radius), "pose radius");
+  uint32_t current = 0;
+  layer.check(api.pa_layer_stack_current(layer.get(), &current), "current layer");
+  layer.check(api.pa_layer_stack_select(layer.get(), l), "select layer");
+  std::vector<float> pose(4 * size_t{drivers});
+  for (uint32_t k = 0; k < row.keys; ++k) {
+    PoseKeyRow key;
+    uint32_t entries = 0;
+    layer.check(api.pa_layer_key_info(layer.get(), k, &key.frame, &entries), "key info");
+    layer.check(api.pa_layer_key_pose(layer.get(), k, pose.data()), "key pose");
+    for (uint32_t d = 0; d < drivers; ++d)
+      key.degrees.push_back(rotation_degrees(pose.data() + 4 * size_t{d}));
+    row.pose_keys.push_back(std::move(key));
+  }
+  layer.check(api.pa_layer_stack_select(layer.get(), current), "select layer");
+}
 
 std::vector<LayerRow> layer_rows(const Plugin& plugin, const LayerHandle& layer) {
   const PluginApi& api = plugin.api();
@@ -103,6 +151,7 @@ std::vector<LayerRow> layer_rows(const Plugin& plugin, const LayerHandle& layer)
     layer.check(
         api.pa_layer_stack_flags(layer.get(), l, &rows[l].mute, &rows[l].solo, &rows[l].active),
         "layer flags");
+    read_pose_layer(api, layer, l, rows[l]);
   }
   return rows;
 }
@@ -183,6 +232,15 @@ int run_info(const GlobalOptions& global, const fs::path& scene_path,
                                  {"mute", row.mute != 0},
                                  {"solo", row.solo != 0},
                                  {"active", row.active != 0}});
+        nlohmann::ordered_json& entry = doc["layers"].back();
+        entry["driver"] = row.drivers.empty() ? "time" : "pose";
+        if (!row.drivers.empty()) {
+          entry["drivers"] = row.drivers;
+          entry["pose_radius"] = row.pose_radius;
+          entry["pose_keys"] = nlohmann::ordered_json::array();
+          for (const PoseKeyRow& key : row.pose_keys)
+            entry["pose_keys"].push_back({{"frame", key.frame}, {"degrees", key.degrees}});
+        }
       }
     }
     std::cout << doc.dump(2) << '\n';
@@ -225,6 +283,18 @@ int run_info(const GlobalOptions& global, const fs::path& scene_path,
                   row.name.c_str(), row.keys, row.weight_keys, row.masked,
                   row.mute ? "  muted" : "", row.solo ? "  solo" : "",
                   row.active ? "" : "  (inactive)");
+      if (row.drivers.empty())
+        continue;
+      std::string drivers;
+      for (const std::string& name : row.drivers)
+        drivers += (drivers.empty() ? "" : ", ") + name;
+      std::printf("      pose-driven by %s, radius %g rad\n", drivers.c_str(), row.pose_radius);
+      for (const PoseKeyRow& key : row.pose_keys) {
+        std::printf("      key made at frame %d:", key.frame);
+        for (size_t d = 0; d < key.degrees.size(); ++d)
+          std::printf("%s %s %.1f deg", d == 0 ? "" : ",", row.drivers[d].c_str(), key.degrees[d]);
+        std::printf("\n");
+      }
     }
   }
   return exit_ok;

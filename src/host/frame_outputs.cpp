@@ -58,8 +58,7 @@ fs::path obj_file_name(int32_t frame) {
 }
 
 uint32_t write_frames(const AnimatedScene& scene, const LayerHandle& layer, FrameRange range,
-                      const OutputPaths& outputs, bool show_progress,
-                      io::AtomicBatch& batch) {
+                      const OutputPaths& outputs, bool show_progress, io::AtomicBatch& batch) {
   if (!outputs.any_frames())
     return 0;
   const uint32_t n = scene.vertex_count();
@@ -87,7 +86,7 @@ uint32_t write_frames(const AnimatedScene& scene, const LayerHandle& layer, Fram
   for (int64_t f = range.first; f <= range.last; ++f) {
     const auto frame = static_cast<int32_t>(f);
     scene.skin_into(frame, skinned);
-    layer.evaluate(frame, skinned, displayed, "frame " + std::to_string(frame));
+    scene.evaluate_layer(layer, frame, skinned, displayed, "frame " + std::to_string(frame));
     if (cache)
       cache->add_frame(displayed);
     if (outputs.obj_dir)

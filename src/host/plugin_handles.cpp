@@ -122,6 +122,55 @@ void LayerHandle::evaluate(double frame, std::span<const Vec3> skinned, std::spa
   check(api_.pa_layer_evaluate(layer_, frame, floats(skinned), floats(displayed)), context);
 }
 
+std::string LayerHandle::joint_names(const io::Scene& scene) {
+  std::string names;
+  if (scene.skin) {
+    for (const uint32_t joint : scene.skin->joints) {
+      if (joint >= scene.nodes.size())
+        continue;
+      if (!names.empty())
+        names += ", ";
+      names += scene.nodes[joint].name.empty() ? "(unnamed)" : scene.nodes[joint].name;
+    }
+  }
+  return names.empty() ? "none" : names;
+}
+
+void LayerHandle::set_pose(const io::Scene& scene, std::optional<uint32_t> animation, double time,
+                           const std::string& context) const {
+  uint32_t size = 0;
+  check(api_.pa_layer_pose_size(layer_, &size), context);
+  if (size == 0) {
+    check(api_.pa_layer_set_pose(layer_, nullptr, 0), context);
+    return;
+  }
+  uint32_t layers = 0;
+  check(api_.pa_layer_stack_count(layer_, &layers), context);
+  std::vector<float> rotations;
+  rotations.reserve(4 * size_t{size});
+  for (uint32_t l = 0; l < layers; ++l) {
+    uint32_t drivers = 0;
+    check(api_.pa_layer_stack_driver_count(layer_, l, &drivers), context);
+    for (uint32_t d = 0; d < drivers; ++d) {
+      const char* name = nullptr;
+      check(api_.pa_layer_stack_driver_name(layer_, l, d, &name), context);
+      const std::optional<uint32_t> node = io::find_skin_joint(scene, name);
+      if (!node) {
+        const char* layer_name = nullptr;
+        check(api_.pa_layer_stack_name(layer_, l, &layer_name), context);
+        throw HostError(exit_bad_input, context + ": layer '" + layer_name + "' is driven by '" +
+                                            name + "', which is not a " + "joint of " +
+                                            scene.source +
+                                            "'s skin (joints: " + joint_names(scene) + ")");
+      }
+      const glm::dvec4 r = io::rotation_from_rest(scene, *node, animation, time);
+      for (int c = 0; c < 4; ++c)
+        rotations.push_back(static_cast<float>(r[c]));
+    }
+  }
+  check(api_.pa_layer_set_pose(layer_, rotations.data(), size), context);
+}
+
 PickerHandle::PickerHandle(const PluginApi& api, const MeshDescription& mesh,
                            const std::string& context)
     : api_(api) {

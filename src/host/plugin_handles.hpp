@@ -52,6 +52,14 @@ class LayerHandle {
   void load_file(const std::string& path, const std::string& scene_source) const;
   void evaluate(double frame, std::span<const Vec3> skinned, std::span<Vec3> displayed,
                 const std::string& context) const;
+  // Gives the plugin the stack's pose at `time` of `animation` (pa_layer_set_pose): each pose
+  // layer's drivers, found by name among `scene`'s skin joints, as rotations from rest. Throws
+  // HostError(exit_bad_input) naming `context`, the layer and the name when a driver is not a
+  // joint of the skin.
+  void set_pose(const io::Scene& scene, std::optional<uint32_t> animation, double time,
+                const std::string& context) const;
+  // The joint names of the scene's skin, for messages ("hip, knee, ..."; "none" without a skin).
+  static std::string joint_names(const io::Scene& scene);
 
  private:
   const PluginApi& api_;

@@ -292,7 +292,7 @@ class Pictures {
     p.skinned.resize(scene_.vertex_count());
     p.displayed.resize(scene_.vertex_count());
     scene_.skin_into(frame, p.skinned);
-    layer_.evaluate(frame, p.skinned, p.displayed, "frame " + std::to_string(frame));
+    scene_.evaluate_layer(layer_, frame, p.skinned, p.displayed, "frame " + std::to_string(frame));
     if (heat_layer_) {
       std::vector<Vec3> alone(scene_.vertex_count());
       evaluate_alone(*heat_layer_, frame, p.skinned, alone);
@@ -334,7 +334,7 @@ class Pictures {
       layer_.check(api_.pa_layer_stack_set_solo(layer_.get(), l, l == index ? 1 : 0), context);
     }
     layer_.check(api_.pa_layer_stack_set_mute(layer_.get(), index, 0), context);
-    layer_.evaluate(frame, skinned, out, context);
+    scene_.evaluate_layer(layer_, frame, skinned, out, context);
     for (uint32_t l = 0; l < count; ++l) {
       layer_.check(api_.pa_layer_stack_set_solo(layer_.get(), l, solo[l]), context);
       layer_.check(api_.pa_layer_stack_set_mute(layer_.get(), l, mute[l]), context);
@@ -406,7 +406,7 @@ class Pictures {
     for (int64_t f = range.first; f <= range.last; ++f) {
       const auto frame = static_cast<int32_t>(f);
       scene_.skin_into(frame, skinned);
-      layer_.evaluate(frame, skinned, displayed, "frame " + std::to_string(frame));
+      scene_.evaluate_layer(layer_, frame, skinned, displayed, "frame " + std::to_string(frame));
       t.frames.push_back(frame);
       t.skinned.push_back(skinned[vertex]);
       t.displayed.push_back(displayed[vertex]);

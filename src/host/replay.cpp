@@ -128,7 +128,7 @@ class Replayer {
     // Erase returns toward the stack without the current layer (for one layer: the skinned mesh),
     // so that it scales the current layer's offset.
     const std::span<const Vec3> skinned = scene_.skinned_cached(frame_);
-    layer_.evaluate(frame_, skinned, displayed_, context_);
+    scene_.evaluate_layer(layer_, frame_, skinned, displayed_, context_);
     base_.resize(displayed_.size());
     layer_.check(api_.pa_layer_evaluate_without_current(layer_.get(), frame_, floats(skinned),
                                                         floats(std::span<Vec3>(base_))),
@@ -166,8 +166,10 @@ class Replayer {
     if (stroke == Stroke::ignored)
       return;
     picker_.check(api_.pa_picker_release(picker_.get(), x, y), context_);
-    // The stroke edits the key of the frame it was pressed at, with that frame's skinned pose.
+    // The stroke edits the key of the frame it was pressed at, with that frame's skinned pose
+    // (and, for a pose layer, the key of that frame's pose of its drivers).
     const std::span<const Vec3> skinned = scene_.skinned_cached(stroke_frame_);
+    scene_.pose_layer(layer_, stroke_frame_, context_);
     const pa_status status =
         api_.pa_layer_apply_stroke(layer_.get(), picker_.get(), stroke_frame_, floats(skinned));
     if (inactive(status, "stroke")) {
@@ -248,6 +250,27 @@ class Replayer {
                  context_);
   }
 
+  // The names must be joints of the scene's skin: the pose is read from them at every frame.
+  void handle(const io::DriversEvent& e) {
+    for (const std::string& joint : e.joints) {
+      if (!io::find_skin_joint(scene_.scene(), joint)) {
+        refuse("'" + joint + "' is not a joint of " + scene_.source() +
+               "'s skin (joints: " + LayerHandle::joint_names(scene_.scene()) + ")");
+      }
+    }
+    std::vector<const char*> names;
+    for (const std::string& joint : e.joints)
+      names.push_back(joint.c_str());
+    layer_.check(api_.pa_layer_stack_set_drivers(layer_.get(), current_index(), names.data(),
+                                                 static_cast<uint32_t>(names.size())),
+                 context_);
+  }
+
+  void handle(const io::PoseRadiusEvent& e) {
+    layer_.check(api_.pa_layer_stack_set_pose_radius(layer_.get(), current_index(), e.value),
+                 context_);
+  }
+
   void handle(const io::UndoEvent&) {
     const pa_status status = api_.pa_layer_undo(layer_.get());
     if (status == PA_ERROR_NOT_FOUND) {
@@ -318,6 +341,8 @@ const char* event_type_name(const io::Event& event) {
                         [](const io::DeleteWeightEvent&) { return "delete_weight"; },
                         [](const io::MuteEvent&) { return "mute"; },
                         [](const io::SoloEvent&) { return "solo"; },
+                        [](const io::DriversEvent&) { return "drivers"; },
+                        [](const io::PoseRadiusEvent&) { return "pose_radius"; },
                     },
                     event);
 }

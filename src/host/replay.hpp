@@ -1,6 +1,6 @@
 // Replays a click session event by event through the plugin's ABI (click-session-v1 and the
 // layer-stack events): camera, frame, tool, interpolation, strokes, key deletion, undo and redo,
-// layer, weight, delete_weight, mute and solo.
+// layer, weight, delete_weight, mute, solo, drivers and pose_radius (poses read from the scene).
 #pragma once
 
 #include <cstdint>

@@ -202,6 +202,36 @@ std::vector<glm::mat4> node_world_transforms(const Scene& scene, std::optional<u
   return {world.begin(), world.end()};
 }
 
+glm::dvec4 rotation_from_rest(const Scene& scene, uint32_t node, std::optional<uint32_t> animation,
+                              double time) {
+  if (node >= scene.nodes.size())
+    throw std::out_of_range("rotation_from_rest: node " + std::to_string(node) + " of " +
+                            std::to_string(scene.nodes.size()));
+  const glm::quat& stored = scene.nodes[node].rotation;
+  const glm::dquat rest(stored.w, stored.x, stored.y, stored.z);
+  glm::dquat now = rest;
+  if (animation) {
+    // The last channel on the rotation wins, as in node_world_transforms.
+    for (const Channel& channel : scene.animations.at(*animation).channels) {
+      if (channel.node == node && channel.path == Path::rotation) {
+        const glm::dvec4 v = sample_channel(channel, time);
+        now = glm::dquat(v.w, v.x, v.y, v.z);
+      }
+    }
+  }
+  const glm::dquat relative = glm::normalize(glm::inverse(glm::normalize(rest)) * now);
+  return {relative.x, relative.y, relative.z, relative.w};
+}
+
+std::optional<uint32_t> find_skin_joint(const Scene& scene, std::string_view name) {
+  if (!scene.skin)
+    return std::nullopt;
+  for (const uint32_t joint : scene.skin->joints)
+    if (joint < scene.nodes.size() && scene.nodes[joint].name == name)
+      return joint;
+  return std::nullopt;
+}
+
 uint32_t find_animation(const Scene& scene, const std::string& index_or_name) {
   auto choices = [&] {
     if (scene.animations.empty())

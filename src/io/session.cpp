@@ -409,8 +409,25 @@ class SessionParser {
       return MuteEvent{boolean(event, "value")};
     if (type == "solo")
       return SoloEvent{boolean(event, "value")};
-    if (type == "drivers" || type == "pose_radius")
-      fail_event("pose-driven layers are not supported by this build yet (issue 15)");
+    if (type == "drivers") {
+      const json& joints = member(event, "joints", "event");
+      if (!joints.is_array() || joints.empty())
+        fail_event("\"joints\" must be a non-empty list of joint names, not " + joints.dump());
+      DriversEvent drivers;
+      for (size_t j = 0; j < joints.size(); ++j) {
+        if (!joints[j].is_string() || joints[j].get<std::string>().empty())
+          fail_event("\"joints\" entry " + std::to_string(j) +
+                     " must be a non-empty joint name, not " + joints[j].dump());
+        drivers.joints.push_back(joints[j].get<std::string>());
+      }
+      return drivers;
+    }
+    if (type == "pose_radius") {
+      const double radius = number(event, "value");
+      if (!(radius > 0.0))
+        fail_event("\"value\" must be a radius > 0 (radians), not " + std::to_string(radius));
+      return PoseRadiusEvent{radius};
+    }
     fail_event("unknown event type (expected one of " + names::choices(names::event_types) + ")");
   }
 

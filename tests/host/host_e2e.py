@@ -826,9 +826,92 @@ BAD_SESSIONS = {
                                  ['event 1 (tool)', '"radius" must be > 0']),
     'unmask_radius_not_number': (session([CAMERA, {'type': 'tool', 'name': 'unmask',
                                                    'radius': None}]), ['event 1 (tool)', 'radius']),
-    'drivers_not_yet': (session([CAMERA, {'type': 'drivers', 'joints': ['a']}]),
-                        ['event 1 (drivers)', 'issue 15']),
+    'drivers_unknown_joint': (session([CAMERA, {'type': 'layer', 'name': 'p'},
+                                       {'type': 'drivers', 'joints': ['forearm', 'wrist']}]),
+                              ['event 2 (drivers)', "'wrist' is not a joint", 'upper, forearm']),
+    'drivers_empty': (session([CAMERA, {'type': 'drivers', 'joints': []}]),
+                      ['event 1 (drivers)', 'non-empty list']),
+    'drivers_not_names': (session([CAMERA, {'type': 'drivers', 'joints': ['upper', 3]}]),
+                          ['event 1 (drivers)', 'entry 1']),
+    'drivers_on_a_keyed_layer': (session([CAMERA] + move_stroke(48, [1.0, 0.35, 0.25],
+                                                                [0.0, 0.05, 0.0])
+                                         + [{'type': 'drivers', 'joints': ['forearm']}]),
+                                 ['event 6 (drivers)', 'the layer has 1 keys']),
+    'pose_radius_not_positive': (session([CAMERA, {'type': 'drivers', 'joints': ['forearm']},
+                                          {'type': 'pose_radius', 'value': 0}]),
+                                 ['event 2 (pose_radius)', '> 0']),
+    'pose_radius_on_a_time_layer': (session([CAMERA, {'type': 'pose_radius', 'value': 0.5}]),
+                                    ['event 1 (pose_radius)', 'time-driven']),
 }
+
+
+def vertex_offsets(displayed, skinned):
+    return [distance(d, s) for d, s in zip(displayed, skinned)]
+
+
+@case
+def pose_layer_corrects_other_clips():
+    """The elbow fix keyed on a pose layer in clip "bend" at frame 48 (elbow at 90 degrees)
+    comes back, baked on "unbend", where the elbow is at 90 again (frame 0) and fades to nothing
+    at rest (frame 48); in "hold" (elbow at 90 while the arm turns) it is there at every frame.
+    info lists the key's pose."""
+    scene = repo('sample_scenes', 'arm_poses', 'arm_poses.gltf')
+    fix = repo('sample_scenes', 'arm_poses', 'sessions', 'elbow_pose_fix.json')
+    keys, replayed = tmp('pose.stack.json'), tmp('pose_bend.pc2')
+    replay(scene, fix, '--animation', 'bend', '--keys', keys, '--pc2', replayed)
+    skinned = {}
+    for clip in ('bend', 'unbend', 'hold'):
+        skinned[clip] = replay_pc2(scene, session([CAMERA]), 'pose_skinned_' + clip,
+                                   '--animation', clip)[4]
+    bend = parse_pc2(read(replayed))[4]
+    at_key = vertex_offsets(bend[48], skinned['bend'][48])
+    pulled = max(range(len(at_key)), key=lambda v: at_key[v])
+    check(abs(at_key[pulled] - 0.1) < 0.02, 'the pull at the key is %g, not about 0.1'
+          % at_key[pulled])
+    check(max(vertex_offsets(bend[0], skinned['bend'][0])) < 1e-5,
+          'bend frame 0 (rest) shows the fix: %g' % max(vertex_offsets(bend[0], skinned['bend'][0])))
+
+    baked = {}
+    for clip in ('unbend', 'hold'):
+        out = tmp('pose_baked_%s.pc2' % clip)
+        pointanim('bake', scene, keys, '--animation', clip, '--pc2', out)
+        baked[clip] = parse_pc2(read(out))[4]
+    # unbend frame 0 is bend frame 48's pose and skin: the same displayed mesh.
+    for v in range(len(at_key)):
+        check_close(baked['unbend'][0][v], bend[48][v], 1e-5, 'unbend frame 0, vertex %d' % v)
+    unbend = [vertex_offsets(baked['unbend'][f], skinned['unbend'][f])[pulled] for f in range(49)]
+    check(unbend[48] < 1e-5, 'unbend frame 48 (rest) still shows %g' % unbend[48])
+    check(0.0 < unbend[24] < 0.9 * unbend[0], 'unbend frame 24 shows %g of %g' % (unbend[24],
+                                                                                 unbend[0]))
+    check(all(a >= b - 1e-6 for a, b in zip(unbend, unbend[1:])),
+          'the fix does not fade monotonically as the elbow straightens: %s' % unbend)
+    for f in range(49):
+        got = vertex_offsets(baked['hold'][f], skinned['hold'][f])[pulled]
+        check(abs(got - at_key[pulled]) < 1e-4, 'hold frame %d shows %g, the key %g'
+              % (f, got, at_key[pulled]))
+
+    text = pointanim('info', scene, keys).stdout
+    check('pose-driven by forearm, radius 0.6 rad' in text and
+          'key made at frame 48: forearm 90.0 deg' in text, 'info text:\n%s' % text)
+    info = json.loads(pointanim('info', scene, keys, '--json').stdout)
+    layer = info['layers'][1]
+    check(layer['driver'] == 'pose' and layer['drivers'] == ['forearm'] and
+          layer['pose_radius'] == 0.6 and len(layer['pose_keys']) == 1 and
+          layer['pose_keys'][0]['frame'] == 48 and
+          abs(layer['pose_keys'][0]['degrees'][0] - 90.0) < 1e-3, 'info json: %s' % layer)
+    # A scene without the driver joint cannot pose the stack: exit 2 naming the joint.
+    other = json.load(open(keys))
+    other['layers'][1]['drivers'] = ['wrist']
+    other.pop('checksum')
+    canonical = json.dumps(other, sort_keys=True, separators=(',', ':'))
+    digest = 0xcbf29ce484222325
+    for byte in canonical.encode():
+        digest = ((digest ^ byte) * 0x100000001b3) % (1 << 64)
+    other['checksum'] = '%016x' % digest
+    run = pointanim('bake', scene, write_json('pose_wrist.json', other), '--pc2',
+                    tmp('pose_wrist.pc2'), expect=2)
+    check("driven by 'wrist', which is not a joint" in run.stderr, run.describe())
+    check(not os.path.exists(tmp('pose_wrist.pc2')), 'a refused bake wrote its output')
 
 
 @case

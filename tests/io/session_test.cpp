@@ -220,8 +220,28 @@ TEST(Session, LayerStackEventsParseAndTheirBadFormsNameTheEvent) {
                "event 1 (solo): \"value\" must be true or false");
   expect_error(session_with({camera(), {{"type", "tool"}, {"name", "mask"}, {"radius", 0}}}),
                "event 1 (tool): \"radius\" must be > 0");
-  expect_error(session_with({camera(), {{"type", "pose_radius"}, {"value", 0.5}}}),
-               "event 1 (pose_radius): pose-driven layers are not supported");
+  // Pose-driven layers: a non-empty list of joint names, a finite radius > 0.
+  const Session poses = parse(session_with({camera(),
+                                            {{"type", "drivers"}, {"joints", {"upper", "forearm"}}},
+                                            {{"type", "pose_radius"}, {"value", 0.25}}})
+                                  .dump());
+  EXPECT_EQ(std::get<DriversEvent>(poses.events[1]).joints,
+            (std::vector<std::string>{"upper", "forearm"}));
+  EXPECT_EQ(std::get<PoseRadiusEvent>(poses.events[2]).value, 0.25);
+  expect_error(session_with({camera(), {{"type", "drivers"}}}),
+               "event 1 (drivers): missing \"joints\"");
+  expect_error(session_with({camera(), {{"type", "drivers"}, {"joints", json::array()}}}),
+               "event 1 (drivers): \"joints\" must be a non-empty list");
+  expect_error(session_with({camera(), {{"type", "drivers"}, {"joints", "forearm"}}}),
+               "event 1 (drivers): \"joints\" must be a non-empty list");
+  expect_error(session_with({camera(), {{"type", "drivers"}, {"joints", {"forearm", ""}}}}),
+               "event 1 (drivers): \"joints\" entry 1 must be a non-empty joint name");
+  expect_error(session_with({camera(), {{"type", "pose_radius"}, {"value", 0}}}),
+               "event 1 (pose_radius): \"value\" must be a radius > 0");
+  expect_error(session_with({camera(), {{"type", "pose_radius"}, {"value", -1.5}}}),
+               "event 1 (pose_radius): \"value\" must be a radius > 0");
+  expect_error(session_with({camera(), {{"type", "pose_radius"}, {"value", "wide"}}}),
+               "event 1 (pose_radius): \"value\" must be a number");
   // Inside a stroke, a layer change is as refused as any other event.
   expect_error(session_with({camera(),
                              tool(),
