@@ -1,6 +1,10 @@
 // pa_make_arm_scene OUT_DIR: generates the two-bone arm test scene (OUT_DIR/arm.gltf) and its
-// recorded sculpting session (OUT_DIR/sessions/elbow_fix.json). Deterministic: the same program
-// writes the same bytes, so the committed files can be checked against a fresh run.
+// recorded sculpting session (OUT_DIR/sessions/elbow_fix.json). pa_make_arm_scene --poses OUT_DIR:
+// the same arm with clips that share elbow poses (OUT_DIR/arm_poses.gltf: "bend" 0 -> 90 degrees,
+// "unbend" 90 -> 0, "hold" at 90 while the upper arm turns) and a session that fixes the elbow on
+// a pose-driven layer in "bend" (OUT_DIR/sessions/elbow_pose_fix.json), for docs/poses.md.
+// Deterministic: the same program writes the same bytes, so the committed files can be checked
+// against a fresh run.
 //
 // The arm: a capped cylinder along +X (length 2, radius 0.25, a ring every 0.05), bones "upper"
 // (origin) and "forearm" (x = 1); the forearm's weight ramps linearly from 0 at x = 0.8 to 1 at
@@ -138,11 +142,13 @@ std::string base64(const std::vector<uint8_t>& bytes) {
   return out;
 }
 
-// One animation: per animated node, its rotation axis and final angle in degrees.
+// One animation: per animated node, its rotation axis and final angle in degrees (eased from
+// `from_degrees`).
 struct RotationTrack {
   int node;
   glm::dvec3 axis;
   double degrees;
+  double from_degrees = 0.0;
 };
 struct AnimationSpec {
   const char* name;
@@ -158,7 +164,19 @@ const std::vector<AnimationSpec>& animation_specs() {
   return specs;
 }
 
-std::string make_gltf(const ArmMesh& mesh) {
+// The clips of arm_poses.gltf: the elbow (node 2) reaches, leaves and holds 90 degrees; in "hold"
+// the upper arm (node 1) turns about +Y meanwhile, so the skinned mesh moves but the elbow's pose
+// stays.
+const std::vector<AnimationSpec>& pose_animation_specs() {
+  static const std::vector<AnimationSpec> specs = {
+      {"bend", {{2, {0, 0, 1}, 90.0}}},
+      {"unbend", {{2, {0, 0, 1}, 0.0, 90.0}}},
+      {"hold", {{1, {0, 1, 0}, 60.0}, {2, {0, 0, 1}, 90.0, 90.0}}},
+  };
+  return specs;
+}
+
+std::string make_gltf(const ArmMesh& mesh, const std::vector<AnimationSpec>& specs) {
   pa::tools::BufferBuilder buffer;
   std::vector<float> positions;
   std::vector<uint16_t> joints;
@@ -189,12 +207,14 @@ std::string make_gltf(const ArmMesh& mesh) {
   const int time_accessor = buffer.add_floats(times, 1, std::nullopt, /*with_bounds=*/true);
 
   ordered_json animations = ordered_json::array();
-  for (const AnimationSpec& spec : animation_specs()) {
+  for (const AnimationSpec& spec : specs) {
     pa::tools::RotationAnimation animation(buffer, time_accessor);
     for (const RotationTrack& track : spec.tracks) {
       std::vector<float> rotations;
       for (int k = 0; k < keys_per_animation; ++k) {
-        const auto q = quaternion(track.axis, eased_angle(track.degrees, key_time(k)));
+        const double angle = track.from_degrees * std::numbers::pi / 180.0 +
+                             eased_angle(track.degrees - track.from_degrees, key_time(k));
+        const auto q = quaternion(track.axis, angle);
         rotations.insert(rotations.end(), q.begin(), q.end());
       }
       animation.add_track(static_cast<size_t>(track.node), rotations);
@@ -306,6 +326,48 @@ std::string make_session(const ArmMesh& mesh) {
   return doc.dump(1) + "\n";
 }
 
+// In clip "bend" at frame 48 (elbow at 90 degrees, the pose of bend90's last frame), a layer
+// driven by the forearm's rotation gets the elbow fix of elbow_fix.json: it comes back wherever
+// the elbow is at 90 degrees again ("unbend" at frame 0, all of "hold") and is gone at rest.
+std::string make_pose_session(const ArmMesh& mesh) {
+  const SessionCamera camera;
+  const pa::camera::Camera& cam = camera.view.camera;
+  const int fix_frame = 48;
+  const size_t elbow_vertex = ring_vertex(20, 9);
+  const glm::dvec3 grab = bend90_skinned(mesh.positions[elbow_vertex],
+                                         mesh.forearm_weight[elbow_vertex], fix_frame / 24.0);
+  const glm::dvec3 pull = 0.1 * glm::normalize(glm::dvec3(1.0, -1.0, 0.0));
+
+  ordered_json events = ordered_json::array();
+  events.push_back({{"type", "camera"},
+                    {"eye", {cam.eye.x, cam.eye.y, cam.eye.z}},
+                    {"target", {cam.target.x, cam.target.y, cam.target.z}},
+                    {"up", {cam.up.x, cam.up.y, cam.up.z}},
+                    {"fov_y_deg", cam.fov_y_deg}});
+  events.push_back({{"type", "layer"}, {"name", "elbow corrective"}});
+  events.push_back({{"type", "drivers"}, {"joints", {"forearm"}}});
+  events.push_back({{"type", "pose_radius"}, {"value", 0.6}});
+  events.push_back({{"type", "frame"}, {"frame", fix_frame}});
+  events.push_back({{"type", "tool"},
+                    {"name", "move"},
+                    {"radius", 0.25},
+                    {"strength", 1.0},
+                    {"falloff", "smooth"}});
+  events.push_back(pointer("press", camera.pixel_of(grab)));
+  events.push_back(pointer("drag", camera.pixel_of(grab + 0.5 * pull)));
+  events.push_back(pointer("release", camera.pixel_of(grab + pull)));
+
+  ordered_json doc = {{"format", "pointanim-session"},
+                      {"version", 1},
+                      {"viewport", {{"width", camera.view.width}, {"height", camera.view.height}}},
+                      {"description",
+                       "arm_poses.gltf, clip bend: restore the outer elbow at frame 48 (elbow at "
+                       "90 degrees) on a layer driven by the forearm, so that every clip reaching "
+                       "that pose shows it (generated by pa_make_arm_scene --poses)"},
+                      {"events", events}};
+  return doc.dump(1) + "\n";
+}
+
 void write_text(const std::filesystem::path& path, const std::string& text) {
   std::filesystem::create_directories(path.parent_path());
   pa::io::write_file_atomic(path, std::span<const char>(text.data(), text.size()));
@@ -314,17 +376,25 @@ void write_text(const std::filesystem::path& path, const std::string& text) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
+  const bool poses = argc == 3 && std::strcmp(argv[1], "--poses") == 0;
+  if (argc != 2 && !poses) {
     std::fprintf(
         stderr,
-        "usage: %s OUT_DIR  (writes OUT_DIR/arm.gltf and OUT_DIR/sessions/elbow_fix.json)\n",
-        argv[0]);
+        "usage: %s OUT_DIR  (writes OUT_DIR/arm.gltf and OUT_DIR/sessions/elbow_fix.json)\n"
+        "       %s --poses OUT_DIR  (writes OUT_DIR/arm_poses.gltf and "
+        "OUT_DIR/sessions/elbow_pose_fix.json)\n",
+        argv[0], argv[0]);
     return 2;
   }
   try {
-    const std::filesystem::path out = argv[1];
+    const std::filesystem::path out = argv[argc - 1];
     const ArmMesh mesh = make_arm_mesh();
-    write_text(out / "arm.gltf", make_gltf(mesh));
+    if (poses) {
+      write_text(out / "arm_poses.gltf", make_gltf(mesh, pose_animation_specs()));
+      write_text(out / "sessions" / "elbow_pose_fix.json", make_pose_session(mesh));
+      return 0;
+    }
+    write_text(out / "arm.gltf", make_gltf(mesh, animation_specs()));
     write_text(out / "sessions" / "elbow_fix.json", make_session(mesh));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pa_make_arm_scene: %s\n", e.what());

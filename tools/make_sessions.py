@@ -511,6 +511,16 @@ EXISTING = [
         description="the sample session of sample_scenes/arm (written by pa_make_arm_scene)",
         golden_frames=[0, 12, 24, 30, 40, 48],
     ),
+    dict(
+        name="arm_poses_elbow_pose_fix",
+        scene="sample_scenes/arm_poses/arm_poses.gltf",
+        animation="bend",
+        session="sample_scenes/arm_poses/sessions/elbow_pose_fix.json",
+        description="a pose-driven layer (driver forearm, radius 0.6): the elbow fix keyed at "
+        "frame 48 of clip bend (elbow at 90 degrees) grows with the elbow's bend (written by "
+        "pa_make_arm_scene --poses)",
+        golden_frames=[0, 12, 24, 36, 48],
+    ),
 ]
 
 VIEWPORT = {"width": 960, "height": 540}

@@ -18,7 +18,7 @@ set(PA_HOST_E2E_CASES
   static_obj_scene ortho_camera_replay bad_sessions bad_scenes keys_of_another_topology plugin_problems bad_options
   failed_run_keeps_existing_output interrupted_write_keeps_existing_output info_sample_scenes
   version degenerate_mesh_is_reported oversized_output_is_refused_up_front
-  stack_keys_bake_and_info mirror_replay)
+  stack_keys_bake_and_info mirror_replay pose_layer_corrects_other_clips)
 foreach(case IN LISTS PA_HOST_E2E_CASES)
   add_test(NAME host.${case}
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/host_e2e.py
@@ -44,6 +44,12 @@ add_test(NAME tools.make_arm_scene.reproducible
                  -DCOMMITTED=${PROJECT_SOURCE_DIR}/sample_scenes/arm
                  -P ${PROJECT_SOURCE_DIR}/tools/check_arm_scene.cmake)
 set_tests_properties(tools.make_arm_scene.reproducible PROPERTIES LABELS "host;tools")
+add_test(NAME tools.make_arm_scene.poses_reproducible
+         COMMAND ${CMAKE_COMMAND} -DGENERATOR=$<TARGET_FILE:pa_make_arm_scene>
+                 -DOUT=${CMAKE_CURRENT_BINARY_DIR}/arm_poses_regenerated -DMODE=--poses
+                 -DCOMMITTED=${PROJECT_SOURCE_DIR}/sample_scenes/arm_poses
+                 -P ${PROJECT_SOURCE_DIR}/tools/check_arm_scene.cmake)
+set_tests_properties(tools.make_arm_scene.poses_reproducible PROPERTIES LABELS "host;tools")
 
 # `pointanim bench` (bench_e2e.py, one ctest per case): fields, counts, thread determinism;
 # The scene generator tools/make_bench_scene.cpp too.
