@@ -236,7 +236,14 @@ Plugin open_plugin(const GlobalOptions& global) {
   }
 }
 
+// The frames of the current layer's keys; none for a pose layer, whose keys are named by the
+// frame they were made at (perhaps in another clip) and apply wherever their pose comes back.
 std::vector<int32_t> key_frames(const PluginApi& api, const LayerHandle& layer) {
+  uint32_t current = 0, drivers = 0;
+  layer.check(api.pa_layer_stack_current(layer.get(), &current), "current layer");
+  layer.check(api.pa_layer_stack_driver_count(layer.get(), current, &drivers), "layer drivers");
+  if (drivers > 0)
+    return {};
   uint32_t count = 0;
   layer.check(api.pa_layer_key_count(layer.get(), &count), "key count");
   std::vector<int32_t> frames(count);
