@@ -168,6 +168,73 @@ void BM_InterpolateDense(benchmark::State& state) {
   set_counters(state, scene);
 }
 
+// Issue 15's budget: a pose layer of 20 keys evaluates within 1.1x of the same 20 keys on a time
+// layer (same run, same dense offsets). Both keyed through apply_edit: the time layer at frames
+// 0, 10, .., 190 and evaluated between two keys (four Catmull-Rom terms), the pose layer at
+// elbow angles 9, 18, .., 180 degrees (radius 0.5) and evaluated half way between two of them.
+struct TwentyKeys {
+  std::unique_ptr<Layer> time;
+  std::unique_ptr<Layer> pose;
+};
+
+pa::deformer::Quat elbow_at(double degrees) {
+  const double half = degrees * M_PI / 360.0;
+  return {static_cast<float>(std::cos(half)), 0.0f, 0.0f, static_cast<float>(std::sin(half))};
+}
+
+TwentyKeys& twenty_keys(int64_t vertices) {
+  static std::map<int64_t, TwentyKeys> made;
+  TwentyKeys& keys = made[vertices];
+  if (keys.time)
+    return keys;
+  Scene& scene = scene_for(vertices);
+  const auto n = static_cast<uint32_t>(scene.skinned.size());
+  keys.time = std::make_unique<Layer>(scene.mesh.topology);
+  keys.pose = std::make_unique<Layer>(scene.mesh.topology);
+  keys.time->bind(scene.mesh.positions);
+  keys.pose->bind(scene.mesh.positions);
+  keys.pose->set_drivers(0, {"elbow"});
+  for (uint32_t k = 0; k < 20; ++k) {
+    WorldEdit edit;
+    edit.frame = static_cast<int32_t>(10 * k);
+    const float amount = 0.002f * static_cast<float>(k + 1);
+    for (uint32_t v = 0; v < n; ++v) {
+      edit.vertices.push_back(v);
+      edit.displayed.push_back(scene.skinned[v] + Vec3(amount, -0.5f * amount,
+                                                       0.25f * amount * static_cast<float>(v % 3)));
+    }
+    keys.time->apply_edit(edit, scene.skinned);
+    const pa::deformer::Quat pose[] = {elbow_at(9.0 * (k + 1))};
+    keys.pose->apply_edit(edit, scene.skinned, pose);
+  }
+  return keys;
+}
+
+void BM_EvaluateTimeLayer20Keys(benchmark::State& state) {
+  Scene& scene = scene_for(state.range(0));
+  const Layer& layer = *twenty_keys(state.range(0)).time;
+  std::vector<Vec3> displayed(scene.skinned.size());
+  for (auto _ : state) {
+    layer.evaluate(95.5, scene.skinned, displayed);
+    benchmark::DoNotOptimize(displayed.data());
+    benchmark::ClobberMemory();
+  }
+  set_counters(state, scene);
+}
+
+void BM_EvaluatePoseLayer20Keys(benchmark::State& state) {
+  Scene& scene = scene_for(state.range(0));
+  const Layer& layer = *twenty_keys(state.range(0)).pose;
+  std::vector<Vec3> displayed(scene.skinned.size());
+  const pa::deformer::Quat pose[] = {elbow_at(94.5)};
+  for (auto _ : state) {
+    layer.evaluate(0.0, scene.skinned, displayed, pose);
+    benchmark::DoNotOptimize(displayed.data());
+    benchmark::ClobberMemory();
+  }
+  set_counters(state, scene);
+}
+
 #define PA_SIZES \
   ->Arg(10'000)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond)->UseRealTime()
 BENCHMARK(BM_Bind) PA_SIZES;
@@ -175,6 +242,8 @@ BENCHMARK(BM_EvaluateNoKeys) PA_SIZES;
 BENCHMARK(BM_EvaluateDense) PA_SIZES;
 BENCHMARK(BM_EvaluatePatch5Percent) PA_SIZES;
 BENCHMARK(BM_InterpolateDense) PA_SIZES;
+BENCHMARK(BM_EvaluateTimeLayer20Keys) PA_SIZES;
+BENCHMARK(BM_EvaluatePoseLayer20Keys) PA_SIZES;
 
 }  // namespace
 

@@ -173,15 +173,26 @@ OffsetsView pose_interpolated(const StackLayer& layer, std::span<const Quat> lay
             std::equal(first.vertices.begin(), first.vertices.end(), other.vertices.begin()));
   }
   if (same) {
+    // The terms' arrays and weights hoisted into locals, so that the loop streams them.
+    std::vector<const Vec3*> values(used.size());
+    std::vector<double> w(used.size());
+    for (size_t u = 0; u < used.size(); ++u) {
+      values[u] = keys[used[u]].offsets.values.data();
+      w[u] = c[used[u]];
+    }
     storage.values.resize(first.size());
+    Vec3* out = storage.values.data();
+    const size_t terms = used.size();
     tbb::parallel_for(
         tbb::blocked_range<size_t>(0, first.size(), 8192),
         [&](const tbb::blocked_range<size_t>& range) {
+          const Vec3* const* in = values.data();
+          const double* weight = w.data();
           for (size_t e = range.begin(); e != range.end(); ++e) {
             glm::dvec3 sum(0.0);
-            for (const uint32_t k : used)
-              sum += c[k] * glm::dvec3(keys[k].offsets.values[e]);
-            storage.values[e] = Vec3(sum);
+            for (size_t u = 0; u < terms; ++u)
+              sum += weight[u] * glm::dvec3(in[u][e]);
+            out[e] = Vec3(sum);
           }
         },
         tbb::static_partitioner());
