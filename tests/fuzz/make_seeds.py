@@ -236,6 +236,15 @@ def session_seeds():
             b'"fov_y_deg": 40', b'"fov_y_deg": 1e999'),
         "hidden_nesting_deep.json": document([nested]),
         "hidden_cut_short.json": document([camera, tool])[:70],
+        # Pose-driven layers: a valid pair, then a radius beyond a double and a joint not a string.
+        "hidden_pose_events.json": document(
+            [camera, {"type": "layer", "name": "p"},
+             {"type": "drivers", "joints": ["upper", "forearm"]},
+             {"type": "pose_radius", "value": 0.6}]),
+        "hidden_pose_radius_beyond_double.json": document(
+            [camera, {"type": "pose_radius", "value": 1}]).replace(b'"value": 1', b'"value": 1e999'),
+        "hidden_drivers_not_names.json": document(
+            [camera, {"type": "drivers", "joints": [["upper"]]}]),
     }
 
 

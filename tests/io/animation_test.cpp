@@ -150,6 +150,39 @@ TEST(Animation, ChannelsOverrideTheNodesOwnProperty) {
   EXPECT_THROW(node_world_transforms(scene, 1, 0.0), std::out_of_range);
 }
 
+// A pose layer's driver rotation: q_rest^-1 q, with q sampled (or the static rotation when no
+// channel drives the node) and q_rest the node's static rotation.
+TEST(Animation, RotationFromRestIsTheRestInverseTimesTheRotation) {
+  Scene scene;
+  scene.nodes.resize(2);
+  scene.nodes[0].name = "shoulder";
+  scene.nodes[1].name = "elbow";
+  scene.nodes[1].rotation = glm::angleAxis(static_cast<float>(M_PI / 6), Vec3(1, 0, 0));  // rest
+  scene.skin = Skin{{0, 1}, {glm::mat4(1.0f), glm::mat4(1.0f)}};
+  const float h = std::sqrt(0.5f);
+  Animation animation;
+  Channel bend = make_channel(Path::rotation, Interpolation::linear, {0, 1},
+                              {0, 0, 0, 1, 0, 0, h, h});  // identity -> 90 degrees about z
+  bend.node = 1;
+  animation.channels.push_back(bend);
+  animation.end_time = 1;
+  scene.animations.push_back(animation);
+  // Without the clip, and on a node no channel drives: at rest.
+  expect_vec(rotation_from_rest(scene, 1, std::nullopt, 0.5), {0, 0, 0, 1});
+  expect_vec(rotation_from_rest(scene, 0, 0, 0.5), {0, 0, 0, 1});
+  // At t = 1: r = rest^-1 * (90 about z), checked against glm's product written out here.
+  const glm::dquat rest = glm::angleAxis(M_PI / 6, glm::dvec3(1, 0, 0));
+  const glm::dquat now = glm::angleAxis(M_PI / 2, glm::dvec3(0, 0, 1));
+  const glm::dquat want = glm::conjugate(rest) * now;
+  expect_vec(rotation_from_rest(scene, 1, 0, 1.0), {want.x, want.y, want.z, want.w});
+  // Joints are found by node name among the skin's joints only.
+  EXPECT_EQ(find_skin_joint(scene, "elbow"), 1u);
+  EXPECT_EQ(find_skin_joint(scene, "wrist"), std::nullopt);
+  scene.skin.reset();
+  EXPECT_EQ(find_skin_joint(scene, "elbow"), std::nullopt);
+  EXPECT_THROW(rotation_from_rest(scene, 2, std::nullopt, 0.0), std::out_of_range);
+}
+
 TEST(Animation, LoadedCubicAndStepSamplersSampleAsTheyWereWritten) {
   GltfBuilder b;
   const int positions = b.add_floats({0, 0, 0, 1, 0, 0, 0, 1, 0}, "VEC3", 3);
