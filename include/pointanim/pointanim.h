@@ -333,7 +333,8 @@ typedef struct pa_transfer_report {
  * offset. Replaces the keys of the target's current layer, copies interpolation and relax settings,
  * clears its undo history; the target is unchanged on any error. `out_unmatched_vertices` may be
  * null, else it receives the unmatched new vertices, ascending (room for the target's vertex
- * count). A result that could exceed 2^28 key entries is refused (PA_ERROR_INVALID_ARGUMENT). */
+ * count). A result that could exceed 2^28 key entries is refused (PA_ERROR_INVALID_ARGUMENT), and
+ * so is a pose-driven current layer on either side (not transferable yet). */
 PA_API pa_status pa_layer_transfer(const pa_layer* source, const float* source_rest_xyz,
                                    pa_layer* target, const float* target_rest_xyz, double tolerance,
                                    pa_transfer_report* out_report,

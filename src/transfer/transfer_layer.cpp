@@ -47,6 +47,14 @@ Report transfer_layer(const deformer::Layer& source, std::span<const Vec3> sourc
   require_positions(target_rest, target.vertex_count(), "new rest positions");
   if (options.tolerance && !(std::isfinite(*options.tolerance) && *options.tolerance >= 0.0))
     refuse("the tolerance must be a finite distance >= 0");
+  // A pose layer's keys carry poses and the target's layer its own driver: moving them is not
+  // built yet, and landing them on a time layer would key them at the frames they were made at.
+  for (const deformer::Layer* layer : {&source, static_cast<const deformer::Layer*>(&target)}) {
+    const deformer::StackLayer& current = layer->stack_layer(layer->current_layer());
+    if (current.is_pose_driven())
+      refuse(std::string(layer == &source ? "the old" : "the new") + " mesh's current layer \"" +
+             current.name + "\" is pose-driven: a transfer moves time-driven layers only");
+  }
   const std::span<const spline::Key> keys = source.track().keys();
   // Refused up front: the result could hold one entry per key and new vertex.
   const uint64_t bound = uint64_t{keys.size()} * target.vertex_count();

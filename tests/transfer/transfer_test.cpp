@@ -420,6 +420,33 @@ TEST(Transfer, BadInputIsRefusedAndTheTargetIsUnchanged) {
   refused(mesh.positions, mesh.positions, with_tolerance(INFINITY), "tolerance");
 }
 
+// A pose layer's keys carry poses (docs/poses.md): neither side of a transfer may be one yet.
+TEST(Transfer, PoseDrivenLayersAreRefusedAndTheTargetIsUnchanged) {
+  const TestMesh mesh = pa::test::make_grid(2, 2, 1.0f);
+  Layer posed(mesh.topology);
+  posed.bind(mesh.positions);
+  posed.add_layer("corrective");
+  posed.set_drivers(1, {"elbow"});
+  Layer time_layer = layer_with_keys(mesh);
+  const std::string before_time = time_layer.to_json();
+  const std::string before_posed = posed.to_json();
+  for (const bool pose_source : {true, false}) {
+    try {
+      if (pose_source)
+        transfer_layer(posed, mesh.positions, time_layer, mesh.positions, {});
+      else
+        transfer_layer(time_layer, mesh.positions, posed, mesh.positions, {});
+      ADD_FAILURE() << "accepted";
+    } catch (const LayerError& e) {
+      EXPECT_EQ(e.kind(), LayerError::Kind::invalid_argument);
+      EXPECT_NE(std::string(e.what()).find("\"corrective\" is pose-driven"), std::string::npos)
+          << e.what();
+    }
+  }
+  EXPECT_EQ(time_layer.to_json(), before_time);
+  EXPECT_EQ(posed.to_json(), before_posed);
+}
+
 TEST(Transfer, MoreKeyEntriesThanTheLimitAreRefusedUpFront) {
   const TestMesh mesh = pa::test::make_grid(2, 2, 1.0f);
   const Layer old_layer = layer_with_keys(mesh);  // 2 keys
