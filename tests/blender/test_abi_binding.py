@@ -192,6 +192,30 @@ class BindingCallsThePlugin(t.unittest.TestCase):
         np.testing.assert_array_equal(other.evaluate(4, skinned), self.layer.evaluate(4, skinned))
         other.close()
 
+    def test_pose_layer_through_the_binding(self):
+        skinned = self.rest.copy()
+        self.layer.stack_add("corrective")
+        self.layer.stack_set_drivers(1, ["forearm", "upper"])
+        self.assertEqual(self.layer.stack_drivers(1), ["forearm", "upper"])
+        self.assertEqual(self.layer.stack_drivers(0), [])
+        self.assertEqual(self.layer.stack_pose_radius(1), 0.5)
+        self.layer.stack_set_pose_radius(1, 0.8)
+        self.assertEqual(self.layer.stack_pose_radius(1), 0.8)
+        self.assertEqual(self.layer.pose_size(), 2)
+        h = np.float32(np.sqrt(0.5))
+        bent = [[0, 0, h, h], [0, 0, 0, 1]]
+        with self.assertRaises(abi.PluginError):
+            self.layer.evaluate(0, skinned)  # no pose given yet
+        self.layer.set_pose(bent)
+        target = skinned[[7]] + np.float32([0, 0.3, 0])
+        self.layer.set_displayed(12, skinned, [7], target)
+        np.testing.assert_allclose(self.layer.evaluate(99, skinned)[7], target[0], atol=1e-6)
+        np.testing.assert_array_equal(self.layer.key_pose(0), np.float32(bent))
+        self.layer.set_pose([[0, 0, 0, 1], [0, 0, 0, 1]])  # at rest: nothing shows
+        np.testing.assert_allclose(self.layer.evaluate(12, skinned), skinned, atol=1e-6)
+        with self.assertRaises(abi.PluginError):
+            self.layer.set_pose([[0, 0, 0, 2], [0, 0, 0, 1]])
+
     def test_transfer_onto_the_same_mesh_keeps_the_layer(self):
         if not self.lib.has("pa_layer_transfer"):
             self.skipTest("this plugin build has no pa_layer_transfer yet")

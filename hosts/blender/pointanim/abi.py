@@ -722,6 +722,74 @@ class Layer(_Handle):
         )
         return keys.value, weights.value, masked.value
 
+    # ---- pose-driven layers (settings; docs/poses.md)
+
+    def stack_set_drivers(self, index, joints):
+        """Makes layer `index` pose-driven by these joint names (refused once it has keys)."""
+        names = (ctypes.c_char_p * len(joints))(*[j.encode("utf-8") for j in joints])
+        self._check(
+            self.lib.pa_layer_stack_set_drivers(self.handle, int(index), names, len(joints)),
+            "pa_layer_stack_set_drivers",
+        )
+
+    def stack_drivers(self, index):
+        """The driver joint names of layer `index` ([] for a time-driven layer)."""
+        count = ctypes.c_uint32()
+        self._check(
+            self.lib.pa_layer_stack_driver_count(self.handle, int(index), ctypes.byref(count)),
+            "pa_layer_stack_driver_count",
+        )
+        names = []
+        for driver in range(count.value):
+            name = ctypes.c_char_p()
+            self._check(
+                self.lib.pa_layer_stack_driver_name(
+                    self.handle, int(index), driver, ctypes.byref(name)
+                ),
+                "pa_layer_stack_driver_name",
+            )
+            names.append(_text(name.value))
+        return names
+
+    def stack_set_pose_radius(self, index, radius):
+        self._check(
+            self.lib.pa_layer_stack_set_pose_radius(self.handle, int(index), float(radius)),
+            "pa_layer_stack_set_pose_radius",
+        )
+
+    def stack_pose_radius(self, index):
+        radius = ctypes.c_double()
+        self._check(
+            self.lib.pa_layer_stack_pose_radius(self.handle, int(index), ctypes.byref(radius)),
+            "pa_layer_stack_pose_radius",
+        )
+        return radius.value
+
+    def pose_size(self):
+        """Rotations a pose of this stack holds: the drivers of all its pose layers."""
+        count = ctypes.c_uint32()
+        self._check(
+            self.lib.pa_layer_pose_size(self.handle, ctypes.byref(count)), "pa_layer_pose_size"
+        )
+        return count.value
+
+    def set_pose(self, rotations_xyzw):
+        """The pose later evaluations and edits use: (pose_size, 4) quaternions x, y, z, w."""
+        rotations = np.ascontiguousarray(rotations_xyzw, dtype=np.float32).reshape(-1, 4)
+        self._check(
+            self.lib.pa_layer_set_pose(self.handle, _f32_ptr(rotations), len(rotations)),
+            "pa_layer_set_pose",
+        )
+
+    def key_pose(self, index):
+        """Key `index` of the current (pose) layer: its pose, (drivers, 4) x, y, z, w."""
+        drivers = len(self.stack_drivers(self.stack_current()))
+        out = np.zeros((max(drivers, 1), 4), dtype=np.float32)
+        self._check(
+            self.lib.pa_layer_key_pose(self.handle, int(index), _f32_ptr(out)), "pa_layer_key_pose"
+        )
+        return out[:drivers]
+
     # ---- the current layer's weight track and mask (undo steps)
 
     def set_weight_key(self, frame, value):
