@@ -13,7 +13,7 @@ import os
 
 import numpy as np
 
-ABI_VERSION = 4
+ABI_VERSION = 5
 
 # pa_status
 OK = 0
@@ -189,6 +189,14 @@ PROTOTYPES = {
     "pa_layer_stack_set_solo": (_status, [_vp, _u32, ctypes.c_int]),
     "pa_layer_stack_flags": (_status, [_vp, _u32, _pint, _pint, _pint]),
     "pa_layer_stack_info": (_status, [_vp, _u32, _pu32, _pu32, _pu32]),
+    "pa_layer_stack_set_drivers": (_status, [_vp, _u32, ctypes.POINTER(ctypes.c_char_p), _u32]),
+    "pa_layer_stack_driver_count": (_status, [_vp, _u32, _pu32]),
+    "pa_layer_stack_driver_name": (_status, [_vp, _u32, _u32, ctypes.POINTER(ctypes.c_char_p)]),
+    "pa_layer_stack_set_pose_radius": (_status, [_vp, _u32, ctypes.c_double]),
+    "pa_layer_stack_pose_radius": (_status, [_vp, _u32, _pf64]),
+    "pa_layer_pose_size": (_status, [_vp, _pu32]),
+    "pa_layer_set_pose": (_status, [_vp, _pf32, _u32]),
+    "pa_layer_key_pose": (_status, [_vp, _u32, _pf32]),
     "pa_layer_set_weight_key": (_status, [_vp, _i32, _f64]),
     "pa_layer_delete_weight_key": (_status, [_vp, _i32]),
     "pa_layer_weight_key_count": (_status, [_vp, _pu32]),
@@ -713,6 +721,74 @@ class Layer(_Handle):
             "pa_layer_stack_info",
         )
         return keys.value, weights.value, masked.value
+
+    # ---- pose-driven layers (settings; docs/poses.md)
+
+    def stack_set_drivers(self, index, joints):
+        """Makes layer `index` pose-driven by these joint names (refused once it has keys)."""
+        names = (ctypes.c_char_p * len(joints))(*[j.encode("utf-8") for j in joints])
+        self._check(
+            self.lib.pa_layer_stack_set_drivers(self.handle, int(index), names, len(joints)),
+            "pa_layer_stack_set_drivers",
+        )
+
+    def stack_drivers(self, index):
+        """The driver joint names of layer `index` ([] for a time-driven layer)."""
+        count = ctypes.c_uint32()
+        self._check(
+            self.lib.pa_layer_stack_driver_count(self.handle, int(index), ctypes.byref(count)),
+            "pa_layer_stack_driver_count",
+        )
+        names = []
+        for driver in range(count.value):
+            name = ctypes.c_char_p()
+            self._check(
+                self.lib.pa_layer_stack_driver_name(
+                    self.handle, int(index), driver, ctypes.byref(name)
+                ),
+                "pa_layer_stack_driver_name",
+            )
+            names.append(_text(name.value))
+        return names
+
+    def stack_set_pose_radius(self, index, radius):
+        self._check(
+            self.lib.pa_layer_stack_set_pose_radius(self.handle, int(index), float(radius)),
+            "pa_layer_stack_set_pose_radius",
+        )
+
+    def stack_pose_radius(self, index):
+        radius = ctypes.c_double()
+        self._check(
+            self.lib.pa_layer_stack_pose_radius(self.handle, int(index), ctypes.byref(radius)),
+            "pa_layer_stack_pose_radius",
+        )
+        return radius.value
+
+    def pose_size(self):
+        """Rotations a pose of this stack holds: the drivers of all its pose layers."""
+        count = ctypes.c_uint32()
+        self._check(
+            self.lib.pa_layer_pose_size(self.handle, ctypes.byref(count)), "pa_layer_pose_size"
+        )
+        return count.value
+
+    def set_pose(self, rotations_xyzw):
+        """The pose later evaluations and edits use: (pose_size, 4) quaternions x, y, z, w."""
+        rotations = np.ascontiguousarray(rotations_xyzw, dtype=np.float32).reshape(-1, 4)
+        self._check(
+            self.lib.pa_layer_set_pose(self.handle, _f32_ptr(rotations), len(rotations)),
+            "pa_layer_set_pose",
+        )
+
+    def key_pose(self, index):
+        """Key `index` of the current (pose) layer: its pose, (drivers, 4) x, y, z, w."""
+        drivers = len(self.stack_drivers(self.stack_current()))
+        out = np.zeros((max(drivers, 1), 4), dtype=np.float32)
+        self._check(
+            self.lib.pa_layer_key_pose(self.handle, int(index), _f32_ptr(out)), "pa_layer_key_pose"
+        )
+        return out[:drivers]
 
     # ---- the current layer's weight track and mask (undo steps)
 
