@@ -12,6 +12,8 @@
 
 namespace {
 
+using pa::plugin::decimal;
+using pa::plugin::slot_of;
 using pa::plugin::guarded;
 using pa::plugin::require;
 using Vec3 = pa::deformer::Vec3;
@@ -28,21 +30,8 @@ std::span<Vec3> positions(float* xyz, uint32_t count) {
   return {reinterpret_cast<Vec3*>(xyz), count};
 }
 
-// Calls on a null handle report to the thread (pa_last_error), others to the handle.
-const pa_error_slot* slot_of(const pa_layer* layer) {
-  return layer == nullptr ? nullptr : &layer->error;
-}
-
 void require_layer(const pa_layer* layer) {
   require(layer, "layer");
-}
-
-// Decimal text of n. Not std::to_string: its instantiations carry default visibility (namespace
-// std) and would be exported from the plugin beside the C ABI (tests/plugin/check_exports.cmake).
-std::string decimal(long long n) {
-  char text[24];
-  std::snprintf(text, sizeof text, "%lld", n);
-  return text;
 }
 
 [[noreturn]] void io_failure(const std::exception& e) {

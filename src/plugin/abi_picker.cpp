@@ -10,6 +10,8 @@
 
 namespace {
 
+using pa::plugin::decimal;
+using pa::plugin::slot_of;
 using pa::plugin::guarded;
 using pa::plugin::require;
 using Vec3 = pa::picker::Vec3;
@@ -21,21 +23,7 @@ std::span<const Vec3> positions(const float* xyz, uint32_t count) {
   return {reinterpret_cast<const Vec3*>(xyz), count};
 }
 
-// Calls on a null handle report to the thread (pa_last_error), others to the handle.
-const pa_error_slot* slot_of(const pa_picker* picker) {
-  return picker == nullptr ? nullptr : &picker->error;
-}
-const pa_error_slot* slot_of(const pa_layer* layer) {
-  return layer == nullptr ? nullptr : &layer->error;
-}
-
-// Decimal text of numbers. Not std::to_string: its instantiations carry default visibility
-// (namespace std) and would be exported beside the C ABI (tests/plugin/check_exports.cmake).
-std::string decimal(long long n) {
-  char text[24];
-  std::snprintf(text, sizeof text, "%lld", n);
-  return text;
-}
+// Decimal text of x, exact (pa::plugin::decimal says why not std::to_string).
 std::string decimal(double x) {
   char text[32];
   std::snprintf(text, sizeof text, "%.17g", x);

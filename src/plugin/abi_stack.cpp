@@ -10,19 +10,10 @@
 
 namespace {
 
+using pa::plugin::decimal;
+using pa::plugin::slot_of;
 using pa::plugin::guarded;
 using pa::plugin::require;
-
-const pa_error_slot* slot_of(const pa_layer* layer) {
-  return layer == nullptr ? nullptr : &layer->error;
-}
-
-// Decimal text of n (not std::to_string: see abi_layer.cpp).
-std::string decimal(long long n) {
-  char text[24];
-  std::snprintf(text, sizeof text, "%lld", n);
-  return text;
-}
 
 // `flag` must be 0 or 1 (a C int from the host).
 bool flag_value(int flag, const char* what) {

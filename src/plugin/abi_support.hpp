@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdio>
 #include <exception>
 #include <memory>
 #include <mutex>
@@ -97,6 +98,23 @@ pa_status guarded(const pa_error_slot* slot, Body&& body) noexcept {
 // indices), checked: null pointers, a corner count past 2^32 - 1, bad sizes or indices.
 pa::mesh::Topology topology_from_abi(uint32_t vertex_count, const uint32_t* polygon_sizes,
                                      uint32_t polygon_count, const uint32_t* polygon_indices);
+
+// Where a call reports its error: a null handle to the thread (pa_last_error), others to the
+// handle.
+inline const pa_error_slot* slot_of(const pa_layer* layer) {
+  return layer == nullptr ? nullptr : &layer->error;
+}
+inline const pa_error_slot* slot_of(const pa_picker* picker) {
+  return picker == nullptr ? nullptr : &picker->error;
+}
+
+// Decimal text of n. Not std::to_string: its instantiations carry default visibility (namespace
+// std) and would be exported from the plugin beside the C ABI (tests/plugin/check_exports.cmake).
+inline std::string decimal(long long n) {
+  char text[24];
+  std::snprintf(text, sizeof text, "%lld", n);
+  return text;
+}
 
 // Throws pa_abi_error(PA_ERROR_INVALID_ARGUMENT) naming `what` when `pointer` is null.
 inline void require(const void* pointer, const char* what) {
