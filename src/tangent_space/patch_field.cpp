@@ -2,6 +2,7 @@
 // rotation of its patch), and the rule that keeps each frame near its blended patch rotation.
 #include "patch_field.hpp"
 
+#include "relax.hpp"
 #include "simd_wide.hpp"
 
 #include <algorithm>
@@ -35,12 +36,6 @@ constexpr uint32_t cluster_grain = 256;
 
 constexpr uint32_t unreached = 0xFFFFFFFFu;
 
-// One cluster of a patch as the patch mean reads it: its rotation and its two weights.
-struct PatchEntry {
-  float q[4];
-  float sharp_weight;  // distance weight x rigidity^8
-  float weight;        // distance weight x rigidity
-};
 // A cluster whose rigid-fit residual is this fraction of its rest spread weighs half.
 constexpr double rigid_residual = 0.005;
 
@@ -575,6 +570,9 @@ PatchField build_patch_field(const mesh::Topology& frame_topology, const mesh::A
     field.patch_offsets.push_back(static_cast<uint32_t>(field.patch_clusters.size()));
     std::vector<std::pair<uint32_t, double>>().swap(patches[c]);
   }
+  // Padding after the last patch, so that the patch mean may read eight entries at a time.
+  field.patch_clusters.resize(field.patch_clusters.size() + patch_padding, 0u);
+  field.patch_weights.resize(field.patch_weights.size() + patch_padding, 0.0f);
 
   // Blends: a vertex's own cluster and its neighbours' clusters, nearer centroids weighing more.
   field.blend_offsets.assign(1, 0u);
@@ -615,6 +613,193 @@ PatchField build_patch_field(const mesh::Topology& frame_topology, const mesh::A
   }
   return field;
 }
+
+namespace {
+
+// One cluster's patch as the patch mean reads it: its clusters and distance weights, and the
+// frame's cluster states (rotation, rigidity, rigidity^8 at state_stride).
+struct PatchEntries {
+  const uint32_t* clusters;
+  const float* weights;
+  uint32_t count;
+  const float* states;
+  const float* state(uint32_t i) const { return states + state_stride * size_t{clusters[i]}; }
+};
+
+// The patch mean's sums are taken as eight interleaved partial sums (entry i into partial i % 8)
+// added in one fixed tree at the end: the AVX2 loop keeps a partial per lane, its scalar twin an
+// array of eight, and both give the same bits (no multiply-add is contracted in either).
+constexpr uint32_t mean_lanes = 8;
+
+// The eight partials added as the AVX2 reduction adds its lanes: ((0+4)+(2+6)) + ((1+5)+(3+7)).
+float reduce_partials(const float p[mean_lanes]) {
+  const float a0 = p[0] + p[4], a1 = p[1] + p[5], a2 = p[2] + p[6], a3 = p[3] + p[7];
+  return (a0 + a2) + (a1 + a3);
+}
+
+// The patch's most rigid cluster (ties: the larger distance weight, then the first).
+uint32_t patch_reference(const PatchEntries& patch) {
+  uint32_t reference = 0;
+  float best_rigidity = -1.0f, best_weight = -1.0f;
+  for (uint32_t i = 0; i < patch.count; ++i) {
+    const float rigidity = patch.state(i)[4], weight = patch.weights[i];
+    if (rigidity > best_rigidity || (rigidity == best_rigidity && weight > best_weight)) {
+      best_rigidity = rigidity;
+      best_weight = weight;
+      reference = i;
+    }
+  }
+  return reference;
+}
+
+// The sums of the patch's rotations signed against `ref`: weighted by distance x rigidity into
+// `sum` and, when `with_first`, by distance x rigidity^8 into `first`. True when every entry is
+// within 0.75 of `ref` (quaternion dot product).
+template <bool with_first>
+bool patch_sums(const PatchEntries& patch, const float* ref, float* first, float* sum) {
+  float first_partials[4][mean_lanes] = {}, partials[4][mean_lanes] = {};
+  bool near = true;
+  for (uint32_t i = 0; i < patch.count; ++i) {
+    const float* s = patch.state(i);
+    const uint32_t lane = i % mean_lanes;
+    const float dot = s[0] * ref[0] + s[1] * ref[1] + s[2] * ref[2] + s[3] * ref[3];
+    near = near && std::fabs(dot) >= 0.75f;
+    const float weight = patch.weights[i] * s[4];
+    const float w = dot < 0.0f ? -weight : weight;
+    for (int k = 0; k < 4; ++k)
+      partials[k][lane] += w * s[k];
+    if constexpr (with_first) {
+      const float sharp = patch.weights[i] * s[5];
+      const float sw = dot < 0.0f ? -sharp : sharp;
+      for (int k = 0; k < 4; ++k)
+        first_partials[k][lane] += sw * s[k];
+    }
+  }
+  for (int k = 0; k < 4; ++k) {
+    sum[k] = reduce_partials(partials[k]);
+    if constexpr (with_first)
+      first[k] = reduce_partials(first_partials[k]);
+  }
+  return near;
+}
+
+#if PA_WIDE_SIMD
+// Lanes [0, count) of a block of eight entries starting at i: indices of their states (scaled to
+// floats), their distance weights and a mask of the lanes in use (zeros beyond count).
+struct EntryBlock {
+  __m256i offsets;
+  __m256 weights;
+  __m256 used;
+};
+
+PA_WIDE_SIMD_TARGET inline EntryBlock entry_block(const PatchEntries& patch, uint32_t i) {
+  // (Entries past the patch are read, not used: the arrays are padded, patch_padding.)
+  static_assert(patch_padding >= mean_lanes && state_stride == 8);
+  EntryBlock block;
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  block.used = _mm256_castsi256_ps(
+      _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int32_t>(patch.count - i)), lane));
+  const __m256i clusters = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(patch.clusters + i));
+  block.offsets = _mm256_slli_epi32(_mm256_and_si256(clusters, _mm256_castps_si256(block.used)), 3);
+  block.weights = _mm256_and_ps(_mm256_loadu_ps(patch.weights + i), block.used);
+  return block;
+}
+
+// Component k of the used lanes' states (fill elsewhere).
+PA_WIDE_SIMD_TARGET inline __m256 gather_state(const PatchEntries& patch, const EntryBlock& block,
+                                               int k, float fill = 0.0f) {
+  return _mm256_mask_i32gather_ps(_mm256_set1_ps(fill), patch.states + k, block.offsets, block.used,
+                                  4);
+}
+
+PA_WIDE_SIMD_TARGET inline float reduce_lanes(__m256 v) {
+  const __m128 halves = _mm_add_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
+  const __m128 pairs = _mm_add_ps(halves, _mm_movehl_ps(halves, halves));
+  return _mm_cvtss_f32(_mm_add_ss(pairs, _mm_shuffle_ps(pairs, pairs, 1)));
+}
+
+// patch_reference, eight entries at a time (the same entry).
+PA_WIDE_SIMD_TARGET uint32_t patch_reference_wide(const PatchEntries& patch) {
+  __m256 best_rigidity = _mm256_set1_ps(-1.0f), best_weight = _mm256_set1_ps(-1.0f);
+  __m256i best_index = _mm256_setzero_si256();
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  for (uint32_t i = 0; i < patch.count; i += mean_lanes) {
+    const EntryBlock block = entry_block(patch, i);
+    const __m256 rigidity = gather_state(patch, block, 4, -2.0f);  // unused lanes never win
+    const __m256 better =
+        _mm256_or_ps(_mm256_cmp_ps(rigidity, best_rigidity, _CMP_GT_OQ),
+                     _mm256_and_ps(_mm256_cmp_ps(rigidity, best_rigidity, _CMP_EQ_OQ),
+                                   _mm256_cmp_ps(block.weights, best_weight, _CMP_GT_OQ)));
+    best_rigidity = _mm256_blendv_ps(best_rigidity, rigidity, better);
+    best_weight = _mm256_blendv_ps(best_weight, block.weights, better);
+    const __m256i index = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int32_t>(i)), lane);
+    best_index = _mm256_blendv_epi8(best_index, index, _mm256_castps_si256(better));
+  }
+  alignas(32) float rigidities[mean_lanes], weights[mean_lanes];
+  alignas(32) uint32_t indices[mean_lanes];
+  _mm256_store_ps(rigidities, best_rigidity);
+  _mm256_store_ps(weights, best_weight);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(indices), best_index);
+  // Each lane holds its own first best entry; across lanes the best, ties to the first.
+  uint32_t best = 0;
+  for (uint32_t j = 1; j < mean_lanes; ++j) {
+    const bool wins = rigidities[j] > rigidities[best] ||
+                      (rigidities[j] == rigidities[best] &&
+                       (weights[j] > weights[best] ||
+                        (weights[j] == weights[best] && indices[j] < indices[best])));
+    if (wins)
+      best = j;
+  }
+  return indices[best];
+}
+
+// patch_sums, eight entries at a time (the same bits).
+template <bool with_first>
+PA_WIDE_SIMD_TARGET bool patch_sums_wide(const PatchEntries& patch, const float* ref, float* first,
+                                         float* sum) {
+  __m256 first_partials[4], partials[4], reference[4];
+  for (int k = 0; k < 4; ++k) {
+    first_partials[k] = partials[k] = _mm256_setzero_ps();
+    reference[k] = _mm256_set1_ps(ref[k]);
+  }
+  const __m256 sign_bit = _mm256_set1_ps(-0.0f);
+  __m256 far = _mm256_setzero_ps();
+  for (uint32_t i = 0; i < patch.count; i += mean_lanes) {
+    const EntryBlock block = entry_block(patch, i);
+    __m256 q[4];
+    for (int k = 0; k < 4; ++k)
+      q[k] = gather_state(patch, block, k);
+    const __m256 dot = _mm256_add_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(q[0], reference[0]),
+                                                                 _mm256_mul_ps(q[1], reference[1])),
+                                                   _mm256_mul_ps(q[2], reference[2])),
+                                     _mm256_mul_ps(q[3], reference[3]));
+    // !(|dot| >= 0.75), NaN included, on the lanes in use.
+    far = _mm256_or_ps(
+        far, _mm256_and_ps(block.used, _mm256_cmp_ps(_mm256_andnot_ps(sign_bit, dot),
+                                                     _mm256_set1_ps(0.75f), _CMP_NGE_UQ)));
+    const __m256 flip =
+        _mm256_and_ps(_mm256_cmp_ps(dot, _mm256_setzero_ps(), _CMP_LT_OQ), sign_bit);
+    const __m256 w =
+        _mm256_xor_ps(_mm256_mul_ps(block.weights, gather_state(patch, block, 4)), flip);
+    for (int k = 0; k < 4; ++k)
+      partials[k] = _mm256_add_ps(partials[k], _mm256_mul_ps(w, q[k]));
+    if constexpr (with_first) {
+      const __m256 sw =
+          _mm256_xor_ps(_mm256_mul_ps(block.weights, gather_state(patch, block, 5)), flip);
+      for (int k = 0; k < 4; ++k)
+        first_partials[k] = _mm256_add_ps(first_partials[k], _mm256_mul_ps(sw, q[k]));
+    }
+  }
+  for (int k = 0; k < 4; ++k) {
+    sum[k] = reduce_lanes(partials[k]);
+    if constexpr (with_first)
+      first[k] = reduce_lanes(first_partials[k]);
+  }
+  return _mm256_movemask_ps(far) == 0;
+}
+#endif
+
+}  // namespace
 
 void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> deformed,
                                const std::vector<uint32_t>* sum_clusters,
@@ -679,62 +864,34 @@ void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> de
   // few more points. Signs follow the most rigid cluster of the patch: a rigid one's rotation is
   // exact, so the halves of a joint turned by nearly 180 degrees are still averaged the short way
   // round (a collapsed, non-rigid cluster as the reference could set them against each other).
+  const bool wide = wide_simd_enabled();
   auto rotate_cluster = [&](uint32_t c) {
     const uint32_t begin = field.patch_offsets[c], end = field.patch_offsets[c + 1];
-    // The patch's states gathered once, in patch order, so that the two sums below read
-    // contiguous memory (on the stack: a frame allocates nothing).
-    std::array<PatchEntry, max_patch_clusters> buffer;
-    const std::span<PatchEntry> entries(buffer.data(), end - begin);
-    uint32_t reference = 0;
-    float best_rigidity = -1.0f, best_weight = -1.0f;
-    for (uint32_t k = begin; k < end; ++k) {
-      const float* state = states + state_stride * size_t{field.patch_clusters[k]};
-      const float weight = field.patch_weights[k];
-      PatchEntry& e = entries[k - begin];
-      std::copy(state, state + 4, e.q);
-      e.sharp_weight = weight * state[5];
-      e.weight = weight * state[4];
-      if (state[4] > best_rigidity || (state[4] == best_rigidity && weight > best_weight)) {
-        best_rigidity = state[4];
-        best_weight = weight;
-        reference = k - begin;
-      }
-    }
+    const PatchEntries patch{field.patch_clusters.data() + begin,
+                             field.patch_weights.data() + begin, end - begin, states};
     // Two sums: the first, weighted by rigidity^8, is decided by the (near) exactly rigid
     // clusters, signed against the most rigid one; the second, with the true weights, is signed
     // against the first. A cluster turned a few degrees by a neighbouring joint then sides with its
     // limb even when the limbs are nearly 180 degrees apart (its sign against the far limb's
     // rotation alone would be a coin toss).
-    auto accumulate = [&](const float* ref, float PatchEntry::*weight_of, float* total) {
-      total[0] = total[1] = total[2] = total[3] = 0.0f;
-      for (const PatchEntry& e : entries) {
-        const float dot = e.q[0] * ref[0] + e.q[1] * ref[1] + e.q[2] * ref[2] + e.q[3] * ref[3];
-        const float w = dot < 0.0f ? -(e.*weight_of) : e.*weight_of;
-        for (int i = 0; i < 4; ++i)
-          total[i] += w * e.q[i];
-      }
-    };
-    // Both sums in one pass, signed against the reference. Where every entry is within 0.75 of
-    // it (a quaternion angle of 41 degrees), the first sum is too (the cone is convex), so every
-    // entry's sign against the first sum is the one it has against the reference (their angle is
-    // under 83 degrees) and the second sum is already the one signed against the first: the same
-    // operations in the same order. Otherwise the second sum is taken again, against the first.
-    float first[4] = {0, 0, 0, 0}, sum[4] = {0, 0, 0, 0};
+    // Both sums are taken in one pass, signed against the reference. Where every entry is within
+    // 0.75 of it (a quaternion angle of 41 degrees), the first sum is too (the cone is convex), so
+    // every entry's sign against the first sum is the one it has against the reference (their
+    // angle is under 83 degrees) and the second sum is already the one signed against the first.
+    // Otherwise the second sum is taken again, against the first.
+    float first[4], sum[4];
+#if PA_WIDE_SIMD
+    if (wide) {
+      const float* ref =
+          states + state_stride * size_t{patch.clusters[patch_reference_wide(patch)]};
+      if (!patch_sums_wide<true>(patch, ref, first, sum))
+        patch_sums_wide<false>(patch, first, nullptr, sum);
+    } else
+#endif
     {
-      const float* ref = entries[reference].q;
-      bool near = true;
-      for (const PatchEntry& e : entries) {
-        const float dot = e.q[0] * ref[0] + e.q[1] * ref[1] + e.q[2] * ref[2] + e.q[3] * ref[3];
-        near = near && std::fabs(dot) >= 0.75f;
-        const float sharp = dot < 0.0f ? -e.sharp_weight : e.sharp_weight;
-        const float w = dot < 0.0f ? -e.weight : e.weight;
-        for (int i = 0; i < 4; ++i) {
-          first[i] += sharp * e.q[i];
-          sum[i] += w * e.q[i];
-        }
-      }
-      if (!near)
-        accumulate(first, &PatchEntry::weight, sum);
+      const float* ref = states + state_stride * size_t{patch.clusters[patch_reference(patch)]};
+      if (!patch_sums<true>(patch, ref, first, sum))
+        patch_sums<false>(patch, first, nullptr, sum);
     }
     const float length =
         std::sqrt(sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2] + sum[3] * sum[3]);

@@ -19,6 +19,9 @@ inline constexpr size_t state_stride = 8;
 // Per cluster per frame: its patch rotation (w, x, y, z; w = 2 when it has none).
 inline constexpr size_t rotation_stride = 4;
 
+// Entries after the last patch (zeros), so that the patch mean can read eight at a time.
+inline constexpr size_t patch_padding = 8;
+
 // Guard angles (degrees): a frame within `guard_inner_degrees` of its patch frame is kept as the
 // relaxed surface gives it; beyond, it is turned back toward the patch frame, fully from
 // `guard_outer_degrees` on, so that it never leaves the patch frame by more than about 6.4
@@ -39,7 +42,7 @@ struct PatchField {
   std::vector<Vec3> member_rest;
   std::vector<double> rest_spread;  // per cluster: sum of |member_rest|^2
   // Patch of cluster c: patch_clusters[patch_offsets[c] .. [c + 1]) (c itself first), each with
-  // its distance weight.
+  // its distance weight; both arrays end with patch_padding unused entries.
   std::vector<uint32_t> patch_offsets;
   std::vector<uint32_t> patch_clusters;
   std::vector<float> patch_weights;
