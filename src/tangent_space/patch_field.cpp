@@ -1003,78 +1003,83 @@ PA_WIDE_SIMD_TARGET inline __m256 dot4(const __m256 a[4], const __m256 b[4]) {
 PA_WIDE_SIMD_TARGET uint32_t guard_keeps8(const PatchField& field, const float* rotations,
                                           const uint32_t* vertices, uint32_t count,
                                           const Frame* frames) {
-  // Every lane of every array is written below (zeros where a lane has no vertex or fewer
-  // clusters): no memset of the whole block per call.
-  alignas(32) float q[max_blend_clusters][4][8];
-  alignas(32) float weight[max_blend_clusters][8];
-  alignas(32) float rest[4][8];
-  alignas(32) float axes[9][8];
-  uint32_t unsure = 0;
-  for (uint32_t j = 0; j < 8; ++j) {
-    const uint32_t v = j < count ? vertices[j] : 0u;
-    const uint32_t begin = j < count ? field.blend_offsets[v] : 0u;
-    const uint32_t end = j < count ? field.blend_offsets[v + 1] : 0u;
-    if (begin == end)
-      unsure |= 1u << j;
-    for (uint32_t k = 0; k < max_blend_clusters; ++k) {
-      if (begin + k < end) {
-        const float* r = rotations + rotation_stride * size_t{field.blend_clusters[begin + k]};
-        if (r[0] > 1.5f)
-          unsure |= 1u << j;  // guard_frame skips it: left to guard_frame
-        for (int i = 0; i < 4; ++i)
-          q[k][i][j] = r[i];
-        weight[k][j] = field.blend_weights[begin + k];
-      } else {
-        for (int i = 0; i < 4; ++i)
-          q[k][i][j] = 0.0f;
-        weight[k][j] = 0.0f;
-      }
-    }
-    if (begin == end) {
-      for (int i = 0; i < 4; ++i)
-        rest[i][j] = 0.0f;
-      for (int i = 0; i < 9; ++i)
-        axes[i][j] = 0.0f;
-      continue;
-    }
-    const glm::quat& rq = field.rest_frame[v];
-    rest[0][j] = rq.w;
-    rest[1][j] = rq.x;
-    rest[2][j] = rq.y;
-    rest[3][j] = rq.z;
-    const Frame& f = frames[j];
-    for (int i = 0; i < 3; ++i) {
-      axes[i][j] = f.x[i];
-      axes[3 + i][j] = f.y[i];
-      axes[6 + i][j] = f.z[i];
-    }
+  // The lanes' inputs gathered, eight lanes per instruction: lanes past `count` and the slots
+  // past a vertex's blend clusters read nothing and hold zeros.
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256i lanes_used =
+      _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int32_t>(count)), lane);
+  alignas(32) uint32_t vertex_list[8] = {};
+  std::copy(vertices, vertices + std::min(count, 8u), vertex_list);
+  const __m256i v = _mm256_and_si256(
+      _mm256_load_si256(reinterpret_cast<const __m256i*>(vertex_list)), lanes_used);
+  const auto* offsets = reinterpret_cast<const int*>(field.blend_offsets.data());
+  const __m256i begin =
+      _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), offsets, v, lanes_used, 4);
+  const __m256i end = _mm256_mask_i32gather_epi32(
+      _mm256_setzero_si256(), offsets, _mm256_add_epi32(v, _mm256_set1_epi32(1)), lanes_used, 4);
+  const __m256i blend_count = _mm256_sub_epi32(end, begin);
+  // Lanes without a vertex or without clusters (guard_frame keeps them) are left to guard_frame.
+  __m256 unsure =
+      _mm256_castsi256_ps(_mm256_or_si256(_mm256_xor_si256(lanes_used, _mm256_set1_epi32(-1)),
+                                          _mm256_cmpeq_epi32(blend_count, _mm256_setzero_si256())));
+  __m256 q[max_blend_clusters][4];
+  __m256 weight[max_blend_clusters];
+  const auto* clusters = reinterpret_cast<const int*>(field.blend_clusters.data());
+  for (uint32_t k = 0; k < max_blend_clusters; ++k) {
+    const __m256i slot_used =
+        _mm256_cmpgt_epi32(blend_count, _mm256_set1_epi32(static_cast<int32_t>(k)));
+    const __m256i at = _mm256_add_epi32(begin, _mm256_set1_epi32(static_cast<int32_t>(k)));
+    const __m256i cluster =
+        _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), clusters, at, slot_used, 4);
+    const __m256 used = _mm256_castsi256_ps(slot_used);
+    weight[k] =
+        _mm256_mask_i32gather_ps(_mm256_setzero_ps(), field.blend_weights.data(), at, used, 4);
+    static_assert(rotation_stride == 4);
+    const __m256i rotation_at = _mm256_slli_epi32(cluster, 2);
+    for (int i = 0; i < 4; ++i)
+      q[k][i] = _mm256_mask_i32gather_ps(_mm256_setzero_ps(), rotations + i, rotation_at, used, 4);
+    // guard_frame skips a cluster without a rotation (w = 2): left to guard_frame.
+    unsure = _mm256_or_ps(
+        unsure, _mm256_and_ps(used, _mm256_cmp_ps(q[k][0], _mm256_set1_ps(1.5f), _CMP_GT_OQ)));
   }
-  if (unsure == 0xFFu)
+  if (_mm256_movemask_ps(unsure) == 0xFF)
     return 0;
-  // The blend: each cluster's rotation signed against the first's, weighted, summed.
-  __m256 first[4], sum[4];
+  static_assert(sizeof(glm::quat) == 4 * sizeof(float));
+  const float* rest_base = reinterpret_cast<const float*>(field.rest_frame.data());
+  const glm::quat& rest0 = field.rest_frame[0];
+  const float* rest_members[4] = {&rest0.w, &rest0.x, &rest0.y, &rest0.z};
+  const __m256i rest_at = _mm256_slli_epi32(v, 2);
+  __m256 b[4];
   for (int i = 0; i < 4; ++i) {
-    first[i] = _mm256_load_ps(q[0][i]);
-    sum[i] = _mm256_setzero_ps();
+    const auto member =
+        static_cast<int32_t>(rest_members[i] - reinterpret_cast<const float*>(&rest0));
+    b[i] = _mm256_mask_i32gather_ps(_mm256_setzero_ps(), rest_base + member, rest_at,
+                                    _mm256_castsi256_ps(lanes_used), 4);
   }
+  static_assert(sizeof(Frame) == 9 * sizeof(float));
+  const float* frame_base = reinterpret_cast<const float*>(frames);
+  const __m256i frame_at = _mm256_mullo_epi32(lane, _mm256_set1_epi32(9));
+  __m256 axis[9];
+  for (int i = 0; i < 9; ++i)
+    axis[i] = _mm256_mask_i32gather_ps(_mm256_setzero_ps(), frame_base + i, frame_at,
+                                       _mm256_castsi256_ps(lanes_used), 4);
+  // The blend: each cluster's rotation signed against the first's, weighted, summed.
+  __m256 sum[4];
+  for (int i = 0; i < 4; ++i)
+    sum[i] = _mm256_setzero_ps();
   const __m256 sign_bit = _mm256_set1_ps(-0.0f);
   for (uint32_t k = 0; k < max_blend_clusters; ++k) {
-    __m256 qk[4];
+    const __m256 negative = _mm256_cmp_ps(dot4(q[k], q[0]), _mm256_setzero_ps(), _CMP_LT_OQ);
+    const __m256 w = _mm256_xor_ps(weight[k], _mm256_and_ps(negative, sign_bit));
     for (int i = 0; i < 4; ++i)
-      qk[i] = _mm256_load_ps(q[k][i]);
-    const __m256 negative = _mm256_cmp_ps(dot4(qk, first), _mm256_setzero_ps(), _CMP_LT_OQ);
-    const __m256 w = _mm256_xor_ps(_mm256_load_ps(weight[k]), _mm256_and_ps(negative, sign_bit));
-    for (int i = 0; i < 4; ++i)
-      sum[i] = _mm256_add_ps(sum[i], _mm256_mul_ps(qk[i], w));
+      sum[i] = _mm256_add_ps(sum[i], _mm256_mul_ps(q[k][i], w));
   }
   const __m256 length2 = dot4(sum, sum);
   const __m256 usable = _mm256_cmp_ps(length2, _mm256_set1_ps(1e-10f), _CMP_GT_OQ);
   const __m256 inverse = _mm256_div_ps(_mm256_set1_ps(1.0f), _mm256_sqrt_ps(length2));
-  __m256 a[4], b[4];
-  for (int i = 0; i < 4; ++i) {
+  __m256 a[4];
+  for (int i = 0; i < 4; ++i)
     a[i] = _mm256_mul_ps(sum[i], inverse);
-    b[i] = _mm256_load_ps(rest[i]);
-  }
   // p = a * b (w, x, y, z).
   const __m256 pw =
       sub(sub(mul(a[0], b[0]), mul(a[1], b[1])), add(mul(a[2], b[2]), mul(a[3], b[3])));
@@ -1095,9 +1100,6 @@ PA_WIDE_SIMD_TARGET uint32_t guard_keeps8(const PatchField& field, const float* 
                r12 = mul(two, add(yz, wx));
   const __m256 r20 = mul(two, add(xz, wy)), r21 = mul(two, sub(yz, wx)),
                r22 = sub(one, mul(two, add(xx, yy)));
-  __m256 axis[9];
-  for (int i = 0; i < 9; ++i)
-    axis[i] = _mm256_load_ps(axes[i]);
   const __m256 trace =
       add(add(add(mul(r00, axis[0]), mul(r01, axis[1])), add(mul(r02, axis[2]), mul(r10, axis[3]))),
           add(add(mul(r11, axis[4]), mul(r12, axis[5])),
@@ -1105,7 +1107,7 @@ PA_WIDE_SIMD_TARGET uint32_t guard_keeps8(const PatchField& field, const float* 
   const __m256 cosine = mul(_mm256_set1_ps(0.5f), sub(trace, one));
   const __m256 keep = _mm256_and_ps(
       usable, _mm256_cmp_ps(cosine, _mm256_set1_ps(cos_inner + keep_margin), _CMP_GE_OQ));
-  return static_cast<uint32_t>(_mm256_movemask_ps(keep)) & ~unsure & 0xFFu;
+  return static_cast<uint32_t>(_mm256_movemask_ps(_mm256_andnot_ps(unsure, keep)));
 }
 #else
 uint32_t guard_keeps8(const PatchField&, const float*, const uint32_t*, uint32_t, const Frame*) {
