@@ -146,25 +146,23 @@ class FrameBuilder {
       // they are, the others go through guard_frame (the same result either way). Blocks start
       // at begin + 8k, so for_each_local pairs the same vertices as over the whole range.
       constexpr uint32_t block = 8;
+      static_assert(sizeof(Axes) == 12 * sizeof(float));
       Axes axes[block];
-      Frame frames[block];
       uint32_t vertices[block];
       for (uint32_t first = begin; first < end; first += block) {
         const uint32_t last = std::min(end, first + block);
         for_each_local(
             first, last, vertex_of, [&](uint32_t i, const Axes& a) { axes[i - first] = a; },
             counts);
-        for (uint32_t i = first; i < last; ++i) {
+        for (uint32_t i = first; i < last; ++i)
           vertices[i - first] = vertex_of(i);
-          frames[i - first] = to_frame(axes[i - first]);
-        }
-        const uint32_t keeps =
-            detail::guard_keeps8(*field_, rotations_, vertices, last - first, frames);
+        const uint32_t keeps = detail::guard_keeps8(*field_, rotations_, vertices, last - first,
+                                                    reinterpret_cast<const float*>(axes));
         for (uint32_t i = first; i < last; ++i) {
           if ((keeps >> (i - first)) & 1u)
             visit(i, axes[i - first]);
           else
-            guarded(i, axes[i - first], frames[i - first]);
+            guarded(i, axes[i - first], to_frame(axes[i - first]));
         }
       }
       return;

@@ -684,54 +684,59 @@ bool patch_sums(const PatchEntries& patch, const float* ref, float* first, float
 }
 
 #if PA_WIDE_SIMD
-// Lanes [0, count) of a block of eight entries starting at i: indices of their states (scaled to
-// floats), their distance weights and a mask of the lanes in use (zeros beyond count).
-struct EntryBlock {
-  __m256i offsets;
-  __m256 weights;
-  __m256 used;
+// A patch's entries as the eight-lane loops read them: per block of eight entries, the states'
+// rotation (w, x, y, z), rigidity and rigidity^8 (one register each), the distance weights and
+// the mask of the lanes in use; zeros in unused lanes.
+struct PatchBlocks {
+  static constexpr uint32_t max_blocks = (max_patch_clusters + mean_lanes - 1) / mean_lanes;
+  static constexpr int values = 8;  // q0..q3, rigidity, rigidity^8, weight, used
+  alignas(32) float block[max_blocks][values][mean_lanes];
+  uint32_t count = 0;
 };
 
-PA_WIDE_SIMD_TARGET inline EntryBlock entry_block(const PatchEntries& patch, uint32_t i) {
-  // (Entries past the patch are read, not used: the arrays are padded, patch_padding.)
-  static_assert(patch_padding >= mean_lanes && state_stride == 8);
-  EntryBlock block;
+// Loads the patch's states eight at a time (each state's 32 bytes in one load, the 8 x 8 block
+// transposed in registers: AVX2 gathers are slower on the processors measured) and returns the
+// patch_reference entry.
+PA_WIDE_SIMD_TARGET uint32_t load_patch_blocks(const PatchEntries& patch, PatchBlocks& out) {
+  static_assert(state_stride == 8 && patch_padding >= mean_lanes);
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  block.used = _mm256_castsi256_ps(
-      _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int32_t>(patch.count - i)), lane));
-  const __m256i clusters = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(patch.clusters + i));
-  block.offsets = _mm256_slli_epi32(_mm256_and_si256(clusters, _mm256_castps_si256(block.used)), 3);
-  block.weights = _mm256_and_ps(_mm256_loadu_ps(patch.weights + i), block.used);
-  return block;
-}
-
-// Component k of the used lanes' states (fill elsewhere).
-PA_WIDE_SIMD_TARGET inline __m256 gather_state(const PatchEntries& patch, const EntryBlock& block,
-                                               int k, float fill = 0.0f) {
-  return _mm256_mask_i32gather_ps(_mm256_set1_ps(fill), patch.states + k, block.offsets, block.used,
-                                  4);
-}
-
-PA_WIDE_SIMD_TARGET inline float reduce_lanes(__m256 v) {
-  const __m128 halves = _mm_add_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
-  const __m128 pairs = _mm_add_ps(halves, _mm_movehl_ps(halves, halves));
-  return _mm_cvtss_f32(_mm_add_ss(pairs, _mm_shuffle_ps(pairs, pairs, 1)));
-}
-
-// patch_reference, eight entries at a time (the same entry).
-PA_WIDE_SIMD_TARGET uint32_t patch_reference_wide(const PatchEntries& patch) {
   __m256 best_rigidity = _mm256_set1_ps(-1.0f), best_weight = _mm256_set1_ps(-1.0f);
   __m256i best_index = _mm256_setzero_si256();
-  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  for (uint32_t i = 0; i < patch.count; i += mean_lanes) {
-    const EntryBlock block = entry_block(patch, i);
-    const __m256 rigidity = gather_state(patch, block, 4, -2.0f);  // unused lanes never win
+  out.count = (patch.count + mean_lanes - 1) / mean_lanes;
+  for (uint32_t b = 0; b < out.count; ++b) {
+    const uint32_t i = b * mean_lanes;
+    const __m256 used = _mm256_castsi256_ps(
+        _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int32_t>(patch.count - i)), lane));
+    // (Entries past the patch are read, not used: the arrays are padded, patch_padding.)
+    __m256 r[8];
+    for (uint32_t j = 0; j < mean_lanes; ++j)
+      r[j] = _mm256_loadu_ps(patch.state(i + j));
+    const __m256 t0 = _mm256_unpacklo_ps(r[0], r[1]), t1 = _mm256_unpackhi_ps(r[0], r[1]);
+    const __m256 t2 = _mm256_unpacklo_ps(r[2], r[3]), t3 = _mm256_unpackhi_ps(r[2], r[3]);
+    const __m256 t4 = _mm256_unpacklo_ps(r[4], r[5]), t5 = _mm256_unpackhi_ps(r[4], r[5]);
+    const __m256 t6 = _mm256_unpacklo_ps(r[6], r[7]), t7 = _mm256_unpackhi_ps(r[6], r[7]);
+    const __m256 s0 = _mm256_shuffle_ps(t0, t2, 0x44), s1 = _mm256_shuffle_ps(t0, t2, 0xEE);
+    const __m256 s2 = _mm256_shuffle_ps(t1, t3, 0x44), s3 = _mm256_shuffle_ps(t1, t3, 0xEE);
+    const __m256 s4 = _mm256_shuffle_ps(t4, t6, 0x44), s5 = _mm256_shuffle_ps(t4, t6, 0xEE);
+    const __m256 s6 = _mm256_shuffle_ps(t5, t7, 0x44), s7 = _mm256_shuffle_ps(t5, t7, 0xEE);
+    const __m256 component[6] = {
+        _mm256_permute2f128_ps(s0, s4, 0x20), _mm256_permute2f128_ps(s1, s5, 0x20),
+        _mm256_permute2f128_ps(s2, s6, 0x20), _mm256_permute2f128_ps(s3, s7, 0x20),
+        _mm256_permute2f128_ps(s0, s4, 0x31), _mm256_permute2f128_ps(s1, s5, 0x31)};
+    float(*block)[mean_lanes] = out.block[b];
+    for (int k = 0; k < 6; ++k)
+      _mm256_store_ps(block[k], _mm256_and_ps(component[k], used));
+    const __m256 weights = _mm256_and_ps(_mm256_loadu_ps(patch.weights + i), used);
+    _mm256_store_ps(block[6], weights);
+    _mm256_store_ps(block[7], used);
+    // The reference, lane by lane (unused lanes never win).
+    const __m256 rigidity = _mm256_blendv_ps(_mm256_set1_ps(-2.0f), component[4], used);
     const __m256 better =
         _mm256_or_ps(_mm256_cmp_ps(rigidity, best_rigidity, _CMP_GT_OQ),
                      _mm256_and_ps(_mm256_cmp_ps(rigidity, best_rigidity, _CMP_EQ_OQ),
-                                   _mm256_cmp_ps(block.weights, best_weight, _CMP_GT_OQ)));
+                                   _mm256_cmp_ps(weights, best_weight, _CMP_GT_OQ)));
     best_rigidity = _mm256_blendv_ps(best_rigidity, rigidity, better);
-    best_weight = _mm256_blendv_ps(best_weight, block.weights, better);
+    best_weight = _mm256_blendv_ps(best_weight, weights, better);
     const __m256i index = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int32_t>(i)), lane);
     best_index = _mm256_blendv_epi8(best_index, index, _mm256_castps_si256(better));
   }
@@ -753,9 +758,15 @@ PA_WIDE_SIMD_TARGET uint32_t patch_reference_wide(const PatchEntries& patch) {
   return indices[best];
 }
 
-// patch_sums, eight entries at a time (the same bits).
+PA_WIDE_SIMD_TARGET inline float reduce_lanes(__m256 v) {
+  const __m128 halves = _mm_add_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
+  const __m128 pairs = _mm_add_ps(halves, _mm_movehl_ps(halves, halves));
+  return _mm_cvtss_f32(_mm_add_ss(pairs, _mm_shuffle_ps(pairs, pairs, 1)));
+}
+
+// patch_sums over the loaded blocks, eight entries at a time (the same bits).
 template <bool with_first>
-PA_WIDE_SIMD_TARGET bool patch_sums_wide(const PatchEntries& patch, const float* ref, float* first,
+PA_WIDE_SIMD_TARGET bool patch_sums_wide(const PatchBlocks& blocks, const float* ref, float* first,
                                          float* sum) {
   __m256 first_partials[4], partials[4], reference[4];
   for (int k = 0; k < 4; ++k) {
@@ -764,28 +775,27 @@ PA_WIDE_SIMD_TARGET bool patch_sums_wide(const PatchEntries& patch, const float*
   }
   const __m256 sign_bit = _mm256_set1_ps(-0.0f);
   __m256 far = _mm256_setzero_ps();
-  for (uint32_t i = 0; i < patch.count; i += mean_lanes) {
-    const EntryBlock block = entry_block(patch, i);
+  for (uint32_t b = 0; b < blocks.count; ++b) {
+    const float(*block)[mean_lanes] = blocks.block[b];
     __m256 q[4];
     for (int k = 0; k < 4; ++k)
-      q[k] = gather_state(patch, block, k);
+      q[k] = _mm256_load_ps(block[k]);
+    const __m256 weights = _mm256_load_ps(block[6]);
     const __m256 dot = _mm256_add_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(q[0], reference[0]),
                                                                  _mm256_mul_ps(q[1], reference[1])),
                                                    _mm256_mul_ps(q[2], reference[2])),
                                      _mm256_mul_ps(q[3], reference[3]));
     // !(|dot| >= 0.75), NaN included, on the lanes in use.
-    far = _mm256_or_ps(
-        far, _mm256_and_ps(block.used, _mm256_cmp_ps(_mm256_andnot_ps(sign_bit, dot),
-                                                     _mm256_set1_ps(0.75f), _CMP_NGE_UQ)));
+    far = _mm256_or_ps(far, _mm256_and_ps(_mm256_load_ps(block[7]),
+                                          _mm256_cmp_ps(_mm256_andnot_ps(sign_bit, dot),
+                                                        _mm256_set1_ps(0.75f), _CMP_NGE_UQ)));
     const __m256 flip =
         _mm256_and_ps(_mm256_cmp_ps(dot, _mm256_setzero_ps(), _CMP_LT_OQ), sign_bit);
-    const __m256 w =
-        _mm256_xor_ps(_mm256_mul_ps(block.weights, gather_state(patch, block, 4)), flip);
+    const __m256 w = _mm256_xor_ps(_mm256_mul_ps(weights, _mm256_load_ps(block[4])), flip);
     for (int k = 0; k < 4; ++k)
       partials[k] = _mm256_add_ps(partials[k], _mm256_mul_ps(w, q[k]));
     if constexpr (with_first) {
-      const __m256 sw =
-          _mm256_xor_ps(_mm256_mul_ps(block.weights, gather_state(patch, block, 5)), flip);
+      const __m256 sw = _mm256_xor_ps(_mm256_mul_ps(weights, _mm256_load_ps(block[5])), flip);
       for (int k = 0; k < 4; ++k)
         first_partials[k] = _mm256_add_ps(first_partials[k], _mm256_mul_ps(sw, q[k]));
     }
@@ -799,6 +809,51 @@ PA_WIDE_SIMD_TARGET bool patch_sums_wide(const PatchEntries& patch, const float*
 }
 #endif
 
+// A cluster's sums over members [begin, end) (b: deformed position minus o, a: rest position
+// relative to the rest centroid): m[3i + j] = sum a_i b_j, m[9..11] = sum b, m[12] = sum |b|^2.
+void sum_members(const PatchField& field, const Vec3* q, Vec3 o, uint32_t begin, uint32_t end,
+                 double m[13]) {
+  for (uint32_t k = begin; k < end; ++k) {
+    const Vec3 b = q[field.members[k]] - o;
+    const Vec3 a = field.member_rest[k];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        m[3 * i + j] += static_cast<double>(a[i]) * static_cast<double>(b[j]);
+    m[9] += b.x;
+    m[10] += b.y;
+    m[11] += b.z;
+    m[12] += static_cast<double>(glm::dot(b, b));
+  }
+}
+
+#if PA_WIDE_SIMD
+// sum_members with a row of m per instruction (the same products and sums: the same bits).
+PA_WIDE_SIMD_TARGET void sum_members_wide(const PatchField& field, const Vec3* q, Vec3 o,
+                                          uint32_t begin, uint32_t end, double m[13]) {
+  __m256d rows[3] = {_mm256_setzero_pd(), _mm256_setzero_pd(), _mm256_setzero_pd()};
+  __m256d moved = _mm256_setzero_pd();
+  double spread = 0.0;
+  for (uint32_t k = begin; k < end; ++k) {
+    const Vec3 b = q[field.members[k]] - o;
+    const Vec3 a = field.member_rest[k];
+    const __m256d bd = _mm256_cvtps_pd(_mm_setr_ps(b.x, b.y, b.z, 0.0f));
+    for (int i = 0; i < 3; ++i)
+      rows[i] =
+          _mm256_add_pd(rows[i], _mm256_mul_pd(_mm256_set1_pd(static_cast<double>(a[i])), bd));
+    moved = _mm256_add_pd(moved, bd);
+    spread += static_cast<double>(glm::dot(b, b));
+  }
+  alignas(32) double lanes[4];
+  for (int i = 0; i < 3; ++i) {
+    _mm256_store_pd(lanes, rows[i]);
+    std::copy(lanes, lanes + 3, m + 3 * i);
+  }
+  _mm256_store_pd(lanes, moved);
+  std::copy(lanes, lanes + 3, m + 9);
+  m[12] = spread;
+}
+#endif
+
 }  // namespace
 
 void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> deformed,
@@ -808,20 +863,17 @@ void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> de
   float* rotations = scratch.cluster_rotations.data();
   const Vec3* q = deformed.data();
   auto origin_of = [&](uint32_t c) { return q[field.members[field.member_offsets[c]]]; };
+  const bool wide = wide_simd_enabled();
   auto sum_cluster = [&](uint32_t c) {
     double m[13] = {};
     const Vec3 o = origin_of(c);
-    for (uint32_t k = field.member_offsets[c]; k < field.member_offsets[c + 1]; ++k) {
-      const Vec3 b = q[field.members[k]] - o;
-      const Vec3 a = field.member_rest[k];
-      for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j)
-          m[3 * i + j] += static_cast<double>(a[i]) * static_cast<double>(b[j]);
-      m[9] += b.x;
-      m[10] += b.y;
-      m[11] += b.z;
-      m[12] += static_cast<double>(glm::dot(b, b));
-    }
+    const uint32_t begin = field.member_offsets[c], end = field.member_offsets[c + 1];
+#if PA_WIDE_SIMD
+    if (wide)
+      sum_members_wide(field, q, o, begin, end, m);
+    else
+#endif
+      sum_members(field, q, o, begin, end, m);
     // How far the cluster is from moving rigidly: the residual of its own best rotation relative
     // to its rest spread (0 when rigid). Stretched or collapsed clusters (a linear blend zone, a
     // pleat) then weigh little in every patch, whose rotation the rigid parts around decide.
@@ -864,7 +916,6 @@ void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> de
   // few more points. Signs follow the most rigid cluster of the patch: a rigid one's rotation is
   // exact, so the halves of a joint turned by nearly 180 degrees are still averaged the short way
   // round (a collapsed, non-rigid cluster as the reference could set them against each other).
-  const bool wide = wide_simd_enabled();
   auto rotate_cluster = [&](uint32_t c) {
     const uint32_t begin = field.patch_offsets[c], end = field.patch_offsets[c + 1];
     const PatchEntries patch{field.patch_clusters.data() + begin,
@@ -882,10 +933,10 @@ void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> de
     float first[4], sum[4];
 #if PA_WIDE_SIMD
     if (wide) {
-      const float* ref =
-          states + state_stride * size_t{patch.clusters[patch_reference_wide(patch)]};
-      if (!patch_sums_wide<true>(patch, ref, first, sum))
-        patch_sums_wide<false>(patch, first, nullptr, sum);
+      PatchBlocks blocks;
+      const float* ref = patch.state(load_patch_blocks(patch, blocks));
+      if (!patch_sums_wide<true>(blocks, ref, first, sum))
+        patch_sums_wide<false>(blocks, first, nullptr, sum);
     } else
 #endif
     {
@@ -998,71 +1049,83 @@ PA_WIDE_SIMD_TARGET inline __m256 dot4(const __m256 a[4], const __m256 b[4]) {
   return _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(a[0], b[0]), _mm256_mul_ps(a[1], b[1])),
                        _mm256_add_ps(_mm256_mul_ps(a[2], b[2]), _mm256_mul_ps(a[3], b[3])));
 }
+
+// Four floats at each of rows[0..7], transposed: out[k] holds float k of row j in lane j.
+PA_WIDE_SIMD_TARGET inline void transpose_rows(const float* const rows[8], __m256 out[4]) {
+  __m256 r[4];
+  for (int m = 0; m < 4; ++m)
+    r[m] = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(rows[m])),
+                                _mm_loadu_ps(rows[m + 4]), 1);
+  const __m256 t0 = _mm256_unpacklo_ps(r[0], r[1]), t1 = _mm256_unpackhi_ps(r[0], r[1]);
+  const __m256 t2 = _mm256_unpacklo_ps(r[2], r[3]), t3 = _mm256_unpackhi_ps(r[2], r[3]);
+  out[0] = _mm256_shuffle_ps(t0, t2, 0x44);
+  out[1] = _mm256_shuffle_ps(t0, t2, 0xEE);
+  out[2] = _mm256_shuffle_ps(t1, t3, 0x44);
+  out[3] = _mm256_shuffle_ps(t1, t3, 0xEE);
+}
 }  // namespace
 
 PA_WIDE_SIMD_TARGET uint32_t guard_keeps8(const PatchField& field, const float* rotations,
                                           const uint32_t* vertices, uint32_t count,
-                                          const Frame* frames) {
-  // The lanes' inputs gathered, eight lanes per instruction: lanes past `count` and the slots
-  // past a vertex's blend clusters read nothing and hold zeros.
-  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  const __m256i lanes_used =
-      _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int32_t>(count)), lane);
-  alignas(32) uint32_t vertex_list[8] = {};
-  std::copy(vertices, vertices + std::min(count, 8u), vertex_list);
-  const __m256i v = _mm256_and_si256(
-      _mm256_load_si256(reinterpret_cast<const __m256i*>(vertex_list)), lanes_used);
-  const auto* offsets = reinterpret_cast<const int*>(field.blend_offsets.data());
-  const __m256i begin =
-      _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), offsets, v, lanes_used, 4);
-  const __m256i end = _mm256_mask_i32gather_epi32(
-      _mm256_setzero_si256(), offsets, _mm256_add_epi32(v, _mm256_set1_epi32(1)), lanes_used, 4);
-  const __m256i blend_count = _mm256_sub_epi32(end, begin);
-  // Lanes without a vertex or without clusters (guard_frame keeps them) are left to guard_frame.
-  __m256 unsure =
-      _mm256_castsi256_ps(_mm256_or_si256(_mm256_xor_si256(lanes_used, _mm256_set1_epi32(-1)),
-                                          _mm256_cmpeq_epi32(blend_count, _mm256_setzero_si256())));
+                                          const float* axes) {
+  // The lanes' inputs loaded four floats at a time and transposed (AVX2 gathers are slower on
+  // the processors measured); lanes past `count` and slots past a vertex's blend clusters read
+  // zeros.
+  alignas(16) static constexpr float zeros[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+  static_assert(rotation_stride == 4 && sizeof(glm::quat) == 4 * sizeof(float));
+  uint32_t unsure = 0;
+  uint32_t begin[8], blend_count[8];
+  for (uint32_t j = 0; j < 8; ++j) {
+    const uint32_t v = j < count ? vertices[j] : 0u;
+    begin[j] = j < count ? field.blend_offsets[v] : 0u;
+    blend_count[j] = j < count ? field.blend_offsets[v + 1] - begin[j] : 0u;
+    if (blend_count[j] == 0)
+      unsure |= 1u << j;  // no vertex, or no clusters (guard_frame keeps it): left to guard_frame
+  }
   __m256 q[max_blend_clusters][4];
   __m256 weight[max_blend_clusters];
-  const auto* clusters = reinterpret_cast<const int*>(field.blend_clusters.data());
   for (uint32_t k = 0; k < max_blend_clusters; ++k) {
-    const __m256i slot_used =
-        _mm256_cmpgt_epi32(blend_count, _mm256_set1_epi32(static_cast<int32_t>(k)));
-    const __m256i at = _mm256_add_epi32(begin, _mm256_set1_epi32(static_cast<int32_t>(k)));
-    const __m256i cluster =
-        _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), clusters, at, slot_used, 4);
-    const __m256 used = _mm256_castsi256_ps(slot_used);
-    weight[k] =
-        _mm256_mask_i32gather_ps(_mm256_setzero_ps(), field.blend_weights.data(), at, used, 4);
-    static_assert(rotation_stride == 4);
-    const __m256i rotation_at = _mm256_slli_epi32(cluster, 2);
-    for (int i = 0; i < 4; ++i)
-      q[k][i] = _mm256_mask_i32gather_ps(_mm256_setzero_ps(), rotations + i, rotation_at, used, 4);
-    // guard_frame skips a cluster without a rotation (w = 2): left to guard_frame.
-    unsure = _mm256_or_ps(
-        unsure, _mm256_and_ps(used, _mm256_cmp_ps(q[k][0], _mm256_set1_ps(1.5f), _CMP_GT_OQ)));
+    const float* rows[8];
+    alignas(32) float weights[8];
+    for (uint32_t j = 0; j < 8; ++j) {
+      if (k < blend_count[j]) {
+        rows[j] = rotations + rotation_stride * size_t{field.blend_clusters[begin[j] + k]};
+        weights[j] = field.blend_weights[begin[j] + k];
+        if (rows[j][0] > 1.5f)
+          unsure |= 1u << j;  // guard_frame skips a cluster without a rotation (w = 2)
+      } else {
+        rows[j] = zeros;
+        weights[j] = 0.0f;
+      }
+    }
+    transpose_rows(rows, q[k]);
+    weight[k] = _mm256_load_ps(weights);
   }
-  if (_mm256_movemask_ps(unsure) == 0xFF)
+  if (unsure == 0xFFu)
     return 0;
-  static_assert(sizeof(glm::quat) == 4 * sizeof(float));
-  const float* rest_base = reinterpret_cast<const float*>(field.rest_frame.data());
-  const glm::quat& rest0 = field.rest_frame[0];
-  const float* rest_members[4] = {&rest0.w, &rest0.x, &rest0.y, &rest0.z};
-  const __m256i rest_at = _mm256_slli_epi32(v, 2);
+  // Rest frames: glm stores (x, y, z, w).
   __m256 b[4];
-  for (int i = 0; i < 4; ++i) {
-    const auto member =
-        static_cast<int32_t>(rest_members[i] - reinterpret_cast<const float*>(&rest0));
-    b[i] = _mm256_mask_i32gather_ps(_mm256_setzero_ps(), rest_base + member, rest_at,
-                                    _mm256_castsi256_ps(lanes_used), 4);
+  {
+    const float* rows[8];
+    for (uint32_t j = 0; j < 8; ++j)
+      rows[j] = j < count ? &field.rest_frame[vertices[j]].x : zeros;
+    __m256 xyzw[4];
+    transpose_rows(rows, xyzw);
+    b[0] = xyzw[3];
+    b[1] = xyzw[0];
+    b[2] = xyzw[1];
+    b[3] = xyzw[2];
   }
-  static_assert(sizeof(Frame) == 9 * sizeof(float));
-  const float* frame_base = reinterpret_cast<const float*>(frames);
-  const __m256i frame_at = _mm256_mullo_epi32(lane, _mm256_set1_epi32(9));
   __m256 axis[9];
-  for (int i = 0; i < 9; ++i)
-    axis[i] = _mm256_mask_i32gather_ps(_mm256_setzero_ps(), frame_base + i, frame_at,
-                                       _mm256_castsi256_ps(lanes_used), 4);
+  for (int i = 0; i < 3; ++i) {
+    const float* rows[8];
+    for (uint32_t j = 0; j < 8; ++j)
+      rows[j] = j < count ? axes + 12 * j + 4 * i : zeros;
+    __m256 xyz[4];
+    transpose_rows(rows, xyz);
+    for (int c = 0; c < 3; ++c)
+      axis[3 * i + c] = xyz[c];
+  }
   // The blend: each cluster's rotation signed against the first's, weighted, summed.
   __m256 sum[4];
   for (int i = 0; i < 4; ++i)
@@ -1107,10 +1170,10 @@ PA_WIDE_SIMD_TARGET uint32_t guard_keeps8(const PatchField& field, const float* 
   const __m256 cosine = mul(_mm256_set1_ps(0.5f), sub(trace, one));
   const __m256 keep = _mm256_and_ps(
       usable, _mm256_cmp_ps(cosine, _mm256_set1_ps(cos_inner + keep_margin), _CMP_GE_OQ));
-  return static_cast<uint32_t>(_mm256_movemask_ps(_mm256_andnot_ps(unsure, keep)));
+  return static_cast<uint32_t>(_mm256_movemask_ps(keep)) & ~unsure & 0xFFu;
 }
 #else
-uint32_t guard_keeps8(const PatchField&, const float*, const uint32_t*, uint32_t, const Frame*) {
+uint32_t guard_keeps8(const PatchField&, const float*, const uint32_t*, uint32_t, const float*) {
   return 0;
 }
 #endif

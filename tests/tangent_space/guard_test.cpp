@@ -323,9 +323,17 @@ TEST(FoldGuard, TheEightLaneKeepTestKeepsOnlyWhatTheGuardKeeps) {
   for (uint32_t first = 0; first < n; first += 8) {
     const uint32_t count = std::min(8u, n - first);
     uint32_t vertices[8];
-    for (uint32_t j = 0; j < count; ++j)
+    float axes[8][12] = {};  // x, y, z of each lane's frame, four floats each
+    for (uint32_t j = 0; j < count; ++j) {
       vertices[j] = first + j;
-    const uint32_t keeps = detail::guard_keeps8(field, rotations, vertices, count, &frames[first]);
+      const Frame& f = frames[first + j];
+      for (int c = 0; c < 3; ++c) {
+        axes[j][c] = f.x[c];
+        axes[j][4 + c] = f.y[c];
+        axes[j][8 + c] = f.z[c];
+      }
+    }
+    const uint32_t keeps = detail::guard_keeps8(field, rotations, vertices, count, &axes[0][0]);
     for (uint32_t j = 0; j < count; ++j) {
       Frame copy = frames[first + j];
       const bool kept =
