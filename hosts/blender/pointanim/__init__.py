@@ -27,6 +27,7 @@ if "bpy" in locals():  # reloading the add-on (F3 > Reload Scripts)
         geometry,
         camera,
         layers,
+        pose,
         props,
         session,
         bake,
@@ -45,6 +46,7 @@ else:
         geometry,
         camera,
         layers,
+        pose,
         props,
         session,
         bake,
@@ -63,6 +65,10 @@ import bpy  # noqa: E402  (after the reload check above)
 # Handlers come before the viewport parts: a frame change must show the layer wherever the
 # add-on is enabled (a background render too), whatever else that Blender lacks.
 _modules = (compat, props, prefs, operators, handlers, onion, sculpt, ui)
+
+# The glTF importer calls the hooks of this class on every import while the add-on is enabled:
+# it keeps the bones' glTF frames, which pose layers read poses in (pose.py).
+glTF2ImportUserExtension = pose.GltfImportExtension
 
 
 def documentation_path():

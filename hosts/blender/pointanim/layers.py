@@ -27,7 +27,7 @@ import uuid
 import bpy
 import numpy as np
 
-from . import abi, geometry, rig
+from . import abi, geometry, pose, rig
 
 TEXT_PREFIX = ".pointanim "
 
@@ -735,10 +735,31 @@ def write_output(obj, displayed_gltf):
     mesh.update()
 
 
+def read_pose(obj, state, depsgraph=None):
+    """The pose of the stack's pose layers read from the source's armature now (pose.py):
+    (pose_size, 4) x, y, z, w, or None for a stack without pose layers."""
+    try:
+        return pose.current_pose(obj, state.layer, depsgraph)
+    except pose.PoseError as error:
+        raise LayerError(str(error)) from None
+
+
+def apply_pose(obj, state, depsgraph=None, rotations=None):
+    """Gives the stack the pose every later evaluation and edit reads (pa_layer_set_pose):
+    `rotations` (read_pose's) when given, else the armature's now. Returns the pose."""
+    if rotations is None:
+        rotations = read_pose(obj, state, depsgraph)
+    if rotations is not None:
+        state.layer.set_pose(rotations)
+    return rotations
+
+
 def evaluate(obj, depsgraph, frame, reuse=False):
     """(skinned, displayed) at `frame`, both world glTF axes (float32 (n, 3)); with `reuse`
-    they are the runtime's per-frame buffers (valid until the next frame)."""
+    they are the runtime's per-frame buffers (valid until the next frame). Pose layers show
+    the armature's pose as `depsgraph` evaluated it (apply_pose)."""
     state = runtime(obj, verify=False)
+    apply_pose(obj, state, depsgraph)
     if reuse:
         skinned = skinned_gltf(obj, depsgraph, state)
         return skinned, state.layer.evaluate(frame, skinned, out=state.displayed)

@@ -26,7 +26,8 @@ can still be computed (the tests check their positions)."""
 import bpy
 import numpy as np
 
-from . import geometry, layers
+from . import abi, geometry, layers
+from . import pose as posing
 
 MAX_COUNT = 10  # ghosts on each side
 
@@ -36,6 +37,7 @@ class Ghosts:
 
     def __init__(self):
         self.skinned = {}  # frame -> skinned positions (world, glTF axes, float32 (n, 3))
+        self.poses = {}  # frame -> (the stack's drivers, its pose there: layers.read_pose)
         self.frames = []  # [(frame, offset: -k before, +k after, Blender world positions)]
         self.version = 0  # of `frames`, for the draw handler's batches
         self.batch_key = None
@@ -114,9 +116,24 @@ def note_frame(obj, depsgraph, frame):
         return
     try:
         skinned = layers.skinned_gltf(obj, depsgraph)
-    except layers.LayerError:
+        pose = _pose_of_frame(obj, depsgraph)
+    except (abi.PluginError, layers.LayerError):
         return
-    ghosts_of(obj).skinned[int(frame)] = skinned
+    ghosts = ghosts_of(obj)
+    ghosts.skinned[int(frame)] = skinned
+    ghosts.poses[int(frame)] = pose
+
+
+def _drivers(obj):
+    state = layers.runtime(obj, verify=False)
+    return tuple((index, tuple(names)) for index, names in posing.stack_drivers(state.layer))
+
+
+def _pose_of_frame(obj, depsgraph):
+    """(the stack's drivers, the pose of the frame `depsgraph` evaluated): what a pose layer
+    needs besides the skinned positions to evaluate a ghost there."""
+    state = layers.runtime(obj, verify=False)
+    return _drivers(obj), layers.read_pose(obj, state, depsgraph)
 
 
 def compute(context, obj, allow_frame_changes=True):
@@ -132,8 +149,14 @@ def compute(context, obj, allow_frame_changes=True):
     wanted = ghost_frames(frame, settings.onion_count, settings.onion_step)
     if ghosts.stale and allow_frame_changes:
         ghosts.skinned.clear()
+        ghosts.poses.clear()
         ghosts.stale = False
-    missing = [g for g, _ in wanted if g not in ghosts.skinned]
+    drivers = _drivers(obj)
+    missing = [
+        g
+        for g, _ in wanted
+        if g not in ghosts.skinned or ghosts.poses.get(g, (None,))[0] != drivers
+    ]
     if missing and allow_frame_changes and not _computing:
         _computing = True
         kept = _keep_poses(obj)
@@ -143,6 +166,7 @@ def compute(context, obj, allow_frame_changes=True):
                     scene.frame_set(g)
                     depsgraph = context.evaluated_depsgraph_get()
                     ghosts.skinned[g] = layers.skinned_gltf(obj, depsgraph)
+                    ghosts.poses[g] = _pose_of_frame(obj, depsgraph)
         finally:
             with layers.suspended():
                 scene.frame_set(frame, subframe=subframe)
@@ -153,6 +177,7 @@ def compute(context, obj, allow_frame_changes=True):
     reach = max(1, settings.onion_count) * max(1, settings.onion_step)
     for g in [g for g in ghosts.skinned if abs(g - frame) > 2 * reach]:
         del ghosts.skinned[g]
+        ghosts.poses.pop(g, None)
     state = layers.runtime(obj, verify=False)
     # The ghosts depend on the frame, the settings, the layer (its stored text, replaced by
     # every edit) and the cached skinned frames: a pose edit at this frame, which fires
@@ -168,8 +193,11 @@ def compute(context, obj, allow_frame_changes=True):
     result = []
     for g, offset in wanted:
         skinned = ghosts.skinned.get(g)
-        if skinned is None:
+        ghost_drivers, rotations = ghosts.poses.get(g, (None, None))
+        if skinned is None or ghost_drivers != drivers:
             continue
+        if rotations is not None:
+            state.layer.set_pose(rotations)  # the next evaluation of the frame gives its own
         displayed = state.layer.evaluate(g, skinned)
         result.append((g, offset, geometry.to_blender(displayed)))
     ghosts.frames = result

@@ -14,6 +14,7 @@ from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, St
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from . import abi, bake, camera, gltf_export, layers, session
+from . import pose as posing
 
 ERRORS = (abi.PluginError, layers.LayerError, session.SessionError, camera.ViewError)
 
@@ -255,6 +256,82 @@ def _weight_edit(obj, state, what, edit):
     layers.check_active(state, what)
     edit()
     layers.commit(obj, state)
+
+
+class PointAnimDriverChoice(bpy.types.PropertyGroup):
+    """One bone of the armature in the driver dialog (its name is the item's name)."""
+
+    use: BoolProperty(name="Use", description="Drive the layer by this bone's rotation")
+
+
+class POINTANIM_OT_set_drivers(bpy.types.Operator):
+    """Make the current layer pose-driven: its keys are placed at poses of these bones of the
+    armature (their rotations relative to rest) instead of at frames, so a fix made at a pose
+    comes back in every action that reaches it. Chosen before the layer's first key"""
+
+    bl_idname = "pointanim.set_drivers"
+    bl_label = "Drive Layer by Pose"
+    bl_options = {"REGISTER", "UNDO"}
+
+    bones: StringProperty(
+        name="Bones",
+        description="The driver bones, comma separated (the dialog lists the armature's bones "
+        "to tick instead)",
+        options={"SKIP_SAVE"},
+    )
+    choices: bpy.props.CollectionProperty(type=PointAnimDriverChoice, options={"SKIP_SAVE"})
+
+    @classmethod
+    def poll(cls, context):
+        return _has_layer(context)
+
+    def invoke(self, context, event):
+        """A dialog with a check box per bone: the layer's drivers ticked, else the bones
+        selected in Pose Mode."""
+        obj = layers.source_of(context.active_object)
+        if obj is None:
+            return self.execute(context)
+        armature = posing.armature_of(obj)
+        try:
+            state = layers.runtime(obj)
+        except ERRORS as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        if armature is None:
+            return self.execute(context)  # reports why
+        chosen = set(state.layer.stack_drivers(state.layer.stack_current()))
+        if not chosen:
+            chosen = {bone.name for bone in armature.data.bones if bone.select}
+        self.choices.clear()
+        for name in posing.bone_names(obj):
+            item = self.choices.add()
+            item.name = name
+            item.use = name in chosen
+        return context.window_manager.invoke_props_dialog(self)
+
+    def draw(self, context):
+        column = self.layout.column(align=True)
+        column.label(text="Driver bones:")
+        for item in self.choices:
+            column.prop(item, "use", text=item.name)
+
+    @_reported
+    def execute(self, context):
+        obj = _layered(context)
+        state = layers.runtime(obj)
+        if len(self.choices):
+            names = [item.name for item in self.choices if item.use]
+        else:
+            names = [name.strip() for name in self.bones.split(",") if name.strip()]
+        if not names:
+            raise layers.LayerError("choose at least one driver bone")
+        index = state.layer.stack_current()
+        session.set_drivers(obj, state, index, names)
+        _stack_changed(obj, state)
+        self.report(
+            {"INFO"}, f"layer '{state.layer.stack_name(index)}' is driven by {', '.join(names)}"
+        )
+        return {"FINISHED"}
 
 
 class POINTANIM_OT_key_weight(bpy.types.Operator):
@@ -709,6 +786,8 @@ classes = (
     POINTANIM_OT_stack_add,
     POINTANIM_OT_stack_remove,
     POINTANIM_OT_stack_move,
+    PointAnimDriverChoice,
+    POINTANIM_OT_set_drivers,
     POINTANIM_OT_key_weight,
     POINTANIM_OT_delete_weight_key,
     POINTANIM_OT_mask_from_vertex_group,

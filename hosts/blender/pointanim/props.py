@@ -6,6 +6,8 @@ properties read and write the runtime layer through the C ABI instead of keeping
 copy that could disagree with it after an undo.
 """
 
+import math
+
 import bpy
 from bpy.props import (
     BoolProperty,
@@ -258,6 +260,38 @@ def _set_interpolation(self, value):
     session.recorder_note_interpolation(self.id_data, mode)
 
 
+DEFAULT_POSE_RADIUS = 0.5  # a new pose layer's (pointanim.h), radians
+MIN_POSE_RADIUS = 1e-4  # the plugin takes any radius > 0; this keeps the field's drag sane
+
+
+def _pose_layer(settings):
+    """(Runtime, current layer index) when the current layer is pose-driven, else None."""
+    state = _layer_state(settings)
+    if state is None:
+        return None
+    index = state.layer.stack_current()
+    return (state, index) if state.layer.stack_drivers(index) else None
+
+
+def _get_pose_radius(self):
+    found = _pose_layer(self)
+    return found[0].layer.stack_pose_radius(found[1]) if found else DEFAULT_POSE_RADIUS
+
+
+def _set_pose_radius(self, value):
+    found = _pose_layer(self)
+    if found is None:
+        return  # a time layer has no radius (the panel shows none)
+    state, index = found
+    if not math.isfinite(value):
+        return
+    value = max(value, MIN_POSE_RADIUS)  # Blender leaves a setter's minimum to the setter
+    if state.layer.stack_pose_radius(index) == value:
+        return
+    state.layer.stack_set_pose_radius(index, value)
+    _changed_setting(self.id_data, state)
+
+
 def _get_relax_iterations(self):
     state = _layer_state(self)
     return state.layer.relax()[0] if state is not None else 0
@@ -395,6 +429,18 @@ class PointAnimObjectSettings(bpy.types.PropertyGroup):
         items=INTERPOLATION_ITEMS,
         get=_get_interpolation,
         set=_set_interpolation,
+    )
+    pose_radius: FloatProperty(
+        name="Pose Radius",
+        description="How far from a key's pose its fix reaches (the RBF radius of the current "
+        "pose layer: at this angle a lone key shows 37% of itself, at twice it 2%)",
+        subtype="ANGLE",
+        unit="ROTATION",
+        min=MIN_POSE_RADIUS,
+        soft_max=math.pi,
+        step=100,
+        get=_get_pose_radius,
+        set=_set_pose_radius,
     )
     relax_iterations: IntProperty(
         name="Relax Iterations",

@@ -19,6 +19,7 @@ import os
 import bpy
 
 from . import abi, camera, layers
+from . import pose as posing
 
 FORMAT = "pointanim-session"
 VERSION = 1
@@ -149,11 +150,25 @@ def _parse_event(raw, where):
         if not isinstance(value, bool):
             raise SessionError(f"{where}: 'value' must be true or false, not {value!r}")
         event["value"] = value
-    elif kind in ("drivers", "pose_radius"):
-        raise SessionError(
-            f"{where}: pose-driven layers ('{kind}') are not supported by this add-on yet "
-            "(issue 15)"
-        )
+    elif kind == "drivers":  # layers-and-poses.md, "Pose-driven layers"
+        joints = _field(raw, "joints", where)
+        if not isinstance(joints, list) or not joints:
+            raise SessionError(
+                f"{where}: 'joints' must be a non-empty list of joint names, not {joints!r}"
+            )
+        for index, joint in enumerate(joints):
+            if not isinstance(joint, str) or not joint:
+                raise SessionError(
+                    f"{where}: 'joints' entry {index} must be a non-empty joint name, not "
+                    f"{joint!r}"
+                )
+        event["joints"] = list(joints)
+    elif kind == "pose_radius":
+        event["value"] = _number(_field(raw, "value", where), where, "value")
+        if not event["value"] > 0.0:
+            raise SessionError(
+                f"{where}: 'value' must be a radius > 0 (radians), not {event['value']}"
+            )
     elif kind == "tool":
         name = _field(raw, "name", where)
         if name not in abi.TOOLS:
@@ -299,6 +314,14 @@ class Sculptor:
         else:
             layer.stack_select(index)
 
+    def set_drivers(self, joints):
+        """The `drivers` event: the current layer becomes pose-driven by these bones of the
+        source's armature (the reference host checks them against the skin's joints)."""
+        set_drivers(self.obj, self.state, self.state.layer.stack_current(), joints)
+
+    def set_pose_radius(self, radius):
+        self.state.layer.stack_set_pose_radius(self.state.layer.stack_current(), radius)
+
     def press(self, x, y):
         """Starts a stroke at session pixel (x, y); the SurfacePoint, or None on a miss. The
         pick sees the displayed stack; erase moves toward the stack without the current layer
@@ -311,7 +334,10 @@ class Sculptor:
         base = self.state.layer.evaluate_without_current(frame, skinned)
         self.picker.set_mesh(displayed, base)
         point = self.picker.press(x, y)
-        self.stroke = (frame, skinned, displayed) if point is not None else None
+        # The pose of the press's frame, given again at the release: a stroke on a pose
+        # layer edits the key of that pose, whatever was evaluated in between.
+        rotations = layers.read_pose(self.obj, self.state, self.context.evaluated_depsgraph_get())
+        self.stroke = (frame, skinned, displayed, rotations) if point is not None else None
         return point
 
     def drag(self, x, y, preview=False):
@@ -323,10 +349,11 @@ class Sculptor:
         """Ends the stroke and commits its result into the current layer at the stroke's frame
         (a key; the mask for the mask tools). False when the current layer is not active
         (muted, or not solo while another is): nothing changed, as in the reference host."""
-        frame, skinned, _ = self.stroke
+        frame, skinned, _, rotations = self.stroke
         self.stroke = None
         self.picker.release(x, y)
         try:
+            layers.apply_pose(self.obj, self.state, rotations=rotations)
             self.state.layer.apply_stroke(self.picker, frame, skinned)
         except abi.PluginError as error:
             if error.status != abi.ERROR_INACTIVE_LAYER:
@@ -342,7 +369,7 @@ class Sculptor:
         self.show_layer()
 
     def _show_result(self):
-        _, _, displayed = self.stroke
+        _, _, displayed, _ = self.stroke
         vertices, positions = self.picker.result()
         preview = displayed.copy()
         if len(vertices):
@@ -357,6 +384,34 @@ class Sculptor:
     def commit(self):
         """Stores the layer (the undo step's text) and shows it."""
         layers.commit(self.obj, self.state)
+
+
+def set_drivers(obj, state, index, joints):
+    """Makes layer `index` of `obj`'s stack pose-driven by `joints`, bones of the armature
+    of its Armature modifier; SessionError when one is not a bone there or the layer has keys
+    (drivers come before a layer's first key; the plugin refuses them after)."""
+    layer = state.layer
+    name = layer.stack_name(index)
+    armature = posing.armature_of(obj)
+    if armature is None:
+        raise SessionError(
+            f"layer '{name}' cannot be pose-driven: '{obj.name}' has no Armature modifier with "
+            "an armature to read the pose from"
+        )
+    bones = posing.bone_names(obj)
+    for joint in joints:
+        if joint not in bones:
+            raise SessionError(
+                f"'{joint}' is not a bone of the armature '{armature.name}' (bones: "
+                f"{', '.join(bones) or 'none'})"
+            )
+    keys = layer.stack_info(index)[0]
+    if keys:
+        raise SessionError(
+            f"layer '{name}' has {keys} key{'s' if keys != 1 else ''}: its drivers must be chosen "
+            "before its first key (delete the keys, or add a new layer for the pose)"
+        )
+    layer.stack_set_drivers(index, list(joints))
 
 
 def replay(context, obj, path, reset=True):
@@ -452,6 +507,13 @@ def replay(context, obj, path, reset=True):
                                 raise
                     elif kind == "layer":
                         sculptor.select_layer(event["name"])
+                    elif kind == "drivers":
+                        try:
+                            sculptor.set_drivers(event["joints"])
+                        except SessionError as error:
+                            raise SessionError(f"{path}: event {index} (drivers): {error}")
+                    elif kind == "pose_radius":
+                        sculptor.set_pose_radius(event["value"])
                     elif kind in ("mute", "solo"):
                         layer = sculptor.state.layer
                         setter = layer.stack_set_mute if kind == "mute" else layer.stack_set_solo
@@ -485,14 +547,17 @@ recorder = None  # the Recorder while a session is being recorded
 
 
 FIRST_LAYER = "Layer 1"  # the one layer of a new stack, where a replay starts
-_NEW_LAYER = (False, False, abi.DEFAULT_INTERPOLATION)  # (mute, solo, interpolation)
+# (mute, solo, interpolation, drivers, pose radius): a new layer's; a time layer has no drivers
+# and no radius (None).
+_NEW_LAYER = (False, False, abi.DEFAULT_INTERPOLATION, (), None)
+_NEW_POSE_RADIUS = 0.5  # a layer's radius once it is pose-driven (pointanim.h)
 
 
 def stack_settings(layer):
-    """(names bottom to top, the current layer's name, {name: (mute, solo, interpolation)}) of
-    a runtime stack. Interpolation is the current layer's in the ABI: each layer is selected in
-    turn to read it, and the current one selected again (selection is a setting, no undo
-    step, and the stored text is unchanged)."""
+    """(names bottom to top, the current layer's name, {name: (mute, solo, interpolation,
+    drivers, pose radius)}) of a runtime stack. Interpolation is the current layer's in the
+    ABI: each layer is selected in turn to read it, and the current one selected again
+    (selection is a setting, no undo step, and the stored text is unchanged)."""
     current = layer.stack_current()
     names = layer.stack_names()
     settings = {}
@@ -500,7 +565,9 @@ def stack_settings(layer):
         for index, name in enumerate(names):
             mute, solo, _ = layer.stack_flags(index)
             layer.stack_select(index)
-            settings[name] = (mute, solo, layer.interpolation())
+            drivers = tuple(layer.stack_drivers(index))
+            radius = layer.stack_pose_radius(index) if drivers else None
+            settings[name] = (mute, solo, layer.interpolation(), drivers, radius)
     finally:
         layer.stack_select(current)
     return names, names[current], settings
@@ -586,7 +653,7 @@ class Recorder:
                     self.events.append({"type": "mute", "value": True})
                 if self.model[name][1]:
                     self.events.append({"type": "solo", "value": False})
-                self.model[name] = (True, False, self.model[name][2])
+                self.model[name] = (True, False, *self.model[name][2:])
         for name in names:
             want = settings[name]
             have = self.model.get(name)
@@ -599,6 +666,18 @@ class Recorder:
                     self.events.append({"type": kind, "value": want[field]})
             if have[2] != want[2]:
                 self.events.append({"type": "interpolation", "mode": want[2]})
+            have_radius = have[4]
+            if have[3] != want[3]:
+                if want[3]:  # drivers are set before the layer's first key, here as there
+                    self.events.append({"type": "drivers", "joints": list(want[3])})
+                    have_radius = _NEW_POSE_RADIUS
+                else:
+                    self._warn(
+                        f"the layer '{name}' is time-driven again (removed and added?): a "
+                        "session cannot make a pose layer time-driven"
+                    )
+            if want[4] is not None and want[4] != have_radius:
+                self.events.append({"type": "pose_radius", "value": float(want[4])})
             self.model[name] = want
         if select_current:
             self._select(current)

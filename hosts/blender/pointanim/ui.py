@@ -5,6 +5,7 @@ bake and sessions."""
 import bpy
 
 from . import abi, bake, layers, session
+from . import pose as posing
 
 
 # Pixels of text per label line in a box beside an icon, at the sidebar's default width
@@ -113,6 +114,7 @@ class VIEW3D_PT_pointanim(bpy.types.Panel):
             self._recording(layout, session.recorder)
 
         keys = state.layer.keys()
+        drivers = state.layer.stack_drivers(state.layer.stack_current())
         box = layout.box()
         row = box.row()
         row.label(text=f"Keys ({len(keys)})")
@@ -123,10 +125,20 @@ class VIEW3D_PT_pointanim(bpy.types.Panel):
         if keys:
             header = box.row()
             header.label(text="Frame")
-            header.label(text="Vertices")
+            header.label(text="Pose" if drivers else "Vertices")
             header.label(text="", icon="BLANK1")
-        for frame, vertices in keys:
-            _key_row(box, frame, current, str(vertices), "pointanim.delete_key")
+        for index, (frame, vertices) in enumerate(keys):
+            if not drivers:
+                _key_row(box, frame, current, str(vertices), "pointanim.delete_key")
+                continue
+            # A pose key: named by the frame that made it, shown with its pose (the angle of
+            # each driver's rotation from rest, in the drivers' order, as `pointanim info`).
+            angles = pose_text(state.layer.key_pose(index))
+            fits = _text_width(angles) <= KEY_TEXT
+            _key_row(box, frame, current, angles if fits else "", "pointanim.delete_key")
+            if not fits:
+                for line in _wrap(angles, WRAP):
+                    box.label(text=line, icon="BLANK1")
         if not keys:
             for line in _wrap("Sculpt with the Point Animation tool to add a key", WRAP):
                 box.label(text=line)
@@ -146,6 +158,7 @@ class VIEW3D_PT_pointanim(bpy.types.Panel):
         buttons.separator()
         buttons.operator("pointanim.stack_move", text="", icon="TRIA_UP").direction = "UP"
         buttons.operator("pointanim.stack_move", text="", icon="TRIA_DOWN").direction = "DOWN"
+        VIEW3D_PT_pointanim._driver(layout, settings, state)
         message = layers.inactive_message(state, "editing it")
         if message:
             box = layout.box()
@@ -167,6 +180,42 @@ class VIEW3D_PT_pointanim(bpy.types.Panel):
         column.prop(settings, "show_mask", icon="MOD_MASK")
         column.operator("pointanim.mask_from_vertex_group", icon="GROUP_VERTEX")
         column.operator("pointanim.mask_to_vertex_group", icon="GROUP_VERTEX")
+
+    @staticmethod
+    def _driver(layout, settings, state):
+        """What drives the current layer: time (with the button that makes it pose-driven
+        while it has no keys), or its driver bones, radius and the pose now."""
+        obj = settings.id_data
+        layer = state.layer
+        index = layer.stack_current()
+        drivers = layer.stack_drivers(index)
+        keyed = layer.stack_info(index)[0] > 0
+        column = layout.column(align=True)
+        if drivers:
+            for line in _wrap(f"Pose-driven by {', '.join(drivers)}", WRAP + 20 + 12):
+                column.label(text=line)
+            column.prop(settings, "pose_radius", text="Radius")
+            try:
+                now = layers.read_pose(obj, state)
+            except layers.LayerError as error:
+                VIEW3D_PT_pointanim._error(layout, str(error))
+            else:
+                offset = sum(len(d) for i, d in posing.stack_drivers(layer) if i < index)
+                angles = pose_text(now[offset : offset + len(drivers)])
+                for line in _wrap(f"Pose now: {angles}", WRAP + 20 + 12):
+                    column.label(text=line)
+        else:
+            text = "Keys at frames. A pose layer's drivers are chosen before its first key"
+            for line in _wrap(text, WRAP + 20 + 12):
+                column.label(text=line)
+        if posing.armature_of(obj) is None:
+            for line in _wrap("Pose layers need an Armature modifier with an armature", WRAP):
+                column.label(text=line, icon="INFO" if line.startswith("Pose") else "BLANK1")
+            return
+        row = column.row(align=True)
+        row.enabled = not keyed  # the plugin refuses drivers once the layer has keys
+        text = "Change Drivers" if drivers else "Drive by Pose"
+        row.operator("pointanim.set_drivers", text=text, icon="BONE_DATA")
 
     @staticmethod
     def _weight_keys(layout, state, current):
@@ -195,6 +244,14 @@ class VIEW3D_PT_pointanim(bpy.types.Panel):
         box.alert = True
         for index, line in enumerate(_wrap(message, WRAP)):
             box.label(text=line, icon="ERROR" if index == 0 else "BLANK1")
+
+
+KEY_TEXT = 80  # pixels a key row's text gets beside its frame button and delete button
+
+
+def pose_text(rotations_xyzw):
+    """A pose as its angles from rest, one per driver: "90.0°, 12.5°"."""
+    return ", ".join(f"{posing.degrees(r):.1f}\u00b0" for r in rotations_xyzw)
 
 
 def _text_width(text):
