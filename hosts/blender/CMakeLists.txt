@@ -3,7 +3,7 @@
 # plugin path the add-on uses when its preference is empty. Built with the default target.
 set(PA_BLENDER_ADDON_FILES
   __init__.py abi.py bake.py camera.py compat.py geometry.py gltf_export.py handlers.py layers.py
-  operators.py onion.py prefs.py props.py rig.py sculpt.py session.py ui.py)
+  operators.py onion.py pose.py prefs.py props.py rig.py sculpt.py session.py ui.py)
 list(TRANSFORM PA_BLENDER_ADDON_FILES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/pointanim/)
 
 set(PA_BLENDER_ADDON_ZIP ${PROJECT_BINARY_DIR}/pointanim_blender_addon.zip CACHE INTERNAL "")
