@@ -214,10 +214,34 @@ class ClearMessages(t.unittest.TestCase):
             ("mute.json", [{"type": "mute", "value": 1}], "event 0", "true or false"),
             ("solo.json", [{"type": "solo"}], "event 0", "'solo' needs 'value'"),
             (
-                "drivers.json",
-                [{"type": "drivers", "joints": ["forearm"]}],
+                "drivers_empty.json",
+                [{"type": "drivers", "joints": []}],
                 "event 0",
-                "pose-driven layers",
+                "'joints' must be a non-empty list of joint names",
+            ),
+            (
+                "drivers_number.json",
+                [{"type": "drivers", "joints": ["forearm", 3]}],
+                "event 0",
+                "'joints' entry 1 must be a non-empty joint name",
+            ),
+            (
+                "drivers_not_a_bone.json",
+                [layer, {"type": "drivers", "joints": ["hand"]}],
+                "event 1 (drivers)",
+                "'hand' is not a bone of the armature",
+            ),
+            (
+                "pose_radius_zero.json",
+                [{"type": "pose_radius", "value": 0}],
+                "event 0",
+                "'value' must be a radius > 0",
+            ),
+            (
+                "pose_radius_time_layer.json",
+                [{"type": "pose_radius", "value": 0.5}],
+                "event 0 (pose_radius)",
+                "time-driven",
             ),
             (
                 "layer_in_stroke.json",
@@ -244,6 +268,22 @@ class ClearMessages(t.unittest.TestCase):
                 self.assert_clear(message, stderr, path, where, what)
                 names = self.addon.layers.runtime(self.source).layer.stack_names()
                 self.assertEqual(names, ["Layer 1"])
+
+    def test_drivers_after_the_layers_first_key(self):
+        """As the plugin refuses it: a layer's drivers come before its first key."""
+        with open(t.ARM_SESSION, encoding="utf-8") as file:
+            document = json.load(file)  # two keys on Layer 1
+        events = document["events"] + [{"type": "drivers", "joints": ["forearm"]}]
+        path = self.write_session("drivers_after_keys.json", events, viewport=document["viewport"])
+        message, stderr = self.replay_error(path)
+        self.assert_clear(
+            message,
+            stderr,
+            path,
+            f"event {len(events) - 1} (drivers)",
+            "layer 'Layer 1' has 2 keys: its drivers must be chosen before its first key",
+        )
+        self.assertEqual(self.addon.layers.runtime(self.source).layer.keys(), [])
 
     def test_non_finite_numbers_and_wrong_headers(self):
         path = t.work("nan.json")

@@ -364,4 +364,85 @@ class SessionInBothHosts(t.unittest.TestCase):
         )
 
 
+class RecordedPoseLayer(t.unittest.TestCase):
+    """A pose layer made with the panel's controls and a viewport stroke while recording: the
+    session holds its drivers and radius before its stroke, and the host replays it (keyed in
+    `bend`) to what Blender shows in `hold`."""
+
+    def test_recorded_and_replayed_in_the_host(self):
+        from bpy_extras import view3d_utils
+        from mathutils import Vector
+
+        addon, source = t.layered_scene(SCENE)
+        name = source.name
+        stack.play_clip("bend")
+        window, area, region, rv3d = t.view3d_region()
+        path = t.work("recorded_pose.json")
+        bpy.ops.pointanim.record_session(filepath=path)
+        self.assertEqual(bpy.ops.pointanim.stack_add(name="elbow"), {"FINISHED"})
+        self.assertEqual(bpy.ops.pointanim.set_drivers(bones="forearm"), {"FINISHED"})
+        bpy.data.objects[name].pointanim.pose_radius = 0.7
+        scene = bpy.context.scene
+        scene.frame_set(48)
+        brush = scene.pointanim_brush
+        brush.tool, brush.radius, brush.strength, brush.falloff = "move", 0.3, 1.0, "smooth"
+        output = bpy.data.objects[name].pointanim.output
+        shown = t.evaluated_positions(output)
+        eye = np.array(rv3d.view_matrix.inverted().translation)
+        near = np.flatnonzero(np.abs(shown[:, 0] - 1.0) < 0.15)
+        vertex = int(near[np.argmin(np.linalg.norm(shown[near] - eye, axis=1))])
+        press = view3d_utils.location_3d_to_region_2d(region, rv3d, Vector(shown[vertex]))
+        self.assertIsNotNone(press)
+        points = [(press.x, press.y), (press.x + 12.0, press.y + 9.0)]
+        with bpy.context.temp_override(window=window, area=area, region=region):
+            result = bpy.ops.pointanim.stroke(
+                stroke=[{"name": "", "x": float(x), "y": float(y)} for x, y in points]
+            )
+        self.assertEqual(result, {"FINISHED"})
+        bpy.ops.pointanim.record_session()
+        with open(path, encoding="utf-8") as file:
+            events = json.load(file)["events"]
+        kinds = [event["type"] for event in events]
+        self.assertLess(kinds.index("drivers"), kinds.index("pose_radius"))
+        self.assertLess(kinds.index("pose_radius"), kinds.index("press"))
+        self.assertIn({"type": "drivers", "joints": ["forearm"]}, events)
+        radius = next(event["value"] for event in events if event["type"] == "pose_radius")
+        self.assertAlmostEqual(radius, 0.7, places=6)  # Blender's float properties are float32
+        self.assertEqual(
+            radius, addon.layers.runtime(bpy.data.objects[name]).layer.stack_pose_radius(1)
+        )
+        layer = addon.layers.runtime(bpy.data.objects[name]).layer
+        self.assertEqual([f for f, _ in layer.keys()], [48])
+
+        stack_path = t.work("recorded_pose.host.stack")
+        run = t.host("--quiet", "replay", SCENE, path, "--animation", "bend", "--keys", stack_path)
+        self.assertEqual(run.returncode, 0, run.stderr)
+        out = t.work("recorded_pose.host.hold.pc2")
+        run = t.host(
+            "--quiet",
+            "bake",
+            SCENE,
+            stack_path,
+            "--animation",
+            "hold",
+            "--pc2",
+            out,
+            "--frames",
+            "%d:%d" % FRAMES,
+        )
+        self.assertEqual(run.returncode, 0, run.stderr)
+        theirs = t.read_pc2(out)[1]
+        stack.play_clip("hold")
+        ours_path = t.work("recorded_pose.blender.hold.pc2")
+        bpy.ops.pointanim.bake_pc2(filepath=ours_path, frame_start=FRAMES[0], frame_end=FRAMES[1])
+        ours = t.to_gltf(t.read_pc2(ours_path)[1])
+        size = stack.model_size(bpy.data.objects[name])
+        difference = np.abs(ours - theirs).max()
+        print(f"recorded pose layer, hold: max |blender - host| = {difference:.3g}")
+        self.assertLess(difference, RELATIVE * size)
+        bpy.context.scene.frame_set(30)
+        skinned = t.to_gltf(t.skinned_positions(bpy.data.objects[name]))
+        self.assertGreater(np.abs(theirs[30] - skinned).max(), 0.005)
+
+
 t.run()

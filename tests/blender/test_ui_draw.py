@@ -169,6 +169,19 @@ def cut_texts(layout, width=SIDEBAR_CONTENT):
     return cut
 
 
+def panel_texts(context):
+    """Every text of the panel's layout tree (labels, properties, operator buttons)."""
+
+    def texts(layout):
+        for item in layout.items:
+            if isinstance(item, RecordingLayout):
+                yield from texts(item)
+            else:
+                yield item[0]
+
+    return list(texts(panel_layout(context)))
+
+
 def draw_panel(context, layout=None):
     log = []
     layout = layout if layout is not None else RecordingLayout(log)
@@ -398,6 +411,40 @@ class Drawing(t.unittest.TestCase):
         box = RecordingLayout([], "box")
         box.items = [old_row]
         self.assertEqual(len(cut_texts(box)), 2)
+
+    def test_a_pose_layer(self):
+        """Its drivers, radius and the pose now; each key with its pose (the angle of each
+        driver from rest, as `pointanim info` prints it); all at the sidebar's width."""
+        scene = os.path.join(t.OPTIONS.source, "sample_scenes", "arm_poses", "arm_poses.gltf")
+        session = os.path.join(os.path.dirname(scene), "sessions", "elbow_pose_fix.json")
+        source = t.import_gltf(scene)
+        bpy.ops.pointanim.add_layer()
+        labels = [e[1] for e in draw_panel(bpy.context) if e[0] == "label"]
+        self.assertIn("Drive by Pose", panel_texts(bpy.context))
+        self.assertIn("drivers are chosen before its first key", " ".join(labels))
+        bend = next(a for a in bpy.data.actions if a.name.startswith("bend_"))
+        armature = next(o for o in bpy.data.objects if o.type == "ARMATURE")
+        armature.animation_data.action = bend
+        bpy.ops.pointanim.replay_session(filepath=session)
+        bpy.context.scene.frame_set(24)
+        log = draw_panel(bpy.context)
+        labels = [e[1] for e in log if e[0] == "label"]
+        self.assertIn("Pose-driven by forearm", labels)
+        self.assertIn("Pose now: 45.0\u00b0", labels)
+        self.assertIn(("prop", "pose_radius", source.pointanim.pose_radius), log)
+        self.assertAlmostEqual(source.pointanim.pose_radius, 0.6)
+        self.assertIn("Pose", labels)  # the keys' header
+        self.assertIn("90.0\u00b0", labels)  # the key made at frame 48
+        jumps = [e[2] for e in log if e[:2] == ("operator", "pointanim.jump_to_key")]
+        self.assertEqual(jumps, ["48"])
+        self.assertIn("Change Drivers", panel_texts(bpy.context))
+        self.assertFits(bpy.context, "a pose layer with a key")
+        # Two drivers on a layer with a long name.
+        bpy.ops.pointanim.stack_add(name="a longer name for a pose layer")
+        bpy.ops.pointanim.set_drivers(bones="upper,forearm")
+        self.assertFits(bpy.context, "a pose layer of two drivers, no keys")
+        labels = [e[1] for e in draw_panel(bpy.context) if e[0] == "label"]
+        self.assertIn("Pose now: 0.0\u00b0, 45.0\u00b0", labels)
 
     def test_buttons_stay_put_as_keys_are_added(self):
         def before_keys(context):
