@@ -327,6 +327,17 @@ class SessionInBothHosts(t.unittest.TestCase):
         self.assertIn("'nothing' is not a bone of the armature", str(raised.exception))
         self.assertIn("upper, forearm", str(raised.exception))
 
+    def test_a_driver_that_is_no_longer_a_bone_is_reported(self):
+        rig = armature()
+        rig.data.bones["forearm"].name = "lower"
+        bpy.context.scene.frame_set(12)
+        message = self.addon.layers.error_of(self.src())
+        self.assertIn("layer 'elbow corrective' is driven by 'forearm'", message)
+        self.assertIn("the armature 'arm' has no bone 'forearm'", message)
+        rig.data.bones["lower"].name = "forearm"
+        bpy.context.scene.frame_set(13)
+        self.assertEqual(self.addon.layers.error_of(self.src()), "")
+
     def test_choose_drivers_and_radius_then_save_and_reopen(self):
         settings = self.src().pointanim
         self.assertEqual(bpy.ops.pointanim.stack_add(name="shoulder"), {"FINISHED"})

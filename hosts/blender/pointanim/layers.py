@@ -744,11 +744,10 @@ def read_pose(obj, state, depsgraph=None):
         raise LayerError(str(error)) from None
 
 
-def apply_pose(obj, state, depsgraph=None, rotations=None):
-    """Gives the stack the pose every later evaluation and edit reads (pa_layer_set_pose):
-    `rotations` (read_pose's) when given, else the armature's now. Returns the pose."""
-    if rotations is None:
-        rotations = read_pose(obj, state, depsgraph)
+def apply_pose(obj, state, depsgraph=None):
+    """Gives the stack the armature's pose now, which every later evaluation and edit reads
+    (pa_layer_set_pose). Returns the pose (None for a stack without pose layers)."""
+    rotations = read_pose(obj, state, depsgraph)
     if rotations is not None:
         state.layer.set_pose(rotations)
     return rotations

@@ -127,18 +127,10 @@ def current_pose(obj, layer, depsgraph=None):
             try:
                 r = bone_rotation(armature, name, evaluated)
             except PoseError as error:
-                raise PoseError(f"layer '{layer.stack_name(index)}' is driven by '{name}': {error}")
+                message = f"layer '{layer.stack_name(index)}' is driven by '{name}': {error}"
+                raise PoseError(message) from None
             rows.append((r.x, r.y, r.z, r.w))
     return np.array(rows, dtype=np.float32).reshape(-1, 4)
-
-
-def apply(obj, layer, depsgraph=None):
-    """Gives the stack the current pose (before an evaluation or an edit); returns it (None
-    without pose layers)."""
-    rotations = current_pose(obj, layer, depsgraph)
-    if rotations is not None:
-        layer.set_pose(rotations)
-    return rotations
 
 
 # ------------------------------------------------------------------ the glTF importer's frames

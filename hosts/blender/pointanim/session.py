@@ -353,7 +353,8 @@ class Sculptor:
         self.stroke = None
         self.picker.release(x, y)
         try:
-            layers.apply_pose(self.obj, self.state, rotations=rotations)
+            if rotations is not None:
+                self.state.layer.set_pose(rotations)
             self.state.layer.apply_stroke(self.picker, frame, skinned)
         except abi.PluginError as error:
             if error.status != abi.ERROR_INACTIVE_LAYER:
