@@ -327,6 +327,22 @@ class SessionInBothHosts(t.unittest.TestCase):
         self.assertIn("'nothing' is not a bone of the armature", str(raised.exception))
         self.assertIn("upper, forearm", str(raised.exception))
 
+    def test_onion_ghosts_have_the_pose_of_their_frame(self):
+        """In `unbend` the fix fades with the elbow: each ghost shows its own frame's pose."""
+        stack.play_clip("unbend")
+        source = self.src()
+        source.pointanim.onion_skin = True
+        source.pointanim.onion_count, source.pointanim.onion_step = 2, 4
+        bpy.context.scene.frame_set(12)
+        ghosts = self.addon.onion.compute(bpy.context, source)
+        self.assertEqual([g for g, _, _ in ghosts], [4, 8, 16, 20])
+        output = source.pointanim.output
+        for frame, _, positions in ghosts:
+            bpy.context.scene.frame_set(frame)
+            np.testing.assert_allclose(positions, t.evaluated_positions(output), atol=1e-5)
+        moved = [np.abs(p - ghosts[0][2]).max() for _, _, p in ghosts[1:]]
+        self.assertGreater(min(moved), 1e-3)
+
     def test_a_driver_that_is_no_longer_a_bone_is_reported(self):
         rig = armature()
         rig.data.bones["forearm"].name = "lower"
