@@ -1,6 +1,7 @@
 // Layer set-up and evaluation: displayed = skinned + M(frame) * interpolate(keys, frame), with
 // frames built only where the interpolated offsets are non-empty (docs/performance.md).
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <bit>
 #include <cstdint>
@@ -91,8 +92,36 @@ bool same_vertices(const spline::KeyTrack& track, const spline::KeyTrack::Weight
   return true;
 }
 
-// out[e] = sum over the terms of weight * value[e], in double, in key order, rounded once (the
-// arithmetic of KeyTrack::evaluate_into); each entry written by one task only.
+// out[e] = sum over the terms of weight * values[t][e], in double, in term order, rounded once
+// (the arithmetic of KeyTrack::evaluate_into); each entry written by one task only. Each block of
+// entries takes one sweep per term over flat float arrays into double partial sums that stay in
+// cache: loops the compiler vectorises, and each term's array read once, in order.
+void sum_terms(std::span<const Vec3* const> values, std::span<const double> weights,
+               std::span<Vec3> out) {
+  static_assert(sizeof(Vec3) == 3 * sizeof(float));
+  constexpr size_t block = 4096;  // entries: 96 KB of partial sums
+  const size_t terms = values.size();
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, out.size(), 2 * block),
+      [&](const tbb::blocked_range<size_t>& range) {
+        std::array<double, 3 * block> sums;
+        for (size_t begin = range.begin(); begin < range.end(); begin += block) {
+          const size_t floats = 3 * (std::min(range.end(), begin + block) - begin);
+          std::fill_n(sums.data(), floats, 0.0);
+          for (size_t t = 0; t < terms; ++t) {
+            const float* in = &values[t][begin].x;
+            const double w = weights[t];
+            for (size_t i = 0; i < floats; ++i)
+              sums[i] += w * static_cast<double>(in[i]);
+          }
+          float* result = &out[begin].x;
+          for (size_t i = 0; i < floats; ++i)
+            result[i] = static_cast<float>(sums[i]);
+        }
+      },
+      tbb::static_partitioner());
+}
+
 void weighted_sum(const spline::KeyTrack& track, const spline::KeyTrack::Weights& weights,
                   std::span<Vec3> out) {
   const Vec3* values[4] = {};
@@ -101,18 +130,7 @@ void weighted_sum(const spline::KeyTrack& track, const spline::KeyTrack::Weights
     values[t] = track.keys()[weights.terms[t].key_index].offsets.values.data();
     w[t] = weights.terms[t].weight;
   }
-  const uint32_t count = weights.count;
-  tbb::parallel_for(
-      tbb::blocked_range<size_t>(0, out.size(), 8192),
-      [&](const tbb::blocked_range<size_t>& range) {
-        for (size_t e = range.begin(); e != range.end(); ++e) {
-          glm::dvec3 sum(0.0);
-          for (uint32_t t = 0; t < count; ++t)
-            sum += w[t] * glm::dvec3(values[t][e]);
-          out[e] = Vec3(sum);
-        }
-      },
-      tbb::static_partitioner());
+  sum_terms(std::span(values, weights.count), std::span(w, weights.count), out);
 }
 
 bool ranges_overlap(const void* a, const void* b, size_t bytes) {
@@ -173,7 +191,6 @@ OffsetsView pose_interpolated(const StackLayer& layer, std::span<const Quat> lay
             std::equal(first.vertices.begin(), first.vertices.end(), other.vertices.begin()));
   }
   if (same) {
-    // The terms' arrays and weights hoisted into locals, so that the loop streams them.
     std::vector<const Vec3*> values(used.size());
     std::vector<double> w(used.size());
     for (size_t u = 0; u < used.size(); ++u) {
@@ -181,21 +198,7 @@ OffsetsView pose_interpolated(const StackLayer& layer, std::span<const Quat> lay
       w[u] = c[used[u]];
     }
     storage.values.resize(first.size());
-    Vec3* out = storage.values.data();
-    const size_t terms = used.size();
-    tbb::parallel_for(
-        tbb::blocked_range<size_t>(0, first.size(), 8192),
-        [&](const tbb::blocked_range<size_t>& range) {
-          const Vec3* const* in = values.data();
-          const double* weight = w.data();
-          for (size_t e = range.begin(); e != range.end(); ++e) {
-            glm::dvec3 sum(0.0);
-            for (size_t u = 0; u < terms; ++u)
-              sum += weight[u] * glm::dvec3(in[u][e]);
-            out[e] = Vec3(sum);
-          }
-        },
-        tbb::static_partitioner());
+    sum_terms(values, w, storage.values);
     return {first.vertices, storage.values};
   }
   std::vector<uint32_t> vertices;
