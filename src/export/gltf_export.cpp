@@ -16,6 +16,7 @@
 #include <tiny_gltf.h>
 
 #include <pointanim/exporter.hpp>
+#include <pointanim/gltf_model.hpp>
 #include <pointanim/io.hpp>
 #include <pointanim/mesh.hpp>
 
@@ -29,17 +30,6 @@ using detail::Target;
 
 [[noreturn]] void fail(const std::string& file, const std::string& what) {
   throw io::InputError(file + ": " + what);
-}
-
-// Images are not decoded: an image given by a URI (data or file) keeps its encoded bytes, so
-// that the writer can move them into the binary chunk; images in buffer views stay there.
-bool keep_encoded_image(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
-                        const unsigned char* bytes, int size, void*) {
-  if (image->bufferView < 0 && bytes != nullptr && size > 0) {
-    image->image.assign(bytes, bytes + size);
-    image->as_is = true;
-  }
-  return true;
 }
 
 // Every image reaches the file as a buffer view or its URI: nothing is re-encoded.
@@ -520,27 +510,6 @@ class GlbWriter {
   BinaryChunk chunk_;
 };
 
-tinygltf::Model load_model(const std::filesystem::path& path) {
-  const std::string file = path.string();
-  const std::string bytes = io::read_file(path);
-  const bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
-  tinygltf::TinyGLTF loader;
-  loader.SetImageLoader(keep_encoded_image, nullptr);
-  tinygltf::Model model;
-  std::string error, warning;
-  const std::string base_dir =
-      path.parent_path().empty() ? std::string(".") : path.parent_path().string();
-  const bool loaded =
-      binary ? loader.LoadBinaryFromMemory(&model, &error, &warning,
-                                           reinterpret_cast<const unsigned char*>(bytes.data()),
-                                           static_cast<unsigned int>(bytes.size()), base_dir)
-             : loader.LoadASCIIFromString(&model, &error, &warning, bytes.data(),
-                                          static_cast<unsigned int>(bytes.size()), base_dir);
-  if (!loaded)
-    fail(file, "not a valid glTF file: " + error);
-  return model;
-}
-
 std::vector<char> glb_bytes(tinygltf::Model& model) {
   tinygltf::TinyGLTF writer;
   writer.SetImageWriter(keep_image_uri, nullptr);
@@ -609,7 +578,8 @@ Result export_gltf(const deformer::Layer& layer, const std::filesystem::path& sc
   detail::Fit fit = detail::fit_morph_targets(layer, scene, clips, options.fps, options.tolerance);
   Result result;
   result.report = std::move(fit.report);
-  tinygltf::Model model = load_model(scene_path);
+  // The document again, images kept encoded so that the file can embed them.
+  tinygltf::Model model = io::load_gltf_model(scene_path, io::GltfImages::keep_encoded).model;
   GlbWriter(model, scene, file).write(fit, clips, options.fps, result.report);
   result.glb = glb_bytes(model);
   result.report.file_bytes = result.glb.size();

@@ -13,6 +13,8 @@
 
 #include <tiny_gltf.h>
 
+#include <pointanim/gltf_model.hpp>
+
 #include "gltf_accessor.hpp"
 #include "json_depth.hpp"
 #include "scene_loaders.hpp"
@@ -79,9 +81,20 @@ std::string_view glb_json(const std::string& file, std::string_view bytes) {
   return bytes.substr(20, json_length);
 }
 
-// Images are never decoded: only geometry and animation matter here.
+// Images are never decoded: only geometry and animation matter to a scene.
 bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, int,
                 const unsigned char*, int, void*) {
+  return true;
+}
+
+// Images are not decoded either: an image given by a URI (data or file) keeps its encoded bytes,
+// so that a writer can move them into a binary chunk; images in buffer views stay there.
+bool keep_encoded_image(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
+                        const unsigned char* bytes, int size, void*) {
+  if (image->bufferView < 0 && bytes != nullptr && size > 0) {
+    image->image.assign(bytes, bytes + size);
+    image->as_is = true;
+  }
   return true;
 }
 
@@ -615,6 +628,19 @@ class GltfSceneBuilder {
 }  // namespace
 
 Scene load_gltf(const std::filesystem::path& path) {
+  GltfModel loaded = load_gltf_model(path, GltfImages::skip);
+  Scene scene = GltfSceneBuilder(loaded.model, path.string()).build();
+  for (std::string& note : loaded.notes)
+    scene.notes.push_back(std::move(note));
+  return scene;
+}
+
+}  // namespace pa::io::detail
+
+namespace pa::io {
+
+GltfModel load_gltf_model(const std::filesystem::path& path, GltfImages images) {
+  using namespace detail;
   const std::string file = path.string();
   const std::string bytes = read_file(path);
   const bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
@@ -639,16 +665,16 @@ Scene load_gltf(const std::filesystem::path& path) {
                      " levels");
 
   tinygltf::TinyGLTF loader;
-  loader.SetImageLoader(skip_image, nullptr);
-  tinygltf::Model model;
+  loader.SetImageLoader(images == GltfImages::skip ? skip_image : keep_encoded_image, nullptr);
+  GltfModel out;
   std::string error, warning;
   const std::string base_dir =
       path.parent_path().empty() ? std::string(".") : path.parent_path().string();
   const bool loaded =
-      binary ? loader.LoadBinaryFromMemory(&model, &error, &warning,
+      binary ? loader.LoadBinaryFromMemory(&out.model, &error, &warning,
                                            reinterpret_cast<const unsigned char*>(bytes.data()),
                                            static_cast<unsigned int>(bytes.size()), base_dir)
-             : loader.LoadASCIIFromString(&model, &error, &warning, bytes.data(),
+             : loader.LoadASCIIFromString(&out.model, &error, &warning, bytes.data(),
                                           static_cast<unsigned int>(bytes.size()), base_dir);
   if (!loaded) {
     std::string message =
@@ -657,12 +683,11 @@ Scene load_gltf(const std::filesystem::path& path) {
       message += " (tinygltf warnings: " + trimmed(warning) + ")";
     throw InputError(message);
   }
-  Scene scene = GltfSceneBuilder(model, file).build();
   if (!trimmed(error).empty())
-    scene.notes.push_back("tinygltf: " + trimmed(error));
+    out.notes.push_back("tinygltf: " + trimmed(error));
   if (!trimmed(warning).empty())
-    scene.notes.push_back("tinygltf: " + trimmed(warning));
-  return scene;
+    out.notes.push_back("tinygltf: " + trimmed(warning));
+  return out;
 }
 
-}  // namespace pa::io::detail
+}  // namespace pa::io
