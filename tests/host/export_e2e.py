@@ -8,65 +8,24 @@ usage: export_e2e.py --exe PATH/pointanim --source-dir REPO CASE
 
 Standard library only (the Khronos validator runs in gltf_validator_e2e.py).
 """
-import argparse
 import base64
 import json
 import os
-import shutil
 import struct
-import subprocess
 import sys
-import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import gltf_playback  # noqa: E402
 import host_e2e  # noqa: E402  (session helpers: camera, move strokes)
+import e2e_harness  # noqa: E402
+from e2e_harness import check, read, repo, tmp, write_json  # noqa: E402
 
-ARGS = None
-CASES = {}
-
-
-def case(function):
-    CASES[function.__name__] = function
-    return function
-
-
-class Failure(Exception):
-    pass
-
-
-def check(condition, message):
-    if not condition:
-        raise Failure(message)
+CASES, case = e2e_harness.case_table()
 
 
 def pointanim(*argv, expect=0):
-    argv = [str(a) for a in argv]
-    done = subprocess.run([ARGS.exe] + argv, capture_output=True, text=True, timeout=900)
-    if expect is not None and done.returncode != expect:
-        raise Failure('pointanim %s -> exit %d (expected %d)\nstdout: %s\nstderr: %s' % (
-            ' '.join(argv), done.returncode, expect, done.stdout.strip(), done.stderr.strip()))
-    return done
-
-
-def repo(*parts):
-    return os.path.join(ARGS.source_dir, *parts)
-
-
-def tmp(name):
-    return os.path.join(ARGS.tmp, name)
-
-
-def read(path):
-    with open(path, 'rb') as f:
-        return f.read()
-
-
-def write_json(name, document):
-    path = tmp(name)
-    with open(path, 'w', encoding='utf-8') as f:
-        json.dump(document, f)
-    return path
+    # Exports of the real characters run longer than the host's other commands.
+    return e2e_harness.pointanim(*argv, expect=expect, timeout=900)
 
 
 def scene_info(scene):
@@ -588,23 +547,7 @@ def bad_input():
 
 
 def main():
-    global ARGS
-    parser = argparse.ArgumentParser()
-    parser.add_argument('--exe', required=True)
-    parser.add_argument('--source-dir', required=True)
-    parser.add_argument('case', choices=sorted(CASES))
-    ARGS = parser.parse_args()
-    host_e2e.ARGS = ARGS
-    ARGS.tmp = tempfile.mkdtemp(prefix='pa_export_%s_' % ARGS.case)
-    try:
-        CASES[ARGS.case]()
-    except (Failure, host_e2e.Failure) as failure:
-        print('FAILED %s: %s' % (ARGS.case, failure))
-        print('(files kept in %s)' % ARGS.tmp)
-        return 1
-    print('passed %s' % ARGS.case)
-    shutil.rmtree(ARGS.tmp, ignore_errors=True)
-    return 0
+    return e2e_harness.main(CASES, 'pa_export_', __doc__)
 
 
 if __name__ == '__main__':

@@ -21,6 +21,7 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import e2e_harness  # noqa: E402
 import export_e2e  # noqa: E402
 import host_e2e  # noqa: E402
 
@@ -78,7 +79,7 @@ def validate(script, modules, glb):
     done = subprocess.run(['node', script, modules, glb], capture_output=True, text=True,
                           timeout=600)
     if done.returncode != 0:
-        raise export_e2e.Failure('the validator failed on %s: %s' % (glb, done.stderr.strip()))
+        raise e2e_harness.Failure('the validator failed on %s: %s' % (glb, done.stderr.strip()))
     return json.loads(done.stdout)
 
 
@@ -101,8 +102,7 @@ def main():
     modules = os.path.join(args.cache, 'node_modules')
     script = os.path.join(os.path.dirname(os.path.abspath(__file__)), 'gltf_validator.js')
     args.tmp = tempfile.mkdtemp(prefix='pa_export_validator_')
-    export_e2e.ARGS = args
-    host_e2e.ARGS = args
+    e2e_harness.use(args)
     failed = False
     try:
         files = list(exported_files())
@@ -129,7 +129,7 @@ def main():
                     first.get('pointer', ''), first['message']))
             if issues['numErrors'] != 0 or errors:
                 failed = True
-    except (export_e2e.Failure, host_e2e.Failure) as failure:
+    except e2e_harness.Failure as failure:
         print('FAILED: %s' % failure)
         failed = True
     if failed:

@@ -7,7 +7,6 @@ Every CASE runs the built executable as a user would (subprocess, no shell) and 
 status, stderr, and the bytes of what it wrote. Registered one ctest per case by
 tests/host/CMakeLists.txt. Needs only the Python 3 standard library.
 """
-import argparse
 import base64
 import glob
 import json
@@ -20,72 +19,16 @@ import signal
 import struct
 import subprocess
 import sys
-import tempfile
 
-ARGS = None
-CASES = {}
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import e2e_harness  # noqa: E402
+from e2e_harness import (Failure, PromiseBroken, check, pointanim, read, repo,  # noqa: E402
+                         tmp, write_json)
 
-
-def case(function):
-    CASES[function.__name__] = function
-    return function
-
-
-class Failure(Exception):
-    pass
-
-
-def check(condition, message):
-    if not condition:
-        raise Failure(message)
-
-
-# ---------------------------------------------------------------- running the host
-
-
-class Run:
-    def __init__(self, argv, completed):
-        self.argv = argv
-        self.status = completed.returncode
-        self.stdout = completed.stdout
-        self.stderr = completed.stderr
-
-    def describe(self):
-        return 'pointanim %s -> exit %d\nstdout: %s\nstderr: %s' % (
-            ' '.join(self.argv), self.status, self.stdout.strip(), self.stderr.strip())
-
-
-def pointanim(*argv, expect=0):
-    argv = [str(a) for a in argv]
-    completed = subprocess.run([ARGS.exe] + argv, capture_output=True, text=True, timeout=300)
-    run = Run(argv, completed)
-    if expect is not None and run.status != expect:
-        raise Failure('expected exit %d\n%s' % (expect, run.describe()))
-    return run
-
-
-def repo(*parts):
-    return os.path.join(ARGS.source_dir, *parts)
-
+CASES, case = e2e_harness.case_table()
 
 ARM = None
 ELBOW_FIX = None
-
-
-def tmp(name):
-    return os.path.join(ARGS.tmp, name)
-
-
-def read(path):
-    with open(path, 'rb') as f:
-        return f.read()
-
-
-def write_json(name, document):
-    path = tmp(name)
-    with open(path, 'w') as f:
-        json.dump(document, f, indent=1)
-    return path
 
 
 # ---------------------------------------------------------------- caches (our own readers)
@@ -295,7 +238,7 @@ def replay_is_deterministic():
         check(first[name] == second[name], '%s differs between two identical runs' % name)
     # One CPU (oneTBB follows the affinity mask: one worker) against all of them.
     pc2 = tmp('one_cpu.pc2')
-    argv = ['taskset', '-c', '0', ARGS.exe, 'replay', ARM, ELBOW_FIX, '--pc2', pc2, '--frames', '40:48']
+    argv = ['taskset', '-c', '0', e2e_harness.ARGS.exe, 'replay', ARM, ELBOW_FIX, '--pc2', pc2, '--frames', '40:48']
     single = subprocess.run(argv, capture_output=True, text=True, timeout=300)
     check(single.returncode == 0, 'taskset run failed: %s' % single.stderr)
     check(read(pc2) == first['pc2'], 'the PC2 differs when the run is restricted to one CPU')
@@ -1016,16 +959,16 @@ def plugin_problems():
     argv = ['replay', ARM, ELBOW_FIX, '--pc2', outputs[0]]
     missing = tmp('nowhere/libpointanim.so')
     expect_bad_input(['--plugin', missing] + argv, outputs, missing)
-    incomplete = os.path.join(ARGS.fake_plugin_dir, 'libpa_fake_plugin_incomplete.so')
+    incomplete = os.path.join(e2e_harness.ARGS.fake_plugin_dir, 'libpa_fake_plugin_incomplete.so')
     expect_bad_input(['--plugin', incomplete] + argv, outputs, incomplete, 'pa_version_string')
-    other_abi = os.path.join(ARGS.fake_plugin_dir, 'libpa_fake_plugin_abi999.so')
+    other_abi = os.path.join(e2e_harness.ARGS.fake_plugin_dir, 'libpa_fake_plugin_abi999.so')
     expect_bad_input(['--plugin', other_abi] + argv, outputs, other_abi, '999')
     expect_bad_input(['bake', ARM, tmp('whatever.json'), '--plugin', missing, '--pc2', outputs[0]],
                      outputs, missing)
     # A copied executable without the plugin beside it.
     lonely = tmp('lonely')
     os.makedirs(lonely, exist_ok=True)
-    shutil.copy(ARGS.exe, os.path.join(lonely, 'pointanim'))
+    shutil.copy(e2e_harness.ARGS.exe, os.path.join(lonely, 'pointanim'))
     run = subprocess.run([os.path.join(lonely, 'pointanim')] + argv, capture_output=True, text=True)
     check(run.returncode == 2 and os.path.join(lonely, 'libpointanim.so') in run.stderr,
           'copied executable without the plugin: exit %d, %s' % (run.returncode, run.stderr))
@@ -1043,7 +986,7 @@ def bad_options():
                           (['--frames', 'a:b'], '--frames'),
                           (['--animation', '7'], '7'), (['--animation', 'nosuch'], 'nosuch'),
                           (['--pc2', tmp('no/such/folder/x.pc2')], 'no/such/folder'),
-                          (['--mdd', ARGS.tmp], '--mdd'),
+                          (['--mdd', e2e_harness.ARGS.tmp], '--mdd'),
                           (['--keys', tmp('no/such/folder/x.json')], '--keys')):
         expect_bad_input(['replay', ARM, ELBOW_FIX, '--pc2', out] + extra if extra[0] != '--pc2'
                          else ['replay', ARM, ELBOW_FIX] + extra, [out], needle)
@@ -1072,7 +1015,7 @@ def failed_run_keeps_existing_output():
         for name, path in keep.items():
             with open(path) as f:
                 check(f.read() == 'precious %s\n' % name, '%s was changed by %s' % (path, argv))
-    leftovers = [n for n in os.listdir(ARGS.tmp) if n.startswith('keep.') and n not in
+    leftovers = [n for n in os.listdir(e2e_harness.ARGS.tmp) if n.startswith('keep.') and n not in
                  ('keep.pc2', 'keep.mdd', 'keep.layer.json')]
     check(not leftovers, 'temporary files left behind: %s' % leftovers)
 
@@ -1090,10 +1033,7 @@ def file_size_limit(size):
 
 
 def pointanim_limited(argv, size):
-    argv = [str(a) for a in argv]
-    completed = subprocess.run([ARGS.exe] + argv, capture_output=True, text=True, timeout=300,
-                               preexec_fn=file_size_limit(size))
-    return Run(argv, completed)
+    return pointanim(*argv, expect=None, preexec_fn=file_size_limit(size))
 
 
 def snapshot(folder):
@@ -1180,10 +1120,6 @@ def interrupt_one(index, what, argv, is_folder):
               (what, relative, len(after.get(relative, b''))))
     print('%-16s failed at %d of %d bytes: old bytes intact, nothing left behind (%s)' %
           (what, limit, smallest, errors[0].split(': ', 2)[-1]))
-
-
-class PromiseBroken(Failure):
-    """What a case checks does not hold (as opposed to a set-up that went wrong)."""
 
 
 @case
@@ -1287,48 +1223,22 @@ def version():
           'ABI %s' % abi in run.stdout, run.describe())
     check('unavailable' not in run.stdout, 'the built plugin did not load: %s' % run.stdout)
     # The host reaches the plugin only through dlopen: it must not be linked against it.
-    dynamic = subprocess.run(['readelf', '-d', ARGS.exe], capture_output=True, text=True, check=True)
+    dynamic = subprocess.run(['readelf', '-d', e2e_harness.ARGS.exe], capture_output=True, text=True, check=True)
     needed = [l for l in dynamic.stdout.splitlines() if '(NEEDED)' in l]
     check(needed and not any('libpointanim' in l for l in needed),
           'pointanim links the plugin: %s' % needed)
 
 
 def main():
-    global ARGS, ARM, ELBOW_FIX
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('--exe', required=True)
-    parser.add_argument('--source-dir', required=True)
-    parser.add_argument('--fake-plugin-dir', required=True)
-    parser.add_argument('case', choices=sorted(CASES))
-    parser.add_argument('--known-failure', metavar='WHY',
-                        help='the promise the case checks is known not to hold today: its '
-                        'breaking passes, loudly, and its holding fails, so that the mark is '
-                        'removed when it is fixed; any other failure still fails')
-    ARGS = parser.parse_args()
-    ARM = repo('sample_scenes', 'arm', 'arm.gltf')
-    ELBOW_FIX = repo('sample_scenes', 'arm', 'sessions', 'elbow_fix.json')
-    ARGS.tmp = tempfile.mkdtemp(prefix='pa_host_%s_' % ARGS.case)
-    try:
-        CASES[ARGS.case]()
-    except PromiseBroken as failure:
-        if not ARGS.known_failure:
-            print('FAILED %s: %s' % (ARGS.case, failure))
-            print('(files kept in %s)' % ARGS.tmp)
-            return 1
-        print('KNOWN FAILURE %s (%s): %s' % (ARGS.case, ARGS.known_failure, failure))
-    except Failure as failure:
-        print('FAILED %s: %s' % (ARGS.case, failure))
-        print('(files kept in %s)' % ARGS.tmp)
-        return 1
-    else:
-        if ARGS.known_failure:
-            print('FAILED %s: marked as a known failure (%s) but it now holds: remove '
-                  '--known-failure from its ctest in tests/host/CMakeLists.txt' %
-                  (ARGS.case, ARGS.known_failure))
-            return 1
-        print('passed %s' % ARGS.case)
-    shutil.rmtree(ARGS.tmp, ignore_errors=True)
-    return 0
+    def add_arguments(parser):
+        parser.add_argument('--fake-plugin-dir', required=True)
+
+    def before():
+        global ARM, ELBOW_FIX
+        ARM = repo('sample_scenes', 'arm', 'arm.gltf')
+        ELBOW_FIX = repo('sample_scenes', 'arm', 'sessions', 'elbow_fix.json')
+
+    return e2e_harness.main(CASES, 'pa_host_', __doc__, add_arguments, before)
 
 
 if __name__ == '__main__':
