@@ -38,7 +38,7 @@ struct ClipReport {
 
 struct Report {
   uint32_t existing_targets = 0;  // morph targets the mesh already had (kept, first)
-  uint32_t key_targets = 0;       // one per key of the stack's active time layers
+  uint32_t key_targets = 0;       // one per key of the stack's active layers (time or pose)
   uint32_t residual_targets = 0;  // added where the key targets' error was largest
   // Of those, targets stored twice so that every weight is in [0, 1] (players such as Blender
   // clamp weights): the negated copy takes a target's negative weights.
@@ -76,9 +76,9 @@ struct Result {
 
 // Exports `layer` (bound to the scene's rest positions, as bake binds it) on the glTF scene at
 // `scene_path`; throws io::InputError naming the file or option for bad input (not a skinned glTF,
-// unreadable, a bad tolerance or fps) and deformer::LayerError for a layer that does not fit it
-// (topology_mismatch: another mesh; not_bound; invalid_argument: an animation index past the
-// scene's, a pose-driven layer).
+// unreadable, a bad tolerance or fps, a pose layer driven by a joint the scene's skin lacks) and
+// deformer::LayerError for a layer that does not fit it (topology_mismatch: another mesh;
+// not_bound; invalid_argument: an animation index past the scene's).
 Result export_gltf(const deformer::Layer& layer, const std::filesystem::path& scene_path,
                    const Options& options);
 

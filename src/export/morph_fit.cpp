@@ -2,8 +2,9 @@
 // position, so a pre-skin delta d shows as A_v(f) d after skinning (A_v: the linear part of the
 // vertex's blended joint matrix); the exact pre-skin delta at frame f is A_v(f)^-1 (bake - skin).
 // One target per key starts the fit (its weight the key's interpolation basis times the layer's
-// weight); because the offset lives in the deformed tangent frame, a key's pre-skin delta changes
-// from frame to frame, and residual targets take up that difference where it is largest.
+// weight, or for a pose layer the key's RBF coefficient at the frame's pose times the weight);
+// because the offset lives in the deformed tangent frame, a key's pre-skin delta changes from
+// frame to frame, and residual targets take up that difference where it is largest.
 #include "morph_fit.hpp"
 
 #include <algorithm>
@@ -23,6 +24,7 @@
 namespace pa::exporter::detail {
 namespace {
 
+using deformer::Quat;
 using glm::dmat3;
 using glm::dvec3;
 
@@ -104,6 +106,7 @@ class MorphFitter {
   Fit run(std::optional<double> tolerance) {
     collect_layers();
     collect_frames();
+    collect_poses();
     evaluate_frames();
     report_.tolerance = tolerance.value_or(default_tolerance_fraction * report_.size);
     report_.key_frame_tolerance = key_frame_tolerance_fraction * report_.size;
@@ -122,31 +125,43 @@ class MorphFitter {
   }
 
  private:
-  // The layers that show (active, time-driven, with keys); a pose layer stops the export.
+  // The layers that show (active, with keys), the frames of time layers' keys and the nodes of
+  // every pose layer's drivers (in the order of the stack's pose, as the host gives it to bake).
   void collect_layers() {
     bool every_layer_steps = true;
     for (size_t l = 0; l < layer_.layer_count(); ++l) {
       const deformer::StackLayer& stacked = layer_.stack_layer(l);
       switch (stacked.driver) {
         case deformer::Driver::time:
+          for (const spline::Key& key : stacked.track.keys())
+            key_frames_.push_back(key.frame);
           break;
-        default:
-          // A pose layer would add a target per pose key with its RBF weight at each frame's
-          // pose; this build exports time layers only.
-          throw deformer::LayerError(deformer::LayerError::Kind::invalid_argument,
-                                     "layer '" + stacked.name +
-                                         "' is pose-driven: export supports time-driven layers "
-                                         "only");
+        case deformer::Driver::pose:
+          for (const std::string& joint : stacked.drivers)
+            driver_nodes_.push_back(driver_node(stacked, joint));
+          break;
       }
-      for (const spline::Key& key : stacked.track.keys())
-        key_frames_.push_back(key.frame);
       if (!layer_.is_active(l) || stacked.track.empty())
         continue;
       shown_.push_back(l);
-      every_layer_steps = every_layer_steps && stacked.interpolation == spline::Interpolation::step;
+      // A pose layer's weights follow the pose, which moves between frames: never STEP.
+      every_layer_steps = every_layer_steps && !stacked.is_pose_driven() &&
+                          stacked.interpolation == spline::Interpolation::step;
     }
     report_.step_weights = !shown_.empty() && every_layer_steps;
     std::sort(key_frames_.begin(), key_frames_.end());
+  }
+
+  uint32_t driver_node(const deformer::StackLayer& stacked, const std::string& joint) const {
+    if (const std::optional<uint32_t> node = io::find_skin_joint(scene_, joint))
+      return *node;
+    std::string joints;
+    if (scene_.skin)
+      for (const uint32_t j : scene_.skin->joints)
+        if (j < scene_.nodes.size())
+          joints += (joints.empty() ? "" : ", ") + scene_.nodes[j].name;
+    throw io::InputError(scene_.source + ": layer '" + stacked.name + "' is driven by '" + joint +
+                         "', which is not a joint of its skin (joints: " + joints + ")");
   }
 
   void collect_frames() {
@@ -155,6 +170,43 @@ class MorphFitter {
         frames_.push_back(
             {c, f, std::binary_search(key_frames_.begin(), key_frames_.end(), f), 0.0});
     report_.frames = static_cast<uint32_t>(frames_.size());
+  }
+
+  // The stack's pose at every exported frame, as the reference host gives it to bake: each
+  // driver's rotation relative to its rest (io::rotation_from_rest) rounded to float32. A frame
+  // whose pose is within pose_match_distance of a shown pose key's (where a stroke would edit
+  // that key) is a key frame: the clip reaches the key's pose there.
+  void collect_poses() {
+    const size_t p = driver_nodes_.size();
+    poses_.assign(frames_.size() * p, Quat(1.0f, 0.0f, 0.0f, 0.0f));
+    for (size_t i = 0; i < frames_.size(); ++i)
+      for (size_t d = 0; d < p; ++d) {
+        const glm::dvec4 r = io::rotation_from_rest(scene_, driver_nodes_[d],
+                                                    animation_of(scene_, clips_[frames_[i].clip]),
+                                                    time_of(frames_[i].frame));
+        poses_[i * p + d] = Quat(static_cast<float>(r.w), static_cast<float>(r.x),
+                                 static_cast<float>(r.y), static_cast<float>(r.z));
+      }
+    for (const size_t l : shown_) {
+      const deformer::StackLayer& stacked = layer_.stack_layer(l);
+      if (!stacked.is_pose_driven())
+        continue;
+      for (size_t k = 0; k < stacked.track.keys().size(); ++k)
+        for (size_t i = 0; i < frames_.size(); ++i)
+          if (deformer::pose_distance(layer_pose(i, l), stacked.key_pose(k)) <=
+              deformer::pose_match_distance)
+            frames_[i].key_frame = true;
+    }
+  }
+
+  std::span<const Quat> stack_pose(size_t slot) const {
+    const size_t p = driver_nodes_.size();
+    return std::span<const Quat>(poses_).subspan(slot * p, p);
+  }
+
+  // Layer l's part of the stack's pose at a frame (its drivers' rotations).
+  std::span<const Quat> layer_pose(size_t slot, size_t l) const {
+    return stack_pose(slot).subspan(layer_.pose_offset(l), layer_.stack_layer(l).drivers.size());
   }
 
   double time_of(int32_t frame) const { return static_cast<double>(frame) / fps_; }
@@ -167,7 +219,7 @@ class MorphFitter {
     for (size_t i = 0; i < frames_.size(); ++i) {
       const FrameSlot& slot = frames_[i];
       io::skin(scene_, animation_of(scene_, clips_[slot.clip]), time_of(slot.frame), skinned);
-      layer_.evaluate(slot.frame, skinned, displayed);
+      layer_.evaluate(slot.frame, skinned, displayed, stack_pose(i));
       dvec3 low(std::numeric_limits<double>::max()), high(std::numeric_limits<double>::lowest());
       for (uint32_t v = 0; v < n; ++v) {
         low = glm::min(low, dvec3(skinned[v]));
@@ -243,9 +295,24 @@ class MorphFitter {
     }
   }
 
-  // The frame a key's delta is taken at: its own in the first clip that has it, else the
-  // nearest frame of the first clip.
-  std::pair<size_t, int32_t> reference_frame(int32_t key_frame) const {
+  // The frame a key's delta is taken at. A time key: its own in the first clip that has it, else
+  // the nearest frame of the first clip. A pose key: the first exported frame whose pose is
+  // nearest the key's (the key's own where a clip reaches it).
+  std::pair<size_t, int32_t> reference_frame(size_t l, size_t key_index) const {
+    const deformer::StackLayer& stacked = layer_.stack_layer(l);
+    if (stacked.is_pose_driven()) {
+      size_t nearest = 0;
+      double distance = std::numeric_limits<double>::infinity();
+      for (size_t i = 0; i < frames_.size(); ++i) {
+        const double d = deformer::pose_distance(layer_pose(i, l), stacked.key_pose(key_index));
+        if (d < distance) {
+          distance = d;
+          nearest = i;
+        }
+      }
+      return {frames_[nearest].clip, frames_[nearest].frame};
+    }
+    const int32_t key_frame = stacked.track.keys()[key_index].frame;
     for (size_t c = 0; c < clips_.size(); ++c)
       if (key_frame >= 0 && key_frame <= clips_[c].last_frame)
         return {c, key_frame};
@@ -263,7 +330,7 @@ class MorphFitter {
       const auto keys = stacked.track.keys();
       const size_t first_target = targets_.size();
       for (size_t k = 0; k < keys.size(); ++k) {
-        const auto where = reference_frame(keys[k].frame);
+        const auto where = reference_frame(l, k);
         if (posed != where) {
           io::skin(scene_, animation_of(scene_, clips_[where.first]), time_of(where.second),
                    skinned);
@@ -294,15 +361,26 @@ class MorphFitter {
           target.weights[c].assign(static_cast<size_t>(clips_[c].last_frame) + 1, 0.0f);
         targets_.push_back(std::move(target));
       }
-      // The weight curves: the layer's weight times each key's basis, per frame.
-      for (const FrameSlot& slot : frames_) {
+      // The weight curves: the layer's weight times each key's basis (time) or RBF coefficient
+      // at the frame's pose (pose), per frame.
+      std::vector<double> coefficients(keys.size());
+      for (size_t i = 0; i < frames_.size(); ++i) {
+        const FrameSlot& slot = frames_[i];
         const double frame = slot.frame;
         const double weight = stacked.weight_at(frame);
+        const auto add = [&](size_t key_index, double basis) {
+          targets_[first_target + key_index].weights[slot.clip][static_cast<size_t>(slot.frame)] +=
+              static_cast<float>(weight * basis);
+        };
+        if (stacked.is_pose_driven()) {
+          stacked.interpolator.coefficients(layer_pose(i, l), coefficients);
+          for (size_t k = 0; k < keys.size(); ++k)
+            add(k, coefficients[k]);
+          continue;
+        }
         const spline::KeyTrack::Weights basis = stacked.track.weights(frame, stacked.interpolation);
         for (uint32_t t = 0; t < basis.count; ++t)
-          targets_[first_target + basis.terms[t].key_index]
-              .weights[slot.clip][static_cast<size_t>(slot.frame)] +=
-              static_cast<float>(weight * basis.terms[t].weight);
+          add(basis.terms[t].key_index, basis.terms[t].weight);
       }
     }
     report_.key_targets = static_cast<uint32_t>(targets_.size());
@@ -523,7 +601,9 @@ class MorphFitter {
   const std::vector<Clip>& clips_;
   double fps_;
   std::vector<size_t> shown_;
-  std::vector<int32_t> key_frames_;
+  std::vector<int32_t> key_frames_;     // of time layers
+  std::vector<uint32_t> driver_nodes_;  // per rotation of the stack's pose
+  std::vector<Quat> poses_;             // [frame][driver]
   std::vector<FrameSlot> frames_;
   std::vector<std::vector<std::pair<uint32_t, dvec3>>> offsets_;  // per frame, non-zero only
   std::vector<uint32_t> support_;

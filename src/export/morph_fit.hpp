@@ -37,9 +37,10 @@ struct Fit {
 
 // Fits targets to the stack `layer` (bound to `scene`'s rest positions) over `clips` at `fps`,
 // adding residual targets until every frame is within `tolerance` (nullopt: the default fraction
-// of the size) and every key frame within key_frame_tolerance_fraction of the size. Throws
-// deformer::LayerError(invalid_argument) for a pose-driven layer, io::InputError for a tolerance
-// or fps that is not positive and finite.
+// of the size) and every key frame (a time key's frame, a frame at a pose key's pose) within
+// key_frame_tolerance_fraction of the size. Pose layers are posed per frame as the reference
+// host poses them for bake. Throws io::InputError for a tolerance or fps that is not positive
+// and finite, or a pose layer's driver that is not a joint of the scene's skin.
 Fit fit_morph_targets(const deformer::Layer& layer, const io::Scene& scene,
                       const std::vector<Clip>& clips, double fps, std::optional<double> tolerance);
 

@@ -89,6 +89,7 @@ foreach(case IN ITEMS arm_matches_bake tighter_tolerance_adds_targets
                       stack_with_weights_and_step_layer cesium_man_matches_bake
                       fox_every_clip_matches_bake chosen_clip_only existing_morph_targets_are_kept
                       two_primitives_match_bake blender_reexport_and_simple_skin_match_bake
+                      pose_layer_matches_bake pose_layer_other_clip_only pose_and_time_layers
                       bad_input)
   add_test(NAME host.export.${case}
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/export_e2e.py

@@ -10,6 +10,7 @@ Standard library only (the Khronos validator runs in gltf_validator_e2e.py).
 """
 import base64
 import json
+import math
 import os
 import struct
 import sys
@@ -75,19 +76,75 @@ def largest_distance(a, b, skip=()):
     return worst, where
 
 
-def key_frames(stack):
+def stack_document(stack):
     with open(stack, encoding='utf-8') as f:
-        document = json.load(f)
-    return {key['frame'] for layer in document['layers'] for key in layer['keys']}
+        return json.load(f)
+
+
+def shown_layers(document):
+    """The layers bake shows: not muted, and solo when any layer is."""
+    layers = [layer for layer in document['layers'] if not layer.get('mute')]
+    solo = [layer for layer in layers if layer.get('solo')]
+    return solo or layers
+
+
+def key_frames(stack):
+    """The frames of the time layers' keys (a pose key's frame only names it)."""
+    return {key['frame'] for layer in stack_document(stack)['layers']
+            if layer.get('driver', 'time') == 'time' for key in layer['keys']}
+
+
+def quaternion_product(a, b):
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return [aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz]
+
+
+def rotation_angle(a, b):
+    """The angle of the rotation between unit quaternions a and b (q and -q alike), as
+    4 atan2(|a - b|, |a + b|) with b on a's side: 2 acos(|a . b|) without its loss of digits
+    near 0 (docs/poses.md)."""
+    if sum(x * y for x, y in zip(a, b)) < 0.0:
+        b = [-x for x in b]
+    difference = math.sqrt(sum((x - y) ** 2 for x, y in zip(a, b)))
+    total = math.sqrt(sum((x + y) ** 2 for x, y in zip(a, b)))
+    return 4.0 * math.atan2(difference, total)
+
+
+def pose_key_frames(player, stack, animation, frame_count, fps=24.0):
+    """The frames of `animation` whose pose is within 1e-4 rad of a key pose of a shown pose
+    layer: the pose per driver is q_rest^-1 q, q the joint's rotation then as the player samples
+    it and q_rest its rotation in the file, two poses sqrt(sum of squared angles) apart
+    (docs/poses.md). Found here from the file, independently of the exporter."""
+    names = {node.get('name'): i for i, node in enumerate(player.nodes)}
+    channels = player.channels(animation)
+    out = set()
+    for layer in shown_layers(stack_document(stack)):
+        if layer.get('driver') != 'pose' or not layer['keys']:
+            continue
+        nodes = [names[joint] for joint in layer['drivers']]
+        rests = [player.nodes[n].get('rotation', [0.0, 0.0, 0.0, 1.0]) for n in nodes]
+        inverse_rests = [[-x, -y, -z, w] for x, y, z, w in (gltf_playback.unit(r) for r in rests)]
+        for f in range(frame_count):
+            pose = [quaternion_product(inverse, player.local_trs(channels, n, f / fps)['rotation'])
+                    for n, inverse in zip(nodes, inverse_rests)]
+            for key in layer['keys']:
+                distance = math.sqrt(sum(rotation_angle(p, q) ** 2
+                                         for p, q in zip(pose, key['pose'])))
+                if distance <= 1e-4:
+                    out.add(f)
+    return out
 
 
 def check_playback(scene, stack, name, glb, report, animations, fps=24.0):
     """Plays `glb` at every frame of each animation and compares with bake: within the reported
-    tolerance and, at key frames, within 1e-5 of the size (plus the float32 rounding of both
-    sides, 1e-7 of the size), at every vertex whose blended skin matrix is not near-singular at
-    that frame (the player finds those itself; there no pre-skin delta can reach every offset,
-    and the export reports them). Returns the player and the largest distances seen (regular
-    vertices, key frames, near-singular vertices)."""
+    tolerance and, at key frames (a time key's frame, a frame at a pose key's pose), within 1e-5
+    of the size (plus the float32 rounding of both sides, 1e-7 of the size), at every vertex
+    whose blended skin matrix is not near-singular at that frame (the player finds those
+    itself; there no pre-skin delta can reach every offset, and the export reports them). Returns the player and the largest distances seen (regular
+    vertices, key frames, near-singular vertices); the player also keeps, per animation, the
+    key frames it held to 1e-5 (`key_frames`)."""
     player = gltf_playback.Player(read(glb))
     # Players such as Blender clamp weights to [0, 1]: the new targets' weights stay inside.
     first = report['existing_targets']
@@ -99,12 +156,15 @@ def check_playback(scene, stack, name, glb, report, animations, fps=24.0):
                                                                       (k + 1) * width]]
         check(all(0.0 <= w <= 1.0 for w in ours), '%s: animation %d has weights outside [0, 1]: '
               '%g .. %g' % (name, animation, min(ours), max(ours)))
-    keyed = key_frames(stack)
+    time_keyed = key_frames(stack)
     size = report['size']
     slack = 1e-7 * size
     worst = worst_key = worst_singular = 0.0
+    player.key_frames = {}
     for animation in animations:
         baked = bake_frames(scene, stack, animation, name)
+        keyed = time_keyed | pose_key_frames(player, stack, animation, len(baked), fps)
+        player.key_frames[animation] = keyed
         for f in range(len(baked)):
             played = player.positions(animation, f / fps)
             singular = player.singular_vertices(animation, f / fps)
@@ -499,6 +559,96 @@ def blender_reexport_and_simple_skin_match_bake():
             report['max_regular_error'], report['tolerance'], report['file_bytes']))
 
 
+def arm_poses():
+    return repo('sample_scenes', 'arm_poses', 'arm_poses.gltf')
+
+
+def pose_stack(name, extra_events=()):
+    """The arm_poses session's stack (docs/poses.md, "One fix, two clips"): the elbow fix keyed
+    in clip bend at frame 48 (elbow at 90 degrees) on a layer driven by the forearm, plus
+    `extra_events`."""
+    with open(repo('sample_scenes', 'arm_poses', 'sessions', 'elbow_pose_fix.json'),
+              encoding='utf-8') as f:
+        events = json.load(f)['events'] + list(extra_events)
+    keys = tmp(name + '.stack.json')
+    pointanim('replay', arm_poses(), write_json(name + '.session.json', host_e2e.session(events)),
+              '--animation', 'bend', '--keys', keys)
+    return keys
+
+
+def check_pose_key_frames(player, expected):
+    """The frames the playback held to 1e-5, per animation, are `expected`: the time keys'
+    frames and the frames where the clip reaches the pose key's 90 degrees (bend at 48, unbend
+    at 0, hold at every frame)."""
+    for animation, frames in expected.items():
+        check(player.key_frames[animation] == frames,
+              'animation %d: frames at the key pose %s, expected %s' % (
+                  animation, sorted(player.key_frames[animation]), sorted(frames)))
+
+
+@case
+def pose_layer_matches_bake():
+    """A pose layer keyed in one clip: a target for its key, weighted by the RBF at each frame's
+    pose, plays back as bake shows it in every clip, the clips that reach the key's pose (unbend
+    at frame 0, hold throughout) to 1e-5 of the size there."""
+    scene = arm_poses()
+    stack = pose_stack('pose')
+    glb, report = export(scene, stack, 'pose')
+    check_report(report)
+    check(report['clips'] == 3 and report['key_targets'] == 1,
+          'three clips, one pose key: %s' % report)
+    check(report['weights_interpolation'] == 'LINEAR', 'pose weights are LINEAR: %s' % report)
+    player, worst, worst_key = check_playback(scene, stack, 'pose', glb, report, [0, 1, 2])
+    check_pose_key_frames(player, {0: {48}, 1: {0}, 2: set(range(49))})
+    check_scene_kept(scene, glb)
+    # The fix shows in unbend and hold, which it was not keyed in: the weights follow the pose.
+    for animation in (1, 2):
+        channel = player.channels(animation)[(player.node, 'weights')]
+        check(max(channel[1]) > 0.5, 'animation %d does not weight the pose key: %s' % (
+            animation, max(channel[1])))
+    print('arm_poses: %d targets (%d key, %d residual, %d negated copies), playback error %.3g '
+          '(tolerance %.3g), at the key pose %.3g (bound %.3g), %d bytes' % (
+              report['targets'], report['key_targets'], report['residual_targets'],
+              report['negated_copies'], worst, report['tolerance'], worst_key,
+              report['key_frame_tolerance'], report['file_bytes']))
+
+
+@case
+def pose_layer_other_clip_only():
+    """--animation hold, a clip the key was not made in: the elbow is at the key's pose at every
+    frame while the arm turns, so every frame is held to 1e-5 of the size; and unbend alone."""
+    scene = arm_poses()
+    stack = pose_stack('pose')
+    for clip, animation, at_key in (('hold', 2, set(range(49))), ('unbend', 1, {0})):
+        glb, report = export(scene, stack, 'pose_' + clip, '--animation', clip)
+        check_report(report)
+        check(report['clips'] == 1, 'one clip: %s' % report)
+        player, worst, worst_key = check_playback(scene, stack, 'pose_' + clip, glb, report,
+                                                  [animation])
+        check_pose_key_frames(player, {animation: at_key})
+        print('arm_poses, %s only: %d targets (%d residual), error %.3g, at the key pose %.3g'
+              % (clip, report['targets'], report['residual_targets'], worst, worst_key))
+
+
+@case
+def pose_and_time_layers():
+    """A time layer over the pose layer (a lift keyed at frames 20 and 36 of bend): both kinds
+    of key targets in one file, every clip against bake."""
+    scene = arm_poses()
+    lift = [{'type': 'layer', 'name': 'lift'}]
+    lift += host_e2e.move_stroke(20, [0.5, 0.0, 0.25], [0.0, 0.04, 0.0], radius=0.2)
+    lift += host_e2e.move_stroke(36, [0.5, 0.0, 0.25], [0.0, -0.03, 0.0], radius=0.2)
+    stack = pose_stack('pose_time', lift)
+    glb, report = export(scene, stack, 'pose_time')
+    check_report(report)
+    check(report['key_targets'] == 3, 'one pose key and two time keys: %s' % report)
+    player, worst, worst_key = check_playback(scene, stack, 'pose_time', glb, report, [0, 1, 2])
+    check_pose_key_frames(player, {0: {20, 36, 48}, 1: {0, 20, 36}, 2: set(range(49))})
+    print('arm_poses, pose and time layers: %d targets (%d key, %d residual), error %.3g, at '
+          'key frames %.3g' % (report['targets'], report['key_targets'],
+                               report['residual_targets'], worst, worst_key))
+
+
 def expect_bad_input(argv, output, *needles):
     """exit 2, one error line naming each needle, and `output` not written."""
     if os.path.exists(output):
@@ -539,6 +689,12 @@ def bad_input():
     pointanim('replay', obj, write_json('grid_empty.json', host_e2e.session([])), '--keys',
               grid_stack)
     expect_bad_input(['export', obj, grid_stack, '--gltf', out], out, 'grid.obj')
+    # A pose layer driven by a joint the scene's skin does not have cannot be posed.
+    wrist = stack_document(pose_stack('pose'))
+    wrist['layers'][1]['drivers'] = ['wrist']
+    wrist_stack = write_json('pose_wrist.json', host_e2e.with_checksum(wrist))
+    expect_bad_input(['export', arm_poses(), wrist_stack, '--gltf', out], out,
+                     "layer 'elbow corrective' is driven by 'wrist'", 'arm_poses.gltf', 'forearm')
     # A failed export leaves an existing file as it was.
     with open(out, 'wb') as f:
         f.write(b'keep me')

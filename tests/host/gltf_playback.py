@@ -230,19 +230,27 @@ class Player:
                 times, values, sampler.get('interpolation', 'LINEAR'))
         return out
 
+    def local_trs(self, channels, i, t):
+        """Node i's translation, rotation (x, y, z, w) and scale at time t: sampled where a
+        channel drives them, else the node's own (glTF's defaults when absent)."""
+        n = self.nodes[i]
+        trs = {'translation': n.get('translation', [0, 0, 0]),
+               'rotation': n.get('rotation', [0, 0, 0, 1]), 'scale': n.get('scale', [1, 1, 1])}
+        for path, width in (('translation', 3), ('rotation', 4), ('scale', 3)):
+            if (i, path) in channels:
+                times, values, interpolation = channels[(i, path)]
+                trs[path] = sample(times, values, interpolation, width, t, path == 'rotation')
+        trs['rotation'] = unit(trs['rotation'])
+        return trs
+
     def world_matrices(self, channels, t):
         local = []
         for i, n in enumerate(self.nodes):
             if 'matrix' in n:
                 local.append(list(n['matrix']))
                 continue
-            trs = {'translation': n.get('translation', [0, 0, 0]),
-                   'rotation': n.get('rotation', [0, 0, 0, 1]), 'scale': n.get('scale', [1, 1, 1])}
-            for path, width in (('translation', 3), ('rotation', 4), ('scale', 3)):
-                if (i, path) in channels:
-                    times, values, interpolation = channels[(i, path)]
-                    trs[path] = sample(times, values, interpolation, width, t, path == 'rotation')
-            local.append(trs_matrix(trs['translation'], unit(trs['rotation']), trs['scale']))
+            trs = self.local_trs(channels, i, t)
+            local.append(trs_matrix(trs['translation'], trs['rotation'], trs['scale']))
         world = [None] * len(self.nodes)
 
         def resolve(i):

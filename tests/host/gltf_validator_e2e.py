@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The Khronos glTF validator on every file `pointanim export` writes in the export tests' scenes
 (the arm's elbow fix, a two-layer stack with weights and a step layer, a mesh with a morph
-target of its own, the arm in two primitives, CesiumMan, the Fox's three clips, RiggedSimple as
+target of its own, the arm in two primitives, arm_poses' pose layer (every clip, and one),
+CesiumMan, the Fox's three clips, RiggedSimple as
 Blender exports it, SimpleSkin): no errors.
 
 usage: gltf_validator_e2e.py --exe PATH/pointanim --source-dir REPO --cache DIR
@@ -49,6 +50,9 @@ def exported_files():
     two = e.arm_in_two_primitives()
     yield 'arm in two primitives', e.export(two, e.stack_of(two, e.repo(
         'sample_scenes', 'arm', 'sessions', 'elbow_fix.json'), 'two_p'), 'two_p')[0]
+    yield 'arm_poses, pose layer', e.export(e.arm_poses(), e.pose_stack('pose'), 'pose')[0]
+    yield 'arm_poses, hold only', e.export(e.arm_poses(), e.pose_stack('pose'), 'pose_hold',
+                                           '--animation', 'hold')[0]
     for folder, scene, session in (('CesiumMan', 'CesiumMan.glb', 'walk.json'),
                                    ('Fox', 'Fox.glb', 'walk.json'),
                                    ('RiggedSimple_blender_reexport', 'RiggedSimple.glb',

@@ -792,6 +792,19 @@ def vertex_offsets(displayed, skinned):
     return [distance(d, s) for d, s in zip(displayed, skinned)]
 
 
+def with_checksum(document):
+    """A stack document edited by a test, with the checksum of its canonical JSON (FNV-1a 64 of
+    the document without it, sorted keys, no spaces: docs/layer-file.md) made again."""
+    document = dict(document)
+    document.pop('checksum', None)
+    canonical = json.dumps(document, sort_keys=True, separators=(',', ':'))
+    digest = 0xcbf29ce484222325
+    for byte in canonical.encode():
+        digest = ((digest ^ byte) * 0x100000001b3) % (1 << 64)
+    document['checksum'] = '%016x' % digest
+    return document
+
+
 @case
 def pose_layer_corrects_other_clips():
     """The elbow fix keyed on a pose layer in clip "bend" at frame 48 (elbow at 90 degrees)
@@ -843,15 +856,10 @@ def pose_layer_corrects_other_clips():
           layer['pose_keys'][0]['frame'] == 48 and
           abs(layer['pose_keys'][0]['degrees'][0] - 90.0) < 1e-3, 'info json: %s' % layer)
     # A scene without the driver joint cannot pose the stack: exit 2 naming the joint.
-    other = json.load(open(keys))
+    with open(keys, encoding='utf-8') as f:
+        other = json.load(f)
     other['layers'][1]['drivers'] = ['wrist']
-    other.pop('checksum')
-    canonical = json.dumps(other, sort_keys=True, separators=(',', ':'))
-    digest = 0xcbf29ce484222325
-    for byte in canonical.encode():
-        digest = ((digest ^ byte) * 0x100000001b3) % (1 << 64)
-    other['checksum'] = '%016x' % digest
-    run = pointanim('bake', scene, write_json('pose_wrist.json', other), '--pc2',
+    run = pointanim('bake', scene, write_json('pose_wrist.json', with_checksum(other)), '--pc2',
                     tmp('pose_wrist.pc2'), expect=2)
     check("driven by 'wrist', which is not a joint" in run.stderr, run.describe())
     check(not os.path.exists(tmp('pose_wrist.pc2')), 'a refused bake wrote its output')
