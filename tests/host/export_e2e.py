@@ -144,7 +144,8 @@ def check_playback(scene, stack, name, glb, report, animations, fps=24.0):
     whose blended skin matrix is not near-singular at that frame (the player finds those
     itself; there no pre-skin delta can reach every offset, and the export reports them). Returns the player and the largest distances seen (regular
     vertices, key frames, near-singular vertices); the player also keeps, per animation, the
-    key frames it held to 1e-5 (`key_frames`)."""
+    key frames it held to 1e-5 (`key_frames`), the vertices it found near-singular at some
+    frame (`singular_seen`) and those of them further than the tolerance (`singular_over`)."""
     player = gltf_playback.Player(read(glb))
     # Players such as Blender clamp weights to [0, 1]: the new targets' weights stay inside.
     first = report['existing_targets']
@@ -160,7 +161,7 @@ def check_playback(scene, stack, name, glb, report, animations, fps=24.0):
     size = report['size']
     slack = 1e-7 * size
     worst = worst_key = worst_singular = 0.0
-    player.key_frames = {}
+    player.key_frames, player.singular_seen, player.singular_over = {}, set(), set()
     for animation in animations:
         baked = bake_frames(scene, stack, animation, name)
         keyed = time_keyed | pose_key_frames(player, stack, animation, len(baked), fps)
@@ -178,9 +179,12 @@ def check_playback(scene, stack, name, glb, report, animations, fps=24.0):
                       % (name, animation, f, v, d, 1e-5 * size))
                 worst_key = max(worst_key, d)
             worst = max(worst, d)
-            if singular:
-                worst_singular = max(worst_singular, largest_distance(
-                    [played[v] for v in singular], [baked[f][v] for v in singular])[0])
+            player.singular_seen |= singular
+            for v in singular:
+                error = largest_distance([played[v]], [baked[f][v]])[0]
+                worst_singular = max(worst_singular, error)
+                if error > report['tolerance']:
+                    player.singular_over.add(v)
     # The player and the exporter measure the same thing: they agree on the largest errors.
     check(worst <= report['max_regular_error'] + slack,
           '%s: playback error %.3g but export reported %.3g' % (
@@ -238,6 +242,16 @@ def check_scene_kept(scene_path, glb):
         check('bufferView' in image and 'uri' not in image, 'image %d is not embedded' % i)
 
 
+def singular_note(notes):
+    """The note on near-singular skin matrices: (its text, the count it gives, the vertices it
+    lists)."""
+    found = [note for note in notes if 'near-singular' in note]
+    check(len(found) == 1, 'one note on near-singular vertices expected: %s' % notes)
+    note = found[0]
+    listed = note.rsplit(': ', 1)[1].split(', ')
+    return note, int(note.split()[0]), {int(v) for v in listed if v != '...'}
+
+
 def check_report(report):
     for key in ('targets', 'key_targets', 'residual_targets', 'sparse_targets', 'max_error',
                 'max_key_frame_error', 'tolerance', 'size', 'file_bytes', 'frames', 'clips'):
@@ -270,16 +284,31 @@ def arm_matches_bake():
                                               range(len(scene_info(scene)['animations'])))
     check(player.sparse_targets, 'no sparse accessor in the file')
     check_scene_kept(scene, glb)
-    # bend180 folds the elbow fully: those vertices are reported, by count, list and place.
+    # bend180 folds the elbow fully: those vertices are reported, by count, list and place, and
+    # they are the ones the player finds near-singular: every vertex the tolerance cannot hold
+    # is listed, and every listed vertex is near-singular at some frame.
     check(report['singular_vertices'] > 0 and report['singular_samples'] > 0,
           'the folded elbow is not reported: %s' % report)
-    check(any('near-singular' in note for note in report['notes']), 'no note: %s' % report)
-    check(report['worst']['animation'] == 1, 'the worst place is in bend180: %s' % report)
+    note, count, listed = singular_note(report['notes'])
+    check(count == report['singular_vertices'] == len(listed),
+          'the note lists %d of %d vertices: %r' % (len(listed), report['singular_vertices'], note))
+    check(player.singular_over and player.singular_over <= listed,
+          'vertices over the tolerance at a near-singular frame %s, reported %s' % (
+              sorted(player.singular_over), sorted(listed)))
+    check(listed <= player.singular_seen, 'reported as near-singular but regular at every '
+          'frame: %s' % sorted(listed - player.singular_seen))
+    check(report['worst']['animation'] == 1 and report['worst']['vertex'] in listed,
+          'the worst place is a near-singular vertex of bend180: %s' % report)
     text = pointanim('export', scene, stack, '--gltf', tmp('arm_text.glb'))
     check(text.stdout.startswith('exported %d morph targets' % report['targets']),
           'summary line: %r' % text.stdout)
-    check('near-singular' in text.stderr and 'largest error' in text.stderr,
-          'warnings: %r' % text.stderr)
+    check(note in text.stderr, 'the text output does not list the vertices %r: %r' % (
+        note, text.stderr))
+    at = report['worst']
+    place = 'at vertex %d, frame %d of animation %d (%d vertex-frames with a near-singular skin ' \
+        'matrix)' % (at['vertex'], at['frame'], at['animation'], report['singular_samples'])
+    check('largest error' in text.stderr and place in text.stderr,
+          'the text output does not give the worst place %r: %r' % (place, text.stderr))
     print('arm: %d targets (%d residual, %d sparse), playback error %.3g (key frames %.3g), '
           '%d bytes' % (report['targets'], report['residual_targets'], report['sparse_targets'],
                         worst, worst_key, report['file_bytes']))
