@@ -49,18 +49,23 @@ class Run:
         self.stderr = completed.stderr
 
     def describe(self):
-        return 'pointanim %s -> exit %d\nstdout: %s\nstderr: %s' % (
-            ' '.join(self.argv), self.status, self.stdout.strip(), self.stderr.strip())
+        return "pointanim %s -> exit %d\nstdout: %s\nstderr: %s" % (
+            " ".join(self.argv),
+            self.status,
+            self.stdout.strip(),
+            self.stderr.strip(),
+        )
 
 
 def pointanim(*argv, expect=0, timeout=300, **popen):
     """Runs the built executable (no shell); Failure unless it exits `expect` (None: any)."""
     argv = [str(a) for a in argv]
-    completed = subprocess.run([ARGS.exe] + argv, capture_output=True, text=True,
-                               timeout=timeout, **popen)
+    completed = subprocess.run(
+        [ARGS.exe] + argv, capture_output=True, text=True, timeout=timeout, **popen
+    )
     run = Run(argv, completed)
     if expect is not None and run.status != expect:
-        raise Failure('expected exit %d\n%s' % (expect, run.describe()))
+        raise Failure("expected exit %d\n%s" % (expect, run.describe()))
     return run
 
 
@@ -73,13 +78,13 @@ def tmp(name):
 
 
 def read(path):
-    with open(path, 'rb') as f:
+    with open(path, "rb") as f:
         return f.read()
 
 
 def write_json(name, document):
     path = tmp(name)
-    with open(path, 'w', encoding='utf-8') as f:
+    with open(path, "w", encoding="utf-8") as f:
         json.dump(document, f, indent=1)
     return path
 
@@ -92,38 +97,43 @@ def main(cases, prefix, description, add_arguments=None, before=None):
     options; `before()` runs once ARGS is set."""
     global ARGS
     parser = argparse.ArgumentParser(description=description.strip().splitlines()[0])
-    parser.add_argument('--exe', required=True)
-    parser.add_argument('--source-dir', required=True)
-    parser.add_argument('case', choices=sorted(cases))
-    parser.add_argument('--known-failure', metavar='WHY',
-                        help='the promise the case checks is known not to hold today: its '
-                        'breaking passes, loudly, and its holding fails, so that the mark is '
-                        'removed when it is fixed; any other failure still fails')
+    parser.add_argument("--exe", required=True)
+    parser.add_argument("--source-dir", required=True)
+    parser.add_argument("case", choices=sorted(cases))
+    parser.add_argument(
+        "--known-failure",
+        metavar="WHY",
+        help="the promise the case checks is known not to hold today: its "
+        "breaking passes, loudly, and its holding fails, so that the mark is "
+        "removed when it is fixed; any other failure still fails",
+    )
     if add_arguments is not None:
         add_arguments(parser)
     ARGS = parser.parse_args()
-    ARGS.tmp = tempfile.mkdtemp(prefix='%s%s_' % (prefix, ARGS.case))
+    ARGS.tmp = tempfile.mkdtemp(prefix="%s%s_" % (prefix, ARGS.case))
     if before is not None:
         before()
     try:
         cases[ARGS.case]()
     except PromiseBroken as failure:
         if not ARGS.known_failure:
-            print('FAILED %s: %s' % (ARGS.case, failure))
-            print('(files kept in %s)' % ARGS.tmp)
+            print("FAILED %s: %s" % (ARGS.case, failure))
+            print("(files kept in %s)" % ARGS.tmp)
             return 1
-        print('KNOWN FAILURE %s (%s): %s' % (ARGS.case, ARGS.known_failure, failure))
+        print("KNOWN FAILURE %s (%s): %s" % (ARGS.case, ARGS.known_failure, failure))
     except Failure as failure:
-        print('FAILED %s: %s' % (ARGS.case, failure))
-        print('(files kept in %s)' % ARGS.tmp)
+        print("FAILED %s: %s" % (ARGS.case, failure))
+        print("(files kept in %s)" % ARGS.tmp)
         return 1
     else:
         if ARGS.known_failure:
-            print('FAILED %s: marked as a known failure (%s) but it now holds: remove '
-                  '--known-failure from its ctest in tests/host/CMakeLists.txt' %
-                  (ARGS.case, ARGS.known_failure))
+            print(
+                "FAILED %s: marked as a known failure (%s) but it now holds: remove "
+                "--known-failure from its ctest in tests/host/CMakeLists.txt"
+                % (ARGS.case, ARGS.known_failure)
+            )
             return 1
-        print('passed %s' % ARGS.case)
+        print("passed %s" % ARGS.case)
     shutil.rmtree(ARGS.tmp, ignore_errors=True)
     return 0
 
