@@ -386,10 +386,12 @@ typedef struct pa_export_report {
  * scene_path (.gltf or .glb: every node, skin, material, animation and morph target kept) plus,
  * on its skinned mesh, morph targets whose weights channels, one per exported animation, make
  * any glTF viewer show what pa_layer_evaluate shows (within options->tolerance at every frame,
- * 1e-5 of the size at key frames). `layer` must be created on that scene's mesh (merged
- * primitives, in order) and bound to its rest positions. Bad input (not a skinned glTF, another
- * mesh, an animation index past the scene's, a bad fps or tolerance, a pose-driven layer) writes
- * nothing. */
+ * 1e-5 of the size at key frames, and at every frame where an animation reaches a pose key's
+ * pose). Pose layers are posed per frame from the animation, as the reference host poses them for
+ * bake (the pose set with pa_layer_set_pose is not used). `layer` must be created on that scene's
+ * mesh (merged primitives, in order) and bound to its rest positions. Bad input (not a skinned
+ * glTF, another mesh, an animation index past the scene's, a bad fps or tolerance, a pose layer
+ * driven by a joint the scene's skin lacks) writes nothing. */
 PA_API pa_status pa_export_gltf(const pa_layer* layer, const char* scene_path,
                                 const char* out_glb_path, const pa_export_options* options,
                                 pa_export_report* out_report);
