@@ -349,6 +349,27 @@ def check_report(report):
 # ---------------------------------------------------------------- cases
 
 
+def print_summary(label, report, worst, worst_key, scene):
+    """One line per exported character: what the export made and what the playback found."""
+    print(
+        "%s: %d targets (%d key, %d residual, %d sparse), reported error %.3g, playback %.3g "
+        "(key frames %.3g), tolerance %.3g, %d bytes (input %d)"
+        % (
+            label,
+            report["targets"],
+            report["key_targets"],
+            report["residual_targets"],
+            report["sparse_targets"],
+            report["max_error"],
+            worst,
+            worst_key,
+            report["tolerance"],
+            report["file_bytes"],
+            os.path.getsize(scene),
+        )
+    )
+
+
 @case
 def arm_matches_bake():
     """The arm's elbow fix: one target per key, sparse (the fix touches the elbow only), and
@@ -475,22 +496,7 @@ def cesium_man_matches_bake():
     check_report(report)
     _, worst, worst_key = check_playback(scene, stack, "cesium", glb, report, [0])
     check_scene_kept(scene, glb)
-    print(
-        "CesiumMan: %d targets (%d key, %d residual, %d sparse), reported error %.3g, playback "
-        "%.3g (key frames %.3g), tolerance %.3g, %d bytes (input %d)"
-        % (
-            report["targets"],
-            report["key_targets"],
-            report["residual_targets"],
-            report["sparse_targets"],
-            report["max_error"],
-            worst,
-            worst_key,
-            report["tolerance"],
-            report["file_bytes"],
-            os.path.getsize(scene),
-        )
-    )
+    print_summary("CesiumMan", report, worst, worst_key, scene)
 
 
 @case
@@ -504,21 +510,7 @@ def fox_every_clip_matches_bake():
     check(report["clips"] == 3, "three clips: %s" % report)
     _, worst, worst_key = check_playback(scene, stack, "fox", glb, report, [0, 1, 2])
     check_scene_kept(scene, glb)
-    print(
-        "Fox: %d targets (%d key, %d residual, %d sparse), reported error %.3g, playback %.3g "
-        "(key frames %.3g), tolerance %.3g, %d bytes (input %d)"
-        % (
-            report["targets"],
-            report["key_targets"],
-            report["residual_targets"],
-            report["sparse_targets"],
-            report["max_error"],
-            worst,
-            worst_key,
-            report["tolerance"],
-            report["file_bytes"],
-            os.path.getsize(scene),
-        )
+    print_summary("Fox", report, worst, worst_key, scene)
     )
 
 
