@@ -511,7 +511,6 @@ def fox_every_clip_matches_bake():
     _, worst, worst_key = check_playback(scene, stack, "fox", glb, report, [0, 1, 2])
     check_scene_kept(scene, glb)
     print_summary("Fox", report, worst, worst_key, scene)
-    )
 
 
 @case
