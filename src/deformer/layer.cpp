@@ -108,7 +108,20 @@ void sum_terms(std::span<const Vec3* const> values, std::span<const double> weig
         for (size_t begin = range.begin(); begin < range.end(); begin += block) {
           const size_t floats = 3 * (std::min(range.end(), begin + block) - begin);
           std::fill_n(sums.data(), floats, 0.0);
-          for (size_t t = 0; t < terms; ++t) {
+          // Up to four terms per sweep, added in term order: fewer passes over the sums.
+          size_t t = 0;
+          for (; t + 4 <= terms; t += 4) {
+            const float *a = &values[t][begin].x, *b = &values[t + 1][begin].x,
+                        *c = &values[t + 2][begin].x, *d = &values[t + 3][begin].x;
+            const double wa = weights[t], wb = weights[t + 1], wc = weights[t + 2],
+                         wd = weights[t + 3];
+            for (size_t i = 0; i < floats; ++i)
+              sums[i] =
+                  (((sums[i] + wa * static_cast<double>(a[i])) + wb * static_cast<double>(b[i])) +
+                   wc * static_cast<double>(c[i])) +
+                  wd * static_cast<double>(d[i]);
+          }
+          for (; t < terms; ++t) {
             const float* in = &values[t][begin].x;
             const double w = weights[t];
             for (size_t i = 0; i < floats; ++i)
