@@ -471,10 +471,26 @@ class StackControls(t.unittest.TestCase):
     def test_mask_from_and_to_a_vertex_group(self):
         output = self.src().pointanim.output
         bpy.context.view_layer.objects.active = output
-        # The output's mesh is the source's copy: it has the skin's groups too (upper, forearm).
-        self.assertEqual([g.name for g in output.vertex_groups], ["upper", "forearm"])
-        group = output.vertex_groups.new(name="painted")
+        # The output carries no copy of the skin's groups (Blender would copy them with every
+        # evaluation); a skin group's weights still make a mask: they are the source's.
+        self.assertEqual([g.name for g in output.vertex_groups], [])
+        self.assertEqual([g.name for g in self.src().vertex_groups], ["upper", "forearm"])
         vertices = self.src().data.vertices
+        forearm = self.src().vertex_groups["forearm"].index
+        weights = np.zeros(len(vertices), np.float32)
+        for vertex in vertices:
+            for element in vertex.groups:
+                if element.group == forearm:
+                    weights[vertex.index] = element.weight
+        self.assertGreater(np.count_nonzero(weights), 0)
+        self.assertLess(np.count_nonzero(weights), len(vertices))
+        bpy.ops.pointanim.mask_from_vertex_group(group="forearm")
+        np.testing.assert_array_equal(self.layer().mask(), np.clip(weights, 0.0, 1.0))
+        with self.assertRaises(RuntimeError) as raised:
+            bpy.ops.pointanim.mask_from_vertex_group(group="elbow")
+        self.assertIn("has a vertex group 'elbow'", str(raised.exception))
+        # A group painted on the output itself comes first.
+        group = output.vertex_groups.new(name="painted")
         co = np.array([v.co for v in vertices])
         half = [int(i) for i in np.flatnonzero(co[:, 0] > 1.0)]
         group.add(half, 0.25, "REPLACE")

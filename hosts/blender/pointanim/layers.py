@@ -487,6 +487,18 @@ def _new_output_mesh(obj):
     return mesh
 
 
+def _give_output_mesh(output, mesh):
+    """Makes `mesh` (a copy of the source's) the output's, without the skin's vertex groups:
+    the output has no Armature modifier, so they show nothing, and Blender copies every weight
+    with each of the output's evaluations (measured: 3 ms per frame on the 100k arm, 0.2 ms on
+    CesiumMan; docs/performance.md). Mask from Vertex Group finds them on the source."""
+    if output.data != mesh:
+        output.data = mesh
+    output.vertex_groups.clear()
+    if output.data.shape_keys is not None:  # the source's keys: the output shows the result
+        output.shape_key_clear()
+
+
 def quiet_source(obj):
     """The hidden source is evaluated every frame only for its skinned positions: its Auto Smooth
     (split normals, which Blender computes with every evaluation of a mesh that has it, custom
@@ -578,9 +590,7 @@ def transfer(context, obj, tolerance=-1.0):
     output = settings.output
     if output is not None:
         previous = output.data
-        output.data = _new_output_mesh(obj)
-        if output.data.shape_keys is not None:
-            output.shape_key_clear()
+        _give_output_mesh(output, _new_output_mesh(obj))
         if previous.users == 0:
             bpy.data.meshes.remove(previous)
     update_output(obj, context.evaluated_depsgraph_get(), current_frame(context.scene))
@@ -861,8 +871,7 @@ def add_layer(context, obj):
 
     mesh = _new_output_mesh(obj)
     output = bpy.data.objects.new(obj.name + ".pointanim", mesh)
-    if mesh.shape_keys is not None:  # the source's keys: the output shows the layer's result
-        output.shape_key_clear()
+    _give_output_mesh(output, mesh)
     output.pointanim.source = obj
     collections = obj.users_collection or (context.scene.collection,)
     for collection in collections:

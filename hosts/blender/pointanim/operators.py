@@ -318,6 +318,17 @@ class POINTANIM_OT_delete_weight_key(bpy.types.Operator):
         return {"FINISHED"}
 
 
+def _group_owners(context):
+    """Where Mask from Vertex Group looks for a group: the active object, then the layered
+    source (the output carries no copy of the skin's groups, layers._give_output_mesh)."""
+    active = context.active_object
+    source = layers.source_of(active)
+    owners = [active] if active is not None else []
+    if source is not None and source is not active:
+        owners.append(source)
+    return owners
+
+
 class POINTANIM_OT_mask_from_vertex_group(bpy.types.Operator):
     """Set the current layer's mask to a vertex group's weights (vertices outside the group:
     0): the layer shows where the group is"""
@@ -328,32 +339,38 @@ class POINTANIM_OT_mask_from_vertex_group(bpy.types.Operator):
 
     group: StringProperty(
         name="Vertex Group",
-        description="A vertex group of the active object (default: its active group)",
+        description="A vertex group of the active object, or else of the layered source (the "
+        "skin's groups); default: the active group",
     )
 
     @classmethod
     def poll(cls, context):
-        active = context.active_object
-        return _has_layer(context) and active is not None and len(active.vertex_groups) > 0
+        return _has_layer(context) and any(len(o.vertex_groups) > 0 for o in _group_owners(context))
 
     @_reported
     def execute(self, context):
         obj = _layered(context)
-        active = context.active_object
-        name = self.group or (
-            active.vertex_groups.active.name if active.vertex_groups.active else ""
+        owners = _group_owners(context)
+        name = self.group or next(
+            (o.vertex_groups.active.name for o in owners if o.vertex_groups.active), ""
         )
-        group = active.vertex_groups.get(name)
-        if group is None:
-            raise layers.LayerError(f"'{active.name}' has no vertex group '{name}'")
-        state = layers.runtime(obj)
-        if len(active.data.vertices) != state.vertex_count:
+        owner = next((o for o in owners if o.vertex_groups.get(name) is not None), None)
+        if owner is None:
+            names = " nor ".join(f"'{o.name}'" for o in owners)
             raise layers.LayerError(
-                f"'{active.name}' has {len(active.data.vertices)} vertices, the layer "
+                f"neither {names} has a vertex group '{name}'"
+                if len(owners) > 1
+                else f"{names} has no vertex group '{name}'"
+            )
+        group = owner.vertex_groups[name]
+        state = layers.runtime(obj)
+        if len(owner.data.vertices) != state.vertex_count:
+            raise layers.LayerError(
+                f"'{owner.name}' has {len(owner.data.vertices)} vertices, the layer "
                 f"{state.vertex_count}"
             )
         mask = np.zeros(state.vertex_count, dtype=np.float32)
-        for vertex in active.data.vertices:
+        for vertex in owner.data.vertices:
             for element in vertex.groups:
                 if element.group == group.index:
                     mask[vertex.index] = element.weight
