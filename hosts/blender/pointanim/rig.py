@@ -32,6 +32,12 @@ def _matrix(m):
     return np.array(m, dtype=np.float64)
 
 
+def _matrices(flat):
+    """(n, 4, 4) float64 matrices from a foreach_get of a 4x4 matrix property (Blender keeps
+    them column by column)."""
+    return flat.reshape(-1, 4, 4).transpose(0, 2, 1).astype(np.float64)
+
+
 def refusal(obj):
     """Why the plugin cannot skin `obj` as its modifiers do ("" when it can). Cheap: a few
     attribute reads, so it is checked at every frame."""
@@ -116,6 +122,20 @@ class Plan:
         self.bone_names = names
         self.rest = geometry.vertex_positions(obj.data)
         self.key = key(obj)
+        # Per frame only the pose matrices are read, all bones in one foreach_get (a Python
+        # loop over the bones cost 1.2 ms per frame on CesiumMan's 19, more than the layer's
+        # evaluation): which pose bones are ours, and their rest matrices inverted once (the
+        # rest pose changes only in the armature's Edit Mode, which drops the plan).
+        armature = obj.modifiers[0].object
+        pose_bones = armature.pose.bones
+        self.pose_slots = np.array([pose_bones.find(name) for name in names], dtype=np.intp)
+        self.pose_buffer = np.empty(len(pose_bones) * 16, dtype=np.float32)
+        rest_buffer = np.empty(len(bones) * 16, dtype=np.float32)
+        bones.foreach_get("matrix_local", rest_buffer)
+        rest_slots = np.array([bones.find(name) for name in names], dtype=np.intp)
+        rest_local = _matrices(rest_buffer)[rest_slots]
+        self.rest_inverse = np.linalg.inv(rest_local) if len(names) else rest_local
+        self.maps = np.empty((len(names), 3, 4), dtype=np.float32)
 
     def skin(self, lib, obj, depsgraph, out):
         """World positions in glTF axes into `out` ((n, 3) float32) through `lib` (the abi
@@ -130,15 +150,14 @@ class Plan:
             w = a @ _matrix(obj.matrix_parent_inverse) @ _matrix(obj.matrix_basis)
         else:
             w = _matrix(obj.matrix_basis)
-        pose = armature.pose.bones
-        rest = armature.data.bones
-        a_inverse = np.linalg.inv(a)
-        maps = np.empty((len(self.bone_names), 3, 4), dtype=np.float32)
-        for index, name in enumerate(self.bone_names):
-            chan = _matrix(pose[name].matrix) @ np.linalg.inv(_matrix(rest[name].matrix_local))
-            maps[index] = (_TO_GLTF @ a @ chan @ a_inverse @ w)[:3, :]
+        # The pose has the plan's bones: key() holds their count, and reordering or renaming
+        # them takes the armature's Edit Mode, which refusal() turns down (dropping the plan).
+        armature.pose.bones.foreach_get("matrix", self.pose_buffer)
+        chan = _matrices(self.pose_buffer)[self.pose_slots] @ self.rest_inverse
+        maps = (_TO_GLTF @ a) @ chan @ (np.linalg.inv(a) @ w)
+        self.maps[...] = maps[:, :3, :]
         base = (_TO_GLTF @ w)[:3, :].astype(np.float32)
-        return lib.skin_linear(self.rest, self.joints, self.weights, maps, base, out)
+        return lib.skin_linear(self.rest, self.joints, self.weights, self.maps, base, out)
 
 
 def key(obj):
