@@ -29,7 +29,8 @@ _TO_GLTF[:3, :3] = geometry.BLENDER_TO_GLTF
 
 
 def _matrix(m):
-    return np.array(m, dtype=np.float64)
+    # Row by row: numpy's own conversion of a mathutils Matrix takes three times as long.
+    return np.array([tuple(row) for row in m], dtype=np.float64)
 
 
 def _matrices(flat):
