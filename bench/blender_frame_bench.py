@@ -11,14 +11,15 @@ with --keys dense keys (every vertex moved) spread over the frames:
                      shown with the user's shading (Auto Smooth as imported): the imported mesh
                      with its Armature modifier, as before the layer
   corrective_smooth  the same plus Blender's Corrective Smooth (factor 0.5, 10 iterations,
-                     ORCO, SIMPLE), for comparison
+                     ORCO, SIMPLE), for comparison; the modifier exists only in this phase
   layer              the layer shown: the source hidden, the handler writes the output object
 The phases alternate frame by frame (a shared machine's load then touches them alike): for
 every frame of --frames, --passes times, each phase is switched on, two untimed frame changes
 follow, then scene.frame_set(f) is timed (perf_counter); summaries are medians. In the layer
 phase the add-on's own steps are timed too (wrapped, same calls): reading the skinned mesh
-(`read`), the plugin's evaluation (`evaluate`), writing the output (`write`) and the handler
-as a whole; blender_for_the_output_ms = layer - no_layer - handler: what Blender spends on the
+(`read`: pa_skin_linear where the add-on skins the source, `source_skinned_by` says whether
+it did in every timed frame, else Blender's evaluated mesh), the plugin's evaluation
+(`evaluate`), writing the output (`write`) and the handler as a whole; blender_for_the_output_ms = layer - no_layer - handler: what Blender spends on the
 output object (re-evaluating its mesh after the write: normals, bounds) beyond the no-layer
 frame.
 Prints one line "BENCH_JSON {...}" (and writes it to --json).
@@ -133,9 +134,13 @@ def main():
     result["key_frames"] = [frame for frame, _ in state.layer.keys()]
     result["key_vertices"] = [vertices for _, vertices in state.layer.keys()]
 
-    smooth = source.modifiers.new("bench corrective smooth", "CORRECTIVE_SMOOTH")
-    smooth.factor, smooth.iterations = 0.5, 10
-    smooth.rest_source, smooth.smooth_type = "ORCO", "SIMPLE"
+    # Corrective Smooth exists only in its own phase: a second modifier on the source, even one
+    # off in the viewport, makes the add-on hand the source back to Blender's Armature
+    # modifier (rig.refusal), so the layer phase would not measure what a user gets.
+    def add_smooth():
+        smooth = source.modifiers.new("bench corrective smooth", "CORRECTIVE_SMOOTH")
+        smooth.factor, smooth.iterations = 0.5, 10
+        smooth.rest_source, smooth.smooth_type = "ORCO", "SIMPLE"
 
     # The machine may be shared: the phases alternate frame by frame (each switch is followed
     # by untimed frame changes), so a change of load touches them alike.
@@ -146,18 +151,19 @@ def main():
         if on:  # the add-on keeps the source out of the depsgraph while the plugin skins it
             source.hide_viewport = False
         source.data.use_auto_smooth = users_auto_smooth if on else layered_auto_smooth
-        smooth.show_viewport = False
 
     def corrective(on):
         no_layer(on)
-        smooth.show_viewport = on
+        if on:
+            add_smooth()
+        else:
+            source.modifiers.remove(source.modifiers["bench corrective smooth"])
 
     def layer(on):
         layers._suspended = 0
         output.hide_viewport = False
         source.hide_set(True)
         source.data.use_auto_smooth = layered_auto_smooth
-        smooth.show_viewport = False
 
     phases = {"no_layer": no_layer, "corrective_smooth": corrective, "layer": layer}
     timers = Timers()
@@ -167,6 +173,7 @@ def main():
     timers.wrap(pointanim.handlers.layers, "update_all", "handler")
     samples = {name: [] for name in phases}
     steps = {}
+    skinned_by = set()  # who skinned the source in the timed layer frames (rig.refusal)
     for frame in frames[: args.warmup]:
         scene.frame_set(frame)
     for _ in range(args.passes):
@@ -182,12 +189,14 @@ def main():
                 if name == "layer":
                     for step, values in timers.samples.items():
                         steps.setdefault(step, []).append(sum(values))
+                    skinned_by.add(layers.runtime(source, verify=False).rig_refusal or "the plugin")
                 switch(False)
     timers.undo()
     layers._suspended = 0
     for name, values in samples.items():
         result[name + "_ms"] = median(values)
     result["layer_steps_ms"] = {name: median(values) for name, values in steps.items()}
+    result["source_skinned_by"] = sorted(skinned_by)
     result["layer_minus_no_layer_ms"] = result["layer_ms"] - result["no_layer_ms"]
     result["add_on_ms"] = result["layer_steps_ms"].get("handler", float("nan"))
     result["add_on_own_ms"] = result["add_on_ms"] - result["layer_steps_ms"].get("evaluate", 0.0)
