@@ -73,6 +73,11 @@ class Transfer(t.unittest.TestCase):
         self.assertFalse(self.addon.layers.topology_changed(source))
         self.assertEqual(len(source.pointanim.rest_mesh.vertices), new_count)
         self.assertEqual(self.addon.layers.error_of(source), "")
+        # The new output mesh, like the first, carries no copy of the skin's vertex groups.
+        output = source.pointanim.output
+        self.assertEqual(len(output.data.vertices), new_count)
+        self.assertEqual(len(output.vertex_groups), 0)
+        self.assertGreater(len(source.vertex_groups), 0)
         after = self.shown()
         self.assertEqual(len(after), new_count)
         # bmesh keeps the old vertices first, in order. Away from the edit (beyond the reach of
