@@ -24,6 +24,12 @@ struct Options {
   std::vector<uint32_t> animations;  // animation indices to export; empty: every animation
   double fps = 24.0;                 // frame f is at time f / fps, as for bake
   std::optional<double> tolerance;   // scene units (> 0, finite); nullopt: the default fraction
+  // Empty: the layer is on the scene's mesh. Else, per scene vertex, the layer vertex it shows:
+  // the layer lives on a host's mesh of which the scene's mesh holds split, renumbered copies
+  // (Blender's glTF exporter splits vertices at UV seams and sharp edges). The layer is
+  // evaluated on its own mesh with each vertex skinned as its first scene copy, and every copy
+  // gets its layer vertex's offset; every layer vertex must have a copy.
+  std::vector<uint32_t> layer_vertex_of;
 };
 
 // One exported clip: its frames 0..last_frame (bake's default range) and how close it came.
@@ -78,7 +84,8 @@ struct Result {
 // `scene_path`; throws io::InputError naming the file or option for bad input (not a skinned glTF,
 // unreadable, a bad tolerance or fps, a pose layer driven by a joint the scene's skin lacks) and
 // deformer::LayerError for a layer that does not fit it (topology_mismatch: another mesh;
-// not_bound; invalid_argument: an animation index past the scene's).
+// not_bound; invalid_argument: an animation index past the scene's, a vertex map of the wrong
+// size, naming a vertex past the layer's or leaving a layer vertex without a copy).
 Result export_gltf(const deformer::Layer& layer, const std::filesystem::path& scene_path,
                    const Options& options);
 

@@ -38,7 +38,7 @@ extern "C" {
 #endif
 
 /* The ABI version this header describes; compare with pa_abi_version() after dlopen. */
-#define PA_ABI_VERSION 5
+#define PA_ABI_VERSION 6
 
 typedef enum pa_status {
   PA_OK = 0,
@@ -349,6 +349,12 @@ typedef struct pa_export_options {
                                * negative: 1e-3 of the skinned mesh's bounding-box diagonal */
   uint32_t animation_count;   /* 0: every animation of the scene */
   const uint32_t* animations; /* animation_count indices into the scene's animations */
+  /* 0 (layer_vertex_of ignored): the layer is on the scene's mesh. Else the scene's vertex count
+   * and layer_vertex_of[v] = the layer vertex scene vertex v shows: the layer stays on its own
+   * mesh (a host's, which the scene's splits and renumbers), each copy gets its vertex's offset,
+   * mask and frame; every layer vertex needs a copy. */
+  uint32_t vertex_map_count;
+  const uint32_t* layer_vertex_of;
 } pa_export_options;
 
 /* What pa_export_gltf wrote. Errors are distances in scene units; frames are checked from 0 to
@@ -389,9 +395,10 @@ typedef struct pa_export_report {
  * 1e-5 of the size at key frames, and at every frame where an animation reaches a pose key's
  * pose). Pose layers are posed per frame from the animation, as the reference host poses them for
  * bake (the pose set with pa_layer_set_pose is not used). `layer` must be created on that scene's
- * mesh (merged primitives, in order) and bound to its rest positions. Bad input (not a skinned
- * glTF, another mesh, an animation index past the scene's, a bad fps or tolerance, a pose layer
- * driven by a joint the scene's skin lacks) writes nothing. */
+ * mesh (merged primitives, in order) and bound to its rest positions, or be given a vertex map
+ * (options->layer_vertex_of) onto it. Bad input (not a skinned glTF, another mesh, a bad vertex
+ * map, an animation index past the scene's, a bad fps or tolerance, a pose layer driven by a
+ * joint the scene's skin lacks) writes nothing. */
 PA_API pa_status pa_export_gltf(const pa_layer* layer, const char* scene_path,
                                 const char* out_glb_path, const pa_export_options* options,
                                 pa_export_report* out_report);

@@ -546,6 +546,33 @@ std::vector<Clip> chosen_clips(const io::Scene& scene, const Options& options, d
   return clips;
 }
 
+// A vertex map fits when it has one entry per scene vertex, each a layer vertex, and gives
+// every layer vertex a copy (the layer is evaluated with its copies' skinned positions).
+void check_vertex_map(const deformer::Layer& layer, const io::Scene& scene,
+                      const std::vector<uint32_t>& layer_vertex_of) {
+  const auto refuse = [&](const std::string& why) {
+    throw deformer::LayerError(deformer::LayerError::Kind::invalid_argument,
+                               scene.source + ": vertex map: " + why);
+  };
+  if (layer_vertex_of.size() != scene.vertex_count)
+    refuse(std::to_string(layer_vertex_of.size()) + " entries, the scene has " +
+           std::to_string(scene.vertex_count) + " vertices");
+  std::vector<uint8_t> covered(layer.vertex_count(), 0);
+  for (size_t v = 0; v < layer_vertex_of.size(); ++v) {
+    if (layer_vertex_of[v] >= layer.vertex_count())
+      refuse("scene vertex " + std::to_string(v) + " shows layer vertex " +
+             std::to_string(layer_vertex_of[v]) + ", past the layer's " +
+             std::to_string(layer.vertex_count()));
+    covered[layer_vertex_of[v]] = 1;
+  }
+  const auto missing = std::find(covered.begin(), covered.end(), uint8_t{0});
+  if (missing != covered.end())
+    refuse("layer vertex " + std::to_string(missing - covered.begin()) +
+           " has no vertex in the scene (" +
+           std::to_string(std::count(covered.begin(), covered.end(), uint8_t{0})) +
+           " layer vertices have none)");
+}
+
 }  // namespace
 
 Result export_gltf(const deformer::Layer& layer, const std::filesystem::path& scene_path,
@@ -563,9 +590,12 @@ Result export_gltf(const deformer::Layer& layer, const std::filesystem::path& sc
   const io::Scene scene = io::load_scene(scene_path);
   if (scene.is_static())
     fail(file, "the mesh has no skin: export writes morph targets for a skinned mesh");
-  if (layer.vertex_count() != scene.vertex_count ||
-      layer.fingerprint() != mesh::topology_fingerprint(mesh::make_topology(
-                                 scene.vertex_count, scene.polygon_sizes, scene.polygon_indices)))
+  if (!options.layer_vertex_of.empty())
+    check_vertex_map(layer, scene, options.layer_vertex_of);
+  else if (layer.vertex_count() != scene.vertex_count ||
+           layer.fingerprint() !=
+               mesh::topology_fingerprint(mesh::make_topology(
+                   scene.vertex_count, scene.polygon_sizes, scene.polygon_indices)))
     throw deformer::LayerError(deformer::LayerError::Kind::topology_mismatch,
                                file + ": the stack belongs to another mesh (" +
                                    std::to_string(layer.vertex_count()) +
@@ -575,7 +605,8 @@ Result export_gltf(const deformer::Layer& layer, const std::filesystem::path& sc
     throw deformer::LayerError(deformer::LayerError::Kind::not_bound,
                                "export: the layer must be bound to the scene's rest positions");
   const std::vector<Clip> clips = chosen_clips(scene, options, options.fps);
-  detail::Fit fit = detail::fit_morph_targets(layer, scene, clips, options.fps, options.tolerance);
+  detail::Fit fit = detail::fit_morph_targets(layer, scene, clips, options.fps, options.tolerance,
+                                              options.layer_vertex_of);
   Result result;
   result.report = std::move(fit.report);
   // The document again, images kept encoded so that the file can embed them.

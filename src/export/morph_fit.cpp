@@ -100,8 +100,23 @@ std::optional<uint32_t> animation_of(const io::Scene& scene, const Clip& clip) {
 class MorphFitter {
  public:
   MorphFitter(const deformer::Layer& layer, const io::Scene& scene, const std::vector<Clip>& clips,
-              double fps)
-      : layer_(layer), scene_(scene), clips_(clips), fps_(fps) {}
+              double fps, std::span<const uint32_t> layer_vertex_of)
+      : layer_(layer), scene_(scene), clips_(clips), fps_(fps), layer_vertex_of_(layer_vertex_of) {
+    if (!mapped())
+      return;
+    // Every layer vertex has at least one scene copy (export_gltf checks it): its scene copies,
+    // ascending, and the first of them, whose skinned position the layer is evaluated with.
+    const uint32_t n = layer_.vertex_count();
+    copy_offsets_.assign(size_t{n} + 1, 0);
+    for (const uint32_t u : layer_vertex_of_)
+      ++copy_offsets_[size_t{u} + 1];
+    for (uint32_t u = 0; u < n; ++u)
+      copy_offsets_[size_t{u} + 1] += copy_offsets_[u];
+    copies_.resize(layer_vertex_of_.size());
+    std::vector<uint32_t> next(copy_offsets_.begin(), copy_offsets_.end() - 1);
+    for (uint32_t v = 0; v < layer_vertex_of_.size(); ++v)
+      copies_[next[layer_vertex_of_[v]]++] = v;
+  }
 
   Fit run(std::optional<double> tolerance) {
     collect_layers();
@@ -211,20 +226,44 @@ class MorphFitter {
 
   double time_of(int32_t frame) const { return static_cast<double>(frame) / fps_; }
 
+  // With a vertex map the layer lives on another numbering of the mesh (a host's mesh, of which
+  // the scene holds split copies): scene vertex v shows layer vertex layer_vertex(v).
+  bool mapped() const { return !layer_vertex_of_.empty(); }
+  uint32_t layer_vertex(uint32_t v) const { return mapped() ? layer_vertex_of_[v] : v; }
+  std::span<const uint32_t> copies_of(const uint32_t& u) const {
+    if (!mapped())
+      return {&u, 1};
+    return std::span<const uint32_t>(copies_).subspan(
+        copy_offsets_[u], copy_offsets_[size_t{u} + 1] - copy_offsets_[u]);
+  }
+  // The scene's skinned positions as the layer's vertices (each its first copy's).
+  std::span<const glm::vec3> to_layer(std::span<const glm::vec3> scene_xyz,
+                                      std::vector<glm::vec3>& buffer) const {
+    if (!mapped())
+      return scene_xyz;
+    buffer.resize(layer_.vertex_count());
+    for (uint32_t u = 0; u < buffer.size(); ++u)
+      buffer[u] = scene_xyz[copies_[copy_offsets_[u]]];
+    return buffer;
+  }
+
   // Bake's displayed minus skinned at every frame (kept where it is not zero), and the size.
   void evaluate_frames() {
     const uint32_t n = scene_.vertex_count;
-    std::vector<glm::vec3> skinned(n), displayed(n);
+    std::vector<glm::vec3> skinned(n), layer_skinned_buffer, displayed(layer_.vertex_count());
     offsets_.resize(frames_.size());
     for (size_t i = 0; i < frames_.size(); ++i) {
       const FrameSlot& slot = frames_[i];
       io::skin(scene_, animation_of(scene_, clips_[slot.clip]), time_of(slot.frame), skinned);
-      layer_.evaluate(slot.frame, skinned, displayed, stack_pose(i));
+      const std::span<const glm::vec3> layer_skinned = to_layer(skinned, layer_skinned_buffer);
+      layer_.evaluate(slot.frame, layer_skinned, displayed, stack_pose(i));
       dvec3 low(std::numeric_limits<double>::max()), high(std::numeric_limits<double>::lowest());
       for (uint32_t v = 0; v < n; ++v) {
         low = glm::min(low, dvec3(skinned[v]));
         high = glm::max(high, dvec3(skinned[v]));
-        const dvec3 offset = dvec3(displayed[v]) - dvec3(skinned[v]);
+        // A split copy shows its layer vertex's offset (bake of the layer's mesh).
+        const uint32_t u = layer_vertex(v);
+        const dvec3 offset = dvec3(displayed[u]) - dvec3(layer_skinned[u]);
         if (offset != dvec3(0.0))
           offsets_[i].emplace_back(v, offset);
       }
@@ -242,8 +281,9 @@ class MorphFitter {
         moved[v] = 1;
     for (const size_t l : shown_)
       for (const spline::Key& key : layer_.stack_layer(l).track.keys())
-        for (const uint32_t v : key.offsets.vertices)
-          moved[v] = 1;
+        for (const uint32_t u : key.offsets.vertices)
+          for (const uint32_t v : copies_of(u))
+            moved[v] = 1;
     slot_of_.assign(scene_.vertex_count, no_slot);
     for (uint32_t v = 0; v < scene_.vertex_count; ++v)
       if (moved[v]) {
@@ -323,8 +363,8 @@ class MorphFitter {
     // The frames of the pose last needed (keys of several layers often share a frame); one
     // whole-mesh copy at a time, not one per key.
     std::optional<std::pair<size_t, int32_t>> posed;
-    std::vector<glm::vec3> skinned(scene_.vertex_count);
-    std::vector<tangent_space::Frame> frames(scene_.vertex_count);
+    std::vector<glm::vec3> skinned(scene_.vertex_count), layer_skinned_buffer;
+    std::vector<tangent_space::Frame> frames(layer_.vertex_count());
     for (const size_t l : shown_) {
       const deformer::StackLayer& stacked = layer_.stack_layer(l);
       const auto keys = stacked.track.keys();
@@ -334,23 +374,35 @@ class MorphFitter {
         if (posed != where) {
           io::skin(scene_, animation_of(scene_, clips_[where.first]), time_of(where.second),
                    skinned);
-          layer_.frames(skinned, frames);
+          layer_.frames(to_layer(skinned, layer_skinned_buffer), frames);
           posed = where;
         }
         const spline::SparseOffsets& offsets = keys[k].offsets;
-        std::vector<dmat3> matrices(offsets.size());
+        // Each entry (a layer vertex) for every scene copy of it, ascending by scene vertex.
+        std::vector<std::pair<uint32_t, uint32_t>> copies;  // (scene vertex, entry)
+        copies.reserve(offsets.size());
+        for (uint32_t e = 0; e < offsets.size(); ++e)
+          for (const uint32_t v : copies_of(offsets.vertices[e]))
+            copies.emplace_back(v, e);
+        if (mapped())
+          std::sort(copies.begin(), copies.end());
+        std::vector<uint32_t> scene_vertices(copies.size());
+        for (size_t c = 0; c < copies.size(); ++c)
+          scene_vertices[c] = copies[c].first;
+        std::vector<dmat3> matrices(copies.size());
         io::blended_skin_matrices(scene_, animation_of(scene_, clips_[where.first]),
-                                  time_of(where.second), offsets.vertices, matrices);
+                                  time_of(where.second), scene_vertices, matrices);
         Target target;
         target.name = "pointanim " + stacked.name + " key " + std::to_string(keys[k].frame);
-        for (size_t e = 0; e < offsets.size(); ++e) {
-          const uint32_t v = offsets.vertices[e];
-          const glm::vec3 o = offsets.values[e] * stacked.mask_at(v);
-          const tangent_space::Frame& m = frames[v];
+        for (size_t c = 0; c < copies.size(); ++c) {
+          const auto [v, e] = copies[c];
+          const uint32_t u = offsets.vertices[e];
+          const glm::vec3 o = offsets.values[e] * stacked.mask_at(u);
+          const tangent_space::Frame& m = frames[u];
           const dvec3 post =
               dvec3(m.x) * double(o.x) + dvec3(m.y) * double(o.y) + dvec3(m.z) * double(o.z);
           bool near_singular = false;
-          const glm::vec3 delta(pull_back(matrices[e], post, near_singular));
+          const glm::vec3 delta(pull_back(matrices[c], post, near_singular));
           if (delta != glm::vec3(0.0f)) {
             target.vertices.push_back(v);
             target.deltas.push_back(delta);
@@ -600,6 +652,9 @@ class MorphFitter {
   const io::Scene& scene_;
   const std::vector<Clip>& clips_;
   double fps_;
+  std::span<const uint32_t> layer_vertex_of_;  // empty: the scene's vertices are the layer's
+  std::vector<uint32_t> copy_offsets_;         // per layer vertex, into copies_
+  std::vector<uint32_t> copies_;               // scene vertices grouped by layer vertex
   std::vector<size_t> shown_;
   std::vector<int32_t> key_frames_;     // of time layers
   std::vector<uint32_t> driver_nodes_;  // per rotation of the stack's pose
@@ -617,7 +672,8 @@ class MorphFitter {
 }  // namespace
 
 Fit fit_morph_targets(const deformer::Layer& layer, const io::Scene& scene,
-                      const std::vector<Clip>& clips, double fps, std::optional<double> tolerance) {
+                      const std::vector<Clip>& clips, double fps, std::optional<double> tolerance,
+                      std::span<const uint32_t> layer_vertex_of) {
   if (tolerance && !(std::isfinite(*tolerance) && *tolerance > 0.0))
     throw io::InputError("--tolerance " + std::to_string(*tolerance) +
                          ": must be a positive finite number");
@@ -625,7 +681,7 @@ Fit fit_morph_targets(const deformer::Layer& layer, const io::Scene& scene,
     throw io::InputError("--fps " + std::to_string(fps) + ": must be a positive number");
   if (clips.empty())
     throw std::invalid_argument("fit_morph_targets: no clip");
-  return MorphFitter(layer, scene, clips, fps).run(tolerance);
+  return MorphFitter(layer, scene, clips, fps, layer_vertex_of).run(tolerance);
 }
 
 }  // namespace pa::exporter::detail

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -39,9 +40,13 @@ struct Fit {
 // adding residual targets until every frame is within `tolerance` (nullopt: the default fraction
 // of the size) and every key frame (a time key's frame, a frame at a pose key's pose) within
 // key_frame_tolerance_fraction of the size. Pose layers are posed per frame as the reference
-// host poses them for bake. Throws io::InputError for a tolerance or fps that is not positive
-// and finite, or a pose layer's driver that is not a joint of the scene's skin.
+// host poses them for bake. With `layer_vertex_of` (one entry per scene vertex, every layer
+// vertex among them; empty: the scene's vertices are the layer's) the layer is evaluated on its
+// own mesh and each scene vertex shows its layer vertex's offset. Throws io::InputError for a
+// tolerance or fps that is not positive and finite, or a pose layer's driver that is not a joint of
+// the scene's skin.
 Fit fit_morph_targets(const deformer::Layer& layer, const io::Scene& scene,
-                      const std::vector<Clip>& clips, double fps, std::optional<double> tolerance);
+                      const std::vector<Clip>& clips, double fps, std::optional<double> tolerance,
+                      std::span<const uint32_t> layer_vertex_of = {});
 
 }  // namespace pa::exporter::detail

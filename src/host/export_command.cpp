@@ -86,8 +86,13 @@ int ExportCommand::run(const GlobalOptions& global) const {
   layer.bind(scene.scene(), scene.source() + ": the plugin cannot bind the mesh");
   layer.load_file(stack_, scene.source());
 
-  pa_export_options options{fps_, tolerance_, static_cast<uint32_t>(animations.size()),
-                            animations.empty() ? nullptr : animations.data()};
+  // The stack is on the scene's own mesh: no vertex map.
+  pa_export_options options{fps_,
+                            tolerance_,
+                            static_cast<uint32_t>(animations.size()),
+                            animations.empty() ? nullptr : animations.data(),
+                            0,
+                            nullptr};
   pa_export_report report{};
   layer.check(api.pa_export_gltf(layer.get(), scene_.c_str(), output.c_str(), &options, &report),
               "export of " + stack_ + " on " + scene.source() + " to " + output.string());

@@ -33,6 +33,11 @@ PA_API pa_status pa_export_gltf(const pa_layer* layer, const char* scene_path,
       exporter_options.tolerance = options->tolerance;
     exporter_options.animations.assign(options->animations,
                                        options->animations + options->animation_count);
+    if (options->vertex_map_count > 0) {
+      pa::plugin::require(options->layer_vertex_of, "options->layer_vertex_of");
+      exporter_options.layer_vertex_of.assign(options->layer_vertex_of,
+                                              options->layer_vertex_of + options->vertex_map_count);
+    }
     const pa::exporter::Result result =
         pa::exporter::export_gltf(layer->layer, scene_path, exporter_options);
     pa::io::write_file_atomic(out_glb_path, result.glb);

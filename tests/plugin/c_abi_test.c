@@ -878,7 +878,7 @@ static void export_errors(pa_layer* layer) {
   const char* out = PA_TEST_OUTPUT_DIR "/export_refused.glb";
   const char* arm = PA_SOURCE_DIR "/sample_scenes/arm/arm.gltf";
   remove(out);
-  pa_export_options options = {24.0, -1.0, 0, NULL};
+  pa_export_options options = {24.0, -1.0, 0, NULL, 0, NULL};
   pa_export_report report;
   CHECK_ERROR(pa_export_gltf(NULL, arm, out, &options, &report), PA_ERROR_INVALID_ARGUMENT,
               pa_last_error(), "layer is null");
@@ -914,6 +914,28 @@ static void export_errors(pa_layer* layer) {
   /* The grid layer is not the arm's mesh. */
   CHECK_ERROR(pa_export_gltf(layer, arm, out, &options, &report), PA_ERROR_TOPOLOGY_MISMATCH,
               pa_layer_last_error(layer), "another mesh");
+  /* A vertex map onto the arm's 986 vertices: null, the wrong size, a vertex past the grid
+   * layer's, a grid vertex without a copy. */
+  enum { ARM_VERTICES = 986 };
+  static uint32_t layer_vertex_of[ARM_VERTICES];
+  for (uint32_t v = 0; v < ARM_VERTICES; ++v)
+    layer_vertex_of[v] = v % VERTICES;
+  pa_export_options mapped = options;
+  mapped.vertex_map_count = ARM_VERTICES;
+  CHECK_ERROR(pa_export_gltf(layer, arm, out, &mapped, &report), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "layer_vertex_of");
+  mapped.layer_vertex_of = layer_vertex_of;
+  mapped.vertex_map_count = ARM_VERTICES - 1;
+  CHECK_ERROR(pa_export_gltf(layer, arm, out, &mapped, &report), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "vertex map: 985 entries, the scene has 986 vertices");
+  mapped.vertex_map_count = ARM_VERTICES;
+  layer_vertex_of[7] = VERTICES;
+  CHECK_ERROR(pa_export_gltf(layer, arm, out, &mapped, &report), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "scene vertex 7 shows layer vertex");
+  for (uint32_t v = 0; v < ARM_VERTICES; ++v)
+    layer_vertex_of[v] = v % VERTICES == 3 ? 4 : v % VERTICES;
+  CHECK_ERROR(pa_export_gltf(layer, arm, out, &mapped, &report), PA_ERROR_INVALID_ARGUMENT,
+              pa_layer_last_error(layer), "layer vertex 3 has no vertex in the scene");
   CHECK(!exists(out));
 }
 

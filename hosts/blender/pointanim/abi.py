@@ -13,7 +13,7 @@ import os
 
 import numpy as np
 
-ABI_VERSION = 5
+ABI_VERSION = 6
 
 # pa_status
 OK = 0
@@ -88,6 +88,8 @@ class ExportOptions(ctypes.Structure):
         ("tolerance", ctypes.c_double),
         ("animation_count", ctypes.c_uint32),
         ("animations", ctypes.POINTER(ctypes.c_uint32)),
+        ("vertex_map_count", ctypes.c_uint32),
+        ("layer_vertex_of", ctypes.POINTER(ctypes.c_uint32)),
     ]
 
 
@@ -871,17 +873,27 @@ class Layer(_Handle):
         )
         return report, unmatched[: report.unmatched].copy()
 
-    def export_gltf(self, scene_path, out_path, fps, tolerance=-1.0, animations=()):
-        """Writes out_path, the glTF at scene_path (whose merged mesh must be this layer's)
-        with the stack as morph targets and weights channels (pa_export_gltf, docs/export.md;
-        a negative tolerance selects the default, no animations: every one). Returns the
-        ExportReport and its notes as a list of lines."""
+    def export_gltf(
+        self, scene_path, out_path, fps, tolerance=-1.0, animations=(), layer_vertex_of=None
+    ):
+        """Writes out_path, the glTF at scene_path with the stack as morph targets and weights
+        channels (pa_export_gltf, docs/export.md; a negative tolerance selects the default, no
+        animations: every one). The scene's merged mesh must be this layer's, unless
+        layer_vertex_of gives per scene vertex the layer vertex it shows (split copies of the
+        layer's vertices). Returns the ExportReport and its notes as a list of lines."""
         chosen = (ctypes.c_uint32 * len(animations))(*animations) if animations else None
+        vertex_map = None
+        if layer_vertex_of is not None:
+            vertex_map = np.ascontiguousarray(layer_vertex_of, dtype=np.uint32).reshape(-1)
+            if len(vertex_map) == 0:
+                raise ValueError("pa_export_gltf: an empty vertex map")
         options = ExportOptions(
             float(fps),
             float(tolerance),
             len(animations),
             ctypes.cast(chosen, ctypes.POINTER(ctypes.c_uint32)) if chosen else None,
+            0 if vertex_map is None else len(vertex_map),
+            None if vertex_map is None else _u32_ptr(vertex_map),
         )
         report = ExportReport()
         self._check(
