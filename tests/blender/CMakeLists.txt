@@ -56,6 +56,7 @@ pa_add_blender_test(mask_display test_mask_display.py)
 pa_add_blender_test(stack_replay test_stack_replay.py)
 pa_add_blender_test(pose_layers test_pose_layers.py)
 pa_add_blender_test(export_gltf test_export_gltf.py)
+pa_add_blender_test(export_blender_made test_export_blender_made.py)
 pa_add_blender_test(addon_zip test_addon_zip.py
                     ENVIRONMENT BLENDER_USER_SCRIPTS=${CMAKE_CURRENT_BINARY_DIR}/addon_zip/user_scripts)
 

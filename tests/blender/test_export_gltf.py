@@ -6,7 +6,7 @@ is the reference host's `pointanim export` of the same stack, byte for byte. Ble
 importer then loads that file (the targets become shape keys animated by the weights channel)
 and its evaluated mesh at every frame of the clip matches `pointanim bake` of the stack within
 the export's tolerance. A mesh that is not the source glTF's is refused with a message that
-says so."""
+says so (without a source glTF the add-on uses Blender's exporter: test_export_blender_made.py)."""
 
 import io
 import json
@@ -82,10 +82,8 @@ class ExportFromBlender(t.unittest.TestCase):
         self.assertIn("another mesh", message)
         self.assertIn("imported from", message)
         self.assertNotIn("Traceback", message + captured.getvalue())
+        self.assertIn("empty Source glTF", message)  # the way out: Blender's exporter
         self.assertFalse(os.path.exists(t.work("refused.glb")))
-        with self.assertRaises(RuntimeError) as caught:
-            bpy.ops.pointanim.export_gltf(filepath=t.work("refused.glb"), source_path="")
-        self.assertIn("Source glTF", str(caught.exception))
 
 
 t.run()

@@ -535,8 +535,9 @@ class POINTANIM_OT_bake_pc2(bpy.types.Operator, ExportHelper):
 
 
 class POINTANIM_OT_export_gltf(bpy.types.Operator, ExportHelper):
-    """Write the glTF file the mesh was imported from again, with the layer stack as morph
-    targets and weights animation that any glTF viewer plays (the plugin's export)"""
+    """Write the character as glTF with the layer stack as morph targets and weights animation
+    that any glTF viewer plays (the plugin's export): the glTF file the mesh was imported from,
+    or without one what Blender's glTF exporter writes of the mesh, its armature and action"""
 
     bl_idname = "pointanim.export_gltf"
     bl_label = "Export glTF with Point Animation"
@@ -546,7 +547,10 @@ class POINTANIM_OT_export_gltf(bpy.types.Operator, ExportHelper):
     filter_glob: StringProperty(default="*.glb", options={"HIDDEN"})
     source_path: StringProperty(
         name="Source glTF",
-        description="The .gltf or .glb the mesh was imported from (its vertices are the layer's)",
+        description=(
+            "The .gltf or .glb the mesh was imported from (its vertices are the layer's); "
+            "empty: Blender's glTF exporter writes the mesh, its armature and action"
+        ),
         subtype="FILE_PATH",
     )
     tolerance: FloatProperty(
