@@ -156,6 +156,45 @@ class PoseFromBones(t.unittest.TestCase):
     def test_blender_bone_dir_keeps_the_node_frames(self):
         self.assertLess(self.compare(SCENE, "BLENDER"), 1e-6)
 
+    def test_an_importer_whose_internals_differ_still_imports(self):
+        """The importer does not guard its extensions' hooks: if recording the bone frames fails
+        (an importer whose internals differ, simulated here), the import finishes with a
+        warning, the bones have no frames, and the poses keep their angles."""
+        import contextlib
+        import io
+
+        addon = t.enable_addon()
+        t.empty_scene()
+        saved = addon.pose._axis_change
+
+        def broken(gltf):
+            raise AttributeError("'BlenderGlTF' object has no attribute 'loc_gltf_to_blender'")
+
+        addon.pose._axis_change = broken
+        printed = io.StringIO()
+        try:
+            with contextlib.redirect_stdout(printed):
+                bpy.ops.import_scene.gltf(filepath=SCENE)
+        finally:
+            addon.pose._axis_change = saved
+        self.assertIn(
+            "the glTF bones' frames were not recorded (AttributeError", printed.getvalue()
+        )
+        rig = armature()
+        meshes = [o for o in bpy.data.objects if o.type == "MESH"]
+        self.assertTrue(meshes and len(rig.data.bones) > 1, "the import finished")
+        self.assertTrue(all(addon.pose.FRAME_PROPERTY not in b for b in rig.data.bones))
+        # Without the frames a pose is matrix_basis itself; its angle is the host's.
+        poses = host_poses(SCENE)
+        # The largest turn of any key (its angle is what must match).
+        (clip, name, frame), expected = min(poses.items(), key=lambda item: abs(item[1][3]))
+        stack.play_clip(clip)
+        bpy.context.scene.frame_set(frame)
+        evaluated = rig.evaluated_get(bpy.context.evaluated_depsgraph_get())
+        mine = addon.pose.bone_rotation(rig, name, evaluated)
+        self.assertLess(abs(expected[3]), 0.9, "a key turned by more than 50 degrees")
+        self.assertAlmostEqual(abs(mine.w), abs(expected[3]), places=5)
+
     def test_node_rest_other_than_the_bind_pose(self):
         """Static node rotations that the inverse bind matrices do not share: the importer
         rests the bones at the bind pose and shows the nodes' rest as a pose."""

@@ -149,6 +149,20 @@ class GltfImportExtension:
     every bone gets its N_j and B0_j (module docstring) while the importer still knows them."""
 
     def gather_import_scene_after_nodes_hook(self, gltf_scene, blender_scene, gltf):
+        # The importer does not guard its extensions' hooks: an error here would abort the
+        # user's import. The frames only make the key poses' components the host's (the poses'
+        # distances are the same without them), so an importer whose internals differ gets a
+        # warning and a finished import.
+        try:
+            self._keep_bone_frames(gltf)
+        except Exception as error:  # noqa: BLE001 - any importer difference
+            print(
+                "Point Animation: the glTF bones' frames were not recorded (%s: %s); pose keys of "
+                "this import are stored in Blender's bone frames" % (type(error).__name__, error)
+            )
+
+    @staticmethod
+    def _keep_bone_frames(gltf):
         from io_scene_gltf2.blender.imp.gltf2_blender_vnode import VNode
 
         axis_change = _axis_change(gltf)
