@@ -182,6 +182,17 @@ def evaluated_positions(obj):
     return co.reshape(-1, 3).astype(np.float64) @ m[:3, :3].T + m[:3, 3]
 
 
+def largest_distance_to_bake(obj, bake_xyz):
+    """Largest distance, over frames 0 .. len(bake_xyz) - 1, between obj's evaluated mesh (in
+    glTF axes) and a bake's positions at that frame (read_pc2's array)."""
+    worst = 0.0
+    for frame in range(bake_xyz.shape[0]):
+        bpy.context.scene.frame_set(frame)
+        played = to_gltf(evaluated_positions(obj))
+        worst = max(worst, float(np.linalg.norm(played - bake_xyz[frame], axis=1).max()))
+    return worst
+
+
 def skinned_positions(source):
     """World positions (Blender axes, float64 (n, 3)) of a layered source as its own modifiers
     skin it. The add-on keeps such a source out of the viewport's depsgraph while the plugin

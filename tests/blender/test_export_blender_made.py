@@ -283,11 +283,7 @@ class PoseLayerFromTheSourceGltf(t.unittest.TestCase):
             self.assertEqual(done.returncode, 0, done.stderr)
             _, bake_xyz = t.read_pc2(baked)
             play_clip(clip)
-            worst = 0.0
-            for frame in range(bake_xyz.shape[0]):
-                bpy.context.scene.frame_set(frame)
-                played = t.to_gltf(t.evaluated_positions(imported))
-                worst = max(worst, float(np.linalg.norm(played - bake_xyz[frame], axis=1).max()))
+            worst = t.largest_distance_to_bake(imported, bake_xyz)
             print(
                 f"arm_poses {clip}: Blender's importer against bake, largest distance "
                 f"{worst:.3g} (tolerance {report.tolerance:.3g})"

@@ -15,7 +15,6 @@ import sys
 from contextlib import redirect_stderr
 
 import bpy
-import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import pa_blender_test as t  # noqa: E402
@@ -55,11 +54,7 @@ class ExportFromBlender(t.unittest.TestCase):
         self.assertIsNotNone(keys, "the importer made no shape keys")
         self.assertEqual(len(keys.key_blocks) - 1, self.report["targets"])  # minus the basis
         self.assertIsNotNone(keys.animation_data, "the weights channel was not imported")
-        worst = 0.0
-        for frame in range(bake_xyz.shape[0]):
-            bpy.context.scene.frame_set(frame)
-            played = t.to_gltf(t.evaluated_positions(imported))
-            worst = max(worst, float(np.linalg.norm(played - bake_xyz[frame], axis=1).max()))
+        worst = t.largest_distance_to_bake(imported, bake_xyz)
         print(
             f"Blender's importer against bake, bend90: largest distance {worst:.3g} "
             f"(tolerance {self.report['tolerance']:.3g})"
