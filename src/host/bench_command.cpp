@@ -246,14 +246,6 @@ void check_options(const BenchOptions& options) {
   }
 }
 
-Plugin open_bench_plugin(const GlobalOptions& global) {
-  try {
-    return Plugin::open(global.plugin.value_or(default_plugin_path()));
-  } catch (const PluginError& e) {
-    throw HostError(exit_bad_input, e.what());
-  }
-}
-
 // The key frames of the synthetic layer: up to four, spread over the range.
 std::vector<int32_t> key_frames(const FrameRange& range) {
   std::vector<int32_t> frames;
@@ -595,7 +587,7 @@ BenchCommand::BenchCommand(CLI::App& app) {
 
 int BenchCommand::run(const GlobalOptions& global) const {
   check_options(options_);
-  const Plugin plugin = open_bench_plugin(global);
+  const Plugin plugin = open_plugin(global);
   const PluginApi& api = plugin.api();
   if (options_.threads > 0 &&
       api.pa_set_thread_count(static_cast<uint32_t>(options_.threads)) != PA_OK) {

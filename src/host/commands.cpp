@@ -27,14 +27,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-Plugin open_plugin(const GlobalOptions& global) {
-  try {
-    return Plugin::open(global.plugin.value_or(default_plugin_path()));
-  } catch (const PluginError& e) {
-    throw HostError(exit_bad_input, e.what());
-  }
-}
-
 uint32_t joint_count(const io::Scene& scene) {
   return scene.skin ? static_cast<uint32_t>(scene.skin->joints.size()) : 0u;
 }
@@ -176,6 +168,14 @@ std::string frames_summary(uint32_t written, FrameRange range) {
 }
 
 }  // namespace
+
+Plugin open_plugin(const GlobalOptions& global) {
+  try {
+    return Plugin::open(global.plugin.value_or(default_plugin_path()));
+  } catch (const PluginError& e) {
+    throw HostError(exit_bad_input, e.what());
+  }
+}
 
 int run_info(const GlobalOptions& global, const fs::path& scene_path,
              const std::optional<fs::path>& stack, double fps, bool json) {

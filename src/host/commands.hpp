@@ -15,6 +15,12 @@ struct GlobalOptions {
   bool quiet = false;                           // --quiet: no warnings, progress or summary
 };
 
+class Plugin;  // plugin_loader.hpp
+
+// The plugin of --plugin (default: next to the executable); throws HostError with exit status 2
+// naming the library and the reason when it cannot be used.
+Plugin open_plugin(const GlobalOptions& global);
+
 // Options of the frame-writing commands.
 struct RunOptions {
   std::filesystem::path scene;

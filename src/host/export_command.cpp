@@ -66,13 +66,7 @@ int ExportCommand::run(const GlobalOptions& global) const {
   const fs::path output = output_;
   check_glb_output(output);
 
-  Plugin plugin = [&] {
-    try {
-      return Plugin::open(global.plugin.value_or(default_plugin_path()));
-    } catch (const PluginError& e) {
-      throw HostError(exit_bad_input, e.what());
-    }
-  }();
+  Plugin plugin = open_plugin(global);
   const PluginApi& api = plugin.api();
   const AnimatedScene scene(io::load_scene(scene_), std::nullopt, fps_);
   std::vector<uint32_t> animations;

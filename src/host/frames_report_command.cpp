@@ -25,14 +25,6 @@ namespace {
 // The offsets are keyed at the clip's first frame, as a sculptor fixing a rest pose would.
 constexpr uint32_t key_frame = 0;
 
-Plugin open_report_plugin(const GlobalOptions& global) {
-  try {
-    return Plugin::open(global.plugin.value_or(default_plugin_path()));
-  } catch (const PluginError& e) {
-    throw HostError(exit_bad_input, e.what());
-  }
-}
-
 std::string format(const char* pattern, double value) {
   char text[64];
   std::snprintf(text, sizeof text, pattern, value);
@@ -106,7 +98,7 @@ int FramesReportCommand::run(const GlobalOptions& global) const {
                     scene.source + ": the animation is longer than 1000000 frames at this --fps");
   }
 
-  const Plugin plugin = open_report_plugin(global);
+  const Plugin plugin = open_plugin(global);
   const PluginApi& api = plugin.api();
   LayerHandle layer(api, animated.mesh(), scene.source + ": the plugin refuses the mesh");
   layer.bind(scene, scene.source + ": the plugin cannot bind the mesh");

@@ -228,14 +228,6 @@ InputKind detect_input(const fs::path& path) {
   throw io::InputError(name + ": no \"format\" member; " + expected);
 }
 
-Plugin open_plugin(const GlobalOptions& global) {
-  try {
-    return Plugin::open(global.plugin.value_or(default_plugin_path()));
-  } catch (const PluginError& e) {
-    throw HostError(exit_bad_input, e.what());
-  }
-}
-
 // The frames of the current layer's keys; none for a pose layer, whose keys are named by the
 // frame they were made at (perhaps in another clip) and apply wherever their pose comes back.
 std::vector<int32_t> key_frames(const PluginApi& api, const LayerHandle& layer) {

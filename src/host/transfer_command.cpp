@@ -55,13 +55,7 @@ int TransferCommand::run(const GlobalOptions& global) const {
   if (fs::is_directory(output))
     throw HostError(exit_bad_input, output.string() + ": is a folder, not a layer file path");
 
-  Plugin plugin = [&] {
-    try {
-      return Plugin::open(global.plugin.value_or(default_plugin_path()));
-    } catch (const PluginError& e) {
-      throw HostError(exit_bad_input, e.what());
-    }
-  }();
+  Plugin plugin = open_plugin(global);
   const PluginApi& api = plugin.api();
   const io::Scene old_scene = io::load_scene(old_scene_);
   const io::Scene new_scene = io::load_scene(new_scene_);
