@@ -15,6 +15,7 @@
 #include <pointanim/deformer.hpp>
 
 #include "layer_checks.hpp"
+#include "stack_checksum.hpp"
 #include "test_meshes.hpp"
 
 namespace {
@@ -29,20 +30,7 @@ using pa::spline::SparseOffsets;
 namespace fx = pa::test;
 using pa::test::same_bits;
 
-// The checksum as docs/layer-file.md defines it, computed independently here: FNV-1a 64 of the
-// compact dump (members sorted) of the document without "checksum", as 16 lowercase hex digits.
-std::string checksum_of(json document) {
-  document.erase("checksum");
-  const std::string canonical = document.dump();
-  uint64_t hash = 0xcbf29ce484222325ull;
-  for (char c : canonical) {
-    hash ^= static_cast<unsigned char>(c);
-    hash *= 0x100000001b3ull;
-  }
-  char text[17];
-  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(hash));
-  return text;
-}
+using pa::test::checksum_of;
 
 std::string resealed(json document) {
   document["checksum"] = checksum_of(document);

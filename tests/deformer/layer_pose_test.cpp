@@ -17,6 +17,7 @@
 #include <pointanim/deformer.hpp>
 
 #include "layer_checks.hpp"
+#include "stack_checksum.hpp"
 
 namespace {
 
@@ -30,20 +31,7 @@ using pa::test::kind_of;
 using Kind = LayerError::Kind;
 using nlohmann::json;
 
-// The stack file's checksum (docs/layer-file.md), as tests/deformer/layer_file_test.cpp computes
-// it: FNV-1a 64 of the compact dump of the document without "checksum".
-std::string checksum_of(json document) {
-  document.erase("checksum");
-  const std::string canonical = document.dump();
-  uint64_t hash = 0xcbf29ce484222325ull;
-  for (char c : canonical) {
-    hash ^= static_cast<unsigned char>(c);
-    hash *= 0x100000001b3ull;
-  }
-  char text[17];
-  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(hash));
-  return text;
-}
+using pa::test::checksum_of;
 
 Quat turn(double degrees, Vec3 axis) {
   return glm::angleAxis(static_cast<float>(degrees * M_PI / 180.0), glm::normalize(axis));
