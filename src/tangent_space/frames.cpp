@@ -2,6 +2,7 @@
 // it, x made orthogonal to z, y = z x x; every degenerate case has a defined, counted fallback.
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -142,11 +143,11 @@ class FrameBuilder {
     };
 #if PA_WIDE_SIMD
     if (wide_) {
-      // Eight frames at a time: the lanes the eight-lane test keeps for certain are visited as
-      // they are, the others go through guard_frame (the same result either way). Blocks start
-      // at begin + 8k, so for_each_local pairs the same vertices as over the whole range.
+      // Eight frames at a time, the same bits as guard_frame. Blocks start at begin + 8k, so
+      // for_each_local pairs the same vertices as over the whole range.
       constexpr uint32_t block = 8;
       static_assert(sizeof(Axes) == 12 * sizeof(float));
+      const detail::GuardView view = detail::guard_view(*field_, rotations_);
       Axes axes[block];
       uint32_t vertices[block];
       for (uint32_t first = begin; first < end; first += block) {
@@ -156,14 +157,12 @@ class FrameBuilder {
             counts);
         for (uint32_t i = first; i < last; ++i)
           vertices[i - first] = vertex_of(i);
-        const uint32_t keeps = detail::guard_keeps8(*field_, rotations_, vertices, last - first,
-                                                    reinterpret_cast<const float*>(axes));
-        for (uint32_t i = first; i < last; ++i) {
-          if ((keeps >> (i - first)) & 1u)
-            visit(i, axes[i - first]);
-          else
-            guarded(i, axes[i - first], to_frame(axes[i - first]));
-        }
+        const uint32_t actions =
+            detail::guard_frames8(view, vertices, last - first, reinterpret_cast<float*>(axes));
+        counts.guard_turned += static_cast<uint32_t>(std::popcount(actions & 0xFFu));
+        counts.guard_replaced += static_cast<uint32_t>(std::popcount(actions >> 8));
+        for (uint32_t i = first; i < last; ++i)
+          visit(i, axes[i - first]);
       }
       return;
     }

@@ -2,6 +2,7 @@
 // rotation of its patch), and the rule that keeps each frame near its blended patch rotation.
 #include "patch_field.hpp"
 
+#include "guard_lanes.hpp"
 #include "relax.hpp"
 #include "simd_wide.hpp"
 
@@ -9,7 +10,6 @@
 #include <array>
 #include <cmath>
 #include <deque>
-#include <numbers>
 #include <queue>
 #include <utility>
 
@@ -103,11 +103,6 @@ void adjugate_diagonal(const double a[4][4], const Minors2& m, double out[4]) {
   out[1] = a[0][0] * c[5] - a[0][2] * c[2] + a[0][3] * c[1];
   out[2] = a[3][0] * s[4] - a[3][1] * s[2] + a[3][3] * s[0];
   out[3] = a[2][0] * s[3] - a[2][1] * s[1] + a[2][2] * s[0];
-}
-
-float smoothstep01(float t) {
-  t = std::clamp(t, 0.0f, 1.0f);
-  return t * t * (3.0f - 2.0f * t);
 }
 
 }  // namespace
@@ -969,212 +964,46 @@ void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> de
   run(rotated_clusters, field.cluster_count, rotate_cluster);
 }
 
-namespace {
-// cos(guard_inner_degrees) and cos(guard_outer_degrees) (std::cos is not constexpr here).
-constexpr float cos_inner = 0.99862953475457387f;
-constexpr float cos_outer = 0.93969262078590838f;
-static_assert(guard_inner_degrees == 3.0f && guard_outer_degrees == 20.0f);
-}  // namespace
+static_assert(guard_inner_degrees == 3.0f && guard_outer_degrees == 20.0f,
+              "guard_lanes.hpp holds their sines and cosines");
+static_assert(max_blend_clusters == guard_blend_slots);
+
+GuardView guard_view(const PatchField& field, const float* rotations) {
+  static_assert(rotation_stride == 4 && sizeof(glm::quat) == 4 * sizeof(float));
+  return GuardView{field.blend_offsets.data(), field.blend_clusters.data(),
+                   field.blend_weights.data(),
+                   reinterpret_cast<const float*>(field.rest_frame.data()), rotations};
+}
 
 GuardAction guard_frame(const PatchField& field, const float* rotations, uint32_t v, Frame& frame) {
-  const uint32_t begin = field.blend_offsets[v], end = field.blend_offsets[v + 1];
-  glm::quat sum(0, 0, 0, 0);
-  glm::quat reference(0, 0, 0, 0);
-  bool have_reference = false;
-  for (uint32_t k = begin; k < end; ++k) {
-    const float* r = rotations + rotation_stride * size_t{field.blend_clusters[k]};
-    if (r[0] > 1.5f)
-      continue;
-    const glm::quat q(r[0], r[1], r[2], r[3]);
-    if (!have_reference) {
-      reference = q;
-      have_reference = true;
-    }
-    const float w =
-        glm::dot(q, reference) < 0.0f ? -field.blend_weights[k] : field.blend_weights[k];
-    sum = sum + q * w;
-  }
-  const float length = std::sqrt(glm::dot(sum, sum));
-  if (!have_reference || !(length > 1e-6f)) {
-    return GuardAction::kept;
-  }
-  const glm::quat patch = (sum * (1.0f / length)) * field.rest_frame[v];
-  const glm::mat3 p = glm::mat3_cast(patch);
-  const Vec3 px = p[0], py = p[1], pz = p[2];
-  const float cos_angle =
-      0.5f * (glm::dot(px, frame.x) + glm::dot(py, frame.y) + glm::dot(pz, frame.z) - 1.0f);
-  constexpr float degree = std::numbers::pi_v<float> / 180.0f;
-  if (cos_angle >= cos_inner) {
-    return GuardAction::kept;
-  }
-  if (cos_angle <= cos_outer) {
-    const Vec3 z = mesh::normalize_or_zero(pz);
-    const Vec3 x = mesh::normalize_or_zero(px - glm::dot(px, z) * z);
-    frame = Frame{x, glm::cross(z, x), z};
-    return GuardAction::replaced;
-  }
-  // The rotation from the patch frame to the frame, as an axis and angle, its angle shrunk from
-  // a to a (1 - smoothstep): continuous in the frame, the patch frame at the outer angle.
-  const Vec3 axis_sum = glm::cross(px, frame.x) + glm::cross(py, frame.y) + glm::cross(pz, frame.z);
-  const Vec3 axis = mesh::normalize_or_zero(axis_sum);
-  const float angle = std::acos(std::clamp(cos_angle, -1.0f, 1.0f));
-  const float t =
-      (angle / degree - guard_inner_degrees) / (guard_outer_degrees - guard_inner_degrees);
-  const float kept_angle = angle * (1.0f - smoothstep01(t));
-  const glm::quat turn = glm::angleAxis(kept_angle, axis);
-  const Vec3 z = mesh::normalize_or_zero(turn * pz);
-  const Vec3 rx = turn * px;
-  const Vec3 x = mesh::normalize_or_zero(rx - glm::dot(rx, z) * z);
-  frame = Frame{x, glm::cross(z, x), z};
-  return GuardAction::turned;
-}
-
-#if PA_WIDE_SIMD
-namespace {
-// The margin by which the lanes' cosine must clear cos_inner: far above the float rounding of
-// the eight-lane arithmetic (about 1e-6), so a lane it keeps is one guard_frame keeps too.
-constexpr float keep_margin = 1e-4f;
-
-PA_WIDE_SIMD_TARGET inline __m256 mul(__m256 x, __m256 y) {
-  return _mm256_mul_ps(x, y);
-}
-PA_WIDE_SIMD_TARGET inline __m256 add(__m256 x, __m256 y) {
-  return _mm256_add_ps(x, y);
-}
-PA_WIDE_SIMD_TARGET inline __m256 sub(__m256 x, __m256 y) {
-  return _mm256_sub_ps(x, y);
-}
-
-PA_WIDE_SIMD_TARGET inline __m256 dot4(const __m256 a[4], const __m256 b[4]) {
-  return _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(a[0], b[0]), _mm256_mul_ps(a[1], b[1])),
-                       _mm256_add_ps(_mm256_mul_ps(a[2], b[2]), _mm256_mul_ps(a[3], b[3])));
-}
-
-// Four floats at each of rows[0..7], transposed: out[k] holds float k of row j in lane j.
-PA_WIDE_SIMD_TARGET inline void transpose_rows(const float* const rows[8], __m256 out[4]) {
-  __m256 r[4];
-  for (int m = 0; m < 4; ++m)
-    r[m] = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(rows[m])),
-                                _mm_loadu_ps(rows[m + 4]), 1);
-  const __m256 t0 = _mm256_unpacklo_ps(r[0], r[1]), t1 = _mm256_unpackhi_ps(r[0], r[1]);
-  const __m256 t2 = _mm256_unpacklo_ps(r[2], r[3]), t3 = _mm256_unpackhi_ps(r[2], r[3]);
-  out[0] = _mm256_shuffle_ps(t0, t2, 0x44);
-  out[1] = _mm256_shuffle_ps(t0, t2, 0xEE);
-  out[2] = _mm256_shuffle_ps(t1, t3, 0x44);
-  out[3] = _mm256_shuffle_ps(t1, t3, 0xEE);
-}
-}  // namespace
-
-PA_WIDE_SIMD_TARGET uint32_t guard_keeps8(const PatchField& field, const float* rotations,
-                                          const uint32_t* vertices, uint32_t count,
-                                          const float* axes) {
-  // The lanes' inputs loaded four floats at a time and transposed (AVX2 gathers are slower on
-  // the processors measured); lanes past `count` and slots past a vertex's blend clusters read
-  // zeros.
-  alignas(16) static constexpr float zeros[4] = {0.0f, 0.0f, 0.0f, 0.0f};
-  static_assert(rotation_stride == 4 && sizeof(glm::quat) == 4 * sizeof(float));
-  uint32_t unsure = 0;
-  uint32_t begin[8], blend_count[8];
-  for (uint32_t j = 0; j < 8; ++j) {
-    const uint32_t v = j < count ? vertices[j] : 0u;
-    begin[j] = j < count ? field.blend_offsets[v] : 0u;
-    blend_count[j] = j < count ? field.blend_offsets[v + 1] - begin[j] : 0u;
-    if (blend_count[j] == 0)
-      unsure |= 1u << j;  // no vertex, or no clusters (guard_frame keeps it): left to guard_frame
-  }
-  __m256 q[max_blend_clusters][4];
-  __m256 weight[max_blend_clusters];
-  for (uint32_t k = 0; k < max_blend_clusters; ++k) {
-    const float* rows[8];
-    alignas(32) float weights[8];
-    for (uint32_t j = 0; j < 8; ++j) {
-      if (k < blend_count[j]) {
-        rows[j] = rotations + rotation_stride * size_t{field.blend_clusters[begin[j] + k]};
-        weights[j] = field.blend_weights[begin[j] + k];
-        if (rows[j][0] > 1.5f)
-          unsure |= 1u << j;  // guard_frame skips a cluster without a rotation (w = 2)
-      } else {
-        rows[j] = zeros;
-        weights[j] = 0.0f;
-      }
-    }
-    transpose_rows(rows, q[k]);
-    weight[k] = _mm256_load_ps(weights);
-  }
-  if (unsure == 0xFFu)
-    return 0;
-  // Rest frames: glm stores (x, y, z, w).
-  __m256 b[4];
-  {
-    const float* rows[8];
-    for (uint32_t j = 0; j < 8; ++j)
-      rows[j] = j < count ? &field.rest_frame[vertices[j]].x : zeros;
-    __m256 xyzw[4];
-    transpose_rows(rows, xyzw);
-    b[0] = xyzw[3];
-    b[1] = xyzw[0];
-    b[2] = xyzw[1];
-    b[3] = xyzw[2];
-  }
-  __m256 axis[9];
-  for (int i = 0; i < 3; ++i) {
-    const float* rows[8];
-    for (uint32_t j = 0; j < 8; ++j)
-      rows[j] = j < count ? axes + 12 * j + 4 * i : zeros;
-    __m256 xyz[4];
-    transpose_rows(rows, xyz);
-    for (int c = 0; c < 3; ++c)
-      axis[3 * i + c] = xyz[c];
-  }
-  // The blend: each cluster's rotation signed against the first's, weighted, summed.
-  __m256 sum[4];
-  for (int i = 0; i < 4; ++i)
-    sum[i] = _mm256_setzero_ps();
-  const __m256 sign_bit = _mm256_set1_ps(-0.0f);
-  for (uint32_t k = 0; k < max_blend_clusters; ++k) {
-    const __m256 negative = _mm256_cmp_ps(dot4(q[k], q[0]), _mm256_setzero_ps(), _CMP_LT_OQ);
-    const __m256 w = _mm256_xor_ps(weight[k], _mm256_and_ps(negative, sign_bit));
+  GuardLanes<float> in{};
+  const float* rows[guard_blend_slots];
+  const uint32_t used = blend_rows(guard_view(field, rotations), v, rows, in.weight);
+  for (uint32_t k = 0; k < used; ++k)
     for (int i = 0; i < 4; ++i)
-      sum[i] = _mm256_add_ps(sum[i], _mm256_mul_ps(q[k][i], w));
+      in.q[k][i] = rows[k][i];
+  const glm::quat& rest = field.rest_frame[v];
+  in.rest[0] = rest.w;
+  in.rest[1] = rest.x;
+  in.rest[2] = rest.y;
+  in.rest[3] = rest.z;
+  for (int c = 0; c < 3; ++c) {
+    in.axis[c] = frame.x[c];
+    in.axis[3 + c] = frame.y[c];
+    in.axis[6 + c] = frame.z[c];
   }
-  const __m256 length2 = dot4(sum, sum);
-  const __m256 usable = _mm256_cmp_ps(length2, _mm256_set1_ps(1e-10f), _CMP_GT_OQ);
-  const __m256 inverse = _mm256_div_ps(_mm256_set1_ps(1.0f), _mm256_sqrt_ps(length2));
-  __m256 a[4];
-  for (int i = 0; i < 4; ++i)
-    a[i] = _mm256_mul_ps(sum[i], inverse);
-  // p = a * b (w, x, y, z).
-  const __m256 pw =
-      sub(sub(mul(a[0], b[0]), mul(a[1], b[1])), add(mul(a[2], b[2]), mul(a[3], b[3])));
-  const __m256 px =
-      add(add(mul(a[0], b[1]), mul(a[1], b[0])), sub(mul(a[2], b[3]), mul(a[3], b[2])));
-  const __m256 py =
-      add(add(mul(a[0], b[2]), mul(a[2], b[0])), sub(mul(a[3], b[1]), mul(a[1], b[3])));
-  const __m256 pz =
-      add(add(mul(a[0], b[3]), mul(a[3], b[0])), sub(mul(a[1], b[2]), mul(a[2], b[1])));
-  // trace(R(p)^T F) with R(p)'s columns as glm::mat3_cast gives them.
-  const __m256 two = _mm256_set1_ps(2.0f), one = _mm256_set1_ps(1.0f);
-  const __m256 xx = mul(px, px), yy = mul(py, py), zz = mul(pz, pz);
-  const __m256 xy = mul(px, py), xz = mul(px, pz), yz = mul(py, pz);
-  const __m256 wx = mul(pw, px), wy = mul(pw, py), wz = mul(pw, pz);
-  const __m256 r00 = sub(one, mul(two, add(yy, zz))), r01 = mul(two, add(xy, wz)),
-               r02 = mul(two, sub(xz, wy));
-  const __m256 r10 = mul(two, sub(xy, wz)), r11 = sub(one, mul(two, add(xx, zz))),
-               r12 = mul(two, add(yz, wx));
-  const __m256 r20 = mul(two, add(xz, wy)), r21 = mul(two, sub(yz, wx)),
-               r22 = sub(one, mul(two, add(xx, yy)));
-  const __m256 trace =
-      add(add(add(mul(r00, axis[0]), mul(r01, axis[1])), add(mul(r02, axis[2]), mul(r10, axis[3]))),
-          add(add(mul(r11, axis[4]), mul(r12, axis[5])),
-              add(add(mul(r20, axis[6]), mul(r21, axis[7])), mul(r22, axis[8]))));
-  const __m256 cosine = mul(_mm256_set1_ps(0.5f), sub(trace, one));
-  const __m256 keep = _mm256_and_ps(
-      usable, _mm256_cmp_ps(cosine, _mm256_set1_ps(cos_inner + keep_margin), _CMP_GE_OQ));
-  return static_cast<uint32_t>(_mm256_movemask_ps(keep)) & ~unsure & 0xFFu;
+  const GuardDecision<ScalarLane> decision = guard_rule<ScalarLane>(in);
+  if (decision.kept)
+    return GuardAction::kept;
+  const float* axis = decision.axis;
+  frame = Frame{Vec3(axis[0], axis[1], axis[2]), Vec3(axis[3], axis[4], axis[5]),
+                Vec3(axis[6], axis[7], axis[8])};
+  return decision.replaced ? GuardAction::replaced : GuardAction::turned;
 }
-#else
-uint32_t guard_keeps8(const PatchField&, const float*, const uint32_t*, uint32_t, const float*) {
-  return 0;
+
+#if !PA_WIDE_SIMD
+uint32_t guard_frames8(const GuardView&, const uint32_t*, uint32_t, float*) {
+  return 0;  // never called: wide_simd_enabled() is false
 }
 #endif
 

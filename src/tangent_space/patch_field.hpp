@@ -11,6 +11,8 @@
 
 #include <pointanim/tangent_space.hpp>
 
+#include "guard_lanes.hpp"
+
 namespace pa::tangent_space::detail {
 
 // Per cluster per frame: its own best rotation (w, x, y, z), its rigidity weight, that weight to
@@ -92,13 +94,8 @@ enum class GuardAction : uint8_t { kept, turned, replaced };
 // Holds `frame` (the relaxed-surface frame of vertex v) near v's patch frame.
 GuardAction guard_frame(const PatchField& field, const float* rotations, uint32_t v, Frame& frame);
 
-// Which of `count` (at most 8) vertices the guard certainly keeps as they are: bit j set when
-// guard_frame(field, rotations, vertices[j], frame j) returns kept, decided eight lanes at a
-// time with a margin; a clear bit says nothing (ask guard_frame). Frame j's x, y and z axes are
-// the first three floats at axes + 12 j, + 12 j + 4 and + 12 j + 8. Needs AVX2
-// (wide_simd_enabled); 0 where it is not compiled in.
-uint32_t guard_keeps8(const PatchField& field, const float* rotations, const uint32_t* vertices,
-                      uint32_t count, const float* axes);
+// The arrays guard_frames8 (guard_lanes.hpp) reads, for this frame's cluster rotations.
+GuardView guard_view(const PatchField& field, const float* rotations);
 
 // The rotation (rest to deformed) of a weighted point cloud's cross-covariance
 // M = sum rest_i deformed_i^T (Horn's quaternion, largest eigenvector found as QCP does); false

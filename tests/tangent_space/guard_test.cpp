@@ -286,12 +286,14 @@ TEST(FoldGuardSkinHint, BadHintsAreRefused) {
                std::invalid_argument);
 }
 
-// The eight-lane test keeps only frames guard_frame keeps, and nearly all of those well inside
-// the inner angle: frames turned from their patch frame by 0 to twice the inner angle about random
-// axes.
-// Planted: the outer angle as the threshold, or the rest quaternion read in the wrong order,
-// fails it.
-TEST(FoldGuard, TheEightLaneKeepTestKeepsOnlyWhatTheGuardKeeps) {
+// The eight-lane guard gives guard_frame's bits and actions lane by lane: frames turned from their
+// patch frame by 0 to 30 degrees about random axes (kept, turned and replaced ones), in blocks
+// of 1 to 8 lanes.
+// Planted: the rest quaternion read in the wrong order, a lane's blend slots shifted, or the
+// replaced bits taken from the kept mask, fails it.
+TEST(FoldGuard, TheEightLaneGuardGivesGuardFramesBits) {
+  if (!detail::wide_simd_enabled())
+    GTEST_SKIP() << "no AVX2 here";
   const TestMesh tube = test::make_tube(41, 16, 0.25f, 2.0f, test::Faces::triangles);
   const BindData data = tangent_space::bind(tube.topology, tube.positions);
   const detail::PatchField& field = *data.patch_field;
@@ -310,18 +312,17 @@ TEST(FoldGuard, TheEightLaneKeepTestKeepsOnlyWhatTheGuardKeeps) {
     seed = seed * 1664525u + 1013904223u;
     return static_cast<float>(seed >> 8) / 16777216.0f;
   };
-  std::vector<float> turn_degrees(n, 0.0f);
   for (uint32_t v = 0; v < n; ++v) {
     Frame patch{Vec3(0, 0, 1), Vec3(0, -1, 0), Vec3(1, 0, 0)};
     detail::guard_frame(field, rotations, v, patch);
     const Vec3 axis = glm::normalize(Vec3(uniform() - 0.5f, uniform() - 0.5f, uniform() - 0.5f));
-    turn_degrees[v] = 2.0f * detail::guard_inner_degrees * uniform();
-    const glm::mat3 turn = test::rotation(axis, turn_degrees[v] * 3.14159265f / 180.0f);
+    const glm::mat3 turn = test::rotation(axis, 30.0f * uniform() * 3.14159265f / 180.0f);
     frames[v] = Frame{turn * patch.x, turn * patch.y, turn * patch.z};
   }
-  uint32_t certain = 0, well_inside = 0;
-  for (uint32_t first = 0; first < n; first += 8) {
-    const uint32_t count = std::min(8u, n - first);
+  const detail::GuardView view = detail::guard_view(field, rotations);
+  uint32_t seen[3] = {0, 0, 0};
+  for (uint32_t first = 0, count = 1; first < n; first += count, count = count % 8 + 1) {
+    count = std::min(count, n - first);
     uint32_t vertices[8];
     float axes[8][12] = {};  // x, y, z of each lane's frame, four floats each
     for (uint32_t j = 0; j < count; ++j) {
@@ -333,27 +334,23 @@ TEST(FoldGuard, TheEightLaneKeepTestKeepsOnlyWhatTheGuardKeeps) {
         axes[j][8 + c] = f.z[c];
       }
     }
-    const uint32_t keeps = detail::guard_keeps8(field, rotations, vertices, count, &axes[0][0]);
+    const uint32_t actions = detail::guard_frames8(view, vertices, count, &axes[0][0]);
     for (uint32_t j = 0; j < count; ++j) {
-      Frame copy = frames[first + j];
-      const bool kept =
-          detail::guard_frame(field, rotations, first + j, copy) == detail::GuardAction::kept;
-      if ((keeps >> j) & 1u) {
-        ASSERT_TRUE(kept) << "vertex " << first + j << " turned " << turn_degrees[first + j];
-        ++certain;
+      Frame expected = frames[first + j];
+      const detail::GuardAction action = detail::guard_frame(field, rotations, first + j, expected);
+      const bool turned = (actions >> j) & 1u, replaced = (actions >> (8 + j)) & 1u;
+      ASSERT_EQ(turned, action != detail::GuardAction::kept) << "vertex " << first + j;
+      ASSERT_EQ(replaced, action == detail::GuardAction::replaced) << "vertex " << first + j;
+      ++seen[static_cast<int>(action)];
+      for (int c = 0; c < 3; ++c) {
+        ASSERT_EQ(axes[j][c], expected.x[c]) << "vertex " << first + j;
+        ASSERT_EQ(axes[j][4 + c], expected.y[c]) << "vertex " << first + j;
+        ASSERT_EQ(axes[j][8 + c], expected.z[c]) << "vertex " << first + j;
       }
-      if (turn_degrees[first + j] < detail::guard_inner_degrees - 0.5f &&
-          !field.blend_offsets.empty() &&
-          field.blend_offsets[first + j] != field.blend_offsets[first + j + 1])
-        ++well_inside;
     }
   }
-#if defined(__x86_64__)
-  if (detail::wide_simd_enabled()) {
-    EXPECT_GE(certain, well_inside * 99 / 100);
-  }
-#endif
-  EXPECT_GT(well_inside, n / 3);
+  for (int action = 0; action < 3; ++action)
+    EXPECT_GT(seen[action], n / 10) << "action " << action;
 }
 
 }  // namespace
