@@ -1,6 +1,7 @@
 // The fold guard's rule eight frames at a time (guard_frames8): guard_lanes.hpp's arithmetic on
 // AVX2 registers. This file alone is compiled for AVX2 (CMakeLists.txt); it runs only where
 // wide_simd_enabled() says the processor has it.
+#include "fit_lanes.hpp"
 #include "guard_lanes.hpp"
 
 #if defined(__AVX2__)
@@ -40,6 +41,27 @@ struct WideLane {
   static Mask or_(Mask a, Mask b) { return _mm256_or_ps(a, b); }
   static Mask not_(Mask a) { return _mm256_xor_ps(a, _mm256_castsi256_ps(_mm256_set1_epi32(-1))); }
   static bool all(Mask m) { return _mm256_movemask_ps(m) == 0xFF; }
+};
+
+struct WideDoubleLane {
+  struct F {
+    __m256d v;
+    friend F operator+(F a, F b) { return {_mm256_add_pd(a.v, b.v)}; }
+    friend F operator-(F a, F b) { return {_mm256_sub_pd(a.v, b.v)}; }
+    friend F operator*(F a, F b) { return {_mm256_mul_pd(a.v, b.v)}; }
+    friend F operator/(F a, F b) { return {_mm256_div_pd(a.v, b.v)}; }
+  };
+  using Mask = __m256d;
+  static F splat(double x) { return {_mm256_set1_pd(x)}; }
+  static F sqrt(F x) { return {_mm256_sqrt_pd(x.v)}; }
+  static F abs(F x) { return {_mm256_andnot_pd(_mm256_set1_pd(-0.0), x.v)}; }
+  static Mask less(F a, F b) { return _mm256_cmp_pd(a.v, b.v, _CMP_LT_OQ); }
+  static Mask less_equal(F a, F b) { return _mm256_cmp_pd(a.v, b.v, _CMP_LE_OQ); }
+  static Mask greater(F a, F b) { return _mm256_cmp_pd(a.v, b.v, _CMP_GT_OQ); }
+  static F select(Mask m, F a, F b) { return {_mm256_blendv_pd(b.v, a.v, m)}; }
+  static Mask and_(Mask a, Mask b) { return _mm256_and_pd(a, b); }
+  static Mask and_not(Mask a, Mask b) { return _mm256_andnot_pd(b, a); }
+  static bool any(Mask m) { return _mm256_movemask_pd(m) != 0; }
 };
 
 // Four floats at each of rows[0..7], transposed: out[k] holds float k of row j in lane j.
@@ -123,6 +145,33 @@ uint32_t guard_frames8(const GuardView& view, const uint32_t* vertices, uint32_t
     }
   }
   return turned | (replaced << 8);
+}
+
+uint32_t fit_rotations4(const double m[][9], const double upper_bound[], uint32_t count,
+                        double q[][4], double lambda[]) {
+  // Lanes past `count` fit a zero matrix (not fitted, nothing written).
+  alignas(32) double in[10][4] = {};
+  for (uint32_t j = 0; j < count; ++j) {
+    for (int k = 0; k < 9; ++k)
+      in[k][j] = m[j][k];
+    in[9][j] = upper_bound[j];
+  }
+  WideDoubleLane::F matrix[9];
+  for (int k = 0; k < 9; ++k)
+    matrix[k] = {_mm256_load_pd(in[k])};
+  WideDoubleLane::F rotation[4], largest;
+  const __m256d fitted =
+      fit_lanes<WideDoubleLane>(matrix, {_mm256_load_pd(in[9])}, rotation, largest);
+  alignas(32) double out[5][4];
+  for (int c = 0; c < 4; ++c)
+    _mm256_store_pd(out[c], rotation[c].v);
+  _mm256_store_pd(out[4], largest.v);
+  for (uint32_t j = 0; j < count; ++j) {
+    for (int c = 0; c < 4; ++c)
+      q[j][c] = out[c][j];
+    lambda[j] = out[4][j];
+  }
+  return static_cast<uint32_t>(_mm256_movemask_pd(fitted)) & ((1u << count) - 1u);
 }
 
 }  // namespace pa::tangent_space::detail

@@ -2,6 +2,7 @@
 // rotation of its patch), and the rule that keeps each frame near its blended patch rotation.
 #include "patch_field.hpp"
 
+#include "fit_lanes.hpp"
 #include "guard_lanes.hpp"
 #include "relax.hpp"
 #include "simd_wide.hpp"
@@ -39,129 +40,6 @@ constexpr uint32_t unreached = 0xFFFFFFFFu;
 // A cluster whose rigid-fit residual is this fraction of its rest spread weighs half.
 constexpr double rigid_residual = 0.005;
 
-// The 2x2 minors of rows (0, 1) and of rows (2, 3) of a 4x4 matrix (columns 01, 02, 03, 12, 13,
-// 23): with them its determinant and adjugate take a few products each (Laplace expansion).
-struct Minors2 {
-  double top[6];
-  double bottom[6];
-};
-
-Minors2 minors2(const double a[4][4]) {
-  Minors2 m;
-  int k = 0;
-  for (int i = 0; i < 4; ++i)
-    for (int j = i + 1; j < 4; ++j, ++k) {
-      m.top[k] = a[0][i] * a[1][j] - a[0][j] * a[1][i];
-      m.bottom[k] = a[2][i] * a[3][j] - a[2][j] * a[3][i];
-    }
-  return m;
-}
-
-double determinant4(const Minors2& m) {
-  // Pairs of complementary column sets: 01|23, 02|13, 03|12, 12|03, 13|02, 23|01.
-  return m.top[0] * m.bottom[5] - m.top[1] * m.bottom[4] + m.top[2] * m.bottom[3] +
-         m.top[3] * m.bottom[2] - m.top[4] * m.bottom[1] + m.top[5] * m.bottom[0];
-}
-
-// Row r of the adjugate of a symmetric 4x4 matrix (equal to its column r).
-void adjugate_row(const double a[4][4], const Minors2& m, int r, double out[4]) {
-  const double* s = m.top;
-  const double* c = m.bottom;
-  switch (r) {
-    case 0:
-      out[0] = a[1][1] * c[5] - a[1][2] * c[4] + a[1][3] * c[3];
-      out[1] = -a[1][0] * c[5] + a[1][2] * c[2] - a[1][3] * c[1];
-      out[2] = a[1][0] * c[4] - a[1][1] * c[2] + a[1][3] * c[0];
-      out[3] = -a[1][0] * c[3] + a[1][1] * c[1] - a[1][2] * c[0];
-      return;
-    case 1:
-      out[0] = -a[0][1] * c[5] + a[0][2] * c[4] - a[0][3] * c[3];
-      out[1] = a[0][0] * c[5] - a[0][2] * c[2] + a[0][3] * c[1];
-      out[2] = -a[0][0] * c[4] + a[0][1] * c[2] - a[0][3] * c[0];
-      out[3] = a[0][0] * c[3] - a[0][1] * c[1] + a[0][2] * c[0];
-      return;
-    case 2:
-      out[0] = a[3][1] * s[5] - a[3][2] * s[4] + a[3][3] * s[3];
-      out[1] = -a[3][0] * s[5] + a[3][2] * s[2] - a[3][3] * s[1];
-      out[2] = a[3][0] * s[4] - a[3][1] * s[2] + a[3][3] * s[0];
-      out[3] = -a[3][0] * s[3] + a[3][1] * s[1] - a[3][2] * s[0];
-      return;
-    default:
-      out[0] = -a[2][1] * s[5] + a[2][2] * s[4] - a[2][3] * s[3];
-      out[1] = a[2][0] * s[5] - a[2][2] * s[2] + a[2][3] * s[1];
-      out[2] = -a[2][0] * s[4] + a[2][1] * s[2] - a[2][3] * s[0];
-      out[3] = a[2][0] * s[3] - a[2][1] * s[1] + a[2][2] * s[0];
-      return;
-  }
-}
-
-// The diagonal of the adjugate of a 4x4 matrix.
-void adjugate_diagonal(const double a[4][4], const Minors2& m, double out[4]) {
-  const double* s = m.top;
-  const double* c = m.bottom;
-  out[0] = a[1][1] * c[5] - a[1][2] * c[4] + a[1][3] * c[3];
-  out[1] = a[0][0] * c[5] - a[0][2] * c[2] + a[0][3] * c[1];
-  out[2] = a[3][0] * s[4] - a[3][1] * s[2] + a[3][3] * s[0];
-  out[3] = a[2][0] * s[3] - a[2][1] * s[1] + a[2][2] * s[0];
-}
-
-}  // namespace
-
-namespace {
-
-// Horn's symmetric 4x4 matrix of a cross-covariance.
-void horn_matrix(const double m[3][3], double n[4][4]) {
-  const double sxx = m[0][0], sxy = m[0][1], sxz = m[0][2];
-  const double syx = m[1][0], syy = m[1][1], syz = m[1][2];
-  const double szx = m[2][0], szy = m[2][1], szz = m[2][2];
-  const double rows[4][4] = {
-      {sxx + syy + szz, syz - szy, szx - sxz, sxy - syx},
-      {syz - szy, sxx - syy - szz, sxy + syx, szx + sxz},
-      {szx - sxz, sxy + syx, -sxx + syy - szz, syz + szy},
-      {sxy - syx, szx + sxz, syz + szy, -sxx - syy + szz},
-  };
-  std::copy(&rows[0][0], &rows[0][0] + 16, &n[0][0]);
-}
-
-// The largest eigenvalue of Horn's matrix n of the cross-covariance m and the Frobenius bound it
-// was found from (Newton on the characteristic polynomial, as QCP does); bound 0 when n is zero.
-// The polynomial is l^4 - 2 |m|^2 l^2 - 8 det(m) l + det(n).
-double largest_eigenvalue(const double m[3][3], const double n[4][4], double start, double& bound) {
-  double norm2 = 0.0;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      norm2 += m[i][j] * m[i][j];
-  const double det_m = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
-                       m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
-                       m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
-  const double c2 = -2.0 * norm2;
-  const double c1 = -8.0 * det_m;
-  const double c0 = determinant4(minors2(n));
-  bound = 2.0 * std::sqrt(norm2);  // the Frobenius norm of n bounds its largest eigenvalue
-  if (!(bound > 0.0) || !std::isfinite(bound)) {
-    bound = 0.0;
-    return 0.0;
-  }
-  // Newton from above the largest root of a polynomial whose roots are all real descends to it
-  // monotonically.
-  // Newton starts at the smaller of the two upper bounds (the caller's, when it has one).
-  double lambda = start > 0.0 ? std::min(bound, start) : bound;
-  for (int iteration = 0; iteration < 80; ++iteration) {
-    const double l2 = lambda * lambda;
-    const double p = l2 * l2 + c2 * l2 + c1 * lambda + c0;
-    const double dp = 4.0 * l2 * lambda + 2.0 * c2 * lambda + c1;
-    if (!(dp > 0.0)) {
-      break;
-    }
-    const double step = p / dp;
-    lambda -= step;
-    if (std::fabs(step) <= 1e-11 * bound) {
-      break;
-    }
-  }
-  return lambda;
-}
-
 }  // namespace
 
 bool fit_rotation(const double m[3][3], glm::dquat& out) {
@@ -170,42 +48,6 @@ bool fit_rotation(const double m[3][3], glm::dquat& out) {
 }
 
 namespace {
-
-// The unit eigenvector of the largest eigenvalue of Horn's matrix n of m; false when that
-// eigenvalue is not separated enough from the next to give one.
-bool top_eigenvector(const double m[3][3], const double n[4][4], double start, double& lambda,
-                     double out[4]) {
-  double bound = 0.0;
-  lambda = largest_eigenvalue(m, n, start, bound);
-  if (!(bound > 0.0)) {
-    return false;
-  }
-  // Any row of the adjugate of N - lambda I (rank one, c v v^T): its largest diagonal cofactor
-  // names the row with the largest |v_i|, the most accurate one; only that row is computed.
-  double a[4][4];
-  for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j)
-      a[i][j] = n[i][j] - (i == j ? lambda : 0.0);
-  const Minors2 minors = minors2(a);
-  double diagonal[4];
-  adjugate_diagonal(a, minors, diagonal);
-  int row = 0;
-  for (int r = 1; r < 4; ++r)
-    if (std::fabs(diagonal[r]) > std::fabs(diagonal[row]))
-      row = r;
-  adjugate_row(a, minors, row, out);
-  double norm2 = 0.0;
-  for (int c = 0; c < 4; ++c)
-    norm2 += out[c] * out[c];
-  const double scale = bound * bound * bound;
-  if (!(std::sqrt(norm2) > 1e-9 * scale) || !std::isfinite(norm2)) {
-    return false;
-  }
-  const double inv = 1.0 / std::sqrt(norm2);
-  for (int c = 0; c < 4; ++c)
-    out[c] *= inv;
-  return true;
-}
 
 // A cluster of fewer vertices than this joins a neighbour (merge_small_clusters): two points
 // fit any turn about their line, three barely determine one. (The fold sweep passes with 3 to 5,
@@ -294,12 +136,9 @@ uint32_t merge_small_clusters(const mesh::Adjacency& adjacency, const SkinHint& 
 }  // namespace
 
 bool fit_rotation(const double m[3][3], glm::dquat& out, double& lambda, double upper_bound) {
-  double n[4][4];
-  horn_matrix(m, n);
   double q[4];
-  if (!top_eigenvector(m, n, upper_bound, lambda, q)) {
+  if (!fit_lanes<ScalarDoubleLane>(&m[0][0], upper_bound, q, lambda))
     return false;
-  }
   out = glm::dquat(q[0], q[1], q[2], q[3]);
   return true;
 }
@@ -859,7 +698,15 @@ void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> de
   const Vec3* q = deformed.data();
   auto origin_of = [&](uint32_t c) { return q[field.members[field.member_offsets[c]]]; };
   const bool wide = wide_simd_enabled();
-  auto sum_cluster = [&](uint32_t c) {
+  // A cluster's sums and what its fit needs: the cross-covariance, an upper bound of the
+  // eigenvalue, and its rest and moved spreads.
+  struct ClusterSums {
+    double m[9];
+    double bound;
+    double rest_spread;
+    double moved_spread;
+  };
+  auto sum_cluster = [&](uint32_t c, ClusterSums& out) {
     double m[13] = {};
     const Vec3 o = origin_of(c);
     const uint32_t begin = field.member_offsets[c], end = field.member_offsets[c + 1];
@@ -869,32 +716,30 @@ void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> de
     else
 #endif
       sum_members(field, q, o, begin, end, m);
-    // How far the cluster is from moving rigidly: the residual of its own best rotation relative
-    // to its rest spread (0 when rigid). Stretched or collapsed clusters (a linear blend zone, a
-    // pleat) then weigh little in every patch, whose rotation the rigid parts around decide.
-    double own[3][3];
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        own[i][j] = m[3 * i + j];
-    const double count = field.member_offsets[c + 1] - field.member_offsets[c];
-    const double moved_spread = m[12] - (m[9] * m[9] + m[10] * m[10] + m[11] * m[11]) / count;
-    const double rest_spread = field.rest_spread[c];
+    std::copy(m, m + 9, out.m);
+    const double count = end - begin;
+    out.moved_spread = m[12] - (m[9] * m[9] + m[10] * m[10] + m[11] * m[11]) / count;
+    out.rest_spread = field.rest_spread[c];
     // (rest spread + moved spread) / 2 bounds the largest eigenvalue (QCP's E0), and is close
     // to it for a near-rigid cluster: Newton then takes one or two steps.
-    glm::dquat r;
-    double lambda = 0.0;
-    const bool fitted = fit_rotation(own, r, lambda, 0.5 * (rest_spread + moved_spread));
+    out.bound = 0.5 * (out.rest_spread + out.moved_spread);
+  };
+  // How far the cluster is from moving rigidly: the residual of its own best rotation relative
+  // to its rest spread (0 when rigid). Stretched or collapsed clusters (a linear blend zone, a
+  // pleat) then weigh little in every patch, whose rotation the rigid parts around decide.
+  auto store_cluster = [&](uint32_t c, const ClusterSums& sums, bool fitted, const double r[4],
+                           double lambda) {
+    const double rest_spread = sums.rest_spread;
     const double residual =
-        rest_spread > 0.0 ? std::max(0.0, rest_spread + moved_spread - 2.0 * lambda) / rest_spread
-                          : 0.0;
+        rest_spread > 0.0
+            ? std::max(0.0, rest_spread + sums.moved_spread - 2.0 * lambda) / rest_spread
+            : 0.0;
     const double ratio = residual / rigid_residual;
     float* state = states + state_stride * size_t{c};
     double rigidity = 1.0 / (1.0 + ratio * ratio);
     if (fitted) {
-      state[0] = static_cast<float>(r.w);
-      state[1] = static_cast<float>(r.x);
-      state[2] = static_cast<float>(r.y);
-      state[3] = static_cast<float>(r.z);
+      for (int i = 0; i < 4; ++i)
+        state[i] = static_cast<float>(r[i]);
     } else {
       rigidity = 0.0;  // no rotation: weighs nothing
       state[0] = 1.0f;
@@ -903,6 +748,29 @@ void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> de
     const double squared = rigidity * rigidity, fourth = squared * squared;
     state[4] = static_cast<float>(rigidity);
     state[5] = static_cast<float>(fourth * fourth);  // rigidity^8
+  };
+  // Four clusters per fit where AVX2 runs (fit_rotations4 gives fit_lanes' bits lane by lane).
+  auto fit_clusters = [&](const uint32_t* ids, uint32_t count) {
+    ClusterSums sums[4];
+    double matrices[4][9] = {}, bounds[4] = {}, rotations4[4][4] = {}, lambdas[4] = {};
+    for (uint32_t j = 0; j < count; ++j) {
+      sum_cluster(ids[j], sums[j]);
+      std::copy(sums[j].m, sums[j].m + 9, matrices[j]);
+      bounds[j] = sums[j].bound;
+    }
+    uint32_t fitted = 0;
+#if PA_WIDE_SIMD
+    if (wide) {
+      fitted = fit_rotations4(matrices, bounds, count, rotations4, lambdas);
+    } else
+#endif
+    {
+      for (uint32_t j = 0; j < count; ++j)
+        if (fit_lanes<ScalarDoubleLane>(matrices[j], bounds[j], rotations4[j], lambdas[j]))
+          fitted |= 1u << j;
+    }
+    for (uint32_t j = 0; j < count; ++j)
+      store_cluster(ids[j], sums[j], (fitted >> j) & 1u, rotations4[j], lambdas[j]);
   };
   // A cluster's patch rotation: the weighted mean of its patch's own rotations (normalised sum
   // of quaternions), each weighted by distance and rigidity. Averaging rotations rather than
@@ -960,7 +828,22 @@ void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> de
         },
         tbb::static_partitioner());
   };
-  run(sum_clusters, field.cluster_count, sum_cluster);
+  {
+    const uint32_t count =
+        sum_clusters ? static_cast<uint32_t>(sum_clusters->size()) : field.cluster_count;
+    tbb::parallel_for(
+        tbb::blocked_range<uint32_t>(0, count, cluster_grain),
+        [&](const tbb::blocked_range<uint32_t>& range) {
+          uint32_t ids[4];
+          for (uint32_t i = range.begin(); i < range.end(); i += 4) {
+            const uint32_t n = std::min(4u, range.end() - i);
+            for (uint32_t j = 0; j < n; ++j)
+              ids[j] = sum_clusters ? (*sum_clusters)[i + j] : i + j;
+            fit_clusters(ids, n);
+          }
+        },
+        tbb::static_partitioner());
+  }
   run(rotated_clusters, field.cluster_count, rotate_cluster);
 }
 

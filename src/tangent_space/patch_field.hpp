@@ -11,6 +11,7 @@
 
 #include <pointanim/tangent_space.hpp>
 
+#include "fit_lanes.hpp"
 #include "guard_lanes.hpp"
 
 namespace pa::tangent_space::detail {

@@ -1,8 +1,10 @@
 // Welds, small pieces and the fold guard (docs/tangent-space.md, "Welds, small pieces and the
 // fold guard"): what each promises, checked on generated meshes against values computed here.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -57,6 +59,77 @@ TEST(FitRotation, RecoversAKnownRotationFromVolumeAndPlanarClouds) {
   double zero[3][3] = {};
   glm::dquat none;
   EXPECT_FALSE(detail::fit_rotation(zero, none));
+}
+
+// The four-lane fit gives fit_rotation's bits, fitted flags and eigenvalues lane by lane, for
+// rotated volume, planar, collinear and noisy clouds, zero and non-finite matrices, with and
+// without an upper bound, in groups of 1 to 4.
+// Planted: the Newton loop stopping every lane when the first converges fails it.
+TEST(FitRotation, TheFourLaneFitGivesFitRotationsBits) {
+  if (!detail::wide_simd_enabled())
+    GTEST_SKIP() << "no AVX2 here";
+  uint32_t seed = 777u;
+  auto uniform = [&seed] {
+    seed = seed * 1664525u + 1013904223u;
+    return static_cast<double>(seed >> 8) / 16777216.0 - 0.5;
+  };
+  std::vector<std::array<double, 9>> matrices;
+  std::vector<double> bounds;
+  for (int i = 0; i < 400; ++i) {
+    const int kind = i % 8;
+    const glm::dquat turn = glm::angleAxis(
+        6.0 * uniform(), glm::normalize(glm::dvec3(uniform(), uniform(), uniform()) + 1e-3));
+    std::array<double, 9> m{};
+    double rest = 0.0, moved = 0.0;
+    for (int k = 0; k < 6; ++k) {
+      glm::dvec3 p(uniform(), uniform(), uniform());
+      if (kind == 1)
+        p.z = 0.0;  // planar
+      if (kind == 2)
+        p = glm::dvec3(1.0, 0.5, -0.25) * uniform();  // collinear
+      glm::dvec3 b = turn * p;
+      if (kind == 3)
+        b += 0.2 * glm::dvec3(uniform(), uniform(), uniform());  // not rigid
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+          m[3 * r + c] += p[r] * b[c];
+      rest += glm::dot(p, p);
+      moved += glm::dot(b, b);
+    }
+    if (kind == 4)
+      m.fill(0.0);
+    if (kind == 5)
+      m[4] = std::numeric_limits<double>::infinity();
+    matrices.push_back(m);
+    bounds.push_back(kind % 2 == 0 ? 0.5 * (rest + moved) : 0.0);
+  }
+  uint32_t fitted_count = 0;
+  for (size_t first = 0, count = 1; first < matrices.size();
+       first += count, count = count % 4 + 1) {
+    count = std::min(count, matrices.size() - first);
+    double m[4][9], bound[4], q[4][4], lambda[4];
+    for (size_t j = 0; j < count; ++j) {
+      std::copy(matrices[first + j].begin(), matrices[first + j].end(), m[j]);
+      bound[j] = bounds[first + j];
+    }
+    const uint32_t fitted =
+        detail::fit_rotations4(m, bound, static_cast<uint32_t>(count), q, lambda);
+    for (size_t j = 0; j < count; ++j) {
+      double single[3][3];
+      std::copy(m[j], m[j] + 9, &single[0][0]);
+      glm::dquat expected;
+      double expected_lambda = 0.0;
+      const bool ok = detail::fit_rotation(single, expected, expected_lambda, bound[j]);
+      ASSERT_EQ(((fitted >> j) & 1u) != 0, ok) << "matrix " << first + j;
+      if (!ok)
+        continue;
+      ++fitted_count;
+      ASSERT_EQ(std::memcmp(&lambda[j], &expected_lambda, sizeof(double)), 0) << first + j;
+      const double expected_q[4] = {expected.w, expected.x, expected.y, expected.z};
+      ASSERT_EQ(std::memcmp(q[j], expected_q, sizeof(expected_q)), 0) << "matrix " << first + j;
+    }
+  }
+  EXPECT_GT(fitted_count, matrices.size() / 2);
 }
 
 // Planted: welds ignoring the keys (every co-located vertex one point) failed the keyed half.
