@@ -517,7 +517,10 @@ const float* prepare_guard(const BindData& bind_data, const Region* region,
     return nullptr;
   }
   scratch.cluster_states.resize(detail::state_stride * field->cluster_count);
-  scratch.cluster_rotations.resize(detail::rotation_stride * field->cluster_count);
+  // One more rotation, zero: the one unused blend slots name.
+  scratch.cluster_rotations.resize(detail::rotation_stride * (size_t{field->cluster_count} + 1));
+  std::fill_n(scratch.cluster_rotations.end() - detail::rotation_stride, detail::rotation_stride,
+              0.0f);
   detail::compute_cluster_rotations(*field, deformed,
                                     region ? &region->guard_sum_clusters : nullptr,
                                     region ? &region->guard_clusters : nullptr, scratch);

@@ -17,19 +17,18 @@ inline constexpr uint32_t guard_blend_slots = 4;
 // that the AVX2-compiled file includes no other header's inline functions (the linker could
 // otherwise keep its AVX2 copy of one for the whole program).
 struct GuardView {
-  const uint32_t* blend_offsets;
-  const uint32_t* blend_clusters;
+  const uint32_t* blend_clusters;  // guard_blend_slots per vertex
   const float* blend_weights;
   const float* rest_frames;  // per vertex a quaternion stored x, y, z, w (glm's order)
-  const float* rotations;    // per cluster w, x, y, z; w = 2 when it has none
+  const float* rotations;    // per cluster w, x, y, z (w = 2 when it has none), then zeros
 };
 
-// The rotations vertex v's blend reads (clusters without a rotation left out, at most
-// guard_blend_slots) and their weights; returns how many.
+// The rotations vertex v's blend reads in its slots' order, clusters without a rotation left
+// out, and their weights; returns how many (the rest of the guard_blend_slots are not set).
 inline uint32_t blend_rows(const GuardView& view, uint32_t v, const float* rows[],
                            float weights[]) {
   uint32_t used = 0;
-  for (uint32_t k = view.blend_offsets[v], end = view.blend_offsets[v + 1]; k < end; ++k) {
+  for (size_t k = size_t{guard_blend_slots} * v, end = k + guard_blend_slots; k < end; ++k) {
     const float* r = view.rotations + 4 * size_t{view.blend_clusters[k]};
     if (r[0] > 1.5f)
       continue;

@@ -86,23 +86,47 @@ uint32_t guard_frames8(const GuardView& view, const uint32_t* vertices, uint32_t
   // the processors measured); lanes past `count` and unused blend slots read zeros, which the
   // rule keeps (no patch frame) or weighs by nothing, as guard_frame's zero-filled inputs do.
   alignas(16) static constexpr float zeros[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+  // Each lane's slots as they are: its clusters' rotations, its four weights in one load.
   const float* rows[8][guard_blend_slots];
-  alignas(32) float weights[guard_blend_slots][8] = {};
-  for (uint32_t j = 0; j < 8; ++j) {
-    float lane_weights[guard_blend_slots];
-    const uint32_t used = j < count ? blend_rows(view, vertices[j], rows[j], lane_weights) : 0u;
-    for (uint32_t k = 0; k < used; ++k)
-      weights[k][j] = lane_weights[k];
-    for (uint32_t k = used; k < guard_blend_slots; ++k)
-      rows[j][k] = zeros;
-  }
   GuardLanes<WideLane::F> in;
-  for (uint32_t k = 0; k < guard_blend_slots; ++k) {
-    const float* slot[8];
-    for (uint32_t j = 0; j < 8; ++j)
-      slot[j] = rows[j][k];
-    transpose_rows(slot, in.q[k]);
-    in.weight[k] = {_mm256_load_ps(weights[k])};
+  {
+    const float* weight_rows[8];
+    for (uint32_t j = 0; j < 8; ++j) {
+      const size_t slots = size_t{guard_blend_slots} * (j < count ? vertices[j] : 0u);
+      for (uint32_t k = 0; k < guard_blend_slots; ++k)
+        rows[j][k] =
+            j < count ? view.rotations + 4 * size_t{view.blend_clusters[slots + k]} : zeros;
+      weight_rows[j] = j < count ? view.blend_weights + slots : zeros;
+    }
+    transpose_rows(weight_rows, in.weight);
+  }
+  auto load_rotations = [&] {
+    for (uint32_t k = 0; k < guard_blend_slots; ++k) {
+      const float* slot[8];
+      for (uint32_t j = 0; j < 8; ++j)
+        slot[j] = rows[j][k];
+      transpose_rows(slot, in.q[k]);
+    }
+  };
+  load_rotations();
+  __m256 missing = _mm256_setzero_ps();
+  for (uint32_t k = 0; k < guard_blend_slots; ++k)
+    missing = _mm256_or_ps(missing, _mm256_cmp_ps(in.q[k][0].v, _mm256_set1_ps(1.5f), _CMP_GT_OQ));
+  if (_mm256_movemask_ps(missing) != 0) {
+    // A cluster without a rotation this frame (rare): the blends as guard_frame forms them,
+    // those clusters left out, the others moved up.
+    alignas(32) float weights[guard_blend_slots][8] = {};
+    for (uint32_t j = 0; j < 8; ++j) {
+      float lane_weights[guard_blend_slots];
+      const uint32_t used = j < count ? blend_rows(view, vertices[j], rows[j], lane_weights) : 0u;
+      for (uint32_t k = 0; k < used; ++k)
+        weights[k][j] = lane_weights[k];
+      for (uint32_t k = used; k < guard_blend_slots; ++k)
+        rows[j][k] = zeros;
+    }
+    load_rotations();
+    for (uint32_t k = 0; k < guard_blend_slots; ++k)
+      in.weight[k] = {_mm256_load_ps(weights[k])};
   }
   {
     // Rest frames: glm stores (x, y, z, w).

@@ -145,7 +145,7 @@ bool fit_rotation(const double m[3][3], glm::dquat& out, double& lambda, double 
 
 size_t PatchField::bytes() const {
   return (member_offsets.capacity() + members.capacity() + patch_offsets.capacity() +
-          patch_clusters.capacity() + blend_offsets.capacity() + blend_clusters.capacity()) *
+          patch_clusters.capacity() + blend_clusters.capacity()) *
              sizeof(uint32_t) +
          member_rest.capacity() * sizeof(Vec3) +
          (patch_weights.capacity() + blend_weights.capacity()) * sizeof(float) +
@@ -409,7 +409,8 @@ PatchField build_patch_field(const mesh::Topology& frame_topology, const mesh::A
   field.patch_weights.resize(field.patch_weights.size() + patch_padding, 0.0f);
 
   // Blends: a vertex's own cluster and its neighbours' clusters, nearer centroids weighing more.
-  field.blend_offsets.assign(1, 0u);
+  field.blend_clusters.assign(size_t{guard_blend_slots} * n, field.cluster_count);
+  field.blend_weights.assign(size_t{guard_blend_slots} * n, 0.0f);
   field.rest_frame.assign(n, glm::quat(1, 0, 0, 0));
   std::vector<std::pair<float, uint32_t>> candidates;
   for (uint32_t v = 0; v < n; ++v) {
@@ -434,16 +435,16 @@ PatchField build_patch_field(const mesh::Topology& frame_topology, const mesh::A
       });
       if (candidates.size() > max_blend_clusters - 1)
         candidates.resize(max_blend_clusters - 1);
-      field.blend_clusters.push_back(own);
-      field.blend_weights.push_back(weight_of(own));
-      for (const auto& [w, c] : candidates) {
-        field.blend_clusters.push_back(c);
-        field.blend_weights.push_back(w);
+      const size_t slots = size_t{guard_blend_slots} * v;
+      field.blend_clusters[slots] = own;
+      field.blend_weights[slots] = weight_of(own);
+      for (size_t k = 0; k < candidates.size(); ++k) {
+        field.blend_clusters[slots + 1 + k] = candidates[k].second;
+        field.blend_weights[slots + 1 + k] = candidates[k].first;
       }
       const Frame& f = rest_frames[v];
       field.rest_frame[v] = glm::quat_cast(glm::mat3(f.x, f.y, f.z));
     }
-    field.blend_offsets.push_back(static_cast<uint32_t>(field.blend_clusters.size()));
   }
   return field;
 }
@@ -853,8 +854,7 @@ static_assert(max_blend_clusters == guard_blend_slots);
 
 GuardView guard_view(const PatchField& field, const float* rotations) {
   static_assert(rotation_stride == 4 && sizeof(glm::quat) == 4 * sizeof(float));
-  return GuardView{field.blend_offsets.data(), field.blend_clusters.data(),
-                   field.blend_weights.data(),
+  return GuardView{field.blend_clusters.data(), field.blend_weights.data(),
                    reinterpret_cast<const float*>(field.rest_frame.data()), rotations};
 }
 

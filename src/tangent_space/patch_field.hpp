@@ -49,9 +49,10 @@ struct PatchField {
   std::vector<uint32_t> patch_offsets;
   std::vector<uint32_t> patch_clusters;
   std::vector<float> patch_weights;
-  // Per vertex: blend_clusters/weights[blend_offsets[v] .. [v + 1]) (its own cluster first;
-  // empty for a vertex that takes another's frame or has no triangle) and its rest frame.
-  std::vector<uint32_t> blend_offsets;
+  // Per vertex: guard_blend_slots clusters and weights at blend_clusters/weights[slots v ..]
+  // (its own cluster first; unused slots name cluster_count, the zero rotation after the last
+  // cluster's, with weight 0; all unused for a vertex that takes another's frame or has no
+  // triangle) and its rest frame.
   std::vector<uint32_t> blend_clusters;
   std::vector<float> blend_weights;
   std::vector<glm::quat> rest_frame;

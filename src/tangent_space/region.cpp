@@ -43,8 +43,10 @@ void add_guard_clusters(const detail::PatchField& field, const BindData& bind_da
   std::vector<uint8_t> blended(field.cluster_count, 0), summed(field.cluster_count, 0);
   for (const uint32_t t : targets) {
     const uint32_t v = bind_data.frame_vertex(t);
-    for (uint32_t k = field.blend_offsets[v]; k < field.blend_offsets[v + 1]; ++k)
-      blended[field.blend_clusters[k]] = 1;
+    for (size_t k = size_t{detail::guard_blend_slots} * v, end = k + detail::guard_blend_slots;
+         k < end; ++k)
+      if (field.blend_clusters[k] != field.cluster_count)
+        blended[field.blend_clusters[k]] = 1;
   }
   for (uint32_t c = 0; c < field.cluster_count; ++c) {
     if (blended[c] == 0)

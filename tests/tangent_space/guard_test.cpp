@@ -374,7 +374,8 @@ TEST(FoldGuard, TheEightLaneGuardGivesGuardFramesBits) {
       test::bend_positions(tube.positions, test::Bend{1.0f, 120.0f * 3.14159265f / 180.0f, 0.25f});
   Scratch scratch;
   scratch.cluster_states.resize(detail::state_stride * field.cluster_count);
-  scratch.cluster_rotations.resize(detail::rotation_stride * field.cluster_count);
+  // (and the zero rotation unused blend slots name)
+  scratch.cluster_rotations.resize(detail::rotation_stride * (field.cluster_count + 1));
   detail::compute_cluster_rotations(field, bent, nullptr, nullptr, scratch);
   const float* rotations = scratch.cluster_rotations.data();
   // Each vertex's patch frame: guard_frame replaces a frame turned by 90 degrees with it.
