@@ -172,7 +172,8 @@ void skin(const Scene& scene, std::optional<uint32_t> animation, double time, st
 // the weights add up to at most `unweighted_below` (Blender leaves such a vertex where its
 // object puts it). `matrices`: one row-major 3x4 affine map (12 floats) per joint; `base` one
 // more. Refuses (std::invalid_argument naming the item) mismatched sizes, a joint index past the
-// matrices, a negative or non-finite weight and non-finite matrices or rest positions.
+// matrices, a negative or non-finite weight and non-finite matrices or rest positions (`out` may
+// then be partly written).
 // Deterministic: one pass per vertex in double, in influence order.
 struct BlendSkin {
   uint32_t influences = 0;
@@ -183,6 +184,12 @@ struct BlendSkin {
   double unweighted_below = 1e-4;
 };
 void blend_skin(std::span<const Vec3> rest, const BlendSkin& skin, std::span<Vec3> out);
+
+// out[v] = matrix (in[v], 1) for a row-major 3x4 affine map, in double and rounded once (a signed
+// axis permutation is exact). in may be out; sizes must match and the map be finite (else
+// std::invalid_argument). Parallel, one pass per point.
+void transform_points(std::span<const Vec3> in, std::span<const float, 12> matrix,
+                      std::span<Vec3> out);
 
 // The linear part of each listed vertex's blended joint matrix sum_j w_j (joint world x inverse
 // bind) at `time`, in double: how a displacement of the rest position moves the skinned one (glTF

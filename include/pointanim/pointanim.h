@@ -38,7 +38,7 @@ extern "C" {
 #endif
 
 /* The ABI version this header describes; compare with pa_abi_version() after dlopen. */
-#define PA_ABI_VERSION 6
+#define PA_ABI_VERSION 7
 
 typedef enum pa_status {
   PA_OK = 0,
@@ -129,11 +129,18 @@ PA_API uint32_t pa_thread_count(void);
 /* Linear blend skinning for a host that poses its own rig (Blender's Armature modifier with
  * vertex groups): out[v] = sum_i w_vi M_j rest[v] / sum_i w_vi, j = joints[v * influences + i],
  * or base_matrix rest[v] where the weights add up to at most 1e-4. matrices: joint_count
- * row-major 3x4 affine maps (12 floats each); weights >= 0. Errors go to pa_last_error. */
+ * row-major 3x4 affine maps (12 floats each); weights >= 0. Errors go to pa_last_error (out
+ * may then be partly written). */
 PA_API pa_status pa_skin_linear(uint32_t vertex_count, const float* rest_xyz,
                                 uint32_t influences, const uint32_t* joints, const float* weights,
                                 uint32_t joint_count, const float* matrices,
                                 const float* base_matrix, float* out_xyz);
+/* out[v] = M (in[v], 1) for a row-major 3x4 affine map M (12 floats), in double, rounded once
+ * (a permutation of the axes with signs is exact); in_xyz may be out_xyz. For hosts whose own
+ * array arithmetic is slow per frame (Blender's numpy: 0.8 ms for 100k points against about 0.1
+ * here). Errors go to pa_last_error. */
+PA_API pa_status pa_transform_points(uint32_t count, const float* in_xyz, const float* matrix,
+                                     float* out_xyz);
 
 /* ---- layer ---- */
 

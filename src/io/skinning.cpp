@@ -177,39 +177,86 @@ void blend_skin(std::span<const Vec3> rest, const BlendSkin& skin, std::span<Vec
   for (size_t i = 0; i < 12; ++i)
     if (!std::isfinite(skin.base[i]))
       throw std::invalid_argument("blend_skin: the base matrix is not finite");
-  for (size_t i = 0; i < n * k; ++i) {
-    if (skin.joints[i] >= joint_count)
-      throw std::invalid_argument(
-          "blend_skin: vertex " + std::to_string(i / k) + " influence " + std::to_string(i % k) +
-          " names joint " + std::to_string(skin.joints[i]) + " of " + std::to_string(joint_count));
-    if (!(skin.weights[i] >= 0.0f && std::isfinite(skin.weights[i])))
-      throw std::invalid_argument("blend_skin: vertex " + std::to_string(i / k) + " influence " +
-                                  std::to_string(i % k) + " has a negative or non-finite weight");
-  }
-  for (size_t v = 0; v < n; ++v)
-    if (!(std::isfinite(rest[v].x) && std::isfinite(rest[v].y) && std::isfinite(rest[v].z)))
-      throw std::invalid_argument("blend_skin: rest position of vertex " + std::to_string(v) +
-                                  " is not finite");
+  // The per-vertex inputs are checked in the parallel loop, where they are read anyway (checked
+  // first in a serial pass they cost as much as the skinning: pa_skin_linear runs every frame).
+  // A bad vertex is reported by the first-in-order check, as a serial pass would.
+  auto vertex_error = [&](size_t v) -> std::string {
+    for (size_t i = v * k; i < (v + 1) * k; ++i) {
+      if (skin.joints[i] >= joint_count)
+        return "blend_skin: vertex " + std::to_string(i / k) + " influence " +
+               std::to_string(i % k) + " names joint " + std::to_string(skin.joints[i]) + " of " +
+               std::to_string(joint_count);
+      if (!(skin.weights[i] >= 0.0f && std::isfinite(skin.weights[i])))
+        return "blend_skin: vertex " + std::to_string(i / k) + " influence " +
+               std::to_string(i % k) + " has a negative or non-finite weight";
+    }
+    return {};
+  };
   auto apply = [](const float* m, const glm::dvec3& p) {
     return glm::dvec3(m[0] * p.x + m[1] * p.y + m[2] * p.z + m[3],
                       m[4] * p.x + m[5] * p.y + m[6] * p.z + m[7],
                       m[8] * p.x + m[9] * p.y + m[10] * p.z + m[11]);
   };
+  std::atomic<size_t> first_bad{n};
   tbb::parallel_for(
       tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& range) {
         for (size_t v = range.begin(); v != range.end(); ++v) {
+          bool bad = !(std::isfinite(rest[v].x) && std::isfinite(rest[v].y) &&
+                       std::isfinite(rest[v].z));
           const glm::dvec3 p(rest[v]);
           glm::dvec3 sum(0.0);
           double total = 0.0;
           for (size_t i = 0; i < k; ++i) {
-            const double weight = skin.weights[v * k + i];
-            if (weight == 0.0)
+            const uint32_t joint = skin.joints[v * k + i];
+            const float weight = skin.weights[v * k + i];
+            bad = bad || joint >= joint_count || !(weight >= 0.0f && std::isfinite(weight));
+            if (bad || weight == 0.0f)
               continue;
-            sum += weight * apply(skin.matrices.data() + 12 * size_t{skin.joints[v * k + i]}, p);
+            sum += static_cast<double>(weight) * apply(skin.matrices.data() + 12 * size_t{joint}, p);
             total += weight;
+          }
+          if (bad) {
+            size_t seen = first_bad.load(std::memory_order_relaxed);
+            while (v < seen && !first_bad.compare_exchange_weak(seen, v))
+              ;
+            continue;
           }
           out[v] =
               total > skin.unweighted_below ? Vec3(sum / total) : Vec3(apply(skin.base.data(), p));
+        }
+      });
+  const size_t bad = first_bad.load();
+  if (bad < n) {
+    // The influences are checked before the rest positions, vertex by vertex over all of them
+    // (the order of the messages of a serial check of the influences first).
+    for (size_t v = 0; v < n; ++v) {
+      const std::string error = vertex_error(v);
+      if (!error.empty())
+        throw std::invalid_argument(error);
+    }
+    throw std::invalid_argument("blend_skin: rest position of vertex " + std::to_string(bad) +
+                                " is not finite");
+  }
+}
+
+void transform_points(std::span<const Vec3> in, std::span<const float, 12> matrix,
+                      std::span<Vec3> out) {
+  if (out.size() != in.size())
+    throw std::invalid_argument("transform_points: " + std::to_string(out.size()) +
+                                " output points for " + std::to_string(in.size()));
+  double m[12];
+  for (size_t i = 0; i < 12; ++i) {
+    if (!std::isfinite(matrix[i]))
+      throw std::invalid_argument("transform_points: the matrix is not finite");
+    m[i] = matrix[i];
+  }
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, in.size(), 8192), [&](const tbb::blocked_range<size_t>& range) {
+        for (size_t v = range.begin(); v != range.end(); ++v) {
+          const double x = in[v].x, y = in[v].y, z = in[v].z;
+          out[v] = Vec3(static_cast<float>(m[0] * x + m[1] * y + m[2] * z + m[3]),
+                        static_cast<float>(m[4] * x + m[5] * y + m[6] * z + m[7]),
+                        static_cast<float>(m[8] * x + m[9] * y + m[10] * z + m[11]));
         }
       });
 }

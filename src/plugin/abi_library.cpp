@@ -183,6 +183,22 @@ PA_API pa_status pa_skin_linear(uint32_t vertex_count, const float* rest_xyz, ui
   });
 }
 
+PA_API pa_status pa_transform_points(uint32_t count, const float* in_xyz, const float* matrix,
+                                     float* out_xyz) {
+  return pa::plugin::guarded(nullptr, [&] {
+    if (count > 0) {
+      pa::plugin::require(in_xyz, "in_xyz");
+      pa::plugin::require(out_xyz, "out_xyz");
+    }
+    pa::plugin::require(matrix, "matrix");
+    static_assert(sizeof(pa::io::Vec3) == 3 * sizeof(float));
+    pa::io::transform_points(
+        std::span<const pa::io::Vec3>(reinterpret_cast<const pa::io::Vec3*>(in_xyz), count),
+        std::span<const float, 12>(matrix, 12),
+        std::span<pa::io::Vec3>(reinterpret_cast<pa::io::Vec3*>(out_xyz), count));
+  });
+}
+
 PA_API uint32_t pa_thread_count(void) {
   const tbb::task_arena* arena = pa::plugin::limiting_arena.load(std::memory_order_acquire);
   const int count = arena != nullptr ? arena->max_concurrency() : tbb::info::default_concurrency();

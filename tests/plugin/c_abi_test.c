@@ -862,6 +862,73 @@ static void skin_linear(void) {
   infinite[13] = INFINITY;
   CHECK_ERROR(pa_skin_linear(3, rest_points, 2, joints, weights, 2, infinite, base, out),
               PA_ERROR_INVALID_ARGUMENT, pa_last_error(), "matrix 1 is not finite");
+  float not_finite[9];
+  memcpy(not_finite, rest_points, sizeof not_finite);
+  not_finite[7] = NAN;
+  CHECK_ERROR(pa_skin_linear(3, not_finite, 2, joints, weights, 2, matrices, base, out),
+              PA_ERROR_INVALID_ARGUMENT, pa_last_error(), "rest position of vertex 2 is not finite");
+  /* Checked in the parallel loop: of several bad vertices the first is named, and an influence
+   * before any rest position. */
+  enum { many = 20000 };
+  static float many_rest[3 * many];
+  static uint32_t many_joints[2 * many];
+  static float many_weights[2 * many];
+  static float many_out[3 * many];
+  for (uint32_t v = 0; v < many; ++v) {
+    many_rest[3 * v] = (float)v;
+    many_joints[2 * v] = 0;
+    many_joints[2 * v + 1] = 1;
+    many_weights[2 * v] = many_weights[2 * v + 1] = 0.5f;
+  }
+  many_rest[3 * 17003 + 1] = INFINITY;
+  many_weights[2 * 19001] = -1.0f;
+  many_joints[2 * 15002 + 1] = 7;
+  CHECK_ERROR(pa_skin_linear(many, many_rest, 2, many_joints, many_weights, 2, matrices, base,
+                             many_out),
+              PA_ERROR_INVALID_ARGUMENT, pa_last_error(), "vertex 15002 influence 1 names joint 7");
+  many_joints[2 * 15002 + 1] = 1;
+  CHECK_ERROR(pa_skin_linear(many, many_rest, 2, many_joints, many_weights, 2, matrices, base,
+                             many_out),
+              PA_ERROR_INVALID_ARGUMENT, pa_last_error(), "vertex 19001 influence 0 has a negative");
+  many_weights[2 * 19001] = 0.5f;
+  CHECK_ERROR(pa_skin_linear(many, many_rest, 2, many_joints, many_weights, 2, matrices, base,
+                             many_out),
+              PA_ERROR_INVALID_ARGUMENT, pa_last_error(), "rest position of vertex 17003");
+  many_rest[3 * 17003 + 1] = 0.0f;
+  CHECK_OK(pa_skin_linear(many, many_rest, 2, many_joints, many_weights, 2, matrices, base,
+                          many_out));
+}
+
+/* pa_transform_points against sums done here, in place, an axis permutation exact, then the
+ * refusals. */
+static void transform_points(void) {
+  const float points[6] = {1, 2, 3, -0.1f, 0.25f, 7};
+  /* x' = 2 y + 1, y' = -x, z' = z + 0.5 x - 3 */
+  const float matrix[12] = {0, 2, 0, 1, -1, 0, 0, 0, 0.5f, 0, 1, -3};
+  float out[6];
+  CHECK_OK(pa_transform_points(2, points, matrix, out));
+  const float expected[6] = {5, -1, 0.5f, 1.5f, 0.1f, 3.95f};
+  CHECK(near3(out, expected, 1e-6f) && near3(out + 3, expected + 3, 1e-6f));
+  float in_place[6];
+  memcpy(in_place, points, sizeof in_place);
+  CHECK_OK(pa_transform_points(2, in_place, matrix, in_place));
+  CHECK(memcmp(in_place, out, sizeof out) == 0);
+  /* glTF (y up) to Blender (z up): x, -z, y exactly. */
+  const float to_blender[12] = {1, 0, 0, 0, 0, 0, -1, 0, 0, 1, 0, 0};
+  const float odd[3] = {0.1f, 1e-30f, 3.3333333f};
+  float turned[3];
+  CHECK_OK(pa_transform_points(1, odd, to_blender, turned));
+  CHECK(turned[0] == odd[0] && turned[1] == -odd[2] && turned[2] == odd[1]);
+  CHECK_ERROR(pa_transform_points(2, points, NULL, out), PA_ERROR_INVALID_ARGUMENT, pa_last_error(),
+              "matrix is null");
+  CHECK_ERROR(pa_transform_points(2, NULL, matrix, out), PA_ERROR_INVALID_ARGUMENT, pa_last_error(),
+              "in_xyz is null");
+  CHECK_OK(pa_transform_points(0, NULL, matrix, NULL));
+  float infinite[12];
+  memcpy(infinite, matrix, sizeof infinite);
+  infinite[5] = NAN;
+  CHECK_ERROR(pa_transform_points(2, points, infinite, out), PA_ERROR_INVALID_ARGUMENT,
+              pa_last_error(), "matrix is not finite");
 }
 
 /* pa_export_gltf's refusals (the successful export is played back against bake by
@@ -1056,6 +1123,7 @@ int main(void) {
   layer_errors(layer);
   skin_hint();
   skin_linear();
+  transform_points();
   frames_match_independent_values();
   edit_evaluate_undo(layer);
   save_and_load(layer);

@@ -675,9 +675,10 @@ def skinned_gltf(obj, depsgraph, state=None):
         raw = np.empty(expected * 3, dtype=np.float32)
         out = np.empty((expected, 3), dtype=np.float32)
     vertices.foreach_get("co", raw)
-    rotation, translation = geometry.affine_float32(
-        _TO_GLTF @ geometry.matrix_array(evaluated.matrix_world)
-    )
+    to_world = _TO_GLTF @ geometry.matrix_array(evaluated.matrix_world)
+    if known is not None:
+        return known.lib.transform_points(raw.reshape(-1, 3), to_world, out)
+    rotation, translation = geometry.affine_float32(to_world)
     return geometry.transform_into(raw.reshape(-1, 3), rotation, translation, out)
 
 
@@ -737,10 +738,13 @@ def write_output(obj, displayed_gltf):
     else:
         out = np.empty((count, 3), dtype=np.float32)
     matrix = geometry.matrix_array(output.matrix_world)
-    rotation, translation = geometry.affine_float32(np.linalg.inv(matrix) @ _TO_BLENDER)
-    geometry.transform_into(
-        np.asarray(displayed_gltf, dtype=np.float32), rotation, translation, out
-    )
+    to_local = np.linalg.inv(matrix) @ _TO_BLENDER
+    displayed = np.asarray(displayed_gltf, dtype=np.float32)
+    if state is not None:
+        state.lib.transform_points(displayed, to_local, out)  # (numpy's matmul: 0.8 ms per 100k)
+    else:
+        rotation, translation = geometry.affine_float32(to_local)
+        geometry.transform_into(displayed, rotation, translation, out)
     mesh.vertices.foreach_set("co", out.reshape(-1))
     mesh.update()
 
