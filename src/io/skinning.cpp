@@ -10,6 +10,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
 
 #include <glm/mat4x4.hpp>
 
@@ -201,8 +202,8 @@ void blend_skin(std::span<const Vec3> rest, const BlendSkin& skin, std::span<Vec
   tbb::parallel_for(
       tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& range) {
         for (size_t v = range.begin(); v != range.end(); ++v) {
-          bool bad = !(std::isfinite(rest[v].x) && std::isfinite(rest[v].y) &&
-                       std::isfinite(rest[v].z));
+          bool bad =
+              !(std::isfinite(rest[v].x) && std::isfinite(rest[v].y) && std::isfinite(rest[v].z));
           const glm::dvec3 p(rest[v]);
           glm::dvec3 sum(0.0);
           double total = 0.0;
@@ -212,7 +213,8 @@ void blend_skin(std::span<const Vec3> rest, const BlendSkin& skin, std::span<Vec
             bad = bad || joint >= joint_count || !(weight >= 0.0f && std::isfinite(weight));
             if (bad || weight == 0.0f)
               continue;
-            sum += static_cast<double>(weight) * apply(skin.matrices.data() + 12 * size_t{joint}, p);
+            sum +=
+                static_cast<double>(weight) * apply(skin.matrices.data() + 12 * size_t{joint}, p);
             total += weight;
           }
           if (bad) {
@@ -251,14 +253,16 @@ void transform_points(std::span<const Vec3> in, std::span<const float, 12> matri
     m[i] = matrix[i];
   }
   tbb::parallel_for(
-      tbb::blocked_range<size_t>(0, in.size(), 8192), [&](const tbb::blocked_range<size_t>& range) {
+      tbb::blocked_range<size_t>(0, in.size(), 16384),
+      [&](const tbb::blocked_range<size_t>& range) {
         for (size_t v = range.begin(); v != range.end(); ++v) {
           const double x = in[v].x, y = in[v].y, z = in[v].z;
           out[v] = Vec3(static_cast<float>(m[0] * x + m[1] * y + m[2] * z + m[3]),
                         static_cast<float>(m[4] * x + m[5] * y + m[6] * z + m[7]),
                         static_cast<float>(m[8] * x + m[9] * y + m[10] * z + m[11]));
         }
-      });
+      },
+      tbb::static_partitioner());  // (0.26 -> 0.21 ms on 100k points: fewer, larger tasks)
 }
 
 void blended_skin_matrices(const Scene& scene, std::optional<uint32_t> animation, double time,

@@ -866,7 +866,8 @@ static void skin_linear(void) {
   memcpy(not_finite, rest_points, sizeof not_finite);
   not_finite[7] = NAN;
   CHECK_ERROR(pa_skin_linear(3, not_finite, 2, joints, weights, 2, matrices, base, out),
-              PA_ERROR_INVALID_ARGUMENT, pa_last_error(), "rest position of vertex 2 is not finite");
+              PA_ERROR_INVALID_ARGUMENT, pa_last_error(),
+              "rest position of vertex 2 is not finite");
   /* Checked in the parallel loop: of several bad vertices the first is named, and an influence
    * before any rest position. */
   enum { many = 20000 };
@@ -883,20 +884,20 @@ static void skin_linear(void) {
   many_rest[3 * 17003 + 1] = INFINITY;
   many_weights[2 * 19001] = -1.0f;
   many_joints[2 * 15002 + 1] = 7;
-  CHECK_ERROR(pa_skin_linear(many, many_rest, 2, many_joints, many_weights, 2, matrices, base,
-                             many_out),
-              PA_ERROR_INVALID_ARGUMENT, pa_last_error(), "vertex 15002 influence 1 names joint 7");
+  CHECK_ERROR(
+      pa_skin_linear(many, many_rest, 2, many_joints, many_weights, 2, matrices, base, many_out),
+      PA_ERROR_INVALID_ARGUMENT, pa_last_error(), "vertex 15002 influence 1 names joint 7");
   many_joints[2 * 15002 + 1] = 1;
-  CHECK_ERROR(pa_skin_linear(many, many_rest, 2, many_joints, many_weights, 2, matrices, base,
-                             many_out),
-              PA_ERROR_INVALID_ARGUMENT, pa_last_error(), "vertex 19001 influence 0 has a negative");
+  CHECK_ERROR(
+      pa_skin_linear(many, many_rest, 2, many_joints, many_weights, 2, matrices, base, many_out),
+      PA_ERROR_INVALID_ARGUMENT, pa_last_error(), "vertex 19001 influence 0 has a negative");
   many_weights[2 * 19001] = 0.5f;
-  CHECK_ERROR(pa_skin_linear(many, many_rest, 2, many_joints, many_weights, 2, matrices, base,
-                             many_out),
-              PA_ERROR_INVALID_ARGUMENT, pa_last_error(), "rest position of vertex 17003");
+  CHECK_ERROR(
+      pa_skin_linear(many, many_rest, 2, many_joints, many_weights, 2, matrices, base, many_out),
+      PA_ERROR_INVALID_ARGUMENT, pa_last_error(), "rest position of vertex 17003");
   many_rest[3 * 17003 + 1] = 0.0f;
-  CHECK_OK(pa_skin_linear(many, many_rest, 2, many_joints, many_weights, 2, matrices, base,
-                          many_out));
+  CHECK_OK(
+      pa_skin_linear(many, many_rest, 2, many_joints, many_weights, 2, matrices, base, many_out));
 }
 
 /* pa_transform_points against sums done here, in place, an axis permutation exact, then the
