@@ -19,6 +19,7 @@ namespace pa::host {
   X(pa_set_thread_count)               \
   X(pa_thread_count)                   \
   X(pa_skin_linear)                    \
+  X(pa_transform_points)               \
   X(pa_layer_create)                   \
   X(pa_layer_destroy)                  \
   X(pa_layer_last_error)               \
