@@ -137,7 +137,7 @@ PA_API pa_status pa_skin_linear(uint32_t vertex_count, const float* rest_xyz,
                                 const float* base_matrix, float* out_xyz);
 /* out[v] = M (in[v], 1) for a row-major 3x4 affine map M (12 floats), in double, rounded once
  * (a permutation of the axes with signs is exact); in_xyz may be out_xyz. For hosts whose own
- * array arithmetic is slow per frame (Blender's numpy: 0.8 ms for 100k points against about 0.1
+ * array arithmetic is slow per frame (Blender's numpy: 0.8 ms for 100k points against about 0.2
  * here). Errors go to pa_last_error. */
 PA_API pa_status pa_transform_points(uint32_t count, const float* in_xyz, const float* matrix,
                                      float* out_xyz);

@@ -1,6 +1,8 @@
-// The fold guard's rule eight frames at a time (guard_frames8): guard_lanes.hpp's arithmetic on
-// AVX2 registers. This file alone is compiled for AVX2 (CMakeLists.txt); it runs only where
-// wide_simd_enabled() says the processor has it.
+// The fold guard's per-frame arithmetic on AVX2 registers: its rule eight frames at a time
+// (guard_frames8, guard_lanes.hpp) and the clusters' fits four at a time (fit_rotations4,
+// fit_lanes.hpp). This file alone is compiled for AVX2 (CMakeLists.txt) and includes no header
+// with external inline functions (the linker could keep its AVX2 copy of one for the whole
+// program); it runs only where wide_simd_enabled() says the processor has it.
 #include "fit_lanes.hpp"
 #include "guard_lanes.hpp"
 
