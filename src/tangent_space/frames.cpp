@@ -113,6 +113,7 @@ class FrameBuilder {
         adjacency_(bind.adjacency),
         relaxed_differs_(relaxed_differs),
         wide_(relaxed_differs && detail::wide_simd_enabled()),
+        wide_guard_(detail::wide_simd_enabled()),
         deformed_(deformed.data()),
         relaxed_(relaxed.data()) {}
 
@@ -142,8 +143,8 @@ class FrameBuilder {
       visit(i, Axes{simd::from_vec3(frame.x), simd::from_vec3(frame.y), simd::from_vec3(frame.z)});
     };
 #if PA_WIDE_SIMD
-    if (wide_) {
-      // Eight frames at a time, the same bits as guard_frame. Blocks start at begin + 8k, so
+    if (wide_guard_) {
+      // Eight frames at a time, the same bits as guard_frame (with or without a relaxed copy). Blocks start at begin + 8k, so
       // for_each_local pairs the same vertices as over the whole range.
       constexpr uint32_t block = 8;
       static_assert(sizeof(Axes) == 12 * sizeof(float));
@@ -427,7 +428,8 @@ class FrameBuilder {
   const BindData& bind_;
   const mesh::Adjacency& adjacency_;
   bool relaxed_differs_;
-  bool wide_;  // pair_axes may run (relaxed copy in padded buffers, AVX2 enabled)
+  bool wide_;        // pair_axes may run (relaxed copy in padded buffers, AVX2 enabled)
+  bool wide_guard_;  // guard_frames8 may run (AVX2 enabled)
   const Vec3* deformed_;
   const Vec3* relaxed_;
 };
