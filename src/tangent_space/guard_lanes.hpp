@@ -83,7 +83,6 @@ struct ScalarLane {
   static F select(Mask m, F a, F b) { return m ? a : b; }
   static F negate_where(Mask m, F x) { return m ? -x : x; }
   static F clamp01(F x) { return x < 0.0f ? 0.0f : (x > 1.0f ? 1.0f : x); }
-  static Mask and_(Mask a, Mask b) { return a && b; }
   static Mask or_(Mask a, Mask b) { return a || b; }
   static Mask not_(Mask a) { return !a; }
   static bool all(Mask m) { return m; }

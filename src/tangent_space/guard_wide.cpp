@@ -39,7 +39,6 @@ struct WideLane {
     const __m256 upper = _mm256_blendv_ps(x.v, _mm256_set1_ps(1.0f), high);
     return {_mm256_blendv_ps(upper, _mm256_setzero_ps(), low)};
   }
-  static Mask and_(Mask a, Mask b) { return _mm256_and_ps(a, b); }
   static Mask or_(Mask a, Mask b) { return _mm256_or_ps(a, b); }
   static Mask not_(Mask a) { return _mm256_xor_ps(a, _mm256_castsi256_ps(_mm256_set1_epi32(-1))); }
   static bool all(Mask m) { return _mm256_movemask_ps(m) == 0xFF; }

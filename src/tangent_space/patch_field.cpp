@@ -699,15 +699,9 @@ void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> de
   const Vec3* q = deformed.data();
   auto origin_of = [&](uint32_t c) { return q[field.members[field.member_offsets[c]]]; };
   const bool wide = wide_simd_enabled();
-  // A cluster's sums and what its fit needs: the cross-covariance, an upper bound of the
-  // eigenvalue, and its rest and moved spreads.
-  struct ClusterSums {
-    double m[9];
-    double bound;
-    double rest_spread;
-    double moved_spread;
-  };
-  auto sum_cluster = [&](uint32_t c, ClusterSums& out) {
+  // A cluster's sums: its cross-covariance (for the fit), its moved spread and an upper bound of
+  // the fit's eigenvalue.
+  auto sum_cluster = [&](uint32_t c, double matrix[9], double& moved_spread, double& bound) {
     double m[13] = {};
     const Vec3 o = origin_of(c);
     const uint32_t begin = field.member_offsets[c], end = field.member_offsets[c + 1];
@@ -717,24 +711,22 @@ void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> de
     else
 #endif
       sum_members(field, q, o, begin, end, m);
-    std::copy(m, m + 9, out.m);
+    std::copy(m, m + 9, matrix);
     const double count = end - begin;
-    out.moved_spread = m[12] - (m[9] * m[9] + m[10] * m[10] + m[11] * m[11]) / count;
-    out.rest_spread = field.rest_spread[c];
+    moved_spread = m[12] - (m[9] * m[9] + m[10] * m[10] + m[11] * m[11]) / count;
     // (rest spread + moved spread) / 2 bounds the largest eigenvalue (QCP's E0), and is close
     // to it for a near-rigid cluster: Newton then takes one or two steps.
-    out.bound = 0.5 * (out.rest_spread + out.moved_spread);
+    bound = 0.5 * (field.rest_spread[c] + moved_spread);
   };
   // How far the cluster is from moving rigidly: the residual of its own best rotation relative
   // to its rest spread (0 when rigid). Stretched or collapsed clusters (a linear blend zone, a
   // pleat) then weigh little in every patch, whose rotation the rigid parts around decide.
-  auto store_cluster = [&](uint32_t c, const ClusterSums& sums, bool fitted, const double r[4],
+  auto store_cluster = [&](uint32_t c, double moved_spread, bool fitted, const double r[4],
                            double lambda) {
-    const double rest_spread = sums.rest_spread;
+    const double rest_spread = field.rest_spread[c];
     const double residual =
-        rest_spread > 0.0
-            ? std::max(0.0, rest_spread + sums.moved_spread - 2.0 * lambda) / rest_spread
-            : 0.0;
+        rest_spread > 0.0 ? std::max(0.0, rest_spread + moved_spread - 2.0 * lambda) / rest_spread
+                          : 0.0;
     const double ratio = residual / rigid_residual;
     float* state = states + state_stride * size_t{c};
     double rigidity = 1.0 / (1.0 + ratio * ratio);
@@ -752,13 +744,10 @@ void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> de
   };
   // Four clusters per fit where AVX2 runs (fit_rotations4 gives fit_lanes' bits lane by lane).
   auto fit_clusters = [&](const uint32_t* ids, uint32_t count) {
-    ClusterSums sums[4];
-    double matrices[4][9] = {}, bounds[4] = {}, rotations4[4][4] = {}, lambdas[4] = {};
-    for (uint32_t j = 0; j < count; ++j) {
-      sum_cluster(ids[j], sums[j]);
-      std::copy(sums[j].m, sums[j].m + 9, matrices[j]);
-      bounds[j] = sums[j].bound;
-    }
+    double matrices[4][9] = {}, moved_spreads[4] = {}, bounds[4] = {}, rotations4[4][4] = {},
+           lambdas[4] = {};
+    for (uint32_t j = 0; j < count; ++j)
+      sum_cluster(ids[j], matrices[j], moved_spreads[j], bounds[j]);
     uint32_t fitted = 0;
 #if PA_WIDE_SIMD
     if (wide) {
@@ -771,7 +760,7 @@ void compute_cluster_rotations(const PatchField& field, std::span<const Vec3> de
           fitted |= 1u << j;
     }
     for (uint32_t j = 0; j < count; ++j)
-      store_cluster(ids[j], sums[j], (fitted >> j) & 1u, rotations4[j], lambdas[j]);
+      store_cluster(ids[j], moved_spreads[j], (fitted >> j) & 1u, rotations4[j], lambdas[j]);
   };
   // A cluster's patch rotation: the weighted mean of its patch's own rotations (normalised sum
   // of quaternions), each weighted by distance and rigidity. Averaging rotations rather than
