@@ -463,11 +463,9 @@ def tighter_tolerance_adds_targets():
     check_playback(scene, stack, "tight", glb, tight, [0])
 
 
-@case
-def stack_with_weights_and_step_layer():
-    """Two layers: the elbow fix and a step-interpolated layer whose weight rises 0 -> 1 -> 0.5;
-    the weight curves and the step basis play back as bake shows them."""
-    scene = repo("sample_scenes", "arm", "arm.gltf")
+def two_layer_session():
+    """The arm's elbow fix plus a step-interpolated layer "lift" whose weight rises 0 -> 1 -> 0.5,
+    with two strokes: a session file (also exported by gltf_validator_e2e.py)."""
     with open(repo("sample_scenes", "arm", "sessions", "elbow_fix.json"), encoding="utf-8") as f:
         events = json.load(f)["events"]
     events += [
@@ -479,7 +477,15 @@ def stack_with_weights_and_step_layer():
     ]
     events += host_e2e.move_stroke(20, [0.5, 0.0, 0.25], [0.0, 0.04, 0.0], radius=0.2)
     events += host_e2e.move_stroke(36, [0.5, 0.0, 0.25], [0.0, -0.03, 0.0], radius=0.2)
-    session = write_json("two_layers.json", host_e2e.session(events))
+    return write_json("two_layers.json", host_e2e.session(events))
+
+
+@case
+def stack_with_weights_and_step_layer():
+    """Two layers: the elbow fix and a step-interpolated layer whose weight rises 0 -> 1 -> 0.5;
+    the weight curves and the step basis play back as bake shows them."""
+    scene = repo("sample_scenes", "arm", "arm.gltf")
+    session = two_layer_session()
     stack = stack_of(scene, session, "two_layers")
     glb, report = export(scene, stack, "two_layers")
     check_report(report)

@@ -24,7 +24,6 @@ import tempfile
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import e2e_harness  # noqa: E402
 import export_e2e  # noqa: E402
-import host_e2e  # noqa: E402
 
 SKIPPED = 77
 
@@ -35,16 +34,7 @@ def exported_files():
     arm = e.repo("sample_scenes", "arm", "arm.gltf")
     elbow = e.stack_of(arm, e.repo("sample_scenes", "arm", "sessions", "elbow_fix.json"), "arm")
     yield "arm", e.export(arm, elbow, "arm")[0]
-    with open(e.repo("sample_scenes", "arm", "sessions", "elbow_fix.json"), encoding="utf-8") as f:
-        events = json.load(f)["events"]
-    events += [
-        {"type": "layer", "name": "lift"},
-        {"type": "interpolation", "mode": "step"},
-        {"type": "weight", "frame": 0, "value": 0.0},
-        {"type": "weight", "frame": 24, "value": 1.0},
-    ]
-    events += host_e2e.move_stroke(20, [0.5, 0.0, 0.25], [0.0, 0.04, 0.0], radius=0.2)
-    two = e.stack_of(arm, e.write_json("two.json", host_e2e.session(events)), "two")
+    two = e.stack_of(arm, e.two_layer_session(), "two")
     yield "arm, two layers", e.export(arm, two, "two")[0]
     morph, _, _ = e.arm_with_morph_target()
     yield "arm with a morph target", e.export(morph, elbow, "morph")[0]
