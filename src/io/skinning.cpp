@@ -4,6 +4,8 @@
 #include <bit>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <string>
 #include <utility>
 #include <vector>
@@ -16,11 +18,49 @@
 
 #include <pointanim/io.hpp>
 
+#include "blend_skin_wide.hpp"
 #include "node_transforms.hpp"
 
 namespace pa::io {
 
+namespace detail {
+
 namespace {
+
+bool wide_blend_skin_supported() {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  const char* choice = std::getenv("POINTANIM_SIMD");  // "sse2": the scalar loop, to compare
+  if (choice != nullptr && std::strcmp(choice, "sse2") == 0)
+    return false;
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") != 0;
+#else
+  return false;
+#endif
+}
+
+std::atomic<bool>& wide_blend_skin_switch() {
+  static std::atomic<bool> enabled{wide_blend_skin_supported()};
+  return enabled;
+}
+
+}  // namespace
+
+bool wide_blend_skin_enabled() {
+  return wide_blend_skin_switch().load(std::memory_order_relaxed);
+}
+
+bool enable_wide_blend_skin(bool enabled) {
+  const bool granted = enabled && wide_blend_skin_supported();
+  wide_blend_skin_switch().store(granted, std::memory_order_relaxed);
+  return granted;
+}
+
+}  // namespace detail
+
+namespace {
+
+static_assert(sizeof(Vec3) == 3 * sizeof(float), "blend_skin_wide reads positions as floats");
 
 // A scene whose transforms are finite but so large that skinning overflows (a node scaled by
 // 1e30) is bad input: refused naming the file, the vertex and the time.
@@ -199,34 +239,57 @@ void blend_skin(std::span<const Vec3> rest, const BlendSkin& skin, std::span<Vec
                       m[8] * p.x + m[9] * p.y + m[10] * p.z + m[11]);
   };
   std::atomic<size_t> first_bad{n};
-  tbb::parallel_for(
-      tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& range) {
-        for (size_t v = range.begin(); v != range.end(); ++v) {
-          bool bad =
-              !(std::isfinite(rest[v].x) && std::isfinite(rest[v].y) && std::isfinite(rest[v].z));
-          const glm::dvec3 p(rest[v]);
-          glm::dvec3 sum(0.0);
-          double total = 0.0;
-          for (size_t i = 0; i < k; ++i) {
-            const uint32_t joint = skin.joints[v * k + i];
-            const float weight = skin.weights[v * k + i];
-            bad = bad || joint >= joint_count || !(weight >= 0.0f && std::isfinite(weight));
-            if (bad || weight == 0.0f)
+  auto note_bad = [&first_bad](size_t v) {
+    size_t seen = first_bad.load(std::memory_order_relaxed);
+    while (v < seen && !first_bad.compare_exchange_weak(seen, v))
+      ;
+  };
+  if (detail::wide_blend_skin_enabled()) {
+    // Each map's columns as doubles (the scalar apply's float-to-double conversions, done once).
+    std::vector<double> columns(16 * (joint_count + 1), 0.0);
+    for (size_t map = 0; map <= joint_count; ++map) {
+      const float* m = map < joint_count ? skin.matrices.data() + 12 * map : skin.base.data();
+      for (size_t column = 0; column < 4; ++column)
+        for (size_t row = 0; row < 3; ++row)
+          columns[16 * map + 4 * column + row] = m[4 * row + column];
+    }
+    const detail::BlendSkinPass pass{
+        &rest.data()->x, skin.joints.data(), skin.weights.data(),   k,
+        columns.data(),  joint_count,        skin.unweighted_below, &out.data()->x};
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& range) {
+          const size_t bad = detail::blend_skin_wide(pass, range.begin(), range.end());
+          if (bad != range.end())
+            note_bad(bad);
+        });
+  } else {
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& range) {
+          for (size_t v = range.begin(); v != range.end(); ++v) {
+            bool bad =
+                !(std::isfinite(rest[v].x) && std::isfinite(rest[v].y) && std::isfinite(rest[v].z));
+            const glm::dvec3 p(rest[v]);
+            glm::dvec3 sum(0.0);
+            double total = 0.0;
+            for (size_t i = 0; i < k; ++i) {
+              const uint32_t joint = skin.joints[v * k + i];
+              const float weight = skin.weights[v * k + i];
+              bad = bad || joint >= joint_count || !(weight >= 0.0f && std::isfinite(weight));
+              if (bad || weight == 0.0f)
+                continue;
+              sum +=
+                  static_cast<double>(weight) * apply(skin.matrices.data() + 12 * size_t{joint}, p);
+              total += weight;
+            }
+            if (bad) {
+              note_bad(v);
               continue;
-            sum +=
-                static_cast<double>(weight) * apply(skin.matrices.data() + 12 * size_t{joint}, p);
-            total += weight;
+            }
+            out[v] = total > skin.unweighted_below ? Vec3(sum / total)
+                                                   : Vec3(apply(skin.base.data(), p));
           }
-          if (bad) {
-            size_t seen = first_bad.load(std::memory_order_relaxed);
-            while (v < seen && !first_bad.compare_exchange_weak(seen, v))
-              ;
-            continue;
-          }
-          out[v] =
-              total > skin.unweighted_below ? Vec3(sum / total) : Vec3(apply(skin.base.data(), p));
-        }
-      });
+        });
+  }
   const size_t bad = first_bad.load();
   if (bad < n) {
     // The influences are checked before the rest positions, vertex by vertex over all of them
