@@ -54,6 +54,7 @@ pa_add_blender_test(ortho_pose test_ortho_pose.py)
 pa_add_blender_test(onion_skin test_onion_skin.py)
 pa_add_blender_test(mask_display test_mask_display.py)
 pa_add_blender_test(stack_replay test_stack_replay.py)
+pa_add_blender_test(output_refresh test_output_refresh.py)
 pa_add_blender_test(pose_layers test_pose_layers.py)
 pa_add_blender_test(export_gltf test_export_gltf.py)
 pa_add_blender_test(export_blender_made test_export_blender_made.py)
@@ -72,6 +73,15 @@ if(PA_XVFB_RUN)
                    --plugin $<TARGET_FILE:pointanim_plugin> --host $<TARGET_FILE:pointanim_host>
                    --source ${PROJECT_SOURCE_DIR} --work ${work})
   set_tests_properties(blender.ui_modal PROPERTIES LABELS blender TIMEOUT 300)
+  # What the viewport draws after frame changes, by the in-place route and by the tag route.
+  set(work ${CMAKE_CURRENT_BINARY_DIR}/viewport_refresh)
+  add_test(NAME blender.viewport_refresh
+           COMMAND ${PA_XVFB_RUN} -a -s "-screen 0 1280x800x24"
+                   ${PA_BLENDER_EXECUTABLE} --factory-startup
+                   --python ${CMAKE_CURRENT_SOURCE_DIR}/test_viewport_refresh.py --
+                   --plugin $<TARGET_FILE:pointanim_plugin> --host $<TARGET_FILE:pointanim_host>
+                   --source ${PROJECT_SOURCE_DIR} --work ${work})
+  set_tests_properties(blender.viewport_refresh PROPERTIES LABELS blender TIMEOUT 300)
   # The add-on from the zip, enabled in a user configuration's preferences, in a window.
   pa_add_blender_test(ui_habits test_ui_habits.py ENVIRONMENT PA_XVFB_RUN=${PA_XVFB_RUN})
 else()
@@ -80,4 +90,5 @@ operator is not tested through the event loop; the headless stroke tests still r
   message(WARNING "Blender test blender.ui_modal SKIPPED: ${reason}")
   pa_add_skipped_test(blender.ui_modal "${reason}")
   pa_add_skipped_test(blender.ui_habits "${reason}")
+  pa_add_skipped_test(blender.viewport_refresh "${reason}")
 endif()

@@ -43,7 +43,7 @@ def _scene_and_depsgraph(args):
 def on_frame_change_post(*args):
     scene, depsgraph = _scene_and_depsgraph(args)
     depsgraph = depsgraph or bpy.context.evaluated_depsgraph_get()
-    layers.update_all(scene, depsgraph)
+    layers.update_all(scene, depsgraph, in_place=True)
     if not layers.is_suspended() and onion.any_enabled(scene):
         for obj in layers.layered_objects(scene):
             onion.note_frame(obj, depsgraph, layers.current_frame(scene))

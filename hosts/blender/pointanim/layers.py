@@ -124,6 +124,8 @@ class Runtime:
         # why not when it does not (shown in the panel).
         self.rig_plan = None
         self.rig_refusal = ""
+        # What sync_viewport_route last made of the output's modifiers (None: not yet).
+        self.viewport_route = None
 
     def ensure_picker(self):
         if self.picker is None:
@@ -454,12 +456,15 @@ def _render_input_group():
     return tree
 
 
-def ensure_render_input(obj):
+def ensure_render_input(obj, target=None):
     """Renders evaluate a depsgraph of their own, which leaves out objects hidden in renders,
     as the source is: then the frame handler would read the source's rest mesh. A render-only
-    pass-through modifier on the output that takes the source makes the render's depsgraph
-    evaluate the source (skinned, with its render settings) before the output. Viewports do
-    not evaluate it (show_viewport off): it costs nothing per frame there."""
+    pass-through modifier on the output that takes an object makes the render's depsgraph
+    evaluate that object before the output: the source where Blender skins it (skinned, with
+    its render settings), its armature where the plugin does (sync_viewport_route), which needs
+    only the pose. `target` None keeps either and otherwise takes the source. Viewports do not
+    run the modifier (show_viewport off), but they follow its dependency: on the source, whose
+    skin changes every frame, it has Blender evaluate the output twice per frame change."""
     output = obj.pointanim.output
     if output is None or output.type != "MESH":
         return None
@@ -471,11 +476,98 @@ def ensure_render_input(obj):
     if modifier.node_group is None or modifier.node_group.name != RENDER_INPUT_GROUP:
         modifier.node_group = _render_input_group()
     identifier = modifier.node_group.inputs["Source"].identifier
-    if modifier.get(identifier) != obj:
-        modifier[identifier] = obj
-    modifier.show_viewport = False
-    modifier.show_render = True
+    current = modifier.get(identifier)
+    if target is None:
+        armature = obj.modifiers[0].object if len(obj.modifiers) > 0 else None
+        target = current if current is not None and current in (obj, armature) else obj
+    if current != target:
+        modifier[identifier] = target
+        # An ID property's write rebuilds no dependency; this RNA write does.
+        modifier.node_group = modifier.node_group
+    if modifier.show_viewport:
+        modifier.show_viewport = False
+    if not modifier.show_render:
+        modifier.show_render = True
+    if modifier.show_in_editmode:
+        modifier.show_in_editmode = False
+    return modifier
+
+
+def sync_viewport_route(obj, state):
+    """Where the plugin skins the source, the output depends on the armature only (the render
+    input takes it) and its refresh modifier is on, so that the frame handler refreshes it in
+    place (write_output); where Blender skins it, the render input takes the source again and
+    the refresh modifier is off (with the output evaluated after the source every frame, a
+    modifier there would make that evaluation dear). Changes only what differs."""
+    output = obj.pointanim.output
+    if output is None or output.type != "MESH":
+        return
+    plugin_skins = state is not None and state.rig_plan is not None and not state.rig_refusal
+    armature = obj.modifiers[0].object if plugin_skins else None
+    route = (output.as_pointer(), armature.as_pointer() if armature is not None else None)
+    if state is not None and state.viewport_route == route:
+        return  # (every frame: the modifiers' settings are read only when the route changes)
+    ensure_render_input(obj, armature if armature is not None else obj)
+    refresh = output.modifiers.get(REFRESH_MODIFIER)
+    wanted = armature is not None
+    if refresh is not None and refresh.type == "HOOK" and refresh.show_viewport != wanted:
+        refresh.show_viewport = wanted
+    if state is not None:
+        state.viewport_route = route
+
+
+REFRESH_MODIFIER = "Point Animation Refresh"
+REFRESH_HELPER = ".pointanim refresh"
+
+
+def _refresh_helper():
+    """The empty that every output's refresh modifier hooks to, made once per file. It is in no
+    collection: the modifiers alone bring it into the depsgraphs that evaluate an output."""
+    helper = bpy.data.objects.get(REFRESH_HELPER)
+    if helper is None or helper.type != "EMPTY" or helper.library is not None:
+        helper = bpy.data.objects.new(REFRESH_HELPER, None)
+    # A modifier's object is no user of it: without a fake user the file would not keep it.
+    helper.use_fake_user = True
+    return helper
+
+
+def _drop_unused_refresh_helper():
+    helper = bpy.data.objects.get(REFRESH_HELPER)
+    if helper is None:
+        return
+    for obj in bpy.data.objects:
+        modifier = obj.modifiers.get(REFRESH_MODIFIER) if obj.type == "MESH" else None
+        if modifier is not None and modifier.type == "HOOK" and modifier.object == helper:
+            return
+    bpy.data.objects.remove(helper)
+
+
+def ensure_refresh_modifier(obj):
+    """The frame handler's in-place route (write_output) needs a cheap way to have Blender
+    re-evaluate the output from the depsgraph's copy of its mesh: a Hook modifier of strength 0
+    (it moves nothing) on the refresh helper, so that a tag of the helper's transform re-evaluates
+    every output in the viewport, without the copy of the whole mesh that a tag of the mesh
+    costs. Off in renders, which take the other route."""
+    output = obj.pointanim.output
+    if output is None or output.type != "MESH":
+        return None
+    modifier = output.modifiers.get(REFRESH_MODIFIER)
+    if modifier is None or modifier.type != "HOOK":
+        if modifier is not None:
+            output.modifiers.remove(modifier)
+        modifier = output.modifiers.new(REFRESH_MODIFIER, "HOOK")
+        if modifier is None:
+            return None
+    helper = _refresh_helper()
+    if modifier.object != helper:
+        modifier.object = helper
+    if modifier.strength != 0.0:
+        modifier.strength = 0.0
+    if modifier.vertex_group:
+        modifier.vertex_group = ""
+    modifier.show_render = False
     modifier.show_in_editmode = False
+    # (On where the plugin skins the source: sync_viewport_route.)
     return modifier
 
 
@@ -721,11 +813,62 @@ def _refresh_outputs():
     return None
 
 
-def write_output(obj, displayed_gltf):
-    """Writes displayed positions (world, glTF axes) into the output object's mesh."""
+# Whether the frame handler may refresh outputs in place (_in_place_mesh); the tests and the bench
+# turn it off to compare with the route that tags the output mesh.
+refresh_in_place = True
+
+
+def _in_place_mesh(output, depsgraph, count):
+    """The depsgraph's own copy of the output's mesh, when a frame change may write the positions
+    there and have Blender re-evaluate the output from it, or None. Tagging the output's mesh (the
+    other route) makes Blender copy the whole mesh into the depsgraph again before evaluating
+    it: 15 ms per frame on a 100k-vertex mesh, more than the rest of the frame
+    (docs/performance.md). Here the output is re-evaluated through its refresh modifier instead
+    (refresh_in_place_outputs), which every viewport depsgraph holding the output follows: so
+    only where this depsgraph is the one that shows it (one view layer, one scene), in Object
+    Mode, without shape keys, with the refresh modifier in place."""
+    if not refresh_in_place or depsgraph is None or depsgraph.mode != "VIEWPORT":
+        return None
+    if output.mode != "OBJECT" or output.data.shape_keys is not None:
+        return None
+    scene = depsgraph.scene
+    if len(scene.view_layers) != 1 or len(output.users_scene) != 1:
+        return None
+    modifier = output.modifiers.get(REFRESH_MODIFIER)
+    if (
+        modifier is None
+        or modifier.type != "HOOK"
+        or not modifier.show_viewport
+        or modifier.strength != 0.0
+        or modifier.object is None
+        or modifier.object.name != REFRESH_HELPER
+    ):
+        return None
+    mesh = output.data.evaluated_get(depsgraph)
+    if not mesh.is_evaluated or len(mesh.vertices) != count:
+        return None
+    return mesh
+
+
+def refresh_in_place_outputs():
+    """Has Blender re-evaluate every output whose depsgraph copy write_output wrote in place: one
+    tag of the refresh helper's transform, which their refresh modifiers follow (the output's
+    modifiers run again on the new positions, then its normals, bounds and the viewport's
+    batches)."""
+    helper = bpy.data.objects.get(REFRESH_HELPER)
+    if helper is not None:
+        helper.update_tag(refresh={"OBJECT"})
+
+
+def write_output(obj, displayed_gltf, depsgraph=None):
+    """Writes displayed positions (world, glTF axes) into the output object's mesh. With the
+    frame handler's viewport `depsgraph`, where _in_place_mesh allows it, also into that
+    depsgraph's copy of the mesh, and returns True: the caller then calls
+    refresh_in_place_outputs() once for all outputs. Otherwise the mesh is tagged for Blender
+    to copy and evaluate again, and the result is False."""
     output = obj.pointanim.output
     if output is None or output.type != "MESH":
-        return
+        return False
     mesh = output.data
     count = len(displayed_gltf)
     if len(mesh.vertices) != count:
@@ -745,8 +888,17 @@ def write_output(obj, displayed_gltf):
     else:
         rotation, translation = geometry.affine_float32(to_local)
         geometry.transform_into(displayed, rotation, translation, out)
-    mesh.vertices.foreach_set("co", out.reshape(-1))
-    mesh.update()
+    flat = out.reshape(-1)
+    # The original always: what Blender copies again after an edit of the output, an undo or a
+    # file save must be this frame's shape.
+    mesh.vertices.foreach_set("co", flat)
+    evaluated = _in_place_mesh(output, depsgraph, count)
+    if evaluated is None:
+        mesh.update()
+        return False
+    evaluated.vertices.foreach_set("co", flat)
+    evaluated.update()  # its normals are out of date; the viewport is told to redraw
+    return True
 
 
 def read_pose(obj, state, depsgraph=None):
@@ -780,18 +932,24 @@ def evaluate(obj, depsgraph, frame, reuse=False):
     return skinned, state.layer.evaluate(frame, skinned)
 
 
-def update_output(obj, depsgraph, frame):
+def update_output(obj, depsgraph, frame, in_place=False):
     """Re-evaluates one layered object into its output; problems are kept for the panel and
-    printed once, never raised (this runs in handlers)."""
+    printed once, never raised (this runs in handlers). With `in_place` (the frame handler) the
+    output may be written in place (write_output): True means it was, and the caller must then
+    call refresh_in_place_outputs()."""
     state = _runtimes.get(obj.pointanim.uid)
     try:
-        _, displayed = evaluate(obj, depsgraph, frame, reuse=True)
-        write_output(obj, displayed)
+        try:
+            _, displayed = evaluate(obj, depsgraph, frame, reuse=True)
+        finally:  # (also when the source was just handed back to Blender: a LayerError)
+            if depsgraph is not None and depsgraph.mode == "VIEWPORT":
+                sync_viewport_route(obj, _runtimes.get(obj.pointanim.uid))
+        written_in_place = write_output(obj, displayed, depsgraph if in_place else None)
         if state is None:
             state = _runtimes.get(obj.pointanim.uid)
         if state is not None:
             state.error = ""
-        return True
+        return written_in_place
     except (abi.PluginError, LayerError) as error:
         message = str(error)
         if state is None or state.error != message:
@@ -813,16 +971,21 @@ def error_of(obj):
     return _load_errors.get(obj.pointanim.uid, "")
 
 
-def update_all(scene, depsgraph, verify=False):
+def update_all(scene, depsgraph, verify=False, in_place=False):
+    """Every layered object's output at the scene's frame; `in_place` (the frame handler) lets
+    write_output refresh outputs in place."""
     if _suspended:
         return
     frame = current_frame(scene)
+    written_in_place = False
     for obj in layered_objects(scene):
         if verify:
-            ensure_render_input(obj)  # files saved before the add-on made it
+            ensure_render_input(obj)  # files saved before the add-on made them
+            ensure_refresh_modifier(obj)
             quiet_source(obj)
             try:
                 state = runtime(obj, verify=True)
+                state.viewport_route = None  # (undo may have brought older modifiers back)
                 sync_stack_items(obj, state)
                 show_keys(obj, state)  # a file made before stacks: its one curve replaced
             except (abi.PluginError, LayerError) as error:
@@ -830,7 +993,9 @@ def update_all(scene, depsgraph, verify=False):
                     print(f"Point Animation: '{obj.name}': {error}")
                 _load_errors[obj.pointanim.uid] = str(error)
                 continue
-        update_output(obj, depsgraph, frame)
+        written_in_place |= update_output(obj, depsgraph, frame, in_place=in_place)
+    if written_in_place:
+        refresh_in_place_outputs()
 
 
 def verify(obj):
@@ -902,6 +1067,7 @@ def add_layer(context, obj):
         collection.objects.link(output)
     obj.pointanim.output = output
     ensure_render_input(obj)
+    ensure_refresh_modifier(obj)
     _store(obj, state)
     _keep_rest_copy(obj)
 
@@ -935,6 +1101,7 @@ def remove_layer(context, obj):
             bpy.data.meshes.remove(mesh)
     if text is not None:
         bpy.data.texts.remove(text)
+    _drop_unused_refresh_helper()
     obj.hide_render = settings.source_hide_render
     obj.hide_viewport = settings.source_hide_viewport
     _restore_source(obj)
