@@ -565,8 +565,10 @@ def ensure_refresh_modifier(obj):
         modifier.strength = 0.0
     if modifier.vertex_group:
         modifier.vertex_group = ""
-    modifier.show_render = False
-    modifier.show_in_editmode = False
+    if modifier.show_render:
+        modifier.show_render = False
+    if modifier.show_in_editmode:
+        modifier.show_in_editmode = False
     # (On where the plugin skins the source: sync_viewport_route.)
     return modifier
 
